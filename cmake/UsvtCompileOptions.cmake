@@ -1,0 +1,20 @@
+# Project-wide warning and sanitizer settings, applied through the usvt_warnings interface target.
+option(USVT_WERROR "Treat compiler warnings as errors" OFF)
+option(USVT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(USVT_BUILD_TESTS "Build the unit and integration tests" ON)
+option(USVT_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
+option(USVT_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+add_library(usvt_warnings INTERFACE)
+add_library(usvt::warnings ALIAS usvt_warnings)
+target_compile_options(usvt_warnings INTERFACE
+  $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic>
+  $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-Wall>)
+if(USVT_WERROR)
+  target_compile_options(usvt_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
+
+if(USVT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

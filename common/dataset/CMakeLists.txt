@@ -1,0 +1,1 @@
+# usvt::dataset (see docs/architecture.md)

@@ -1,0 +1,1 @@
+# usvt::dds (see docs/architecture.md)

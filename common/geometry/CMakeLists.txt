@@ -1,0 +1,1 @@
+# usvt::geometry (see docs/architecture.md)

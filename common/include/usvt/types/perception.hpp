@@ -1,0 +1,110 @@
+#pragma once
+// Per-frame perception results exchanged between stage libraries.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "usvt/types/geometry.hpp"
+#include "usvt/types/sensor.hpp"
+
+namespace usvt {
+
+struct Detection {
+  BoxTlwh box;
+  int class_id = 0;   // ObjectClass value
+  double score = 0.0;
+};
+
+// Frame-to-frame global image motion, previous frame -> this frame.
+struct GlobalMotion {
+  bool valid = false;
+  std::array<double, 6> affine{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};  // row-major 2x3
+};
+
+struct FrameDetections {
+  std::string sequence;
+  std::uint32_t frame = 0;
+  std::int64_t stamp_ns = 0;
+  GlobalMotion motion;
+  std::vector<Detection> detections;
+};
+
+// Ego pose in a local ENU frame anchored at the first GPS fix.
+struct EgoPose {
+  double east_m = 0.0, north_m = 0.0, up_m = 0.0;
+  double yaw_deg = 0.0, pitch_deg = 0.0, roll_deg = 0.0;
+  double velocity_east_mps = 0.0, velocity_north_mps = 0.0, velocity_up_mps = 0.0;
+  bool position_valid = false;
+  bool attitude_valid = false;
+};
+
+enum SyncFlag : std::uint32_t {
+  kSyncRadarLess = 1,
+  kSyncPoseExtrapolated = 2,
+  kSyncNoPose = 4,
+  kSyncLateRadar = 8,
+};
+
+// One camera frame with its paired radar scan (points projected) and ego pose.
+struct SyncedFrame {
+  std::string sequence;
+  std::uint32_t frame = 0;
+  std::int64_t stamp_ns = 0;          // camera stamp
+  std::int64_t radar_stamp_ns = 0;    // paired scan on the camera clock, 0 if radar-less
+  std::uint32_t radar_frame = 0;
+  std::int64_t time_offset_ns = 0;    // camera stamp - radar stamp
+  std::uint32_t flags = 0;            // SyncFlag bits
+  EgoPose ego;
+  std::vector<RadarPoint> points;
+};
+
+enum ClusterFlag : std::uint32_t {
+  kClusterVelocityValid = 1,
+  kClusterImageBoxValid = 2,
+};
+
+struct RadarCluster {
+  int id = 0;
+  double centroid_x_m = 0.0, centroid_y_m = 0.0, centroid_z_m = 0.0;
+  double range_m = 0.0;
+  double azimuth_deg = 0.0;
+  std::uint32_t point_count = 0;
+  double mean_power_db = 0.0, max_power_db = 0.0;
+  double radial_velocity_mps = 0.0;
+  double velocity_x_mps = 0.0, velocity_y_mps = 0.0;
+  std::array<double, 3> velocity_cov{};   // xx, xy, yy
+  double direction_deg = 0.0;
+  double extent_length_m = 0.0, extent_width_m = 0.0, extent_yaw_deg = 0.0;
+  BoxTlwh image_box;
+  int class_hint = -1;
+  std::uint32_t flags = 0;                // ClusterFlag bits
+};
+
+struct FrameClusters {
+  std::string sequence;
+  std::uint32_t frame = 0;
+  std::int64_t stamp_ns = 0;
+  bool radar_less = false;
+  std::uint32_t input_points = 0;
+  std::uint32_t filtered_points = 0;
+  std::vector<RadarCluster> clusters;
+};
+
+enum class TrackState { kTentative, kTracked, kLost, kRemoved };
+
+struct TrackOutput {
+  std::uint64_t id = 0;
+  int class_id = 0;
+  BoxTlwh box;
+  double score = 0.0;
+  double velocity_u_pxps = 0.0, velocity_v_pxps = 0.0;
+  double radar_velocity_x_mps = 0.0, radar_velocity_y_mps = 0.0;
+  TrackState state = TrackState::kTracked;
+  bool radar_supported = false;
+  std::uint32_t age_frames = 0;
+  std::uint32_t hits = 0;
+};
+
+}  // namespace usvt

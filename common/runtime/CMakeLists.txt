@@ -1,0 +1,1 @@
+# usvt::runtime (see docs/architecture.md)

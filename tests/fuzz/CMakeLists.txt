@@ -1,0 +1,1 @@
+# libFuzzer targets (USVT_BUILD_FUZZERS=ON with clang)

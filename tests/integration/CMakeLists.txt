@@ -1,0 +1,1 @@
+# integration tests (multi-process over DDS)
