@@ -1,1 +1,10 @@
-# services/tools
+# Command-line tools: processes like the stages, sharing code through common/ and the stage libraries.
+add_subdirectory(sim)
+add_subdirectory(eval)
+add_subdirectory(bench)
+add_subdirectory(spy)
+add_subdirectory(record)
+add_subdirectory(viz)
+add_subdirectory(run)
+add_subdirectory(launch)
+add_subdirectory(calib)
