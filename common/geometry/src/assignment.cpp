@@ -1,0 +1,1 @@
+#include "usvt/geometry/assignment.hpp"

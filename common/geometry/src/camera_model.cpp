@@ -1,0 +1,1 @@
+#include "usvt/geometry/camera_model.hpp"
