@@ -1,1 +1,10 @@
-# usvt::dataset (see docs/architecture.md)
+# usvt::dataset: reads and writes the USVTrack layout (MOT-challenge images, per-frame radar CSVs, GPS/IMU CSVs,
+# calibration). No DDS, no OpenCV. Format reference: docs/dataset.md.
+add_library(usvt_dataset STATIC
+  src/parse_report.cpp
+  src/classes.cpp
+)
+add_library(usvt::dataset ALIAS usvt_dataset)
+target_include_directories(usvt_dataset PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(usvt_dataset PUBLIC usvt::common PRIVATE yaml-cpp usvt::warnings)
+set_target_properties(usvt_dataset PROPERTIES POSITION_INDEPENDENT_CODE ON)
