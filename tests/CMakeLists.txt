@@ -4,6 +4,13 @@ include(Catch)
 add_library(usvt_catch_main STATIC catch_main.cpp)
 target_link_libraries(usvt_catch_main PUBLIC Catch2::Catch2)
 
+# Helpers shared by tests (loopback config, generators, child processes).
+add_library(usvt_test_support STATIC support/test_support.cpp)
+target_include_directories(usvt_test_support PUBLIC support)
+target_link_libraries(usvt_test_support PUBLIC usvt::common PRIVATE usvt::warnings)
+target_compile_definitions(usvt_test_support PRIVATE USVT_SOURCE_DIR="${USVT_SOURCE_DIR}"
+                           USVT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
 # usvt_add_test(<name> SOURCES ... LIBS ... [LABELS ...])
 # One Catch2 executable; each TEST_CASE becomes its own ctest test so they run in parallel.
 function(usvt_add_test name)

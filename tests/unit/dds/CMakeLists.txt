@@ -1,1 +1,4 @@
-# unit tests: dds
+usvt_add_test(usvt_dds_tests
+  SOURCES qos_test.cpp
+  LIBS usvt::dds usvt_test_support
+  LABELS unit dds)

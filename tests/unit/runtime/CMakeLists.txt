@@ -1,1 +1,4 @@
-# unit tests: runtime
+usvt_add_test(usvt_runtime_tests
+  SOURCES runtime_test.cpp
+  LIBS usvt::runtime
+  LABELS unit)

@@ -1,0 +1,70 @@
+#pragma once
+// The runtime every usvt process uses: graceful stop on SIGINT/SIGTERM, SIGHUP (reload) and SIGUSR1 callbacks,
+// the systemd notify protocol (READY/STATUS/WATCHDOG/STOPPING) and the stage's health. No DDS in here.
+//
+//   usvt::runtime::Service service("track");      // first thing in main(), before any thread starts
+//   service.on_stop([&] { waitset.wake(); });
+//   ... create DDS entities, wait for inputs ...
+//   service.ready("tracking");
+//   while (!service.stop_requested()) { service.heartbeat(); ... }
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "usvt/runtime/health.hpp"
+#include "usvt/runtime/notify.hpp"
+
+namespace usvt::runtime {
+
+class Service {
+ public:
+  // Blocks SIGINT, SIGTERM, SIGHUP and SIGUSR1 in the calling thread (threads created later inherit the mask) and
+  // starts the thread that handles them and pings the systemd watchdog. A second SIGINT/SIGTERM while stopping
+  // exits the process at once (status 130).
+  explicit Service(std::string stage);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  [[nodiscard]] bool stop_requested() const { return stop_.load(std::memory_order_acquire); }
+  void request_stop();
+  // Blocks until a stop is requested or the timeout passes; true if stopping.
+  bool wait_for_stop(std::chrono::milliseconds timeout);
+
+  // Callbacks run on the runtime's thread, never in signal context.
+  void on_stop(std::function<void()> callback);
+  void on_reload(std::function<void()> callback);       // SIGHUP
+  void on_user_signal(std::function<void()> callback);  // SIGUSR1
+
+  // The main loop is alive: watchdog pings are sent only while heartbeats keep coming (within the interval).
+  void heartbeat();
+  // READY=1 (and STATUS=text), health state running.
+  void ready(const std::string& status_text = "");
+  void status(const std::string& text);
+
+  [[nodiscard]] Health& health() { return health_; }
+  [[nodiscard]] const Notifier& notifier() const { return notifier_; }
+  [[nodiscard]] const std::string& stage() const { return stage_; }
+
+ private:
+  void run();
+
+  std::string stage_;
+  Notifier notifier_;
+  Health health_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> exit_thread_{false};
+  std::atomic<std::int64_t> last_heartbeat_ns_;
+  std::mutex mutex_;
+  std::condition_variable stop_cv_;
+  std::vector<std::function<void()>> on_stop_, on_reload_, on_user_;
+  std::thread thread_;
+};
+
+}  // namespace usvt::runtime

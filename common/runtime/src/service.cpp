@@ -1,0 +1,125 @@
+#include "usvt/runtime/service.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <ctime>
+
+#include "usvt/common/log.hpp"
+
+namespace usvt::runtime {
+
+namespace {
+
+sigset_t handled_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  sigaddset(&set, SIGUSR1);
+  return set;
+}
+
+}  // namespace
+
+Service::Service(std::string stage)
+    : stage_(std::move(stage)), health_(stage_), last_heartbeat_ns_(monotonic_ns()) {
+  sigset_t set = handled_signals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+  thread_ = std::thread([this] { run(); });
+}
+
+Service::~Service() {
+  exit_thread_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+}
+
+void Service::request_stop() {
+  if (stop_.exchange(true, std::memory_order_acq_rel)) return;
+  health_.set_state(StageState::kStopping);
+  (void)notifier_.stopping();
+  std::vector<std::function<void()>> callbacks;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    callbacks = on_stop_;
+  }
+  for (auto& callback : callbacks) callback();
+  stop_cv_.notify_all();
+}
+
+bool Service::wait_for_stop(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return stop_cv_.wait_for(lock, timeout, [this] { return stop_requested(); });
+}
+
+void Service::on_stop(std::function<void()> callback) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_stop_.push_back(std::move(callback));
+}
+
+void Service::on_reload(std::function<void()> callback) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_reload_.push_back(std::move(callback));
+}
+
+void Service::on_user_signal(std::function<void()> callback) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_user_.push_back(std::move(callback));
+}
+
+void Service::heartbeat() { last_heartbeat_ns_.store(monotonic_ns(), std::memory_order_relaxed); }
+
+void Service::ready(const std::string& status_text) {
+  health_.set_state(StageState::kRunning);
+  if (!status_text.empty()) health_.set_status(status_text);
+  heartbeat();
+  const std::string message = status_text.empty() ? "READY=1" : "READY=1\nSTATUS=" + status_text;
+  if (auto s = notifier_.send(message); !s.is_ok()) usvt::log::get().warn("{}", s.to_string());
+}
+
+void Service::status(const std::string& text) {
+  health_.set_status(text);
+  (void)notifier_.status(text);
+}
+
+void Service::run() {
+  const sigset_t set = handled_signals();
+  const auto watchdog = notifier_.watchdog_interval();
+  // Ping at half the interval systemd asked for; wake at least every 100 ms to notice shutdown of this object.
+  const std::int64_t ping_every_ns = watchdog ? watchdog->count() * 1000 / 2 : 0;
+  const std::int64_t wake_ns = ping_every_ns > 0 ? std::min<std::int64_t>(ping_every_ns / 2, 100'000'000) : 100'000'000;
+  std::int64_t last_ping_ns = 0;
+  while (!exit_thread_.load(std::memory_order_acquire)) {
+    timespec timeout{static_cast<time_t>(wake_ns / 1'000'000'000), static_cast<long>(wake_ns % 1'000'000'000)};
+    const int sig = sigtimedwait(&set, nullptr, &timeout);
+    if (sig == SIGINT || sig == SIGTERM) {
+      if (stop_requested()) {
+        usvt::log::get().warn("second stop signal: exiting at once");
+        std::_Exit(130);
+      }
+      usvt::log::get().info("signal {}: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
+      request_stop();
+    } else if (sig == SIGHUP || sig == SIGUSR1) {
+      std::vector<std::function<void()>> callbacks;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        callbacks = sig == SIGHUP ? on_reload_ : on_user_;
+      }
+      usvt::log::get().info("signal {}: {} callback(s)", sig == SIGHUP ? "SIGHUP" : "SIGUSR1", callbacks.size());
+      for (auto& callback : callbacks) callback();
+    }
+    if (ping_every_ns > 0) {
+      const std::int64_t now = monotonic_ns();
+      const bool alive = now - last_heartbeat_ns_.load(std::memory_order_relaxed) < 2 * ping_every_ns;
+      if (alive && now - last_ping_ns >= ping_every_ns) {
+        (void)notifier_.watchdog();
+        last_ping_ns = now;
+      }
+    }
+  }
+}
+
+}  // namespace usvt::runtime
