@@ -1,8 +1,15 @@
 # usvt::dataset: reads and writes the USVTrack layout (MOT-challenge images, per-frame radar CSVs, GPS/IMU CSVs,
 # calibration). No DDS, no OpenCV. Format reference: docs/dataset.md.
 add_library(usvt_dataset STATIC
+  src/text_util.cpp
   src/parse_report.cpp
   src/classes.cpp
+  src/seqinfo.cpp
+  src/mot.cpp
+  src/radar_csv.cpp
+  src/nav_csv.cpp
+  src/calibration_io.cpp
+  src/layout.cpp
 )
 add_library(usvt::dataset ALIAS usvt_dataset)
 target_include_directories(usvt_dataset PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

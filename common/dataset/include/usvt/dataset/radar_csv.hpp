@@ -11,7 +11,7 @@
 // or NaN = absent).
 //
 // Timestamps: seconds with a fraction ("1669876543.123456789", read exactly to the ns) or an integer whose
-// magnitude decides the unit (< 1e11 s, < 1e14 ms, < 1e17 us, else ns). The scan stamp is the first row's.
+// magnitude decides the unit (< 1e10 s, < 1e13 ms, < 1e16 us, else ns). The scan stamp is the first row's.
 //
 // Bad rows (wrong field count, non-numeric or non-finite required value, bad timestamp) are skipped and
 // reported; a label that is no class in the numbering is dropped with a warning (point kept, label -1). Fatal
@@ -53,7 +53,8 @@ std::string format_radar_csv(const RadarScan& scan, const RadarCsvWriteOptions& 
 Status write_radar_csv(const std::string& path, const RadarScan& scan,
                        const RadarCsvWriteOptions& options = {});
 
-// Shared timestamp rule above, exposed for the other CSV readers; nullopt if `field` is not a timestamp.
+// Shared timestamp rule above, exposed for the other CSV readers; ok = false if `field` is not a timestamp
+// (or is beyond +-9e9 s).
 struct TimestampParse {
   bool ok = false;
   std::int64_t ns = 0;
