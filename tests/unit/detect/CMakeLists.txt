@@ -1,1 +1,47 @@
-# unit tests: detect
+# unit tests: detect. The ONNX test models are written at build time by make_test_models.py (needs a python3
+# with the onnx module: Debian's python3-onnx); without one the onnx tests are left out with a warning.
+set(usvt_detect_test_sources decode_test.cpp config_test.cpp classic_test.cpp motion_test.cpp)
+set(usvt_detect_test_defs "")
+
+if(NOT USVT_DETECT_PYTHON)
+  foreach(candidate_dir "" "/usr/bin")
+    unset(usvt_detect_python_candidate CACHE)
+    if(candidate_dir STREQUAL "")
+      find_program(usvt_detect_python_candidate NAMES python3)
+    else()
+      find_program(usvt_detect_python_candidate NAMES python3 PATHS "${candidate_dir}" NO_DEFAULT_PATH)
+    endif()
+    if(usvt_detect_python_candidate)
+      execute_process(COMMAND "${usvt_detect_python_candidate}" -c "import onnx, numpy"
+                      RESULT_VARIABLE usvt_detect_python_rc OUTPUT_QUIET ERROR_QUIET)
+      if(usvt_detect_python_rc EQUAL 0)
+        set(USVT_DETECT_PYTHON "${usvt_detect_python_candidate}" CACHE FILEPATH
+            "python3 with the onnx module (detect test models)")
+        break()
+      endif()
+    endif()
+  endforeach()
+  unset(usvt_detect_python_candidate CACHE)
+endif()
+
+if(USVT_DETECT_PYTHON)
+  set(USVT_DETECT_MODEL_DIR "${CMAKE_BINARY_DIR}/detect_models")
+  set(usvt_detect_models "${USVT_DETECT_MODEL_DIR}/tiny_v8.onnx" "${USVT_DETECT_MODEL_DIR}/tiny_v5.onnx"
+                         "${USVT_DETECT_MODEL_DIR}/bad_shape.onnx")
+  add_custom_command(OUTPUT ${usvt_detect_models}
+    COMMAND "${USVT_DETECT_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py" "${USVT_DETECT_MODEL_DIR}"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py"
+    COMMENT "Generating the detect test ONNX models")
+  add_custom_target(usvt_detect_test_models DEPENDS ${usvt_detect_models})
+  list(APPEND usvt_detect_test_sources onnx_test.cpp)
+  set(usvt_detect_test_defs USVT_DETECT_MODEL_DIR="${USVT_DETECT_MODEL_DIR}")
+else()
+  message(WARNING "detect: no python3 with the onnx module found; the onnx backend tests are not built")
+endif()
+
+usvt_add_test(usvt_detect_tests SOURCES ${usvt_detect_test_sources}
+              LIBS usvt::detect opencv_core opencv_imgproc opencv_imgcodecs LABELS unit)
+if(USVT_DETECT_PYTHON)
+  add_dependencies(usvt_detect_tests usvt_detect_test_models)
+  target_compile_definitions(usvt_detect_tests PRIVATE ${usvt_detect_test_defs})
+endif()

@@ -1,0 +1,65 @@
+#pragma once
+// The detector interface of the detect stage: one CameraFrame in, one FrameDetections out. No DDS and no
+// OpenCV in this header. Backends (classic, onnx, file) are chosen by DetectorConfig::backend; a later
+// TensorRT backend fits behind the same interface.
+//
+//   auto cfg = usvt::detect::load_detect_config(reader, "detect");
+//   USVT_RETURN_IF_ERROR(reader.finish());
+//   auto detector = usvt::detect::make_detector(*cfg);      // loads and checks the model once
+//   if (!detector) return detector.status();                 // e.g. "onnx model 'm.onnx': ..."
+//   auto dets = (*detector)->detect(frame);                  // per frame
+//
+// A Detector is not thread-safe: call it from one thread (the DDS process has one per camera).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "usvt/common/status.hpp"
+#include "usvt/detect/config.hpp"
+#include "usvt/types/perception.hpp"
+#include "usvt/types/sensor.hpp"
+
+namespace usvt::detect {
+
+// Counters since construction. Every failed frame increments frames_failed and exactly one cause.
+struct DetectorHealth {
+  std::uint64_t frames_in = 0;
+  std::uint64_t frames_ok = 0;
+  std::uint64_t frames_failed = 0;
+  std::uint64_t decode_failures = 0;     // JPEG that does not decode, empty data
+  std::uint64_t bad_frames = 0;          // BGR8 size mismatch, zero width/height
+  std::uint64_t inference_failures = 0;  // the backend failed on a decoded image (OpenCV exception)
+  std::uint64_t detections_out = 0;
+  std::uint64_t motion_valid = 0;    // frames whose GlobalMotion is valid
+  std::uint64_t motion_invalid = 0;  // frames whose GlobalMotion fell back to invalid (incl. the first one)
+};
+
+class Detector {
+ public:
+  virtual ~Detector() = default;
+  Detector() = default;
+  Detector(const Detector&) = delete;
+  Detector& operator=(const Detector&) = delete;
+
+  // Detections of one frame in full-resolution image pixels, sequence/frame/stamp copied from the frame,
+  // sorted by decreasing score, all with score >= score_threshold. Errors (the frame is counted, never
+  // thrown):
+  //   kParseError      JPEG data that does not decode ("<seq>:<frame>: JPEG decode failed (<n> bytes)")
+  //   kInvalidArgument BGR8 data whose size is not width * height * 3, or zero width/height
+  //   kInternal        the backend failed on a decoded image
+  [[nodiscard]] virtual Expected<FrameDetections> detect(const CameraFrame& frame) = 0;
+
+  [[nodiscard]] virtual DetectorHealth health() const = 0;
+
+  // One line for the start-up log: backend, model file, input size, layout, classes.
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+// Builds the configured backend. Errors:
+//   kNotFound     onnx model or det.txt file does not exist (message names the file)
+//   kParseError   model not loadable by OpenCV DNN, or output shape not a YOLO layout (names file and shapes)
+//   kInvalidArgument inconsistent configuration (e.g. forced layout that does not fit the output shape)
+[[nodiscard]] Expected<std::unique_ptr<Detector>> make_detector(const DetectorConfig& config);
+
+}  // namespace usvt::detect

@@ -1,0 +1,75 @@
+// load_detect_config: values, defaults and errors naming their keys.
+#include <catch2/catch.hpp>
+
+#include "usvt/detect/config.hpp"
+
+TEST_CASE("detect config reads every backend's keys", "[detect][config]") {
+  auto reader = usvt::config::ConfigReader::from_string(R"(
+detect:
+  backend: onnx
+  score_threshold: 0.2
+  onnx:
+    model: m.onnx
+    input_width: 320
+    input_height: 256
+    channel_order: bgr
+    layout: v5
+    nms_iou: 0.6
+    class_map: [boat, ignore, ship]
+  classic:
+    deviation_threshold: 5
+    class: vessel
+  motion:
+    enabled: false
+)");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE(cfg.has_value());
+  REQUIRE(reader->finish().is_ok());
+  CHECK(cfg->backend == usvt::detect::Backend::kOnnx);
+  CHECK(cfg->score_threshold == 0.2);
+  CHECK(cfg->onnx.model_path == "m.onnx");
+  CHECK(cfg->onnx.input_width == 320);
+  CHECK(cfg->onnx.input_height == 256);
+  CHECK_FALSE(cfg->onnx.swap_rb);
+  CHECK(cfg->onnx.layout == usvt::detect::YoloLayout::kV5);
+  CHECK(cfg->onnx.nms_iou == 0.6);
+  CHECK(cfg->onnx.class_map == std::vector<int>{1, -1, 0});
+  CHECK(cfg->classic.deviation_threshold == 5.0);
+  CHECK(cfg->classic.class_id == 2);
+  CHECK_FALSE(cfg->motion.enabled);
+  CHECK(cfg->file.class_id == 1);
+}
+
+TEST_CASE("detect config errors name the key", "[detect][config]") {
+  auto reader = usvt::config::ConfigReader::from_string(R"(
+detect:
+  backend: onnx
+  onnx:
+    nms_iou: 1.5
+    class_map: [ship, dinghy]
+  classic:
+    decode_reduction: 3
+)",
+                                                        "test.yaml");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE_FALSE(cfg.has_value());
+  const std::string msg = cfg.status().message();
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.model"));  // required for the onnx backend
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.nms_iou"));
+  CHECK_THAT(msg, Catch::Contains("dinghy"));
+  CHECK_THAT(msg, Catch::Contains("detect.classic.decode_reduction"));
+  CHECK_FALSE(reader->finish().is_ok());
+}
+
+TEST_CASE("detect config defaults to the classic backend with the low threshold 0.1", "[detect][config]") {
+  auto reader = usvt::config::ConfigReader::from_string("detect: {}\n");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE(cfg.has_value());
+  CHECK(cfg->backend == usvt::detect::Backend::kClassic);
+  CHECK(cfg->score_threshold == 0.1);
+  CHECK(cfg->onnx.input_width == 640);
+  CHECK(cfg->onnx.class_map == std::vector<int>{0, 1, 2});
+}
