@@ -1,1 +1,18 @@
-# services/track
+# services/track: usvt::track (the tracker library, no DDS) and usvt-track (offline tracker executable).
+add_library(usvt_track STATIC
+  lib/src/kalman.cpp
+  lib/src/rcm.cpp
+  lib/src/core.cpp
+  lib/src/config.cpp
+  lib/src/two_stage_tracker.cpp
+  lib/src/sort_tracker.cpp
+  lib/src/tracker.cpp
+)
+add_library(usvt::track ALIAS usvt_track)
+target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
+target_link_libraries(usvt_track PUBLIC usvt::common usvt::geometry Eigen3::Eigen PRIVATE usvt::warnings)
+set_target_properties(usvt_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(usvt-track src/main.cpp)
+target_link_libraries(usvt-track PRIVATE usvt::track CLI11::CLI11 usvt::warnings)
+install(TARGETS usvt-track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,111 @@
+#pragma once
+// Typed configuration of the trackers, the presets and the YAML loader.
+//
+// Presets:
+//   reference  each tracker's own published defaults (ByteTrack demo: 0.5 / 0.1 / new 0.6 / buffer 30 / match
+//   0.8;
+//              OC-SORT utils/args.py: det 0.6, max_age 30, min_hits 3, IoU 0.3, delta_t 3, inertia 0.2, no
+//              BYTE; BoT-SORT: 0.6 / 0.1 / new 0.7 / 30 / 0.8; Hybrid-SORT: det 0.6, IoU 0.25, inertia 0.05,
+//              BYTE on)
+//   usvtrack   the USVTrack paper's settings for every tracker: high 0.5, low 0.1, new track 0.2, buffer 100
+//              frames, BYTE stage on for the SORT family (it is the stage RCM replaces).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "usvt/common/config.hpp"
+#include "usvt/common/status.hpp"
+
+namespace usvt::track {
+
+enum class TrackerKind { kByteTrack, kOcSort, kBotSort, kHybridSort };
+enum class Preset { kUsvtrack, kReference };
+
+const char* to_string(TrackerKind kind);
+const char* to_string(Preset preset);
+// "bytetrack", "ocsort", "botsort", "hybridsort" (also "byte", "oc-sort", "bot-sort", "hybrid-sort").
+std::optional<TrackerKind> tracker_kind_from_string(const std::string& text);
+std::optional<Preset> preset_from_string(const std::string& text);
+
+// Two-stage trackers of the ByteTrack family (ByteTrack, BoT-SORT).
+struct ByteTrackConfig {
+  double high_thresh = 0.5;               // first association: score > high
+  double low_thresh = 0.1;                // second association: low < score < high
+  double new_track_thresh = 0.6;          // a new track needs score >= this
+  double match_thresh = 0.8;              // first stage cost limit (fused IoU distance)
+  double second_match_thresh = 0.5;       // second stage cost limit (IoU distance), when RCM is off
+  double unconfirmed_match_thresh = 0.7;  // unconfirmed tracks vs remaining high detections
+  double duplicate_iou_distance = 0.15;   // tracked/lost pairs closer than this are duplicates
+  int track_buffer_frames = 30;           // lost tracks are kept int(frame_rate / 30 * buffer) frames
+  double frame_rate_hz = 30.0;
+  bool fuse_score = true;  // first/unconfirmed cost 1 - IoU * score
+};
+
+struct BotSortConfig {
+  ByteTrackConfig base{0.6, 0.1, 0.7, 0.8, 0.5, 0.7, 0.15, 30, 30.0, true};
+  bool camera_motion_compensation = true;  // apply GlobalMotion to predicted means and covariances
+};
+
+// SORT family (OC-SORT, Hybrid-SORT).
+struct OcSortConfig {
+  double det_thresh = 0.6;  // first association and new tracks: score > det_thresh
+  double low_thresh = 0.1;  // BYTE stage: low < score < det_thresh
+  int max_age_frames = 30;  // removed when time since update > max_age
+  int min_hits = 3;         // output after this many consecutive hits (or in the first min_hits frames)
+  double iou_thresh = 0.3;
+  int delta_t = 3;              // observation age for the velocity direction
+  double inertia = 0.2;         // weight of the velocity direction consistency
+  bool use_byte = false;        // BYTE association of low detections (the stage RCM replaces)
+  double frame_rate_hz = 30.0;  // only to report velocities per second
+};
+
+struct HybridSortConfig {
+  OcSortConfig base{0.6, 0.1, 30, 3, 0.25, 3, 0.05, true, 30.0};
+  double tcm_first_weight = 1.0;  // confidence-difference cost weight, first association
+  double tcm_byte_weight = 1.0;   // confidence-difference cost weight, BYTE association
+  bool height_modulated_iou = true;
+};
+
+// Radar-camera matching (docs/rcm.md).
+struct RcmConfig {
+  bool enabled = false;                     // replace the second association's cost with RCM
+  double theta_rcm = 0.5;                   // gate on the normalised radar distance
+  double theta_iou = 0.5;                   // gate on the IoU distance
+  double alpha = 0.7;                       // weight of the radar term
+  double lambda = 1.2;                      // D̂ = 1 - exp(-lambda D)
+  double missing_radar_distance = 0.5;      // D̂ used when the track or the detection has no radar evidence
+  double assignment_thresh = 0.5;           // pairs with C > this are never matched
+  unsigned min_point_count = 1;             // clusters with fewer points give no evidence
+  double velocity_process_noise_mps = 0.5;  // per-frame random walk std of the track's radar velocity [m/s]
+  double min_velocity_std_mps = 0.27;       // floor of a cluster's velocity std (radar resolution) [m/s]
+  int radar_state_max_age_frames = 15;      // a radar state not refreshed for longer is forgotten
+  // Beyond the paper, off by default.
+  bool stage1_radar_gate = false;  // forbid first-stage pairs whose D̂_radar > stage1_gate
+  double stage1_gate = 0.9;
+  bool radar_keepalive = false;    // unmatched tracks with a consistent cluster stay alive
+  int keepalive_max_frames = 30;   // at most this many consecutive radar-only frames
+  double keepalive_min_iou = 0.1;  // cluster image box vs predicted box
+};
+
+struct TrackerConfig {
+  TrackerKind kind = TrackerKind::kByteTrack;
+  bool per_class = false;  // one tracker per class, classes never mixed
+  ByteTrackConfig bytetrack;
+  BotSortConfig botsort;
+  OcSortConfig ocsort;
+  HybridSortConfig hybridsort;
+  RcmConfig rcm;
+};
+
+TrackerConfig make_preset(TrackerKind kind, Preset preset);
+
+// kInvalidArgument naming the field for values out of range.
+[[nodiscard]] Status validate(const TrackerConfig& config);
+
+// Reads `<prefix>.tracker` (name), `<prefix>.preset`, then overrides from `<prefix>.per_class`,
+// `<prefix>.bytetrack.*`, `<prefix>.botsort.*`, `<prefix>.ocsort.*`, `<prefix>.hybridsort.*`,
+// `<prefix>.rcm.*`. Problems are recorded in the reader (keys named); the caller calls reader.finish().
+TrackerConfig load_tracker_config(config::ConfigReader& reader, const std::string& prefix = "track");
+
+}  // namespace usvt::track

@@ -1,0 +1,222 @@
+#include "usvt/track/config.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+namespace usvt::track {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+void check(std::string& problems, bool ok, const std::string& field, const std::string& rule) {
+  if (ok) return;
+  if (!problems.empty()) problems += "; ";
+  problems += field + " " + rule;
+}
+
+bool unit_interval(double v) {
+  return std::isfinite(v) && v >= 0.0 && v <= 1.0;
+}
+
+void validate_byte(std::string& p, const ByteTrackConfig& c, const std::string& at) {
+  check(p, unit_interval(c.high_thresh), at + ".high_thresh", "must be in [0, 1]");
+  check(p, unit_interval(c.low_thresh) && c.low_thresh <= c.high_thresh, at + ".low_thresh",
+        "must be in [0, high_thresh]");
+  check(p, std::isfinite(c.new_track_thresh), at + ".new_track_thresh", "must be finite");
+  check(p, c.match_thresh > 0.0 && c.match_thresh < 1.0, at + ".match_thresh", "must be in (0, 1)");
+  check(p, c.second_match_thresh > 0.0 && c.second_match_thresh < 1.0, at + ".second_match_thresh",
+        "must be in (0, 1)");
+  check(p, c.unconfirmed_match_thresh > 0.0 && c.unconfirmed_match_thresh < 1.0,
+        at + ".unconfirmed_match_thresh", "must be in (0, 1)");
+  check(p, unit_interval(c.duplicate_iou_distance), at + ".duplicate_iou_distance", "must be in [0, 1]");
+  check(p, c.track_buffer_frames >= 0, at + ".track_buffer_frames", "must be >= 0");
+  check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
+}
+
+void validate_sort(std::string& p, const OcSortConfig& c, const std::string& at) {
+  check(p, unit_interval(c.det_thresh), at + ".det_thresh", "must be in [0, 1]");
+  check(p, unit_interval(c.low_thresh) && c.low_thresh <= c.det_thresh, at + ".low_thresh",
+        "must be in [0, det_thresh]");
+  check(p, c.max_age_frames >= 0, at + ".max_age_frames", "must be >= 0");
+  check(p, c.min_hits >= 0, at + ".min_hits", "must be >= 0");
+  check(p, c.iou_thresh > 0.0 && c.iou_thresh < 1.0, at + ".iou_thresh", "must be in (0, 1)");
+  check(p, c.delta_t >= 1, at + ".delta_t", "must be >= 1");
+  check(p, std::isfinite(c.inertia) && c.inertia >= 0.0, at + ".inertia", "must be >= 0");
+}
+
+void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& at) {
+  c.high_thresh = r.optional<double>(at + ".high_thresh", c.high_thresh);
+  c.low_thresh = r.optional<double>(at + ".low_thresh", c.low_thresh);
+  c.new_track_thresh = r.optional<double>(at + ".new_track_thresh", c.new_track_thresh);
+  c.match_thresh = r.optional<double>(at + ".match_thresh", c.match_thresh);
+  c.second_match_thresh = r.optional<double>(at + ".second_match_thresh", c.second_match_thresh);
+  c.unconfirmed_match_thresh =
+      r.optional<double>(at + ".unconfirmed_match_thresh", c.unconfirmed_match_thresh);
+  c.duplicate_iou_distance = r.optional<double>(at + ".duplicate_iou_distance", c.duplicate_iou_distance);
+  c.track_buffer_frames = r.optional<int>(at + ".track_buffer_frames", c.track_buffer_frames);
+  c.frame_rate_hz = r.optional<double>(at + ".frame_rate_hz", c.frame_rate_hz);
+  c.fuse_score = r.optional<bool>(at + ".fuse_score", c.fuse_score);
+}
+
+void read_sort(config::ConfigReader& r, OcSortConfig& c, const std::string& at) {
+  c.det_thresh = r.optional<double>(at + ".det_thresh", c.det_thresh);
+  c.low_thresh = r.optional<double>(at + ".low_thresh", c.low_thresh);
+  c.max_age_frames = r.optional<int>(at + ".max_age_frames", c.max_age_frames);
+  c.min_hits = r.optional<int>(at + ".min_hits", c.min_hits);
+  c.iou_thresh = r.optional<double>(at + ".iou_thresh", c.iou_thresh);
+  c.delta_t = r.optional<int>(at + ".delta_t", c.delta_t);
+  c.inertia = r.optional<double>(at + ".inertia", c.inertia);
+  c.use_byte = r.optional<bool>(at + ".use_byte", c.use_byte);
+  c.frame_rate_hz = r.optional<double>(at + ".frame_rate_hz", c.frame_rate_hz);
+}
+
+}  // namespace
+
+const char* to_string(TrackerKind kind) {
+  switch (kind) {
+    case TrackerKind::kByteTrack:
+      return "bytetrack";
+    case TrackerKind::kOcSort:
+      return "ocsort";
+    case TrackerKind::kBotSort:
+      return "botsort";
+    case TrackerKind::kHybridSort:
+      return "hybridsort";
+  }
+  return "unknown";
+}
+
+const char* to_string(Preset preset) {
+  return preset == Preset::kReference ? "reference" : "usvtrack";
+}
+
+std::optional<TrackerKind> tracker_kind_from_string(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "bytetrack" || t == "byte") return TrackerKind::kByteTrack;
+  if (t == "ocsort" || t == "oc-sort" || t == "oc_sort") return TrackerKind::kOcSort;
+  if (t == "botsort" || t == "bot-sort" || t == "bot_sort") return TrackerKind::kBotSort;
+  if (t == "hybridsort" || t == "hybrid-sort" || t == "hybrid_sort") return TrackerKind::kHybridSort;
+  return std::nullopt;
+}
+
+std::optional<Preset> preset_from_string(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "usvtrack" || t == "paper") return Preset::kUsvtrack;
+  if (t == "reference") return Preset::kReference;
+  return std::nullopt;
+}
+
+TrackerConfig make_preset(TrackerKind kind, Preset preset) {
+  TrackerConfig c;
+  c.kind = kind;
+  // Reference defaults (the struct defaults), with ByteTrack's new-track threshold computed as its code does.
+  c.bytetrack.high_thresh = 0.5;
+  c.bytetrack.new_track_thresh = c.bytetrack.high_thresh + 0.1;
+  if (preset == Preset::kUsvtrack) {
+    for (ByteTrackConfig* b : {&c.bytetrack, &c.botsort.base}) {
+      b->high_thresh = 0.5;
+      b->low_thresh = 0.1;
+      b->new_track_thresh = 0.2;
+      b->track_buffer_frames = 100;
+    }
+    for (OcSortConfig* s : {&c.ocsort, &c.hybridsort.base}) {
+      s->det_thresh = 0.5;
+      s->low_thresh = 0.1;
+      s->max_age_frames = 100;
+      s->use_byte = true;
+    }
+    c.per_class = true;
+  }
+  return c;
+}
+
+Status validate(const TrackerConfig& c) {
+  std::string p;
+  validate_byte(p, c.bytetrack, "bytetrack");
+  validate_byte(p, c.botsort.base, "botsort");
+  validate_sort(p, c.ocsort, "ocsort");
+  validate_sort(p, c.hybridsort.base, "hybridsort");
+  check(p, std::isfinite(c.hybridsort.tcm_first_weight) && c.hybridsort.tcm_first_weight >= 0.0,
+        "hybridsort.tcm_first_weight", "must be >= 0");
+  check(p, std::isfinite(c.hybridsort.tcm_byte_weight) && c.hybridsort.tcm_byte_weight >= 0.0,
+        "hybridsort.tcm_byte_weight", "must be >= 0");
+  const RcmConfig& r = c.rcm;
+  check(p, unit_interval(r.theta_rcm), "rcm.theta_rcm", "must be in [0, 1]");
+  check(p, unit_interval(r.theta_iou), "rcm.theta_iou", "must be in [0, 1]");
+  check(p, unit_interval(r.alpha), "rcm.alpha", "must be in [0, 1]");
+  check(p, std::isfinite(r.lambda) && r.lambda > 0.0, "rcm.lambda", "must be > 0");
+  check(p, unit_interval(r.missing_radar_distance), "rcm.missing_radar_distance", "must be in [0, 1]");
+  check(p, r.assignment_thresh > 0.0 && r.assignment_thresh < 1.0, "rcm.assignment_thresh",
+        "must be in (0, 1)");
+  check(p, std::isfinite(r.velocity_process_noise_mps) && r.velocity_process_noise_mps >= 0.0,
+        "rcm.velocity_process_noise_mps", "must be >= 0");
+  check(p, std::isfinite(r.min_velocity_std_mps) && r.min_velocity_std_mps > 0.0, "rcm.min_velocity_std_mps",
+        "must be > 0");
+  check(p, r.radar_state_max_age_frames >= 0, "rcm.radar_state_max_age_frames", "must be >= 0");
+  check(p, unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
+  check(p, r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
+  check(p, unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
+  if (!p.empty()) return error(StatusCode::kInvalidArgument, "tracker configuration: " + p);
+  return Status::ok();
+}
+
+TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& prefix) {
+  const std::string name = r.required<std::string>(prefix + ".tracker");
+  TrackerKind kind = TrackerKind::kByteTrack;
+  if (auto k = tracker_kind_from_string(name)) {
+    kind = *k;
+  } else if (!name.empty()) {
+    r.reject(prefix + ".tracker", "unknown tracker '" + name + "' (bytetrack, ocsort, botsort, hybridsort)");
+  }
+  const std::string preset_name = r.optional<std::string>(prefix + ".preset", std::string("usvtrack"));
+  Preset preset = Preset::kUsvtrack;
+  if (auto p = preset_from_string(preset_name)) {
+    preset = *p;
+  } else {
+    r.reject(prefix + ".preset", "unknown preset '" + preset_name + "' (usvtrack, reference)");
+  }
+  TrackerConfig c = make_preset(kind, preset);
+  c.per_class = r.optional<bool>(prefix + ".per_class", c.per_class);
+  read_byte(r, c.bytetrack, prefix + ".bytetrack");
+  read_byte(r, c.botsort.base, prefix + ".botsort");
+  c.botsort.camera_motion_compensation =
+      r.optional<bool>(prefix + ".botsort.camera_motion_compensation", c.botsort.camera_motion_compensation);
+  read_sort(r, c.ocsort, prefix + ".ocsort");
+  read_sort(r, c.hybridsort.base, prefix + ".hybridsort");
+  c.hybridsort.tcm_first_weight =
+      r.optional<double>(prefix + ".hybridsort.tcm_first_weight", c.hybridsort.tcm_first_weight);
+  c.hybridsort.tcm_byte_weight =
+      r.optional<double>(prefix + ".hybridsort.tcm_byte_weight", c.hybridsort.tcm_byte_weight);
+  c.hybridsort.height_modulated_iou =
+      r.optional<bool>(prefix + ".hybridsort.height_modulated_iou", c.hybridsort.height_modulated_iou);
+  const std::string at = prefix + ".rcm";
+  RcmConfig& m = c.rcm;
+  m.enabled = r.optional<bool>(at + ".enabled", m.enabled);
+  m.theta_rcm = r.optional<double>(at + ".theta_rcm", m.theta_rcm);
+  m.theta_iou = r.optional<double>(at + ".theta_iou", m.theta_iou);
+  m.alpha = r.optional<double>(at + ".alpha", m.alpha);
+  m.lambda = r.optional<double>(at + ".lambda", m.lambda);
+  m.missing_radar_distance = r.optional<double>(at + ".missing_radar_distance", m.missing_radar_distance);
+  m.assignment_thresh = r.optional<double>(at + ".assignment_thresh", m.assignment_thresh);
+  m.min_point_count = r.optional<unsigned>(at + ".min_point_count", m.min_point_count);
+  m.velocity_process_noise_mps =
+      r.optional<double>(at + ".velocity_process_noise_mps", m.velocity_process_noise_mps);
+  m.min_velocity_std_mps = r.optional<double>(at + ".min_velocity_std_mps", m.min_velocity_std_mps);
+  m.radar_state_max_age_frames =
+      r.optional<int>(at + ".radar_state_max_age_frames", m.radar_state_max_age_frames);
+  m.stage1_radar_gate = r.optional<bool>(at + ".stage1_radar_gate", m.stage1_radar_gate);
+  m.stage1_gate = r.optional<double>(at + ".stage1_gate", m.stage1_gate);
+  m.radar_keepalive = r.optional<bool>(at + ".radar_keepalive", m.radar_keepalive);
+  m.keepalive_max_frames = r.optional<int>(at + ".keepalive_max_frames", m.keepalive_max_frames);
+  m.keepalive_min_iou = r.optional<double>(at + ".keepalive_min_iou", m.keepalive_min_iou);
+  const Status s = validate(c);
+  if (!s.is_ok()) r.reject(prefix, s.message());
+  return c;
+}
+
+}  // namespace usvt::track

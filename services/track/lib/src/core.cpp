@@ -1,0 +1,204 @@
+#include "core.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace usvt::track::detail {
+namespace {
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[static_cast<std::size_t>(x)] != x) {
+    parent[static_cast<std::size_t>(x)] =
+        parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    x = parent[static_cast<std::size_t>(x)];
+  }
+  return x;
+}
+
+}  // namespace
+
+MatchResult LimitedAssignment::solve(int rows, int cols, const std::vector<CostEntry>& entries,
+                                     double limit) {
+  MatchResult result;
+  const int nodes = rows + cols;
+  parent_.resize(static_cast<std::size_t>(nodes));
+  std::iota(parent_.begin(), parent_.end(), 0);
+  std::vector<char> has_edge(static_cast<std::size_t>(nodes), 0);
+  for (const CostEntry& e : entries) {
+    if (!(e.cost <= limit)) continue;  // never matched: costs more than both dummies
+    const int a = find_root(parent_, e.row);
+    const int b = find_root(parent_, rows + e.col);
+    if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    has_edge[static_cast<std::size_t>(e.row)] = 1;
+    has_edge[static_cast<std::size_t>(rows + e.col)] = 1;
+  }
+  // Group nodes by component root, in ascending node order.
+  std::vector<int> root_of(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n)
+    root_of[static_cast<std::size_t>(n)] = find_root(parent_, n);
+  std::vector<std::vector<int>> comp_rows, comp_cols;
+  std::vector<int> comp_index(static_cast<std::size_t>(nodes), -1);
+  std::vector<int> col_for_row(static_cast<std::size_t>(rows), -1);
+  for (int n = 0; n < nodes; ++n) {
+    if (!has_edge[static_cast<std::size_t>(n)]) continue;
+    const int root = root_of[static_cast<std::size_t>(n)];
+    int& ci = comp_index[static_cast<std::size_t>(root)];
+    if (ci < 0) {
+      ci = static_cast<int>(comp_rows.size());
+      comp_rows.emplace_back();
+      comp_cols.emplace_back();
+    }
+    if (n < rows) {
+      comp_rows[static_cast<std::size_t>(ci)].push_back(n);
+    } else {
+      comp_cols[static_cast<std::size_t>(ci)].push_back(n - rows);
+    }
+  }
+  // Local position of each node inside its component.
+  std::vector<int> local(static_cast<std::size_t>(nodes), -1);
+  for (std::size_t c = 0; c < comp_rows.size(); ++c) {
+    for (std::size_t k = 0; k < comp_rows[c].size(); ++k)
+      local[static_cast<std::size_t>(comp_rows[c][k])] = static_cast<int>(k);
+    for (std::size_t k = 0; k < comp_cols[c].size(); ++k)
+      local[static_cast<std::size_t>(rows + comp_cols[c][k])] = static_cast<int>(k);
+  }
+  std::vector<std::vector<const CostEntry*>> comp_entries(comp_rows.size());
+  for (const CostEntry& e : entries) {
+    if (!(e.cost <= limit)) continue;
+    comp_entries[static_cast<std::size_t>(
+                     comp_index[static_cast<std::size_t>(root_of[static_cast<std::size_t>(e.row)])])]
+        .push_back(&e);
+  }
+  geometry::Assignment assignment;
+  for (std::size_t c = 0; c < comp_rows.size(); ++c) {
+    const int nr = static_cast<int>(comp_rows[c].size());
+    const int nc = static_cast<int>(comp_cols[c].size());
+    const int n = nr + nc;
+    dense_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), limit / 2.0);
+    for (int i = nr; i < n; ++i)
+      for (int j = nc; j < n; ++j)
+        dense_[static_cast<std::size_t>(i * n + j)] = 0.0;
+    const double absent = limit + 1.0;
+    for (int i = 0; i < nr; ++i)
+      for (int j = 0; j < nc; ++j)
+        dense_[static_cast<std::size_t>(i * n + j)] = absent;
+    for (const CostEntry* e : comp_entries[c]) {
+      const int i = local[static_cast<std::size_t>(e->row)];
+      const int j = local[static_cast<std::size_t>(rows + e->col)];
+      dense_[static_cast<std::size_t>(i * n + j)] = e->cost;
+    }
+    if (!solver_.solve(dense_.data(), n, n, false, assignment).is_ok()) continue;
+    for (std::size_t k = 0; k < assignment.row_indices.size(); ++k) {
+      const int i = assignment.row_indices[k];
+      const int j = assignment.col_indices[k];
+      if (i < nr && j < nc && dense_[static_cast<std::size_t>(i * n + j)] <= limit) {
+        col_for_row[static_cast<std::size_t>(comp_rows[c][static_cast<std::size_t>(i)])] =
+            comp_cols[c][static_cast<std::size_t>(j)];
+      }
+    }
+  }
+  std::vector<char> col_used(static_cast<std::size_t>(cols), 0);
+  for (int r = 0; r < rows; ++r) {
+    const int col = col_for_row[static_cast<std::size_t>(r)];
+    if (col >= 0) {
+      result.matches.emplace_back(r, col);
+      col_used[static_cast<std::size_t>(col)] = 1;
+    } else {
+      result.unmatched_rows.push_back(r);
+    }
+  }
+  for (int c = 0; c < cols; ++c)
+    if (!col_used[static_cast<std::size_t>(c)]) result.unmatched_cols.push_back(c);
+  return result;
+}
+
+std::vector<std::pair<int, int>> overlapping_pairs(const std::vector<geometry::BoxTlbr>& a,
+                                                   const std::vector<geometry::BoxTlbr>& b, double pad) {
+  std::vector<std::pair<int, int>> pairs;
+  if (a.empty() || b.empty()) return pairs;
+  auto overlaps = [pad](const geometry::BoxTlbr& p, const geometry::BoxTlbr& q) {
+    return std::min(p.x2, q.x2) - std::max(p.x1, q.x1) + pad > 0.0 &&
+           std::min(p.y2, q.y2) - std::max(p.y1, q.y1) + pad > 0.0;
+  };
+  if (a.size() * b.size() <= 4096) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      for (std::size_t j = 0; j < b.size(); ++j)
+        if (overlaps(a[i], b[j])) pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    return pairs;
+  }
+  // Sweep over b sorted by x1: candidates for a box p have x1 < p.x2 + pad and x1 > p.x1 - max_width - pad.
+  std::vector<int> order(b.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&b](int l, int r) {
+    return b[static_cast<std::size_t>(l)].x1 < b[static_cast<std::size_t>(r)].x1;
+  });
+  std::vector<double> sorted_x1(b.size());
+  double max_width = 0.0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& q = b[static_cast<std::size_t>(order[k])];
+    sorted_x1[k] = q.x1;
+    max_width = std::max(max_width, q.x2 - q.x1);
+  }
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto& p = a[i];
+    const double lo = p.x1 - max_width - pad;
+    auto it = std::lower_bound(sorted_x1.begin(), sorted_x1.end(), lo);
+    for (auto k = static_cast<std::size_t>(it - sorted_x1.begin());
+         k < sorted_x1.size() && sorted_x1[k] < p.x2 + pad; ++k) {
+      const int j = order[k];
+      if (overlaps(p, b[static_cast<std::size_t>(j)])) pairs.emplace_back(static_cast<int>(i), j);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+void ClassVotes::add(int class_id, double weight) {
+  for (auto& v : votes_) {
+    if (v.first == class_id) {
+      v.second += weight;
+      return;
+    }
+  }
+  votes_.emplace_back(class_id, weight);
+}
+
+int ClassVotes::best() const {
+  int best = -1;
+  double best_weight = -1.0;
+  for (const auto& v : votes_) {
+    if (v.second > best_weight) {
+      best = v.first;
+      best_weight = v.second;
+    }
+  }
+  return best;
+}
+
+void write_votes(ByteWriter& w, const ClassVotes& votes) {
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(votes.entries().size()));
+  for (const auto& v : votes.entries()) {
+    w.put<std::int32_t>(v.first);
+    w.put<double>(v.second);
+  }
+}
+
+bool read_votes(ByteReader& r, ClassVotes& votes) {
+  std::uint32_t n = 0;
+  if (!r.get_count(n, 12)) return false;
+  std::vector<std::pair<int, double>> entries;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    std::int32_t c = 0;
+    double weight = 0.0;
+    if (!r.get(c) || !r.get(weight)) return false;
+    entries.emplace_back(c, weight);
+  }
+  votes.set(std::move(entries));
+  return true;
+}
+
+Status snapshot_error(const std::string& what) {
+  return error(StatusCode::kParseError, "tracker snapshot: " + what);
+}
+
+}  // namespace usvt::track::detail

@@ -1,0 +1,139 @@
+#pragma once
+// Shared private core of the trackers: assignment with a cost limit solved per connected component, candidate
+// pairs of overlapping boxes, class votes, id counter, and the snapshot byte stream.
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvt/common/status.hpp"
+#include "usvt/geometry/assignment.hpp"
+#include "usvt/geometry/iou.hpp"
+
+namespace usvt::track::detail {
+
+struct CostEntry {
+  int row = 0;
+  int col = 0;
+  double cost = 0.0;
+};
+
+struct MatchResult {
+  std::vector<std::pair<int, int>> matches;  // (row, col), sorted by row
+  std::vector<int> unmatched_rows;           // ascending
+  std::vector<int> unmatched_cols;           // ascending
+};
+
+// The result of lap.lapjv(cost, extend_cost=True, cost_limit=limit) for a matrix whose absent entries cost
+// more than `limit`: the (n+m)x(n+m) extended problem (dummies at limit/2, dummy-dummy 0) solved with the
+// scipy-exact solver, separately for each connected component of the entries (the optimum decomposes over
+// them).
+class LimitedAssignment {
+ public:
+  MatchResult solve(int rows, int cols, const std::vector<CostEntry>& entries, double limit);
+
+ private:
+  geometry::LinearSumAssignmentSolver solver_;
+  std::vector<int> parent_;
+  std::vector<double> dense_;
+};
+
+// Pairs (i, j) whose boxes overlap in x and y by more than -pad (pad 1 for the pixel-inclusive convention).
+std::vector<std::pair<int, int>> overlapping_pairs(const std::vector<geometry::BoxTlbr>& a,
+                                                   const std::vector<geometry::BoxTlbr>& b, double pad);
+
+// Score-weighted class vote of a track.
+class ClassVotes {
+ public:
+  void add(int class_id, double weight);
+  [[nodiscard]] int best() const;
+  [[nodiscard]] const std::vector<std::pair<int, double>>& entries() const { return votes_; }
+  void set(std::vector<std::pair<int, double>> votes) { votes_ = std::move(votes); }
+
+ private:
+  std::vector<std::pair<int, double>> votes_;
+};
+
+class ByteWriter {
+ public:
+  template <typename T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable<T>::value, "trivially copyable only");
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <typename Derived>
+  void put_matrix(const Eigen::MatrixBase<Derived>& m) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      for (Eigen::Index j = 0; j < m.cols(); ++j)
+        put<double>(m(i, j));
+  }
+  std::vector<std::uint8_t> take() { return std::move(bytes_); }
+  std::vector<std::uint8_t>& bytes() { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+class ByteReader {
+ public:
+  explicit ByteReader(const std::vector<std::uint8_t>& bytes) : bytes_(bytes) {}
+  template <typename T>
+  bool get(T& value) {
+    static_assert(std::is_trivially_copyable<T>::value, "trivially copyable only");
+    if (pos_ + sizeof(T) > bytes_.size()) return fail();
+    std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return true;
+  }
+  template <typename Derived>
+  bool get_matrix(Eigen::MatrixBase<Derived>& m) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      for (Eigen::Index j = 0; j < m.cols(); ++j) {
+        double v = 0.0;
+        if (!get(v)) return false;
+        m(i, j) = v;
+      }
+    return true;
+  }
+  // A count that must fit in the remaining bytes at `min_item_bytes` each.
+  bool get_count(std::uint32_t& count, std::size_t min_item_bytes) {
+    if (!get(count)) return false;
+    if (min_item_bytes > 0 && static_cast<std::size_t>(count) * min_item_bytes > bytes_.size() - pos_)
+      return fail();
+    return true;
+  }
+  bool skip(std::size_t n) {
+    if (n > bytes_.size() - pos_) return fail();
+    pos_ += n;
+    return true;
+  }
+  [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] bool at_end() const { return pos_ == bytes_.size(); }
+  [[nodiscard]] std::size_t position() const { return pos_; }
+
+ private:
+  bool fail() {
+    ok_ = false;
+    return false;
+  }
+  const std::vector<std::uint8_t>& bytes_;
+  std::size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+// Snapshot header: magic, format version, tracker kind.
+inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
+inline constexpr std::uint32_t kSnapshotVersion = 1;
+
+void write_votes(ByteWriter& w, const ClassVotes& votes);
+bool read_votes(ByteReader& r, ClassVotes& votes);
+
+Status snapshot_error(const std::string& what);
+
+}  // namespace usvt::track::detail

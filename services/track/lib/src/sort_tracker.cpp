@@ -1,0 +1,567 @@
+// OC-SORT (trackers/ocsort_tracker/ocsort.py, association.py, kalmanfilter.py of noahcao/OC_SORT) with its
+// bookkeeping reproduced step by step: velocity direction consistency, the optional BYTE stage,
+// observation-centric recovery against last observations, observation-centric re-update (in SortKalman7) and
+// its output rule.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+
+#include "core.hpp"
+#include "trackers.hpp"
+#include "usvt/track/kalman.hpp"
+#include "usvt/track/rcm.hpp"
+
+namespace usvt::track::detail {
+namespace {
+
+using Obs = std::array<double, 5>;  // x1, y1, x2, y2, score
+constexpr Obs kNoObservation{-1.0, -1.0, -1.0, -1.0, -1.0};
+constexpr double kPi = 3.14159265358979323846;
+
+double sum(const Obs& o) {
+  return o[0] + o[1] + o[2] + o[3] + o[4];
+}
+geometry::BoxTlbr corners(const Obs& o) {
+  return {o[0], o[1], o[2], o[3]};
+}
+
+struct SortTrack {
+  std::uint64_t id = 0;
+  SortKalman7 kf;
+  int time_since_update = 0;
+  int hits = 0;
+  int hit_streak = 0;
+  int age = 0;
+  Obs last_observation = kNoObservation;
+  std::map<int, Obs> observations;  // by age; only the ones the reference can still look up are kept
+  bool has_velocity = false;
+  double velocity_y = 0.0;  // unit direction (dy, dx) of the last motion
+  double velocity_x = 0.0;
+  std::uint32_t start_frame = 0;
+  double score = 0.0;
+  bool radar_supported = false;
+  ClassVotes votes;
+  RadarVelocityState radar;
+};
+
+class SortTracker final : public Tracker {
+ public:
+  SortTracker(const TrackerConfig& config, std::shared_ptr<IdCounter> ids, int class_filter)
+      : kind_(config.kind),
+        params_(config.kind == TrackerKind::kHybridSort ? config.hybridsort.base : config.ocsort),
+        rcm_(config.rcm),
+        ids_(std::move(ids)),
+        class_filter_(class_filter) {}
+
+  std::vector<TrackOutput> update(const FrameInput& input) override;
+  [[nodiscard]] std::vector<std::uint8_t> snapshot() const override;
+  [[nodiscard]] Status restore(const std::vector<std::uint8_t>& bytes) override;
+  [[nodiscard]] TrackerKind kind() const override { return kind_; }
+  [[nodiscard]] const TrackerStats& stats() const override { return stats_; }
+  [[nodiscard]] std::uint64_t last_id() const override { return ids_->last; }
+
+ private:
+  struct Det {
+    Obs obs;
+    int class_id = 0;
+    int input_index = 0;
+  };
+  // KalmanBoxTracker.update(bbox) / update(None).
+  void observe(SortTrack& t, const Det& det);
+  Obs previous_observation(const SortTrack& t) const;
+  // Pairs (det, trk) of linear_sum_assignment(cost) for a dense det x trk matrix; empty on a rejected matrix.
+  std::vector<std::pair<int, int>> assign_dense(const std::vector<double>& cost, int rows, int cols);
+  const RadarEvidence* evidence_of(const Det& d) const {
+    if (evidence_.empty()) return nullptr;
+    const RadarEvidence& ev = evidence_[static_cast<std::size_t>(d.input_index)];
+    return ev.valid ? &ev : nullptr;
+  }
+
+  TrackerKind kind_;
+  OcSortConfig params_;
+  RcmConfig rcm_;
+  std::shared_ptr<IdCounter> ids_;
+  int class_filter_;
+  std::uint32_t frame_count_ = 0;
+  std::vector<SortTrack> trackers_;
+  TrackerStats stats_;
+  geometry::LinearSumAssignmentSolver solver_;
+  geometry::Assignment assignment_;
+  LimitedAssignment limited_;
+  std::vector<RadarEvidence> evidence_;
+};
+
+Obs SortTracker::previous_observation(const SortTrack& t) const {
+  for (int i = 0; i < params_.delta_t; ++i) {
+    const int dt = params_.delta_t - i;
+    auto it = t.observations.find(t.age - dt);
+    if (it != t.observations.end()) return it->second;
+  }
+  return t.observations.empty() ? kNoObservation : t.observations.rbegin()->second;
+}
+
+void SortTracker::observe(SortTrack& t, const Det& det) {
+  const Obs& bbox = det.obs;
+  if (sum(t.last_observation) >= 0.0) {
+    Obs previous = kNoObservation;
+    bool found = false;
+    for (int i = 0; i < params_.delta_t && !found; ++i) {
+      const int dt = params_.delta_t - i;
+      auto it = t.observations.find(t.age - dt);
+      if (it != t.observations.end()) {
+        previous = it->second;
+        found = true;
+      }
+    }
+    if (!found) previous = t.last_observation;
+    const double cx1 = (previous[0] + previous[2]) / 2.0, cy1 = (previous[1] + previous[3]) / 2.0;
+    const double cx2 = (bbox[0] + bbox[2]) / 2.0, cy2 = (bbox[1] + bbox[3]) / 2.0;
+    const double norm = std::sqrt((cy2 - cy1) * (cy2 - cy1) + (cx2 - cx1) * (cx2 - cx1)) + 1e-6;
+    t.velocity_y = (cy2 - cy1) / norm;
+    t.velocity_x = (cx2 - cx1) / norm;
+    t.has_velocity = true;
+  }
+  t.last_observation = bbox;
+  t.observations[t.age] = bbox;
+  // Older ages are never looked up again (only the last delta_t ages and the newest one are).
+  while (!t.observations.empty() && t.observations.begin()->first < t.age - params_.delta_t &&
+         t.observations.size() > 1)
+    t.observations.erase(t.observations.begin());
+  t.time_since_update = 0;
+  ++t.hits;
+  ++t.hit_streak;
+  t.kf.update(sort_measurement(bbox[0], bbox[1], bbox[2], bbox[3]));
+  t.score = bbox[4];
+  t.votes.add(det.class_id, bbox[4]);
+  const RadarEvidence* ev = evidence_of(det);
+  t.radar_supported = ev != nullptr;
+  if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
+}
+
+std::vector<std::pair<int, int>> SortTracker::assign_dense(const std::vector<double>& cost, int rows,
+                                                           int cols) {
+  std::vector<std::pair<int, int>> pairs;
+  if (!solver_.solve(cost.data(), rows, cols, false, assignment_).is_ok()) return pairs;
+  for (std::size_t k = 0; k < assignment_.row_indices.size(); ++k)
+    pairs.emplace_back(assignment_.row_indices[k], assignment_.col_indices[k]);
+  return pairs;
+}
+
+// np.setdiff1d(a, b): sorted unique values of a not in b.
+std::vector<int> setdiff(std::vector<int> a, const std::vector<int>& b) {
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  std::vector<int> out;
+  for (int v : a)
+    if (std::find(b.begin(), b.end(), v) == b.end()) out.push_back(v);
+  return out;
+}
+
+bool any_nan_or_max_above(const std::vector<double>& m, double thresh) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (double v : m) {
+    if (std::isnan(v)) return false;  // numpy's max is NaN, and NaN > thresh is false
+    best = std::max(best, v);
+  }
+  return best > thresh;
+}
+
+std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
+  ++stats_.frames;
+  if (input.frame > frame_count_) {
+    frame_count_ = input.frame;
+  } else {
+    ++stats_.out_of_order_frames;
+    ++frame_count_;
+  }
+  const bool use_radar = input.radar_available && rcm_.enabled;
+  evidence_.clear();
+  if (use_radar) {
+    std::vector<BoxTlwh> boxes;
+    for (const auto& d : input.detections)
+      boxes.push_back(d.box);
+    evidence_ = associate_radar_evidence(boxes, input.clusters, rcm_);
+  }
+  std::vector<Det> dets;
+  std::vector<Det> dets_second;
+  for (std::size_t k = 0; k < input.detections.size(); ++k) {
+    const Detection& in = input.detections[k];
+    if (count_invalid(in) != 0U) {
+      ++stats_.invalid_detections;
+      continue;
+    }
+    if (class_filter_ != kAllClasses && (in.class_id < 0 ? -1 : in.class_id) != class_filter_) continue;
+    const geometry::BoxTlbr c = geometry::to_tlbr(in.box);
+    Det d{{c.x1, c.y1, c.x2, c.y2, in.score}, in.class_id, static_cast<int>(k)};
+    if (in.score > params_.det_thresh) {
+      dets.push_back(d);
+    } else if (in.score > params_.low_thresh && in.score < params_.det_thresh) {
+      dets_second.push_back(d);
+    }
+  }
+
+  // Predict; trackers whose prediction is not finite are dropped, as the reference drops NaN rows.
+  std::vector<geometry::BoxTlbr> trks;
+  {
+    std::vector<SortTrack> kept;
+    kept.reserve(trackers_.size());
+    for (SortTrack& t : trackers_) {
+      if (t.kf.x()(kSortVarea) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kSortVarea) *= 0.0;
+      t.kf.predict();
+      ++t.age;
+      if (t.time_since_update > 0) t.hit_streak = 0;
+      ++t.time_since_update;
+      geometry::BoxTlbr b;
+      sort_state_to_corners(t.kf.x(), b.x1, b.y1, b.x2, b.y2);
+      if (std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)) {
+        kept.push_back(std::move(t));
+        trks.push_back(b);
+      }
+    }
+    trackers_ = std::move(kept);
+  }
+  const int n_trk = static_cast<int>(trackers_.size());
+  const int n_det = static_cast<int>(dets.size());
+
+  // First association: IoU + velocity direction consistency.
+  std::vector<std::pair<int, int>> matches;
+  std::vector<int> unmatched_dets;
+  std::vector<int> unmatched_trks;
+  if (n_trk == 0) {
+    for (int d = 0; d < n_det; ++d)
+      unmatched_dets.push_back(d);
+  } else {
+    std::vector<double> iou(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
+    std::vector<double> cost(iou.size());
+    for (int t = 0; t < n_trk; ++t) {
+      const SortTrack& trk = trackers_[static_cast<std::size_t>(t)];
+      const Obs prev = previous_observation(trk);
+      const double valid = prev[4] < 0.0 ? 0.0 : 1.0;
+      const double pcx = (prev[0] + prev[2]) / 2.0, pcy = (prev[1] + prev[3]) / 2.0;
+      const double vy = trk.has_velocity ? trk.velocity_y : 0.0;
+      const double vx = trk.has_velocity ? trk.velocity_x : 0.0;
+      for (int d = 0; d < n_det; ++d) {
+        const Obs& o = dets[static_cast<std::size_t>(d)].obs;
+        const double dx = (o[0] + o[2]) / 2.0 - pcx;
+        const double dy = (o[1] + o[3]) / 2.0 - pcy;
+        const double norm = std::sqrt(dx * dx + dy * dy) + 1e-6;
+        const double cosine = std::clamp(vx * (dx / norm) + vy * (dy / norm), -1.0, 1.0);
+        const double diff_angle = (kPi / 2.0 - std::abs(std::acos(cosine))) / kPi;
+        const double angle_cost = ((valid * diff_angle) * params_.inertia) * o[4];
+        const auto k =
+            static_cast<std::size_t>(d) * static_cast<std::size_t>(n_trk) + static_cast<std::size_t>(t);
+        iou[k] = geometry::iou_plain(corners(o), trks[static_cast<std::size_t>(t)]);
+        cost[k] = -(iou[k] + angle_cost);
+      }
+    }
+    std::vector<std::pair<int, int>> matched;
+    if (n_det > 0) {
+      std::vector<int> row_sum(static_cast<std::size_t>(n_det), 0);
+      std::vector<int> col_sum(static_cast<std::size_t>(n_trk), 0);
+      for (int d = 0; d < n_det; ++d)
+        for (int t = 0; t < n_trk; ++t)
+          if (iou[static_cast<std::size_t>(d * n_trk + t)] > params_.iou_thresh) {
+            ++row_sum[static_cast<std::size_t>(d)];
+            ++col_sum[static_cast<std::size_t>(t)];
+          }
+      const bool one_to_one = *std::max_element(row_sum.begin(), row_sum.end()) == 1 &&
+                              *std::max_element(col_sum.begin(), col_sum.end()) == 1;
+      if (one_to_one) {
+        for (int d = 0; d < n_det; ++d)
+          for (int t = 0; t < n_trk; ++t)
+            if (iou[static_cast<std::size_t>(d * n_trk + t)] > params_.iou_thresh) matched.emplace_back(d, t);
+      } else {
+        matched = assign_dense(cost, n_det, n_trk);
+      }
+    }
+    if (matched.empty()) {
+      for (int d = 0; d < n_det; ++d)
+        unmatched_dets.push_back(d);
+      for (int t = 0; t < n_trk; ++t)
+        unmatched_trks.push_back(t);
+    } else {
+      std::vector<int> md, mt;
+      for (const auto& [d, t] : matched) {
+        md.push_back(d);
+        mt.push_back(t);
+      }
+      std::vector<int> all_d(static_cast<std::size_t>(n_det)), all_t(static_cast<std::size_t>(n_trk));
+      for (int d = 0; d < n_det; ++d)
+        all_d[static_cast<std::size_t>(d)] = d;
+      for (int t = 0; t < n_trk; ++t)
+        all_t[static_cast<std::size_t>(t)] = t;
+      unmatched_dets = setdiff(all_d, md);
+      unmatched_trks = setdiff(all_t, mt);
+      for (const auto& [d, t] : matched) {
+        if (iou[static_cast<std::size_t>(d * n_trk + t)] < params_.iou_thresh) {
+          unmatched_dets.push_back(d);
+          unmatched_trks.push_back(t);
+        } else {
+          matches.emplace_back(d, t);
+        }
+      }
+    }
+  }
+  for (const auto& [d, t] : matches)
+    observe(trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
+
+  // BYTE: unmatched trackers (predicted boxes) vs low detections; RCM replaces its cost when enabled.
+  if (params_.use_byte && !dets_second.empty() && !unmatched_trks.empty()) {
+    const int nr = static_cast<int>(dets_second.size());
+    const int nc = static_cast<int>(unmatched_trks.size());
+    std::vector<double> iou_left(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+    for (int d = 0; d < nr; ++d)
+      for (int k = 0; k < nc; ++k)
+        iou_left[static_cast<std::size_t>(d * nc + k)] =
+            geometry::iou_plain(corners(dets_second[static_cast<std::size_t>(d)].obs),
+                                trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])]);
+    std::vector<int> removed;
+    if (rcm_.enabled) {
+      std::vector<CostEntry> entries;
+      for (int d = 0; d < nr; ++d)
+        for (int k = 0; k < nc; ++k) {
+          const double iou_v = iou_left[static_cast<std::size_t>(d * nc + k)];
+          if (!(iou_v > 0.0)) continue;
+          const Det& det = dets_second[static_cast<std::size_t>(d)];
+          const RadarEvidence* ev = evidence_of(det);
+          const SortTrack& trk =
+              trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
+          const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
+                                             : rcm_.missing_radar_distance;
+          entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
+        }
+      const MatchResult r = limited_.solve(nr, nc, entries, rcm_.assignment_thresh);
+      for (const auto& [d, k] : r.matches) {
+        const int t = unmatched_trks[static_cast<std::size_t>(k)];
+        observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        removed.push_back(t);
+        ++stats_.rcm_matches;
+      }
+      unmatched_trks = setdiff(unmatched_trks, removed);
+    } else if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
+      std::vector<double> neg(iou_left.size());
+      for (std::size_t k = 0; k < iou_left.size(); ++k)
+        neg[k] = -iou_left[k];
+      for (const auto& [d, k] : assign_dense(neg, nr, nc)) {
+        const int t = unmatched_trks[static_cast<std::size_t>(k)];
+        if (iou_left[static_cast<std::size_t>(d * nc + k)] < params_.iou_thresh) continue;
+        observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        removed.push_back(t);
+      }
+      unmatched_trks = setdiff(unmatched_trks, removed);
+    }
+  }
+
+  // Observation-centric recovery: remaining high detections vs the trackers' last observations.
+  if (!unmatched_dets.empty() && !unmatched_trks.empty()) {
+    const int nr = static_cast<int>(unmatched_dets.size());
+    const int nc = static_cast<int>(unmatched_trks.size());
+    std::vector<double> iou_left(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+    for (int a = 0; a < nr; ++a)
+      for (int b = 0; b < nc; ++b)
+        iou_left[static_cast<std::size_t>(a * nc + b)] = geometry::iou_plain(
+            corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs),
+            corners(trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]
+                        .last_observation));
+    if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
+      std::vector<double> neg(iou_left.size());
+      for (std::size_t k = 0; k < iou_left.size(); ++k)
+        neg[k] = -iou_left[k];
+      std::vector<int> removed_d, removed_t;
+      for (const auto& [a, b] : assign_dense(neg, nr, nc)) {
+        if (iou_left[static_cast<std::size_t>(a * nc + b)] < params_.iou_thresh) continue;
+        const int d = unmatched_dets[static_cast<std::size_t>(a)];
+        const int t = unmatched_trks[static_cast<std::size_t>(b)];
+        observe(trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
+        removed_d.push_back(d);
+        removed_t.push_back(t);
+      }
+      unmatched_dets = setdiff(unmatched_dets, removed_d);
+      unmatched_trks = setdiff(unmatched_trks, removed_t);
+    }
+  }
+
+  for (int t : unmatched_trks) {
+    SortTrack& trk = trackers_[static_cast<std::size_t>(t)];
+    trk.kf.update_missing();
+    trk.radar_supported = false;
+  }
+
+  for (int d : unmatched_dets) {
+    const Det& det = dets[static_cast<std::size_t>(d)];
+    SortTrack t;
+    t.kf.initiate(det.obs[0], det.obs[1], det.obs[2], det.obs[3]);
+    t.id = ids_->next();
+    t.start_frame = frame_count_;
+    t.score = det.obs[4];
+    t.votes.add(det.class_id, det.obs[4]);
+    const RadarEvidence* ev = evidence_of(det);
+    t.radar_supported = ev != nullptr;
+    if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
+    ++stats_.tracks_created;
+    trackers_.push_back(std::move(t));
+  }
+
+  std::vector<TrackOutput> out;
+  for (std::size_t i = trackers_.size(); i-- > 0;) {
+    const SortTrack& trk = trackers_[i];
+    if (trk.time_since_update < 1 &&
+        (trk.hit_streak >= params_.min_hits ||
+         frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)))) {
+      geometry::BoxTlbr b;
+      if (sum(trk.last_observation) < 0.0) {
+        sort_state_to_corners(trk.kf.x(), b.x1, b.y1, b.x2, b.y2);
+      } else {
+        b = corners(trk.last_observation);
+      }
+      TrackOutput o;
+      o.id = trk.id;
+      o.class_id = class_filter_ != kAllClasses ? class_filter_ : trk.votes.best();
+      o.box = geometry::to_tlwh(b);
+      o.score = trk.score;
+      o.velocity_u_pxps = trk.kf.x()(kSortVcx) * params_.frame_rate_hz;
+      o.velocity_v_pxps = trk.kf.x()(kSortVcy) * params_.frame_rate_hz;
+      if (trk.radar.valid) {
+        o.radar_velocity_x_mps = trk.radar.velocity_mps.x();
+        o.radar_velocity_y_mps = trk.radar.velocity_mps.y();
+      }
+      o.state = TrackState::kTracked;
+      o.radar_supported = trk.radar_supported;
+      o.age_frames = static_cast<std::uint32_t>(trk.age);
+      o.hits = static_cast<std::uint32_t>(trk.hits);
+      out.push_back(o);
+    }
+    if (trk.time_since_update > params_.max_age_frames)
+      trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(i));
+  }
+  return out;
+}
+
+void write_obs(ByteWriter& w, const Obs& o) {
+  for (double v : o)
+    w.put(v);
+}
+bool read_obs(ByteReader& r, Obs& o) {
+  for (double& v : o)
+    if (!r.get(v)) return false;
+  return true;
+}
+
+std::vector<std::uint8_t> SortTracker::snapshot() const {
+  ByteWriter w;
+  w.put(kSnapshotMagic);
+  w.put(kSnapshotVersion);
+  w.put(static_cast<std::uint32_t>(kind_));
+  w.put(static_cast<std::int32_t>(class_filter_));
+  w.put(frame_count_);
+  w.put(ids_->last);
+  w.put(stats_);
+  w.put(static_cast<std::uint32_t>(trackers_.size()));
+  for (const SortTrack& t : trackers_) {
+    w.put(t.id);
+    const SortKalman7::Raw raw = t.kf.raw();
+    w.put_matrix(raw.x);
+    w.put_matrix(raw.P);
+    w.put(static_cast<std::uint8_t>(raw.observed));
+    w.put(static_cast<std::uint8_t>(raw.has_saved));
+    w.put_matrix(raw.saved_x);
+    w.put_matrix(raw.saved_P);
+    w.put_matrix(raw.last_z);
+    w.put(static_cast<std::int32_t>(raw.missing_since_obs));
+    w.put(static_cast<std::uint8_t>(raw.has_last_z));
+    w.put(static_cast<std::int32_t>(t.time_since_update));
+    w.put(static_cast<std::int32_t>(t.hits));
+    w.put(static_cast<std::int32_t>(t.hit_streak));
+    w.put(static_cast<std::int32_t>(t.age));
+    write_obs(w, t.last_observation);
+    w.put(static_cast<std::uint32_t>(t.observations.size()));
+    for (const auto& [age, o] : t.observations) {
+      w.put(static_cast<std::int32_t>(age));
+      write_obs(w, o);
+    }
+    w.put(static_cast<std::uint8_t>(t.has_velocity));
+    w.put(t.velocity_y);
+    w.put(t.velocity_x);
+    w.put(t.start_frame);
+    w.put(t.score);
+    w.put(static_cast<std::uint8_t>(t.radar_supported));
+    write_votes(w, t.votes);
+    w.put(static_cast<std::uint8_t>(t.radar.valid));
+    w.put_matrix(t.radar.velocity_mps);
+    w.put_matrix(t.radar.covariance);
+    w.put(t.radar.last_update_frame);
+    w.put(t.radar.updates);
+  }
+  return w.take();
+}
+
+Status SortTracker::restore(const std::vector<std::uint8_t>& bytes) {
+  ByteReader r(bytes);
+  std::uint32_t magic = 0, version = 0, kind = 0, frame = 0, n = 0;
+  std::int32_t class_filter = 0;
+  std::uint64_t last = 0;
+  TrackerStats stats;
+  if (!r.get(magic) || magic != kSnapshotMagic) return snapshot_error("not a tracker snapshot (bad magic)");
+  if (!r.get(version) || version != kSnapshotVersion) return snapshot_error("unsupported version");
+  if (!r.get(kind) || kind != static_cast<std::uint32_t>(kind_))
+    return snapshot_error(std::string("written by another tracker kind, this one is ") + to_string(kind_));
+  if (!r.get(class_filter) || class_filter != class_filter_)
+    return snapshot_error("class of the sub-tracker differs");
+  if (!r.get(frame) || !r.get(last) || !r.get(stats) || !r.get_count(n, 64))
+    return snapshot_error("truncated header");
+  std::vector<SortTrack> trackers;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    SortTrack t;
+    SortKalman7::Raw raw;
+    std::uint8_t observed = 0, has_saved = 0, has_last_z = 0, has_velocity = 0, supported = 0,
+                 radar_valid = 0;
+    std::int32_t missing = 0, tsu = 0, hits = 0, streak = 0, age = 0;
+    std::uint32_t n_obs = 0;
+    bool ok = r.get(t.id) && r.get_matrix(raw.x) && r.get_matrix(raw.P) && r.get(observed) &&
+              r.get(has_saved) && r.get_matrix(raw.saved_x) && r.get_matrix(raw.saved_P) &&
+              r.get_matrix(raw.last_z) && r.get(missing) && r.get(has_last_z) && r.get(tsu) && r.get(hits) &&
+              r.get(streak) && r.get(age) && read_obs(r, t.last_observation) && r.get_count(n_obs, 44);
+    for (std::uint32_t o = 0; ok && o < n_obs; ++o) {
+      std::int32_t obs_age = 0;
+      Obs obs{};
+      ok = r.get(obs_age) && read_obs(r, obs);
+      t.observations[obs_age] = obs;
+    }
+    ok = ok && r.get(has_velocity) && r.get(t.velocity_y) && r.get(t.velocity_x) && r.get(t.start_frame) &&
+         r.get(t.score) && r.get(supported) && read_votes(r, t.votes) && r.get(radar_valid) &&
+         r.get_matrix(t.radar.velocity_mps) && r.get_matrix(t.radar.covariance) &&
+         r.get(t.radar.last_update_frame) && r.get(t.radar.updates);
+    if (!ok) return snapshot_error("truncated or corrupt track");
+    if (t.id > last) return snapshot_error("track id above the id counter");
+    raw.observed = observed != 0;
+    raw.has_saved = has_saved != 0;
+    raw.has_last_z = has_last_z != 0;
+    raw.missing_since_obs = missing;
+    t.kf.set_raw(raw);
+    t.time_since_update = tsu;
+    t.hits = hits;
+    t.hit_streak = streak;
+    t.age = age;
+    t.has_velocity = has_velocity != 0;
+    t.radar_supported = supported != 0;
+    t.radar.valid = radar_valid != 0;
+    trackers.push_back(std::move(t));
+  }
+  if (!r.at_end()) return snapshot_error("trailing bytes");
+  frame_count_ = frame;
+  ids_->last = std::max(ids_->last, last);
+  stats_ = stats;
+  trackers_ = std::move(trackers);
+  return Status::ok();
+}
+
+}  // namespace
+
+std::unique_ptr<Tracker> make_sort_tracker(const TrackerConfig& config, std::shared_ptr<IdCounter> ids,
+                                           int class_filter) {
+  return std::make_unique<SortTracker>(config, std::move(ids), class_filter);
+}
+
+}  // namespace usvt::track::detail

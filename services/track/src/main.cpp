@@ -1,0 +1,205 @@
+// usvt-track: runs a tracker of usvt::track. Offline mode reads a MOT det.txt and writes MOT result rows
+// (frame,id,x,y,w,h,score,class,-1,-1); the DDS mode (detections + clusters over the bus) is a separate run
+// mode to be added beside run_offline().
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/track/tracker.hpp"
+
+namespace {
+
+struct OfflineOptions {
+  std::string det_path;
+  std::string out_path;
+  std::string tracker = "bytetrack";
+  std::string preset = "usvtrack";
+  std::string config_path;
+  std::string radar_dir;
+  std::string calib_path;
+  bool rcm = false;
+  bool per_class = false;
+  bool no_per_class = false;
+  int class_column = 0;  // 1-based field holding a class id, 0: every detection is class 0
+  double min_score = -1.0;
+};
+
+struct DetFile {
+  std::map<std::uint32_t, std::vector<usvt::Detection>> frames;
+  std::uint32_t last_frame = 0;
+  std::size_t rows = 0;
+  std::size_t skipped = 0;
+};
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::stringstream ss(line);
+  while (std::getline(ss, field, ','))
+    fields.push_back(field);
+  return fields;
+}
+
+bool parse_double(const std::string& text, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return false;
+  while (*end == ' ' || *end == '\t' || *end == '\r')
+    ++end;
+  return *end == '\0' && std::isfinite(out);
+}
+
+usvt::Expected<DetFile> read_det(const std::string& path, int class_column) {
+  std::ifstream in(path);
+  if (!in) return usvt::error(usvt::StatusCode::kNotFound, "cannot open detections '" + path + "'");
+  DetFile file;
+  std::string line;
+  std::size_t line_no = 0;
+  auto& log = usvt::log::get();
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
+      continue;
+    const std::vector<std::string> f = split_fields(line);
+    double v[7] = {};
+    bool ok = f.size() >= 7;
+    for (std::size_t k = 0; ok && k < 7; ++k)
+      ok = parse_double(f[k], v[k]);
+    double cls = 0.0;
+    if (ok && class_column > 0) {
+      ok = static_cast<std::size_t>(class_column) <= f.size() &&
+           parse_double(f[static_cast<std::size_t>(class_column - 1)], cls);
+    }
+    if (!ok || v[0] < 1.0 || v[0] != std::floor(v[0])) {
+      ++file.skipped;
+      log.warn("{}:{}: skipped detection row (need frame>=1,id,x,y,w,h,conf{} as numbers)", path, line_no,
+               class_column > 0 ? " and the class column" : "");
+      continue;
+    }
+    usvt::Detection d;
+    d.box = {v[2], v[3], v[4], v[5]};
+    d.score = v[6];
+    d.class_id = static_cast<int>(cls);
+    const auto frame = static_cast<std::uint32_t>(v[0]);
+    file.frames[frame].push_back(d);
+    file.last_frame = std::max(file.last_frame, frame);
+    ++file.rows;
+  }
+  return file;
+}
+
+int run_offline(const OfflineOptions& opt) {
+  auto& log = usvt::log::get();
+  usvt::track::TrackerConfig config;
+  if (!opt.config_path.empty()) {
+    auto reader = usvt::config::ConfigReader::from_file(opt.config_path);
+    if (!reader) {
+      log.error("{}", reader.status().to_string());
+      return 2;
+    }
+    config = usvt::track::load_tracker_config(*reader, "track");
+    if (const usvt::Status s = reader->finish(); !s.is_ok()) {
+      log.error("{}", s.to_string());
+      return 2;
+    }
+  } else {
+    const auto kind = usvt::track::tracker_kind_from_string(opt.tracker);
+    const auto preset = usvt::track::preset_from_string(opt.preset);
+    if (!kind) {
+      log.error("--tracker: unknown tracker '{}' (bytetrack, ocsort, botsort, hybridsort)", opt.tracker);
+      return 2;
+    }
+    if (!preset) {
+      log.error("--preset: unknown preset '{}' (usvtrack, reference)", opt.preset);
+      return 2;
+    }
+    config = usvt::track::make_preset(*kind, *preset);
+  }
+  if (opt.rcm) config.rcm.enabled = true;
+  if (opt.per_class) config.per_class = true;
+  if (opt.no_per_class) config.per_class = false;
+  if (!opt.radar_dir.empty()) {
+    log.error(
+        "--radar-dir: radar clusters in offline mode need usvt::cluster, which is not available in this "
+        "build");
+    return 2;
+  }
+  if (config.rcm.enabled) log.warn("--rcm without radar input: every pair uses the missing-radar distance");
+
+  auto tracker = usvt::track::make_tracker(config);
+  if (!tracker) {
+    log.error("{}", tracker.status().to_string());
+    return 2;
+  }
+  auto dets = read_det(opt.det_path, opt.class_column);
+  if (!dets) {
+    log.error("{}", dets.status().to_string());
+    return 2;
+  }
+  std::FILE* out = std::fopen(opt.out_path.c_str(), "w");
+  if (out == nullptr) {
+    log.error("cannot write '{}'", opt.out_path);
+    return 2;
+  }
+  std::size_t rows = 0;
+  for (std::uint32_t frame = 1; frame <= dets->last_frame; ++frame) {
+    usvt::track::FrameInput input;
+    input.frame = frame;
+    auto it = dets->frames.find(frame);
+    if (it != dets->frames.end()) {
+      for (const auto& d : it->second)
+        if (d.score > opt.min_score) input.detections.push_back(d);
+    }
+    for (const usvt::TrackOutput& t : (*tracker)->update(input)) {
+      std::fprintf(out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame,
+                   static_cast<unsigned long long>(t.id), t.box.left, t.box.top, t.box.width, t.box.height,
+                   t.score, t.class_id);
+      ++rows;
+    }
+  }
+  const bool write_ok = std::fclose(out) == 0;
+  if (!write_ok) {
+    log.error("error while writing '{}'", opt.out_path);
+    return 2;
+  }
+  const auto& st = (*tracker)->stats();
+  log.info(
+      "{}: {} detection rows ({} skipped), {} frames, {} track rows, {} tracks, {} invalid boxes dropped",
+      usvt::track::to_string(config.kind), dets->rows, dets->skipped, dets->last_frame, rows,
+      st.tracks_created, st.invalid_detections);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "usvt-track: multi-object tracking (ByteTrack, OC-SORT, BoT-SORT, Hybrid-SORT) with optional RCM"};
+  OfflineOptions opt;
+  std::string log_level = "info";
+  app.add_option("--det", opt.det_path, "MOT det.txt (frame,-1,x,y,w,h,conf,...)")->required();
+  app.add_option("--out", opt.out_path, "MOT result rows to write")->required();
+  app.add_option("--tracker", opt.tracker, "bytetrack | ocsort | botsort | hybridsort");
+  app.add_option("--preset", opt.preset, "usvtrack | reference");
+  app.add_option("--config", opt.config_path, "YAML with a 'track:' section (overrides --tracker/--preset)");
+  app.add_option("--radar-dir", opt.radar_dir, "directory of radar CSVs (needs usvt::cluster)");
+  app.add_option("--calib", opt.calib_path, "calibration file for --radar-dir");
+  app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
+  app.add_flag("--per-class", opt.per_class, "track each class separately");
+  app.add_flag("--no-per-class", opt.no_per_class, "track all classes together");
+  app.add_option("--class-column", opt.class_column, "1-based det.txt field holding the class id (0: none)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
+  CLI11_PARSE(app, argc, argv);
+  usvt::log::init("usvt-track", log_level);
+  return run_offline(opt);
+}
