@@ -37,7 +37,7 @@ def make_sequence(rng, frames, objects, scheme, base):
     empty_tracker = rng.random() < 0.06
     empty_gt = rng.random() < 0.04
     for obj in range(objects):
-        gid = obj + rng.randint(1, 3) * (obj + 1)
+        gid = obj * 3 + rng.randint(1, 3)
         cls = rng.choice(main_classes)
         start = rng.randint(1, frames)
         end = min(frames, start + rng.randint(0, frames))
@@ -69,7 +69,7 @@ def make_sequence(rng, frames, objects, scheme, base):
         for _ in range(rng.choice([0, 0, 0, 1, 2])):  # false positives
             tcls = -1 if scheme == 'mot17' else rng.choice(main_classes)
             tr_rows.append((f, next_tracker_id, box(rng), round(rng.random(), 3), tcls))
-            next_tracker_id += rng.choice([0, 1]) if False else 1
+            next_tracker_id += 1
     rng.shuffle(gt_rows)
     gt_rows.sort(key=lambda r: r[0] if rng.random() < 0.9 else 0)
     tr_rows.sort(key=lambda r: r[0])

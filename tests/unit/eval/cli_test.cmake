@@ -1,0 +1,38 @@
+# Runs usvt-eval on a fixture and checks its outputs; also checks that bad input fails with file:line.
+file(REMOVE_RECURSE "${OUT}")
+file(MAKE_DIRECTORY "${OUT}")
+execute_process(COMMAND "${EVAL}" track --gt "${DATA}/usvtrack_one_based/gt" --tracker "${DATA}/usvtrack_one_based/tracker"
+                        --json "${OUT}/r.json" --csv "${OUT}/r.csv"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE table ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "usvt-eval failed (${rc}): ${err}")
+endif()
+foreach(word "class ship" "cls_comb_det_av" "COMBINED_SEQ" "HOTA")
+  string(FIND "${table}" "${word}" pos)
+  if(pos EQUAL -1)
+    message(FATAL_ERROR "table lacks '${word}':\n${table}")
+  endif()
+endforeach()
+file(READ "${OUT}/r.json" json)
+string(FIND "${json}" "\"cls_comb_cls_av\"" pos)
+if(pos EQUAL -1)
+  message(FATAL_ERROR "JSON lacks cls_comb_cls_av")
+endif()
+file(STRINGS "${OUT}/r.csv" rows)
+list(LENGTH rows n)
+if(NOT n EQUAL 15)  # header + 3 classes x (3 sequences + COMBINED_SEQ) + 2 class combinations
+  message(FATAL_ERROR "CSV has ${n} lines, expected 15")
+endif()
+# Bad input: a frame beyond seqLength in a copy of the gt.
+file(COPY "${DATA}/mot17_preprocessed/gt" DESTINATION "${OUT}/bad")
+file(APPEND "${OUT}/bad/gt/seq00/gt/gt.txt" "9999,1,0,0,10,10,1,1,1\n")
+execute_process(COMMAND "${EVAL}" track --gt "${OUT}/bad/gt" --tracker "${DATA}/mot17_preprocessed/tracker"
+                        --benchmark mot17 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "usvt-eval accepted a frame beyond seqLength")
+endif()
+string(FIND "${err}" "gt.txt:" pos)
+string(FIND "${err}" "beyond seqLength" pos2)
+if(pos EQUAL -1 OR pos2 EQUAL -1)
+  message(FATAL_ERROR "error message lacks file:line: ${err}")
+endif()

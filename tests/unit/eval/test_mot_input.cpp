@@ -1,0 +1,99 @@
+// Bad input gives a clear error naming file and line; good variants parse.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "usvt/eval/mot_input.hpp"
+
+namespace {
+
+using usvt::eval::MotFileKind;
+using usvt::eval::parse_mot_file;
+
+std::string error_of(const std::string& text, MotFileKind kind = MotFileKind::kGroundTruth, int frames = 5) {
+  auto result = parse_mot_file(text, "seq/gt.txt", frames, kind);
+  REQUIRE_FALSE(result.has_value());
+  CHECK(result.status().code() == usvt::StatusCode::kParseError);
+  return result.status().message();
+}
+
+}  // namespace
+
+TEST_CASE("a malformed number names its file and line", "[eval][input]") {
+  CHECK_THAT(error_of("1,1,0,0,10,10,1,1,1\n2,1,0,x,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:2:"));
+  CHECK_THAT(error_of("1,1,0,0,10,nan,1,1,1\n"), Catch::Contains("not a finite number"));
+}
+
+TEST_CASE("too few fields is an error", "[eval][input]") {
+  CHECK_THAT(error_of("1,1,0,0,10,10,1\n"), Catch::Contains("need at least 8"));
+  CHECK_THAT(error_of("1,1,0,0,10\n", MotFileKind::kTracker), Catch::Contains("need at least 6"));
+}
+
+TEST_CASE("an id given twice in one frame is an error at its second line", "[eval][input]") {
+  const std::string message = error_of("1,4,0,0,10,10,1,1,1\n2,4,0,0,10,10,1,1,1\n2,4,5,5,10,10,1,1,1\n");
+  CHECK_THAT(message, Catch::StartsWith("seq/gt.txt:3:") && Catch::Contains("first at line 2"));
+}
+
+TEST_CASE("frames outside 1..seqLength or not written as plain integers are errors", "[eval][input]") {
+  CHECK_THAT(error_of("6,1,0,0,10,10,1,1,1\n"), Catch::Contains("beyond seqLength 5"));
+  CHECK_THAT(error_of("0,1,0,0,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:1:"));
+  CHECK_THAT(error_of("01,1,0,0,10,10,1,1,1\n"), Catch::Contains("leading zeros"));
+  CHECK_THAT(error_of("1.0,1,0,0,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:1:"));
+}
+
+TEST_CASE("negative ids are rejected except in detection files", "[eval][input]") {
+  CHECK_THAT(error_of("1,-1,0,0,10,10,0.5\n", MotFileKind::kTracker), Catch::Contains("negative id"));
+  auto det = parse_mot_file("1,-1,0,0,10,10,0.5\n1,-1,5,5,10,10,0.4\n", "d.txt", 1, MotFileKind::kDetection);
+  REQUIRE(det.has_value());
+  CHECK(det->frames[0].ids.size() == 2);
+}
+
+TEST_CASE("spaces, CRLF, blank lines, trailing commas and whitespace separators are accepted",
+          "[eval][input]") {
+  auto file = parse_mot_file("1, 3, 0, 0, 10, 10, 1, 1, 1,\r\n\r\n2 3 1 1 10 10 1 2 0.5\n", "seq/gt.txt", 2,
+                             MotFileKind::kGroundTruth);
+  REQUIRE(file.has_value());
+  CHECK(file->rows == 2);
+  CHECK(file->frames[1].classes[0] == 2);
+  CHECK(file->frames[1].lines[0] == 3);
+  CHECK(file->has_class_column);
+}
+
+TEST_CASE("ids, active flags and classes truncate like numpy's astype(int)", "[eval][input]") {
+  auto file = parse_mot_file("1,3.7,0,0,10,10,0.5,1.9,1\n", "g", 1, MotFileKind::kGroundTruth);
+  REQUIRE(file.has_value());
+  CHECK(file->frames[0].ids[0] == 3);
+  CHECK(file->frames[0].zero_marked[0] == 0);
+  CHECK(file->frames[0].classes[0] == 1);
+}
+
+TEST_CASE("tracker files without a class column get class 1", "[eval][input]") {
+  auto file = parse_mot_file("1,3,0,0,10,10,0.7\n", "t", 1, MotFileKind::kTracker);
+  REQUIRE(file.has_value());
+  CHECK(file->frames[0].classes[0] == 1);
+  CHECK_FALSE(file->has_class_column);
+  CHECK(file->frames[0].confidences[0] == 0.7);
+}
+
+TEST_CASE("seqLength is read from the Sequence section, case-insensitively", "[eval][input]") {
+  auto length = usvt::eval::parse_seq_length("[Sequence]\nname=a\nSEQLENGTH = 42\n", "a/seqinfo.ini");
+  REQUIRE(length.has_value());
+  CHECK(*length == 42);
+  auto missing = usvt::eval::parse_seq_length("[Other]\nseqLength=3\n", "b/seqinfo.ini");
+  REQUIRE_FALSE(missing.has_value());
+  CHECK_THAT(missing.status().message(), Catch::Contains("b/seqinfo.ini"));
+  auto bad = usvt::eval::parse_seq_length("[Sequence]\nseqLength=ten\n", "c/seqinfo.ini");
+  REQUIRE_FALSE(bad.has_value());
+  CHECK_THAT(bad.status().message(), Catch::StartsWith("c/seqinfo.ini:2:"));
+}
+
+TEST_CASE("sequence discovery finds the USVTrack layout and reports missing tracker files", "[eval][input]") {
+  const std::string data = std::string(USVT_SOURCE_DIR) + "/tests/unit/eval/data/mot17_preprocessed";
+  auto found = usvt::eval::discover_sequences(data + "/gt", data + "/tracker");
+  REQUIRE(found.has_value());
+  CHECK(found->size() == 3);
+  CHECK(found->front().name == "seq00");
+  auto missing = usvt::eval::discover_sequences(data + "/gt", data + "/gt");
+  REQUIRE_FALSE(missing.has_value());
+  CHECK_THAT(missing.status().message(), Catch::Contains("tracker file not found for sequence seq00"));
+}
