@@ -1,1 +1,24 @@
-# libFuzzer targets (USVT_BUILD_FUZZERS=ON with clang)
+# libFuzzer targets (USVT_BUILD_FUZZERS=ON with clang). Not run by ctest: see docs/dataset.md for the commands.
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DUSVT_BUILD_FUZZERS=ON -DUSVT_BUILD_TESTS=ON
+#   cmake --build build-fuzz --target usvt_fuzzers
+if(USVT_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(WARNING "USVT_BUILD_FUZZERS needs clang (libFuzzer); fuzz targets skipped with ${CMAKE_CXX_COMPILER_ID}")
+  else()
+    add_custom_target(usvt_fuzzers)
+    # usvt_add_fuzzer(<name> <source>): one libFuzzer executable linked with the instrumented usvt::dataset.
+    function(usvt_add_fuzzer name source)
+      add_executable(${name} ${source})
+      target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
+                             -fno-sanitize-recover=undefined)
+      target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+      target_link_libraries(${name} PRIVATE usvt::dataset usvt::warnings)
+      add_dependencies(usvt_fuzzers ${name})
+    endfunction()
+    usvt_add_fuzzer(usvt_fuzz_radar_csv radar_csv_fuzz.cpp)
+    usvt_add_fuzzer(usvt_fuzz_mot mot_fuzz.cpp)
+    usvt_add_fuzzer(usvt_fuzz_seqinfo seqinfo_fuzz.cpp)
+    usvt_add_fuzzer(usvt_fuzz_calibration calibration_fuzz.cpp)
+    usvt_add_fuzzer(usvt_fuzz_nav_csv nav_csv_fuzz.cpp)
+  endif()
+endif()

@@ -196,14 +196,43 @@ Status read_unsigned(const YAML::Node& map, const char* key, const std::string& 
   return Status::ok();
 }
 
+// yaml-cpp recurses once per nesting level and can exhaust the stack on hostile input. A calibration file is
+// a flat map of scalars and number lists, so refuse anything nested deeper than that before handing it to
+// yaml-cpp.
+Status check_nesting(std::string_view text, const std::string& source) {
+  constexpr int kMaxFlowDepth = 8;
+  constexpr std::size_t kMaxBlockColumn = 64;
+  int depth = 0;
+  detail::LineCursor cursor(text);
+  std::string_view line;
+  while (cursor.next(line)) {
+    std::size_t column = 0;
+    while (column < line.size() && (line[column] == ' ' || line[column] == '-' || line[column] == '\t'))
+      ++column;
+    if (column < line.size() && column > kMaxBlockColumn) {
+      return bad(source, cursor.line_number(), "nesting too deep for a calibration file");
+    }
+    for (const char c : line) {
+      if (c == '[' || c == '{') ++depth;
+      if (c == ']' || c == '}') --depth;
+      if (depth > kMaxFlowDepth)
+        return bad(source, cursor.line_number(), "nesting too deep for a calibration file");
+    }
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Expected<Calibration> parse_calibration_yaml(std::string_view text, const std::string& source) {
+  USVT_RETURN_IF_ERROR(check_nesting(text, source));
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
     return bad(source, static_cast<std::size_t>(e.mark.line + 1), "YAML: " + e.msg);
+  } catch (const std::exception& e) {
+    return error(StatusCode::kParseError, source + ": YAML: " + e.what());
   }
   if (!root.IsMap())
     return error(StatusCode::kParseError, source + ": expected a YAML map of calibration keys");
@@ -240,6 +269,8 @@ Expected<Calibration> parse_calibration_yaml(std::string_view text, const std::s
     }
   } catch (const YAML::Exception& e) {
     return bad(source, static_cast<std::size_t>(e.mark.line + 1), "YAML: " + e.msg);
+  } catch (const std::exception& e) {
+    return error(StatusCode::kParseError, source + ": YAML: " + e.what());
   }
   return calib;
 }

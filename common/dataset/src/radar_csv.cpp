@@ -12,53 +12,55 @@ namespace usvt::dataset {
 TimestampParse parse_timestamp_ns(std::string_view field) {
   TimestampParse result;
   if (field.empty()) return result;
+  constexpr std::uint64_t kMaxNs = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+  constexpr std::uint64_t kNsPerS = 1'000'000'000;
   std::size_t i = 0;
   const bool negative = field[0] == '-';
   if (field[0] == '-' || field[0] == '+') ++i;
-  std::int64_t whole = 0;
+  std::uint64_t whole = 0;
   std::size_t whole_digits = 0;
   while (i < field.size() && field[i] >= '0' && field[i] <= '9') {
     if (whole_digits >= 19) return result;  // beyond int64
-    whole = whole * 10 + (field[i] - '0');
+    whole = whole * 10U + static_cast<std::uint64_t>(field[i] - '0');
     ++whole_digits;
     ++i;
   }
-  constexpr std::int64_t kNsPerS = 1'000'000'000;
+  const auto finish = [&](std::uint64_t ns) {
+    result.ok = true;
+    result.ns = negative ? -static_cast<std::int64_t>(ns) : static_cast<std::int64_t>(ns);
+    return result;
+  };
   if (i == field.size()) {
     if (whole_digits == 0) return result;
     // Integer: the magnitude decides the unit.
-    std::int64_t ns = 0;
-    if (whole < 10'000'000'000LL) {
-      ns = whole * kNsPerS;
-    } else if (whole < 10'000'000'000'000LL) {
-      ns = whole * 1'000'000;
-    } else if (whole < 10'000'000'000'000'000LL) {
-      ns = whole * 1'000;
-    } else {
-      ns = whole;
+    std::uint64_t per_unit = 1;
+    if (whole < 10'000'000'000ULL) {
+      per_unit = kNsPerS;
+    } else if (whole < 10'000'000'000'000ULL) {
+      per_unit = 1'000'000;
+    } else if (whole < 10'000'000'000'000'000ULL) {
+      per_unit = 1'000;
     }
-    result.ok = true;
-    result.ns = negative ? -ns : ns;
-    return result;
+    if (whole > kMaxNs / per_unit) return result;
+    return finish(whole * per_unit);
   }
   if (field[i] == '.') {
     ++i;
-    std::int64_t fraction = 0;
+    std::uint64_t fraction = 0;
     std::size_t fraction_digits = 0;
     while (i < field.size() && field[i] >= '0' && field[i] <= '9') {
       if (fraction_digits < 9) {
-        fraction = fraction * 10 + (field[i] - '0');
+        fraction = fraction * 10U + static_cast<std::uint64_t>(field[i] - '0');
         ++fraction_digits;
       }
       ++i;
     }
-    if (i == field.size() && whole_digits + fraction_digits > 0 && whole < 9'000'000'000LL) {
+    if (i == field.size()) {
+      if (whole_digits + fraction_digits == 0) return result;
       for (std::size_t d = fraction_digits; d < 9; ++d)
-        fraction *= 10;
-      const std::int64_t ns = whole * kNsPerS + fraction;
-      result.ok = true;
-      result.ns = negative ? -ns : ns;
-      return result;
+        fraction *= 10U;
+      if (whole > (kMaxNs - fraction) / kNsPerS) return result;
+      return finish(whole * kNsPerS + fraction);
     }
   }
   // Anything else (exponent notation): through a double, seconds.
