@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unordered_map>
+#include <utility>
 
 namespace usvt::eval {
 namespace {
@@ -93,7 +93,6 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
   file.frames.resize(static_cast<std::size_t>(seq_length));
   file.has_class_column = true;
   std::vector<std::string_view> fields;
-  std::vector<std::unordered_map<int, int>> first_line_of_id(static_cast<std::size_t>(seq_length));
   std::size_t line_number = 0;
   std::size_t pos = 0;
   while (pos <= text.size()) {
@@ -146,14 +145,6 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
       }
     }
     MotFrame& f = file.frames[static_cast<std::size_t>(frame - 1)];
-    auto [it, inserted] = check_ids ? first_line_of_id[static_cast<std::size_t>(frame - 1)].emplace(
-                                          id, static_cast<int>(line_number))
-                                    : std::make_pair(first_line_of_id[0].end(), true);
-    if (!inserted) {
-      return line_error(source, line_number,
-                        "id " + std::to_string(id) + " appears twice in frame " + std::to_string(frame) +
-                            " (first at line " + std::to_string(it->second) + ")");
-    }
     int cls = 1;
     if (fields.size() >= 8) {
       if (!parse_truncated_int(fields[7], cls)) {
@@ -182,6 +173,26 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
     if (end == text.size()) break;
   }
   if (file.rows == 0) file.has_class_column = false;
+  if (kind != MotFileKind::kDetection) {
+    // An id twice in one frame: reported at its second line.
+    std::vector<std::pair<int, int>> id_lines;
+    for (std::size_t t = 0; t < file.frames.size(); ++t) {
+      const MotFrame& f = file.frames[t];
+      if (f.ids.size() < 2) continue;
+      id_lines.clear();
+      for (std::size_t k = 0; k < f.ids.size(); ++k)
+        id_lines.emplace_back(f.ids[k], f.lines[k]);
+      std::sort(id_lines.begin(), id_lines.end());
+      for (std::size_t k = 1; k < id_lines.size(); ++k) {
+        if (id_lines[k].first == id_lines[k - 1].first) {
+          return line_error(source, static_cast<std::size_t>(id_lines[k].second),
+                            "id " + std::to_string(id_lines[k].first) + " appears twice in frame " +
+                                std::to_string(t + 1) + " (first at line " +
+                                std::to_string(id_lines[k - 1].second) + ")");
+        }
+      }
+    }
+  }
   return file;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
+#include <utility>
 
 namespace usvt::eval {
 namespace {
@@ -36,6 +38,37 @@ double numpy_pairwise_sum(const double* a, std::size_t n) {
   std::size_t half = n / 2;
   half -= half % 8;
   return numpy_pairwise_sum(a, half) + numpy_pairwise_sum(a + half, n - half);
+}
+
+// numpy_pairwise_sum of a length-n array that is zero except at `entries` (position relative to `start`,
+// value), sorted by position. Adding zeros is exact, so skipping them gives the same bits as the dense sum.
+using SparseEntry = std::pair<std::size_t, double>;
+double sparse_pairwise_sum(const SparseEntry* e, std::size_t count, std::size_t start, std::size_t n) {
+  if (count == 0) return 0.0;
+  if (n < 8) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < count; ++k)
+      sum += e[k].second;
+    return sum;
+  }
+  if (n <= 128) {
+    double r[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    const std::size_t blocked = n - (n % 8);
+    std::size_t k = 0;
+    for (; k < count && e[k].first - start < blocked; ++k)
+      r[(e[k].first - start) % 8] += e[k].second;
+    double sum = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; k < count; ++k)
+      sum += e[k].second;
+    return sum;
+  }
+  std::size_t half = n / 2;
+  half -= half % 8;
+  std::size_t split = 0;
+  while (split < count && e[split].first < start + half)
+    ++split;
+  return sparse_pairwise_sum(e, split, start, half) +
+         sparse_pairwise_sum(e + split, count - split, start + half, n - half);
 }
 
 std::size_t idx(std::size_t row, std::size_t col, std::size_t cols) {
@@ -150,10 +183,18 @@ ClassScheme usvtrack_scheme(int first_id, bool class_agnostic) {
 }
 
 std::vector<double> box_iou_matrix(const std::vector<BoxTlwh>& gt, const std::vector<BoxTlwh>& tracker) {
+  std::vector<double> iou;
+  std::vector<double> area2;
+  box_iou_matrix(gt, tracker, iou, area2);
+  return iou;
+}
+
+void box_iou_matrix(const std::vector<BoxTlwh>& gt, const std::vector<BoxTlwh>& tracker,
+                    std::vector<double>& iou, std::vector<double>& area2) {
   const std::size_t g = gt.size();
   const std::size_t t = tracker.size();
-  std::vector<double> iou(g * t);
-  std::vector<double> area2(t);
+  iou.resize(g * t);
+  area2.resize(t);
   for (std::size_t j = 0; j < t; ++j) {
     const BoxTlwh& b = tracker[j];
     area2[j] = ((b.left + b.width) - b.left) * ((b.top + b.height) - b.top);
@@ -176,7 +217,6 @@ std::vector<double> box_iou_matrix(const std::vector<BoxTlwh>& gt, const std::ve
       iou[idx(i, j, t)] = intersection / uni;
     }
   }
-  return iou;
 }
 
 Expected<PreparedSequence> prepare_sequence(const SequenceInput& input, const ClassScheme& scheme,
@@ -199,6 +239,8 @@ Expected<PreparedSequence> prepare_sequence(const SequenceInput& input, const Cl
   std::vector<char> remove_tracker;
   std::vector<std::size_t> kept_gt;
   std::vector<std::size_t> kept_tracker;
+  std::vector<double> similarity;
+  std::vector<double> area_buffer;
   for (std::size_t t = 0; t < num_frames; ++t) {
     const MotFrame& gt = input.gt.frames[t];
     const MotFrame& tr = input.tracker.frames[t];
@@ -214,7 +256,7 @@ Expected<PreparedSequence> prepare_sequence(const SequenceInput& input, const Cl
                          " in MOT-challenge mode, which evaluates pedestrians (1) only");
       }
     }
-    const std::vector<double> similarity = box_iou_matrix(gt.boxes, tr.boxes);
+    box_iou_matrix(gt.boxes, tr.boxes, similarity, area_buffer);
     remove_tracker.assign(n, 0);
     if (options.preprocessing && g > 0 && n > 0) {
       for (std::size_t i = 0; i < g; ++i) {
@@ -345,7 +387,11 @@ HotaResult evaluate_hota(const PreparedSequence& seq, geometry::LinearSumAssignm
       alignment[idx(i, j, T)] = p / (gt_count[i] + tr_count[j] - p);
     }
   }
-  std::vector<double> matches(static_cast<std::size_t>(kNumAlphas) * G * T, 0.0);
+  // Match counts per alpha, kept only for (gt id, tracker id) pairs that matched at some alpha: a pair
+  // matched at alpha k also matched at every lower alpha, so the pairs of alpha 0 are all there are.
+  std::unordered_map<std::size_t, std::size_t> slot_of_pair;
+  std::vector<std::size_t> pair_of_slot;
+  std::vector<AlphaArray> slot_counts;
   const AlphaArray alphas = hota_alphas();
   std::vector<double> score;
   std::vector<double> negated;
@@ -376,7 +422,6 @@ HotaResult evaluate_hota(const PreparedSequence& seq, geometry::LinearSumAssignm
       const double threshold = alphas[static_cast<std::size_t>(a)] - kEps;
       double num_matches = 0;
       double loc_sum = 0.0;
-      double* match_counts = &matches[static_cast<std::size_t>(a) * G * T];
       for (std::size_t k = 0; k < assignment.row_indices.size(); ++k) {
         const auto r = static_cast<std::size_t>(assignment.row_indices[k]);
         const auto c = static_cast<std::size_t>(assignment.col_indices[k]);
@@ -384,8 +429,15 @@ HotaResult evaluate_hota(const PreparedSequence& seq, geometry::LinearSumAssignm
         if (s >= threshold) {
           num_matches += 1;
           loc_sum += s;
-          match_counts[idx(static_cast<std::size_t>(f.gt_ids[r]), static_cast<std::size_t>(f.tracker_ids[c]),
-                           T)] += 1.0;
+          const std::size_t pair =
+              idx(static_cast<std::size_t>(f.gt_ids[r]), static_cast<std::size_t>(f.tracker_ids[c]), T);
+          auto [it, inserted] = slot_of_pair.emplace(pair, pair_of_slot.size());
+          if (inserted) {
+            pair_of_slot.push_back(pair);
+            slot_counts.emplace_back();
+            slot_counts.back().fill(0.0);
+          }
+          slot_counts[it->second][static_cast<std::size_t>(a)] += 1.0;
         }
       }
       res.tp[a] += num_matches;
@@ -394,31 +446,30 @@ HotaResult evaluate_hota(const PreparedSequence& seq, geometry::LinearSumAssignm
       if (num_matches > 0) res.loc_a[a] += loc_sum;
     }
   }
-  std::vector<double> weighted(G * T);
+  // AssA/AssRe/AssPr: np.sum over the dense G x T products, summed in numpy's pairwise order.
+  std::vector<std::size_t> order(pair_of_slot.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t x, std::size_t y) { return pair_of_slot[x] < pair_of_slot[y]; });
+  std::vector<SparseEntry> ass_a_terms, ass_re_terms, ass_pr_terms;
   for (int a = 0; a < kNumAlphas; ++a) {
-    const double* mc = &matches[static_cast<std::size_t>(a) * G * T];
+    ass_a_terms.clear();
+    ass_re_terms.clear();
+    ass_pr_terms.clear();
+    for (std::size_t slot : order) {
+      const double m = slot_counts[slot][static_cast<std::size_t>(a)];
+      if (m == 0.0) continue;
+      const std::size_t pair = pair_of_slot[slot];
+      const std::size_t i = pair / T;
+      const std::size_t j = pair % T;
+      ass_a_terms.emplace_back(pair, m * (m / std::max(1.0, gt_count[i] + tr_count[j] - m)));
+      ass_re_terms.emplace_back(pair, m * (m / std::max(1.0, gt_count[i])));
+      ass_pr_terms.emplace_back(pair, m * (m / std::max(1.0, tr_count[j])));
+    }
     const double tp_div = std::max(1.0, res.tp[a]);
-    for (std::size_t i = 0; i < G; ++i) {
-      for (std::size_t j = 0; j < T; ++j) {
-        const double m = mc[idx(i, j, T)];
-        weighted[idx(i, j, T)] = m * (m / std::max(1.0, gt_count[i] + tr_count[j] - m));
-      }
-    }
-    res.ass_a[a] = numpy_pairwise_sum(weighted.data(), G * T) / tp_div;
-    for (std::size_t i = 0; i < G; ++i) {
-      for (std::size_t j = 0; j < T; ++j) {
-        const double m = mc[idx(i, j, T)];
-        weighted[idx(i, j, T)] = m * (m / std::max(1.0, gt_count[i]));
-      }
-    }
-    res.ass_re[a] = numpy_pairwise_sum(weighted.data(), G * T) / tp_div;
-    for (std::size_t i = 0; i < G; ++i) {
-      for (std::size_t j = 0; j < T; ++j) {
-        const double m = mc[idx(i, j, T)];
-        weighted[idx(i, j, T)] = m * (m / std::max(1.0, tr_count[j]));
-      }
-    }
-    res.ass_pr[a] = numpy_pairwise_sum(weighted.data(), G * T) / tp_div;
+    res.ass_a[a] = sparse_pairwise_sum(ass_a_terms.data(), ass_a_terms.size(), 0, G * T) / tp_div;
+    res.ass_re[a] = sparse_pairwise_sum(ass_re_terms.data(), ass_re_terms.size(), 0, G * T) / tp_div;
+    res.ass_pr[a] = sparse_pairwise_sum(ass_pr_terms.data(), ass_pr_terms.size(), 0, G * T) / tp_div;
   }
   for (int a = 0; a < kNumAlphas; ++a)
     res.loc_a[a] = std::max(1e-10, res.loc_a[a]) / std::max(1e-10, res.tp[a]);

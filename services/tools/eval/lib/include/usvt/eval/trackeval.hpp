@@ -50,6 +50,9 @@ struct EvalOptions {
 
 // Box IoU of every gt (rows) with every tracker box (cols), row-major, with TrackEval's float operations.
 std::vector<double> box_iou_matrix(const std::vector<BoxTlwh>& gt, const std::vector<BoxTlwh>& tracker);
+// Same, into reused buffers (`area_buffer` is scratch).
+void box_iou_matrix(const std::vector<BoxTlwh>& gt, const std::vector<BoxTlwh>& tracker,
+                    std::vector<double>& iou, std::vector<double>& area_buffer);
 
 // One sequence for one class after preprocessing; ids relabelled 0..n-1 in ascending order of the file ids.
 struct PreparedFrame {
