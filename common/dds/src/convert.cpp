@@ -14,8 +14,7 @@ void borrow(Seq& seq, std::vector<Elem>& storage) {
 }
 
 usvt_msg_Box2D to_box(const BoxTlwh& b) {
-  return {static_cast<float>(b.left), static_cast<float>(b.top), static_cast<float>(b.width),
-          static_cast<float>(b.height)};
+  return {b.left, b.top, b.width, b.height};
 }
 BoxTlwh from_box(const usvt_msg_Box2D& b) { return {b.left_px, b.top_px, b.width_px, b.height_px}; }
 
@@ -246,7 +245,7 @@ void to_message(const FrameDetections& dets, const std::string& backend, const S
   out.detections.resize(dets.detections.size());
   for (std::size_t i = 0; i < dets.detections.size(); ++i) {
     const auto& d = dets.detections[i];
-    out.detections[i] = {to_box(d.box), static_cast<int16_t>(d.class_id), static_cast<float>(d.score)};
+    out.detections[i] = {to_box(d.box), static_cast<int16_t>(d.class_id), d.score};
   }
   borrow(out.msg.detections, out.detections);
 }
@@ -276,22 +275,22 @@ void to_message(const FrameClusters& fc, const Stamping& stamping, ClustersMessa
     const auto& c = fc.clusters[i];
     auto& o = out.clusters[i];
     o.id = c.id;
-    o.centroid_x_m = static_cast<float>(c.centroid_x_m);
-    o.centroid_y_m = static_cast<float>(c.centroid_y_m);
-    o.centroid_z_m = static_cast<float>(c.centroid_z_m);
-    o.range_m = static_cast<float>(c.range_m);
-    o.azimuth_deg = static_cast<float>(c.azimuth_deg);
+    o.centroid_x_m = c.centroid_x_m;
+    o.centroid_y_m = c.centroid_y_m;
+    o.centroid_z_m = c.centroid_z_m;
+    o.range_m = c.range_m;
+    o.azimuth_deg = c.azimuth_deg;
     o.point_count = c.point_count;
-    o.mean_power_db = static_cast<float>(c.mean_power_db);
-    o.max_power_db = static_cast<float>(c.max_power_db);
-    o.radial_velocity_mps = static_cast<float>(c.radial_velocity_mps);
-    o.velocity_x_mps = static_cast<float>(c.velocity_x_mps);
-    o.velocity_y_mps = static_cast<float>(c.velocity_y_mps);
-    for (int k = 0; k < 3; ++k) o.velocity_cov[k] = static_cast<float>(c.velocity_cov[static_cast<std::size_t>(k)]);
-    o.direction_deg = static_cast<float>(c.direction_deg);
-    o.extent_length_m = static_cast<float>(c.extent_length_m);
-    o.extent_width_m = static_cast<float>(c.extent_width_m);
-    o.extent_yaw_deg = static_cast<float>(c.extent_yaw_deg);
+    o.mean_power_db = c.mean_power_db;
+    o.max_power_db = c.max_power_db;
+    o.radial_velocity_mps = c.radial_velocity_mps;
+    o.velocity_x_mps = c.velocity_x_mps;
+    o.velocity_y_mps = c.velocity_y_mps;
+    for (int k = 0; k < 3; ++k) o.velocity_cov[k] = c.velocity_cov[static_cast<std::size_t>(k)];
+    o.direction_deg = c.direction_deg;
+    o.extent_length_m = c.extent_length_m;
+    o.extent_width_m = c.extent_width_m;
+    o.extent_yaw_deg = c.extent_yaw_deg;
     o.image_box = to_box(c.image_box);
     o.class_hint = static_cast<int16_t>(c.class_hint);
     o.flags = c.flags;
@@ -371,11 +370,11 @@ void to_message(const std::vector<TrackOutput>& tracks, const std::string& seque
     o.id = t.id;
     o.class_id = static_cast<int16_t>(t.class_id);
     o.box = to_box(t.box);
-    o.score = static_cast<float>(t.score);
-    o.velocity_u_pxps = static_cast<float>(t.velocity_u_pxps);
-    o.velocity_v_pxps = static_cast<float>(t.velocity_v_pxps);
-    o.radar_velocity_x_mps = static_cast<float>(t.radar_velocity_x_mps);
-    o.radar_velocity_y_mps = static_cast<float>(t.radar_velocity_y_mps);
+    o.score = t.score;
+    o.velocity_u_pxps = t.velocity_u_pxps;
+    o.velocity_v_pxps = t.velocity_v_pxps;
+    o.radar_velocity_x_mps = t.radar_velocity_x_mps;
+    o.radar_velocity_y_mps = t.radar_velocity_y_mps;
     o.state = to_message(t.state);
     o.radar_supported = t.radar_supported;
     o.age_frames = t.age_frames;
