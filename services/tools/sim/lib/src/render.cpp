@@ -24,12 +24,17 @@ std::vector<cv::Point> to_points(const std::vector<Eigen::Vector2d>& polygon) {
   return out;
 }
 
-cv::Scalar scalar(const cv::Vec3d& c) { return {c[0], c[1], c[2]}; }
+cv::Scalar scalar(const cv::Vec3d& c) {
+  return {c[0], c[1], c[2]};
+}
 
-cv::Vec3d lerp(const cv::Vec3d& a, const cv::Vec3d& b, double f) { return a + (b - a) * f; }
+cv::Vec3d lerp(const cv::Vec3d& a, const cv::Vec3d& b, double f) {
+  return a + (b - a) * f;
+}
 
 // Fills a convex polygon with `color` blended at `alpha` into `image`, touching only its bounding rectangle.
-void blend_polygon(cv::Mat& image, const std::vector<Eigen::Vector2d>& polygon, const cv::Vec3d& color, double alpha) {
+void blend_polygon(cv::Mat& image, const std::vector<Eigen::Vector2d>& polygon, const cv::Vec3d& color,
+                   double alpha) {
   if (polygon.size() < 3) return;
   double min_x = 1e18, min_y = 1e18, max_x = -1e18, max_y = -1e18;
   for (const auto& p : polygon) {
@@ -47,7 +52,8 @@ void blend_polygon(cv::Mat& image, const std::vector<Eigen::Vector2d>& polygon, 
   cv::Mat painted = roi.clone();
   std::vector<Eigen::Vector2d> shifted;
   shifted.reserve(polygon.size());
-  for (const auto& p : polygon) shifted.emplace_back(p.x() - bounds.x, p.y() - bounds.y);
+  for (const auto& p : polygon)
+    shifted.emplace_back(p.x() - bounds.x, p.y() - bounds.y);
   const auto pts = to_points(shifted);
   cv::fillConvexPoly(painted, pts.data(), static_cast<int>(pts.size()), scalar(color), cv::LINE_AA, kShift);
   cv::addWeighted(painted, alpha, roi, 1.0 - alpha, 0.0, roi);
@@ -60,7 +66,8 @@ void fill_polygon(cv::Mat& image, const std::vector<Eigen::Vector2d>& polygon, c
 }
 
 // Adds a soft round glow of `color` (0..255 per channel at the centre) within radius.
-void add_glow(cv::Mat& image, const cv::Point2d& centre, double radius, const cv::Vec3d& color, double strength) {
+void add_glow(cv::Mat& image, const cv::Point2d& centre, double radius, const cv::Vec3d& color,
+              double strength) {
   const int r = static_cast<int>(std::ceil(radius));
   const cv::Rect bounds =
       cv::Rect(static_cast<int>(centre.x) - r, static_cast<int>(centre.y) - r, 2 * r + 1, 2 * r + 1) &
@@ -69,7 +76,8 @@ void add_glow(cv::Mat& image, const cv::Point2d& centre, double radius, const cv
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
     auto* row = image.ptr<cv::Vec3b>(y);
     for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
-      const double d2 = ((x - centre.x) * (x - centre.x) + (y - centre.y) * (y - centre.y)) / (radius * radius);
+      const double d2 =
+          ((x - centre.x) * (x - centre.x) + (y - centre.y) * (y - centre.y)) / (radius * radius);
       if (d2 >= 1.0) continue;
       const double w = strength * (1.0 - d2) * (1.0 - d2);
       for (int c = 0; c < 3; ++c) {
@@ -102,7 +110,8 @@ Palette palette(TimeOfDay time, Weather weather) {
     return lerp(c, cv::Vec3d(m, m, m), f);
   };
   switch (weather) {
-    case Weather::kClear: break;
+    case Weather::kClear:
+      break;
     case Weather::kOvercast:
     case Weather::kRain:
     case Weather::kSnow: {
@@ -126,17 +135,25 @@ Palette palette(TimeOfDay time, Weather weather) {
 
 }  // namespace
 
-Renderer::Renderer(const Scenario& scenario, const World& world, const SensorRig& rig, std::vector<Droplet> droplets,
-                   std::uint64_t seed)
+Renderer::Renderer(const Scenario& scenario, const World& world, const SensorRig& rig,
+                   std::vector<Droplet> droplets, std::uint64_t seed)
     : scenario_(scenario), world_(world), rig_(rig), droplets_(std::move(droplets)), seed_(seed) {
   const Palette p = palette(scenario.world.time_of_day, scenario.world.weather);
   light_ = p.light;
   fog_color_ = lerp(p.sky_horizon, p.water_far, 0.3);
   switch (scenario.world.weather) {
-    case Weather::kFog: extinction_per_m_ = 1.0 / scenario.world.fog_visibility_m; break;
-    case Weather::kRain: extinction_per_m_ = 1.0 / 700.0; break;
-    case Weather::kSnow: extinction_per_m_ = 1.0 / 500.0; break;
-    default: extinction_per_m_ = 1.0 / 2500.0; break;
+    case Weather::kFog:
+      extinction_per_m_ = 1.0 / scenario.world.fog_visibility_m;
+      break;
+    case Weather::kRain:
+      extinction_per_m_ = 1.0 / 700.0;
+      break;
+    case Weather::kSnow:
+      extinction_per_m_ = 1.0 / 500.0;
+      break;
+    default:
+      extinction_per_m_ = 1.0 / 2500.0;
+      break;
   }
   build_background();
 }
@@ -172,7 +189,8 @@ void Renderer::build_background() {
   const auto poly_w = [&](const std::vector<Eigen::Vector3d>& pts) {
     std::vector<Eigen::Vector3d> cam;
     cam.reserve(pts.size());
-    for (const auto& p : pts) cam.push_back(w_to_cam * p);
+    for (const auto& p : pts)
+      cam.push_back(w_to_cam * p);
     // Reuse the clipped convex projection, then shift into the canvas (undistorted).
     std::vector<Eigen::Vector2d> out;
     std::vector<Eigen::Vector3d> front;
@@ -181,10 +199,13 @@ void Renderer::build_background() {
     }
     if (front.size() < 3) return out;
     std::vector<cv::Point2f> img;
-    for (const auto& p : front) img.emplace_back(static_cast<float>(cx + f * p.x() / p.z()), static_cast<float>(cy + f * p.y() / p.z()));
+    for (const auto& p : front)
+      img.emplace_back(static_cast<float>(cx + f * p.x() / p.z()),
+                       static_cast<float>(cy + f * p.y() / p.z()));
     std::vector<cv::Point2f> hull;
     cv::convexHull(img, hull);
-    for (const auto& p : hull) out.emplace_back(p.x, p.y);
+    for (const auto& p : hull)
+      out.emplace_back(p.x, p.y);
     return out;
   };
 
@@ -210,8 +231,10 @@ void Renderer::build_background() {
     cv::Mat clouds(ch, cw, CV_8UC3, cv::Scalar(0, 0, 0));
     const int n = s.world.weather == Weather::kClear ? 10 : 25;
     for (int i = 0; i < n; ++i) {
-      const cv::Point c(static_cast<int>(rng.uniform(0.0, cw)), static_cast<int>(rng.uniform(0.0, horizon * 0.85)));
-      const cv::Size axes(static_cast<int>(rng.uniform(0.05, 0.2) * cw), static_cast<int>(rng.uniform(0.01, 0.04) * ch));
+      const cv::Point c(static_cast<int>(rng.uniform(0.0, cw)),
+                        static_cast<int>(rng.uniform(0.0, horizon * 0.85)));
+      const cv::Size axes(static_cast<int>(rng.uniform(0.05, 0.2) * cw),
+                          static_cast<int>(rng.uniform(0.01, 0.04) * ch));
       const double b = (s.world.weather == Weather::kClear ? 45.0 : 25.0) * pal.light;
       cv::ellipse(clouds, c, axes, 0.0, 0.0, 360.0, cv::Scalar(b, b, b), -1);
     }
@@ -225,7 +248,8 @@ void Renderer::build_background() {
     cv::Mat noise(rows, cw, CV_32F);
     for (int y = 0; y < rows; ++y) {
       auto* row = noise.ptr<float>(y);
-      for (int x = 0; x < cw; ++x) row[x] = static_cast<float>(rng.normal());
+      for (int x = 0; x < cw; ++x)
+        row[x] = static_cast<float>(rng.normal());
     }
     cv::GaussianBlur(noise, noise, cv::Size(0, 0), 0.006 * cw + 1.0, 0.8);
     const double amplitude = 22.0 * std::max(0.25, pal.light);
@@ -236,27 +260,33 @@ void Renderer::build_background() {
       const auto* in = noise.ptr<float>(y);
       for (int x = 0; x < cw; ++x) {
         const double v = a * in[x];
-        for (int c = 0; c < 3; ++c) out[x][c] = cv::saturate_cast<uchar>(out[x][c] + v);
+        for (int c = 0; c < 3; ++c)
+          out[x][c] = cv::saturate_cast<uchar>(out[x][c] + v);
       }
     }
   }
 
   const Waterway& ww = world_.waterway();
   const WaterwayType type = ww.type;
-  const double far_shore = type == WaterwayType::kLake ? 2200.0
+  const double far_shore = type == WaterwayType::kLake        ? 2200.0
                            : type == WaterwayType::kWideRiver ? 1500.0
-                           : type == WaterwayType::kDock ? 900.0
-                           : 600.0;
+                           : type == WaterwayType::kDock      ? 900.0
+                                                              : 600.0;
   // Far shore across the waterway (a bend, or the other side of the lake), with a tree line.
   {
     const cv::Vec3d shore = lerp(shade({70, 95, 80}, far_shore), fog_color_, 0.2);
     const double y0 = ww.right_bank_y_m - 2000.0, y1 = ww.left_bank_y_m + 2000.0;
-    const auto band = poly_w({{far_shore, y0, 0.0}, {far_shore, y1, 0.0}, {far_shore, y1, 4.0}, {far_shore, y0, 4.0}});
+    const auto band =
+        poly_w({{far_shore, y0, 0.0}, {far_shore, y1, 0.0}, {far_shore, y1, 4.0}, {far_shore, y0, 4.0}});
     fill_polygon(canvas, band, shore);
     for (double y = y0; y < y1; y += rng.uniform(8.0, 40.0)) {
       const double top = rng.uniform(6.0, type == WaterwayType::kLake ? 30.0 : 20.0);
       const double width = rng.uniform(10.0, 50.0);
-      fill_polygon(canvas, poly_w({{far_shore, y, 0.0}, {far_shore, y + width, 0.0}, {far_shore, y + width, top}, {far_shore, y, top}}),
+      fill_polygon(canvas,
+                   poly_w({{far_shore, y, 0.0},
+                           {far_shore, y + width, 0.0},
+                           {far_shore, y + width, top},
+                           {far_shore, y, top}}),
                    shore * rng.uniform(0.9, 1.05));
     }
     if (type == WaterwayType::kLake) {  // hazy mountains behind
@@ -275,10 +305,14 @@ void Renderer::build_background() {
   // Banks: segments from far to near so near ones overlap, then the features on top.
   const auto bank_color = [&](bool left) -> std::array<double, 3> {
     switch (type) {
-      case WaterwayType::kCanal: return {150, 155, 160};
-      case WaterwayType::kMoat: return {90, 110, 135};
-      case WaterwayType::kDock: return left ? std::array<double, 3>{70, 120, 90} : std::array<double, 3>{130, 130, 135};
-      default: return {70, 120, 90};
+      case WaterwayType::kCanal:
+        return {150, 155, 160};
+      case WaterwayType::kMoat:
+        return {90, 110, 135};
+      case WaterwayType::kDock:
+        return left ? std::array<double, 3>{70, 120, 90} : std::array<double, 3>{130, 130, 135};
+      default:
+        return {70, 120, 90};
     }
   };
   struct Feature {
@@ -303,7 +337,8 @@ void Renderer::build_background() {
         ft.width = ft.kind == 2 ? rng.uniform(6.0, 12.0) : 2.0;
         ft.depth = ft.kind == 2 ? 2.5 : 2.0;
         ft.height = ft.kind == 2 ? 2.6 * rng.uniform_int(1, 4) : rng.uniform(25.0, 40.0);
-        ft.color = ft.kind == 2 ? std::array<double, 3>{rng.uniform(30, 200), rng.uniform(30, 160), rng.uniform(60, 220)}
+        ft.color = ft.kind == 2 ? std::array<double, 3>{rng.uniform(30, 200), rng.uniform(30, 160),
+                                                        rng.uniform(60, 220)}
                                 : std::array<double, 3>{40, 140, 200};
       } else if (type == WaterwayType::kMoat && u < 0.35) {
         ft.kind = 5;
@@ -345,7 +380,8 @@ void Renderer::build_background() {
   const double hb = ww.bank_height_m;
   // Bank faces.
   std::vector<double> xs;
-  for (double x = far_shore; x > 0.4; x *= 0.93) xs.push_back(x);
+  for (double x = far_shore; x > 0.4; x *= 0.93)
+    xs.push_back(x);
   for (int side = 0; side < 2; ++side) {
     const bool left = side == 0;
     const double yb = bank_y(left);
@@ -359,7 +395,9 @@ void Renderer::build_background() {
       fill_polygon(canvas, face, shade(bank_color(left), std::hypot(d, yb)));
       // Land behind the bank top (visible when the bank is lower than the camera).
       if (top_h < cam_h) {
-        const auto land = poly_w({{xa, ty, top_h}, {xb, ty, top_h}, {xb, ty + outward(left) * 400.0, top_h},
+        const auto land = poly_w({{xa, ty, top_h},
+                                  {xb, ty, top_h},
+                                  {xb, ty + outward(left) * 400.0, top_h},
                                   {xa, ty + outward(left) * 400.0, top_h}});
         fill_polygon(canvas, land, shade({60, 105, 85}, std::hypot(d, yb + outward(left) * 40.0)));
       }
@@ -380,10 +418,11 @@ void Renderer::build_background() {
         const double r = f * 0.5 * ft.width / std::max(0.5, pc.z());
         const Eigen::Vector2d base = project({ft.x, yb, hb}, &ok);
         cv::line(canvas, cv::Point(static_cast<int>(base.x()), static_cast<int>(base.y())),
-                 cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())), scalar(shade({30, 50, 70}, dist)),
-                 std::max(1, static_cast<int>(0.15 * r)));
+                 cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
+                 scalar(shade({30, 50, 70}, dist)), std::max(1, static_cast<int>(0.15 * r)));
         cv::ellipse(canvas, cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
-                    cv::Size(std::max(1, static_cast<int>(r)), std::max(1, static_cast<int>(0.8 * r * ft.height / ft.width))),
+                    cv::Size(std::max(1, static_cast<int>(r)),
+                             std::max(1, static_cast<int>(0.8 * r * ft.height / ft.width))),
                     0.0, 0.0, 360.0, scalar(shade(ft.color, dist)), -1, cv::LINE_AA);
         break;
       }
@@ -391,9 +430,14 @@ void Renderer::build_background() {
       case 2:
       case 5: {
         const double z0 = ft.kind == 5 ? hb : hb;
-        const auto poly = poly_w({{ft.x, y_near, z0}, {ft.x + ft.width, y_near, z0}, {ft.x + ft.width, y_far, z0},
-                                  {ft.x, y_far, z0}, {ft.x, y_near, z0 + ft.height}, {ft.x + ft.width, y_near, z0 + ft.height},
-                                  {ft.x + ft.width, y_far, z0 + ft.height}, {ft.x, y_far, z0 + ft.height}});
+        const auto poly = poly_w({{ft.x, y_near, z0},
+                                  {ft.x + ft.width, y_near, z0},
+                                  {ft.x + ft.width, y_far, z0},
+                                  {ft.x, y_far, z0},
+                                  {ft.x, y_near, z0 + ft.height},
+                                  {ft.x + ft.width, y_near, z0 + ft.height},
+                                  {ft.x + ft.width, y_far, z0 + ft.height},
+                                  {ft.x, y_far, z0 + ft.height}});
         fill_polygon(canvas, poly, shade(ft.color, dist));
         if (ft.kind == 1 && (night || dusk)) {  // lit windows
           for (int k = 0; k < 6; ++k) {
@@ -407,12 +451,16 @@ void Renderer::build_background() {
         break;
       }
       case 3: {  // crane: tower and boom
-        const auto tower = poly_w({{ft.x, y_near, hb}, {ft.x + 2.0, y_near, hb}, {ft.x + 2.0, y_near, hb + ft.height},
+        const auto tower = poly_w({{ft.x, y_near, hb},
+                                   {ft.x + 2.0, y_near, hb},
+                                   {ft.x + 2.0, y_near, hb + ft.height},
                                    {ft.x, y_near, hb + ft.height}});
         fill_polygon(canvas, tower, shade(ft.color, dist));
         const double boom_y = y_near - outward(ft.left) * 20.0;
-        const auto boom = poly_w({{ft.x, y_near, hb + ft.height}, {ft.x + 1.5, y_near, hb + ft.height},
-                                  {ft.x + 1.5, boom_y, hb + ft.height - 1.0}, {ft.x, boom_y, hb + ft.height - 1.0}});
+        const auto boom = poly_w({{ft.x, y_near, hb + ft.height},
+                                  {ft.x + 1.5, y_near, hb + ft.height},
+                                  {ft.x + 1.5, boom_y, hb + ft.height - 1.0},
+                                  {ft.x, boom_y, hb + ft.height - 1.0}});
         fill_polygon(canvas, boom, shade(ft.color, dist));
         break;
       }
@@ -427,12 +475,13 @@ void Renderer::build_background() {
         if (ok) {
           const double len = 3.0 * (q.y() - horizon) + 4.0;
           cv::line(canvas, cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y())),
-                   cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y() + len)), cv::Scalar(60, 110, 150),
-                   std::max(1, static_cast<int>(r)), cv::LINE_AA);
+                   cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y() + len)),
+                   cv::Scalar(60, 110, 150), std::max(1, static_cast<int>(r)), cv::LINE_AA);
         }
         break;
       }
-      default: break;
+      default:
+        break;
     }
   }
 
@@ -468,7 +517,8 @@ void Renderer::build_background() {
       for (int x = 0; x < cw; ++x) {
         const double dx = (x - cx) / (0.5 * w), dy = (y - cy) / (0.5 * h);
         const double g = 1.0 - 0.12 * (dx * dx + dy * dy) * 0.5;
-        for (int c = 0; c < 3; ++c) row[x][c] = cv::saturate_cast<uchar>(row[x][c] * g);
+        for (int c = 0; c < 3; ++c)
+          row[x][c] = cv::saturate_cast<uchar>(row[x][c] * g);
       }
     }
   }
@@ -514,15 +564,20 @@ void Renderer::draw_target(cv::Mat& image, const TargetView& tv, const FrameView
   if (st.speed_mps > 0.8) {
     const double L = target.length_m, W = target.width_m;
     const double spread = W * (1.0 + 0.5 * st.speed_mps);
-    std::vector<Eigen::Vector3d> wake = {{-0.5 * L, 0.5 * W, 0.0}, {-0.5 * L, -0.5 * W, 0.0},
-                                         {-0.5 * L - 1.5 * L, -spread, 0.0}, {-0.5 * L - 1.5 * L, spread, 0.0}};
-    for (auto& p : wake) p = w_to_cam * (body_to_w * p);
+    std::vector<Eigen::Vector3d> wake = {{-0.5 * L, 0.5 * W, 0.0},
+                                         {-0.5 * L, -0.5 * W, 0.0},
+                                         {-0.5 * L - 1.5 * L, -spread, 0.0},
+                                         {-0.5 * L - 1.5 * L, spread, 0.0}};
+    for (auto& p : wake)
+      p = w_to_cam * (body_to_w * p);
     const auto poly = project_convex(rig_, wake);
-    blend_polygon(image, poly, shade({235, 235, 235}, tv.distance_m), 0.35 * std::min(1.0, st.speed_mps / 2.0));
+    blend_polygon(image, poly, shade({235, 235, 235}, tv.distance_m),
+                  0.35 * std::min(1.0, st.speed_mps / 2.0));
   }
   for (const auto& part : tv.parts) {
     std::array<double, 3> albedo = part.color_bgr;
-    for (auto& c : albedo) c *= light;
+    for (auto& c : albedo)
+      c *= light;
     fill_polygon(image, part.polygon, shade(albedo, tv.distance_m));
   }
   if (tv.lit && dark) {
@@ -573,7 +628,8 @@ void Renderer::draw_droplets(cv::Mat& image, std::uint32_t frame) const {
     if (frame < d.first_frame || frame > d.last_frame) continue;
     const int r = std::max(2, static_cast<int>(d.radius_px));
     const cv::Rect bounds =
-        cv::Rect(static_cast<int>(d.u_px) - r, static_cast<int>(d.v_px) - r, 2 * r + 1, 2 * r + 1) & frame_rect;
+        cv::Rect(static_cast<int>(d.u_px) - r, static_cast<int>(d.v_px) - r, 2 * r + 1, 2 * r + 1) &
+        frame_rect;
     if (bounds.width < 3 || bounds.height < 3) continue;
     cv::Mat roi = image(bounds);
     cv::Mat blurred;
@@ -586,8 +642,8 @@ void Renderer::draw_droplets(cv::Mat& image, std::uint32_t frame) const {
     cv::circle(mask, cv::Point(static_cast<int>(d.u_px) - bounds.x, static_cast<int>(d.v_px) - bounds.y), r,
                cv::Scalar(255), -1, cv::LINE_AA);
     blurred.copyTo(roi, mask);
-    cv::circle(image, cv::Point(static_cast<int>(d.u_px), static_cast<int>(d.v_px)), r, cv::Scalar(40, 40, 40), 1,
-               cv::LINE_AA);
+    cv::circle(image, cv::Point(static_cast<int>(d.u_px), static_cast<int>(d.v_px)), r,
+               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   }
 }
 
@@ -612,7 +668,8 @@ cv::Mat Renderer::render(const FrameView& view) const {
   }
   const cv::Mat m = cv::getAffineTransform(src, dst);
   cv::Mat image;
-  cv::warpAffine(background_, image, m, cv::Size(w, h), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  cv::warpAffine(background_, image, m, cv::Size(w, h), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
 
   // Bridges and targets from far to near.
   struct Item {
@@ -624,7 +681,8 @@ cv::Mat Renderer::render(const FrameView& view) const {
   for (std::size_t i = 0; i < view.targets.size(); ++i) {
     if (view.targets[i].projected) items.push_back({view.targets[i].depth_m, -1, i});
   }
-  for (std::size_t i = 0; i < view.bridges.size(); ++i) items.push_back({view.bridges[i].depth_m, 1, i});
+  for (std::size_t i = 0; i < view.bridges.size(); ++i)
+    items.push_back({view.bridges[i].depth_m, 1, i});
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
   for (const Item& item : items) {
     if (item.bridge >= 0) {

@@ -15,14 +15,18 @@ struct EnumName {
   const char* name;
 };
 
-constexpr EnumName<WaterwayType> kWaterwayNames[] = {
-    {WaterwayType::kWideRiver, "wide_river"}, {WaterwayType::kNarrowRiver, "narrow_river"},
-    {WaterwayType::kLake, "lake"},            {WaterwayType::kCanal, "canal"},
-    {WaterwayType::kMoat, "moat"},            {WaterwayType::kDock, "dock"}};
+constexpr EnumName<WaterwayType> kWaterwayNames[] = {{WaterwayType::kWideRiver, "wide_river"},
+                                                     {WaterwayType::kNarrowRiver, "narrow_river"},
+                                                     {WaterwayType::kLake, "lake"},
+                                                     {WaterwayType::kCanal, "canal"},
+                                                     {WaterwayType::kMoat, "moat"},
+                                                     {WaterwayType::kDock, "dock"}};
 constexpr EnumName<TimeOfDay> kTimeNames[] = {
     {TimeOfDay::kDay, "day"}, {TimeOfDay::kNightfall, "nightfall"}, {TimeOfDay::kNight, "night"}};
-constexpr EnumName<Weather> kWeatherNames[] = {{Weather::kClear, "clear"}, {Weather::kOvercast, "overcast"},
-                                               {Weather::kRain, "rain"},   {Weather::kSnow, "snow"},
+constexpr EnumName<Weather> kWeatherNames[] = {{Weather::kClear, "clear"},
+                                               {Weather::kOvercast, "overcast"},
+                                               {Weather::kRain, "rain"},
+                                               {Weather::kSnow, "snow"},
                                                {Weather::kFog, "fog"}};
 
 template <typename Enum, std::size_t N>
@@ -41,7 +45,8 @@ Enum read_enum(config::ConfigReader& reader, const std::string& key, const EnumN
     if (text == entry.name) return entry.value;
   }
   std::string known;
-  for (const auto& entry : table) known += std::string(known.empty() ? "" : ", ") + entry.name;
+  for (const auto& entry : table)
+    known += std::string(known.empty() ? "" : ", ") + entry.name;
   reader.reject(key, "unknown value '" + text + "' (one of: " + known + ")");
   return fallback;
 }
@@ -56,7 +61,8 @@ std::array<double, N> read_array(config::ConfigReader& reader, const std::string
     return fallback;
   }
   std::array<double, N> out{};
-  for (std::size_t i = 0; i < N; ++i) out[i] = values[i];
+  for (std::size_t i = 0; i < N; ++i)
+    out[i] = values[i];
   return out;
 }
 
@@ -155,9 +161,15 @@ const std::vector<std::pair<std::string, std::string>>& preset_table() {
 
 }  // namespace
 
-const char* to_string(WaterwayType type) { return name_of(kWaterwayNames, type); }
-const char* to_string(TimeOfDay time) { return name_of(kTimeNames, time); }
-const char* to_string(Weather weather) { return name_of(kWeatherNames, weather); }
+const char* to_string(WaterwayType type) {
+  return name_of(kWaterwayNames, type);
+}
+const char* to_string(TimeOfDay time) {
+  return name_of(kTimeNames, time);
+}
+const char* to_string(Weather weather) {
+  return name_of(kWeatherNames, weather);
+}
 
 std::uint32_t Scenario::frame_count() const {
   if (frames > 0) return frames;
@@ -189,20 +201,23 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   cam.width_px = reader.optional<int>("camera.width_px", base.camera.width_px);
   cam.height_px = reader.optional<int>("camera.height_px", base.camera.height_px);
   if (cam.width_px < 64 || cam.width_px > 8192) reader.reject("camera.width_px", "must be within [64, 8192]");
-  if (cam.height_px < 48 || cam.height_px > 8192) reader.reject("camera.height_px", "must be within [48, 8192]");
+  if (cam.height_px < 48 || cam.height_px > 8192)
+    reader.reject("camera.height_px", "must be within [48, 8192]");
   cam.hfov_deg = positive(reader, "camera.hfov_deg", base.camera.hfov_deg);
   if (cam.hfov_deg >= 170.0) reader.reject("camera.hfov_deg", "must be < 170");
   cam.fps = positive(reader, "camera.fps", base.camera.fps);
   cam.mount_height_m = positive(reader, "camera.mount_height_m", base.camera.mount_height_m);
   cam.distortion = read_array(reader, "camera.distortion", base.camera.distortion);
   cam.jpeg_quality = reader.optional<int>("camera.jpeg_quality", base.camera.jpeg_quality);
-  if (cam.jpeg_quality < 10 || cam.jpeg_quality > 100) reader.reject("camera.jpeg_quality", "must be 10..100");
+  if (cam.jpeg_quality < 10 || cam.jpeg_quality > 100)
+    reader.reject("camera.jpeg_quality", "must be 10..100");
 
   auto& w = s.world;
   w.waterway = read_enum(reader, "world.waterway", kWaterwayNames, base.world.waterway);
   w.width_m = non_negative(reader, "world.width_m", base.world.width_m);
   w.bank_height_m = non_negative(reader, "world.bank_height_m", base.world.bank_height_m);
-  w.bridge_distances_m = reader.optional<std::vector<double>>("world.bridge_distances_m", base.world.bridge_distances_m);
+  w.bridge_distances_m =
+      reader.optional<std::vector<double>>("world.bridge_distances_m", base.world.bridge_distances_m);
   for (double d : w.bridge_distances_m) {
     if (!(d > 0.0)) reader.reject("world.bridge_distances_m", "distances must be > 0");
   }
@@ -232,7 +247,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   t.min_range_m = positive(reader, "targets.min_range_m", base.targets.min_range_m);
   t.max_range_m = positive(reader, "targets.max_range_m", base.targets.max_range_m);
   if (t.max_range_m <= t.min_range_m) reader.reject("targets.max_range_m", "must be > targets.min_range_m");
-  t.lit_fraction_at_night = probability(reader, "targets.lit_fraction_at_night", base.targets.lit_fraction_at_night);
+  t.lit_fraction_at_night =
+      probability(reader, "targets.lit_fraction_at_night", base.targets.lit_fraction_at_night);
   t.mean_speed_mps = read_array(reader, "targets.mean_speed_mps", base.targets.mean_speed_mps);
 
   auto& r = s.radar;
@@ -253,7 +269,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   r.reference_range_m = positive(reader, "radar.reference_range_m", rb.reference_range_m);
   r.points_range_exponent = non_negative(reader, "radar.points_range_exponent", rb.points_range_exponent);
   r.power_range_slope_db = non_negative(reader, "radar.power_range_slope_db", rb.power_range_slope_db);
-  r.min_detection_probability = probability(reader, "radar.min_detection_probability", rb.min_detection_probability);
+  r.min_detection_probability =
+      probability(reader, "radar.min_detection_probability", rb.min_detection_probability);
   r.water_clutter_per_scan = non_negative(reader, "radar.water_clutter_per_scan", rb.water_clutter_per_scan);
   r.bank_clutter_per_scan = non_negative(reader, "radar.bank_clutter_per_scan", rb.bank_clutter_per_scan);
   r.ghost_probability = probability(reader, "radar.ghost_probability", rb.ghost_probability);
@@ -267,7 +284,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   n.imu_rate_hz = positive(reader, "nav.imu_rate_hz", base.nav.imu_rate_hz);
   n.origin_latitude_deg = reader.optional<double>("nav.origin_latitude_deg", base.nav.origin_latitude_deg);
   n.origin_longitude_deg = reader.optional<double>("nav.origin_longitude_deg", base.nav.origin_longitude_deg);
-  if (std::abs(n.origin_latitude_deg) > 80.0) reader.reject("nav.origin_latitude_deg", "must be within [-80, 80]");
+  if (std::abs(n.origin_latitude_deg) > 80.0)
+    reader.reject("nav.origin_latitude_deg", "must be within [-80, 80]");
   n.altitude_m = reader.optional<double>("nav.altitude_m", base.nav.altitude_m);
   n.waterway_heading_deg = reader.optional<double>("nav.waterway_heading_deg", base.nav.waterway_heading_deg);
   n.magnetic_declination_deg =
@@ -276,7 +294,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   auto& d = s.detections;
   const DetectionModelConfig& db = base.detections;
   d.miss_probability = probability(reader, "detections.miss_probability", db.miss_probability);
-  d.false_positives_per_frame = non_negative(reader, "detections.false_positives_per_frame", db.false_positives_per_frame);
+  d.false_positives_per_frame =
+      non_negative(reader, "detections.false_positives_per_frame", db.false_positives_per_frame);
   d.jitter_fraction = non_negative(reader, "detections.jitter_fraction", db.jitter_fraction);
   d.confidence_noise = non_negative(reader, "detections.confidence_noise", db.confidence_noise);
   d.min_confidence = probability(reader, "detections.min_confidence", db.min_confidence);
@@ -301,7 +320,8 @@ Expected<Scenario> load_scenario_file(const std::string& path) {
 
 std::vector<std::string> preset_names() {
   std::vector<std::string> names;
-  for (const auto& entry : preset_table()) names.push_back(entry.first);
+  for (const auto& entry : preset_table())
+    names.push_back(entry.first);
   return names;
 }
 
@@ -310,7 +330,8 @@ Expected<std::string> preset_yaml(const std::string& name) {
     if (entry.first == name) return "# usvt-sim preset\nname: " + name + "\n" + entry.second;
   }
   std::string known;
-  for (const auto& entry : preset_table()) known += (known.empty() ? "" : ", ") + entry.first;
+  for (const auto& entry : preset_table())
+    known += (known.empty() ? "" : ", ") + entry.first;
   return error(StatusCode::kNotFound, "unknown preset '" + name + "' (known: " + known + ")");
 }
 
@@ -330,7 +351,8 @@ std::string list(const double* values, std::size_t n) {
   std::ostringstream out;
   out.precision(17);
   out << '[';
-  for (std::size_t i = 0; i < n; ++i) out << (i ? ", " : "") << values[i];
+  for (std::size_t i = 0; i < n; ++i)
+    out << (i ? ", " : "") << values[i];
   out << ']';
   return out.str();
 }
@@ -340,11 +362,11 @@ std::string list(const double* values, std::size_t n) {
 std::string to_yaml(const Scenario& s) {
   std::ostringstream out;
   out.precision(17);
-  out << "name: " << s.name << "\nsplit: " << s.split << "\nduration_s: " << s.duration_s << "\nframes: " << s.frames
-      << "\nseed: " << s.seed << "\nstart_time_s: " << s.start_time_s << "\n";
+  out << "name: " << s.name << "\nsplit: " << s.split << "\nduration_s: " << s.duration_s
+      << "\nframes: " << s.frames << "\nseed: " << s.seed << "\nstart_time_s: " << s.start_time_s << "\n";
   const auto& c = s.camera;
-  out << "camera:\n  width_px: " << c.width_px << "\n  height_px: " << c.height_px << "\n  hfov_deg: " << c.hfov_deg
-      << "\n  fps: " << c.fps << "\n  mount_height_m: " << c.mount_height_m
+  out << "camera:\n  width_px: " << c.width_px << "\n  height_px: " << c.height_px
+      << "\n  hfov_deg: " << c.hfov_deg << "\n  fps: " << c.fps << "\n  mount_height_m: " << c.mount_height_m
       << "\n  distortion: " << list(c.distortion.data(), 5) << "\n  jpeg_quality: " << c.jpeg_quality << "\n";
   const auto& w = s.world;
   out << "world:\n  waterway: " << to_string(w.waterway) << "\n  width_m: " << w.width_m
@@ -361,23 +383,25 @@ std::string to_yaml(const Scenario& s) {
       << "\n  lateral_offset_m: " << e.lateral_offset_m << "\n";
   const auto& t = s.targets;
   out << "targets:\n  ships: " << t.ships << "\n  boats: " << t.boats << "\n  vessels: " << t.vessels
-      << "\n  moored: " << t.moored << "\n  min_range_m: " << t.min_range_m << "\n  max_range_m: " << t.max_range_m
-      << "\n  lit_fraction_at_night: " << t.lit_fraction_at_night
+      << "\n  moored: " << t.moored << "\n  min_range_m: " << t.min_range_m
+      << "\n  max_range_m: " << t.max_range_m << "\n  lit_fraction_at_night: " << t.lit_fraction_at_night
       << "\n  mean_speed_mps: " << list(t.mean_speed_mps.data(), 3) << "\n";
   const auto& r = s.radar;
-  out << "radar:\n  rate_hz: " << r.rate_hz << "\n  max_range_m: " << r.max_range_m << "\n  hfov_deg: " << r.hfov_deg
-      << "\n  vfov_deg: " << r.vfov_deg << "\n  range_resolution_m: " << r.range_resolution_m
+  out << "radar:\n  rate_hz: " << r.rate_hz << "\n  max_range_m: " << r.max_range_m
+      << "\n  hfov_deg: " << r.hfov_deg << "\n  vfov_deg: " << r.vfov_deg
+      << "\n  range_resolution_m: " << r.range_resolution_m
       << "\n  velocity_resolution_mps: " << r.velocity_resolution_mps
       << "\n  angle_resolution_deg: " << r.angle_resolution_deg << "\n  range_noise_m: " << r.range_noise_m
       << "\n  angle_noise_deg: " << r.angle_noise_deg << "\n  velocity_noise_mps: " << r.velocity_noise_mps
       << "\n  power_noise_db: " << r.power_noise_db << "\n  mean_points: " << list(r.mean_points.data(), 3)
-      << "\n  mean_power_db: " << list(r.mean_power_db.data(), 3) << "\n  reference_range_m: " << r.reference_range_m
+      << "\n  mean_power_db: " << list(r.mean_power_db.data(), 3)
+      << "\n  reference_range_m: " << r.reference_range_m
       << "\n  points_range_exponent: " << r.points_range_exponent
       << "\n  power_range_slope_db: " << r.power_range_slope_db
       << "\n  min_detection_probability: " << r.min_detection_probability
       << "\n  water_clutter_per_scan: " << r.water_clutter_per_scan
-      << "\n  bank_clutter_per_scan: " << r.bank_clutter_per_scan << "\n  ghost_probability: " << r.ghost_probability
-      << "\n  time_offset_ms: " << r.time_offset_ms
+      << "\n  bank_clutter_per_scan: " << r.bank_clutter_per_scan
+      << "\n  ghost_probability: " << r.ghost_probability << "\n  time_offset_ms: " << r.time_offset_ms
       << "\n  offset_in_calibration: " << (r.offset_in_calibration ? "true" : "false")
       << "\n  mount_offset_m: " << list(r.mount_offset_m.data(), 3) << "\n";
   const auto& n = s.nav;
@@ -394,7 +418,9 @@ std::string to_yaml(const Scenario& s) {
   return out.str();
 }
 
-std::vector<std::string> suite_names() { return {"standard", "mini"}; }
+std::vector<std::string> suite_names() {
+  return {"standard", "mini"};
+}
 
 Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
   if (name == "standard") {

@@ -39,12 +39,14 @@ bool boxes_overlap(const BoxTlwh& a, const BoxTlwh& b) {
   return a.left < b.right() && b.left < a.right() && a.top < b.bottom() && b.top < a.bottom();
 }
 
-std::vector<Eigen::Vector3d> to_camera(const std::vector<Eigen::Vector3d>& body_points, const Eigen::Isometry3d& body_to_w,
+std::vector<Eigen::Vector3d> to_camera(const std::vector<Eigen::Vector3d>& body_points,
+                                       const Eigen::Isometry3d& body_to_w,
                                        const Eigen::Isometry3d& w_to_cam) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(body_points.size());
   const Eigen::Isometry3d t = w_to_cam * body_to_w;
-  for (const auto& p : body_points) out.push_back(t * p);
+  for (const auto& p : body_points)
+    out.push_back(t * p);
   return out;
 }
 
@@ -74,16 +76,19 @@ Expected<SensorRig> SensorRig::make(const Scenario& s) {
   calib.distortion = s.camera.distortion;
   const Eigen::Vector3d camera_mount(0.0, 0.0, s.camera.mount_height_m);
   const Eigen::Vector3d radar_mount =
-      camera_mount + Eigen::Vector3d(s.radar.mount_offset_m[0], s.radar.mount_offset_m[1], s.radar.mount_offset_m[2]);
+      camera_mount +
+      Eigen::Vector3d(s.radar.mount_offset_m[0], s.radar.mount_offset_m[1], s.radar.mount_offset_m[2]);
   const Eigen::Matrix3d c = body_to_optical();
   const Eigen::Vector3d t = c * (radar_mount - camera_mount);
   for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) calib.radar_to_camera[static_cast<std::size_t>(r * 4 + k)] = c(r, k);
+    for (int k = 0; k < 3; ++k)
+      calib.radar_to_camera[static_cast<std::size_t>(r * 4 + k)] = c(r, k);
     calib.radar_to_camera[static_cast<std::size_t>(r * 4 + 3)] = t[r];
   }
   calib.radar_to_camera[15] = 1.0;
-  calib.radar_time_offset_ns =
-      s.radar.offset_in_calibration ? static_cast<std::int64_t>(std::llround(s.radar.time_offset_ms * 1e6)) : 0;
+  calib.radar_time_offset_ns = s.radar.offset_in_calibration
+                                   ? static_cast<std::int64_t>(std::llround(s.radar.time_offset_ms * 1e6))
+                                   : 0;
   auto model = geometry::CameraModel::from_calibration(calib);
   if (!model) return model.status();
   return SensorRig(calib, std::move(*model), camera_mount, radar_mount);
@@ -122,8 +127,8 @@ std::vector<Eigen::Vector2d> project_convex(const SensorRig& rig, const std::vec
   }
   if (clipped.empty()) return {};
   if (clipped.size() != pts.size()) {
-    // Every segment between two vertices lies inside the convex body, so adding all crossings of the near plane
-    // keeps the clipped hull exact.
+    // Every segment between two vertices lies inside the convex body, so adding all crossings of the near
+    // plane keeps the clipped hull exact.
     for (std::size_t i = 0; i < pts.size(); ++i) {
       for (std::size_t j = i + 1; j < pts.size(); ++j) {
         const double zi = pts[i].z() - kNear, zj = pts[j].z() - kNear;
@@ -145,15 +150,19 @@ std::vector<Eigen::Vector2d> project_convex(const SensorRig& rig, const std::vec
   cv::convexHull(image_f, hull);
   std::vector<Eigen::Vector2d> out;
   out.reserve(hull.size());
-  for (const auto& p : hull) out.emplace_back(p.x, p.y);
+  for (const auto& p : hull)
+    out.emplace_back(p.x, p.y);
   return out;
 }
 
 double unlit_visibility_factor(TimeOfDay time) {
   switch (time) {
-    case TimeOfDay::kNight: return 0.2;
-    case TimeOfDay::kNightfall: return 0.6;
-    case TimeOfDay::kDay: return 1.0;
+    case TimeOfDay::kNight:
+      return 0.2;
+    case TimeOfDay::kNightfall:
+      return 0.6;
+    case TimeOfDay::kDay:
+      return 1.0;
   }
   return 1.0;
 }
@@ -181,7 +190,8 @@ FrameView compute_frame_view(const World& world, const SensorRig& rig, const Sce
     Eigen::Isometry3d body_to_w = Eigen::Isometry3d::Identity();
     body_to_w.linear() = pose.rotation();
     body_to_w.translation() = pose.position_m;
-    const Eigen::Vector3d centre_cam = w_to_cam * (body_to_w * Eigen::Vector3d(0.0, 0.0, 0.5 * target.height_m));
+    const Eigen::Vector3d centre_cam =
+        w_to_cam * (body_to_w * Eigen::Vector3d(0.0, 0.0, 0.5 * target.height_m));
     tv.distance_m = centre_cam.norm();
     tv.depth_m = centre_cam.z();
     double min_u = 1e18, min_v = 1e18, max_u = -1e18, max_v = -1e18;
@@ -191,7 +201,8 @@ FrameView compute_frame_view(const World& world, const SensorRig& rig, const Sce
       pp.polygon = project_convex(rig, cam_pts);
       if (pp.polygon.empty()) continue;
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (const auto& p : cam_pts) centre += p;
+      for (const auto& p : cam_pts)
+        centre += p;
       pp.depth_m = (centre / static_cast<double>(cam_pts.size())).norm();
       pp.color_bgr = part.color_bgr;
       for (const auto& p : pp.polygon) {
@@ -228,7 +239,8 @@ FrameView compute_frame_view(const World& world, const SensorRig& rig, const Sce
     const std::array<double, 3> pillar_color{105, 110, 115};
     PolygonPart deck;
     deck.polygon = project_convex(
-        rig, to_camera(box_w(x0, x1, y0, y1, b.deck_bottom_m, b.deck_bottom_m + b.deck_thickness_m), identity, w_to_cam));
+        rig, to_camera(box_w(x0, x1, y0, y1, b.deck_bottom_m, b.deck_bottom_m + b.deck_thickness_m), identity,
+                       w_to_cam));
     deck.color_bgr = deck_color;
     if (!deck.polygon.empty()) bv.parts.push_back(deck);
     // Abutments on both banks up to the deck.
@@ -244,14 +256,16 @@ FrameView compute_frame_view(const World& world, const SensorRig& rig, const Sce
     for (const double py : b.pillar_y_m) {
       PolygonPart pillar;
       pillar.polygon = project_convex(
-          rig, to_camera(box_w(b.x_m - 0.35 * b.deck_depth_m, b.x_m + 0.35 * b.deck_depth_m, py - 0.5 * b.pillar_width_m,
-                               py + 0.5 * b.pillar_width_m, 0.0, b.deck_bottom_m),
-                         identity, w_to_cam));
+          rig,
+          to_camera(box_w(b.x_m - 0.35 * b.deck_depth_m, b.x_m + 0.35 * b.deck_depth_m,
+                          py - 0.5 * b.pillar_width_m, py + 0.5 * b.pillar_width_m, 0.0, b.deck_bottom_m),
+                    identity, w_to_cam));
       pillar.color_bgr = pillar_color;
       if (!pillar.polygon.empty()) bv.parts.push_back(pillar);
     }
     bv.shadow = project_convex(
-        rig, to_camera(box_w(x0 - 2.0, x1 + 3.0, ww.right_bank_y_m, ww.left_bank_y_m, 0.0, 0.0), identity, w_to_cam));
+        rig, to_camera(box_w(x0 - 2.0, x1 + 3.0, ww.right_bank_y_m, ww.left_bank_y_m, 0.0, 0.0), identity,
+                       w_to_cam));
     const Eigen::Vector3d centre = w_to_cam * Eigen::Vector3d(b.x_m, 0.5 * (y0 + y1), 0.5 * b.deck_bottom_m);
     bv.depth_m = centre.z();
     view.bridges.push_back(std::move(bv));
@@ -266,16 +280,19 @@ FrameView compute_frame_view(const World& world, const SensorRig& rig, const Sce
     const int x1 = static_cast<int>(std::ceil(tv.box.right()));
     const int y1 = static_cast<int>(std::ceil(tv.box.bottom()));
     cv::Mat mask(std::max(1, y1 - y0), std::max(1, x1 - x0), CV_8UC1, cv::Scalar(0));
-    for (const auto& part : tv.parts) fill(mask, part.polygon, x0, y0, 255);
+    for (const auto& part : tv.parts)
+      fill(mask, part.polygon, x0, y0, 255);
     const int own = cv::countNonZero(mask);
     for (const auto& other : view.targets) {
       if (&other == &tv || !other.projected || other.depth_m >= tv.depth_m) continue;
       if (!boxes_overlap(other.full_box, tv.box)) continue;
-      for (const auto& part : other.parts) fill(mask, part.polygon, x0, y0, 0);
+      for (const auto& part : other.parts)
+        fill(mask, part.polygon, x0, y0, 0);
     }
     for (const auto& bv : view.bridges) {
       if (bv.depth_m >= tv.depth_m) continue;
-      for (const auto& part : bv.parts) fill(mask, part.polygon, x0, y0, 0);
+      for (const auto& part : bv.parts)
+        fill(mask, part.polygon, x0, y0, 0);
     }
     const int visible = cv::countNonZero(mask);
     tv.occlusion = own > 0 ? 1.0 - static_cast<double>(visible) / static_cast<double>(own) : 0.0;

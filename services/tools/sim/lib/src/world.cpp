@@ -10,11 +10,15 @@ namespace {
 constexpr double kPi = Rng::kPi;
 constexpr double kDegToRad = kPi / 180.0;
 
-double clamp(double v, double lo, double hi) { return std::min(hi, std::max(lo, v)); }
+double clamp(double v, double lo, double hi) {
+  return std::min(hi, std::max(lo, v));
+}
 
 double wrap_angle(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
+  while (a > kPi)
+    a -= 2.0 * kPi;
+  while (a < -kPi)
+    a += 2.0 * kPi;
   return a;
 }
 
@@ -64,7 +68,8 @@ void build_shape(Target& t, Rng& rng) {
   switch (t.object_class) {
     case ObjectClass::kShip: {
       const double deck = 0.35 * H;
-      t.parts.push_back({hull(L, W, deck, 0.12), pick_color(rng, {{40, 40, 120}, {35, 35, 35}, {90, 60, 30}, {30, 70, 40}})});
+      t.parts.push_back({hull(L, W, deck, 0.12),
+                         pick_color(rng, {{40, 40, 120}, {35, 35, 35}, {90, 60, 30}, {30, 70, 40}})});
       // Cargo hold / containers amidships, wheelhouse at the stern.
       t.parts.push_back({box(-0.25 * L, 0.3 * L, -0.45 * W, 0.45 * W, deck, deck + 0.22 * H),
                          pick_color(rng, {{40, 90, 170}, {60, 60, 160}, {150, 110, 60}, {70, 120, 70}})});
@@ -78,8 +83,10 @@ void build_shape(Target& t, Rng& rng) {
     }
     case ObjectClass::kBoat: {
       const double deck = 0.5 * H;
-      t.parts.push_back({hull(L, W, deck, 0.3), pick_color(rng, {{230, 230, 230}, {40, 120, 230}, {60, 140, 60}, {150, 80, 40}})});
-      t.parts.push_back({box(-0.2 * L, 0.1 * L, -0.3 * W, 0.3 * W, deck, H), pick_color(rng, {{200, 200, 200}, {70, 70, 70}, {40, 60, 160}})});
+      t.parts.push_back({hull(L, W, deck, 0.3),
+                         pick_color(rng, {{230, 230, 230}, {40, 120, 230}, {60, 140, 60}, {150, 80, 40}})});
+      t.parts.push_back({box(-0.2 * L, 0.1 * L, -0.3 * W, 0.3 * W, deck, H),
+                         pick_color(rng, {{200, 200, 200}, {70, 70, 70}, {40, 60, 160}})});
       t.lights.push_back({{0.0, 0.0, H}, white_light});
       t.lights.push_back({{0.3 * L, 0.3 * W, deck}, red_light});
       t.lights.push_back({{0.3 * L, -0.3 * W, deck}, green_light});
@@ -87,10 +94,11 @@ void build_shape(Target& t, Rng& rng) {
     }
     default: {  // vessel
       const double deck = 0.4 * H;
-      t.parts.push_back({hull(L, W, deck, 0.25), pick_color(rng, {{170, 170, 170}, {220, 220, 220}, {120, 100, 70}})});
+      t.parts.push_back(
+          {hull(L, W, deck, 0.25), pick_color(rng, {{170, 170, 170}, {220, 220, 220}, {120, 100, 70}})});
       // Cabin narrowing to the roof.
-      std::vector<Eigen::Vector3d> cabin = {{-0.3 * L, -0.42 * W, deck}, {0.15 * L, -0.42 * W, deck},
-                                            {0.15 * L, 0.42 * W, deck},  {-0.3 * L, 0.42 * W, deck},
+      std::vector<Eigen::Vector3d> cabin = {{-0.3 * L, -0.42 * W, deck},    {0.15 * L, -0.42 * W, deck},
+                                            {0.15 * L, 0.42 * W, deck},     {-0.3 * L, 0.42 * W, deck},
                                             {-0.3 * L, -0.32 * W, 0.8 * H}, {0.02 * L, -0.32 * W, 0.8 * H},
                                             {0.02 * L, 0.32 * W, 0.8 * H},  {-0.3 * L, 0.32 * W, 0.8 * H}};
       t.parts.push_back({cabin, pick_color(rng, {{235, 235, 235}, {60, 60, 60}, {150, 60, 40}})});
@@ -126,31 +134,44 @@ Eigen::Matrix3d BodyPose::rotation() const {
 
 std::array<Eigen::Vector3d, 8> Target::box_corners() const {
   const double hl = 0.5 * length_m, hw = 0.5 * width_m;
-  return {Eigen::Vector3d(-hl, -hw, 0), Eigen::Vector3d(hl, -hw, 0), Eigen::Vector3d(hl, hw, 0),
-          Eigen::Vector3d(-hl, hw, 0),  Eigen::Vector3d(-hl, -hw, height_m), Eigen::Vector3d(hl, -hw, height_m),
-          Eigen::Vector3d(hl, hw, height_m), Eigen::Vector3d(-hl, hw, height_m)};
+  return {Eigen::Vector3d(-hl, -hw, 0),        Eigen::Vector3d(hl, -hw, 0),
+          Eigen::Vector3d(hl, hw, 0),          Eigen::Vector3d(-hl, hw, 0),
+          Eigen::Vector3d(-hl, -hw, height_m), Eigen::Vector3d(hl, -hw, height_m),
+          Eigen::Vector3d(hl, hw, height_m),   Eigen::Vector3d(-hl, hw, height_m)};
 }
 
 double default_width_m(WaterwayType type) {
   switch (type) {
-    case WaterwayType::kWideRiver: return 160.0;
-    case WaterwayType::kNarrowRiver: return 45.0;
-    case WaterwayType::kLake: return 700.0;
-    case WaterwayType::kCanal: return 28.0;
-    case WaterwayType::kMoat: return 36.0;
-    case WaterwayType::kDock: return 120.0;
+    case WaterwayType::kWideRiver:
+      return 160.0;
+    case WaterwayType::kNarrowRiver:
+      return 45.0;
+    case WaterwayType::kLake:
+      return 700.0;
+    case WaterwayType::kCanal:
+      return 28.0;
+    case WaterwayType::kMoat:
+      return 36.0;
+    case WaterwayType::kDock:
+      return 120.0;
   }
   return 100.0;
 }
 
 double default_bank_height_m(WaterwayType type) {
   switch (type) {
-    case WaterwayType::kWideRiver: return 2.5;
-    case WaterwayType::kNarrowRiver: return 1.8;
-    case WaterwayType::kLake: return 3.0;
-    case WaterwayType::kCanal: return 1.6;
-    case WaterwayType::kMoat: return 5.0;
-    case WaterwayType::kDock: return 2.2;
+    case WaterwayType::kWideRiver:
+      return 2.5;
+    case WaterwayType::kNarrowRiver:
+      return 1.8;
+    case WaterwayType::kLake:
+      return 3.0;
+    case WaterwayType::kCanal:
+      return 1.6;
+    case WaterwayType::kMoat:
+      return 5.0;
+    case WaterwayType::kDock:
+      return 2.2;
   }
   return 2.0;
 }
@@ -327,7 +348,8 @@ EgoState World::ego_at(double t) const {
   const double course = std::atan2(dy, v);
   e.pose.yaw_rad = course + ay * std::sin(wy * t + phase_yaw_);
   e.pose.roll_rad = ar * (std::sin(w * t + phase_roll_) + 0.35 * std::sin(2.31 * w * t + 2.0 * phase_roll_));
-  e.pose.pitch_rad = ap * (std::sin(wp * t + phase_pitch_) + 0.3 * std::sin(1.73 * wp * t + 3.0 * phase_pitch_));
+  e.pose.pitch_rad =
+      ap * (std::sin(wp * t + phase_pitch_) + 0.3 * std::sin(1.73 * wp * t + 3.0 * phase_pitch_));
   const double droll =
       ar * (w * std::cos(w * t + phase_roll_) + 0.35 * 2.31 * w * std::cos(2.31 * w * t + 2.0 * phase_roll_));
   const double dpitch = ap * (wp * std::cos(wp * t + phase_pitch_) +

@@ -1,7 +1,7 @@
 #pragma once
 // Portable random numbers for the simulator. std::mt19937_64's raw output is fixed by the standard, but the
-// std:: distributions are not, so every distribution here is built from the engine's raw bits: a seed gives the
-// same draws with any standard library.
+// std:: distributions are not, so every distribution here is built from the engine's raw bits: a seed gives
+// the same draws with any standard library.
 
 #include <cmath>
 #include <cstdint>
@@ -39,7 +39,8 @@ class Rng {
       return spare_;
     }
     double u1 = uniform();
-    while (u1 <= 0.0) u1 = uniform();
+    while (u1 <= 0.0)
+      u1 = uniform();
     const double u2 = uniform();
     const double radius = std::sqrt(-2.0 * std::log(u1));
     const double angle = 2.0 * kPi * u2;

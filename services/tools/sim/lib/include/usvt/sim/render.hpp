@@ -1,10 +1,10 @@
 #pragma once
-// Camera image synthesis with OpenCV drawing. The static background (sky, far shore, banks, water texture, sun
-// glare, vignetting) is drawn once per sequence on a canvas larger than the image, with the lens distortion
-// applied by one remap; each frame warps it by the camera's sway (an affine fitted to three directions at
-// infinity under the actual pose), then draws bridges, targets (class silhouettes, lights at night, fog by
-// distance), rain or snow and lens droplets. Frames are a pure function of (scenario, seed, frame): render()
-// is const and safe to call from several threads.
+// Camera image synthesis with OpenCV drawing. The static background (sky, far shore, banks, water texture,
+// sun glare, vignetting) is drawn once per sequence on a canvas larger than the image, with the lens
+// distortion applied by one remap; each frame warps it by the camera's sway (an affine fitted to three
+// directions at infinity under the actual pose), then draws bridges, targets (class silhouettes, lights at
+// night, fog by distance), rain or snow and lens droplets. Frames are a pure function of (scenario, seed,
+// frame): render() is const and safe to call from several threads.
 
 #include <cstdint>
 #include <vector>
@@ -41,9 +41,9 @@ class Renderer {
   std::vector<Droplet> droplets_;
   std::uint64_t seed_;
   int margin_px_ = 0;
-  cv::Mat background_;       // (h + 2 margin) x (w + 2 margin), distorted, nominal pose
+  cv::Mat background_;  // (h + 2 margin) x (w + 2 margin), distorted, nominal pose
   BodyPose nominal_pose_;
-  double light_ = 1.0;       // ambient light factor
+  double light_ = 1.0;  // ambient light factor
   cv::Vec3d fog_color_;
   double extinction_per_m_ = 0.0;
 };

@@ -1,7 +1,8 @@
 #pragma once
-// Scenario: everything that defines one simulated sequence, loaded from YAML through usvt::config::ConfigReader.
-// A scenario file may start from a named preset ("preset: canal_bridge_rain") and override any key; every key is
-// optional (defaults below) and unknown keys are errors naming the file, line and key.
+// Scenario: everything that defines one simulated sequence, loaded from YAML through
+// usvt::config::ConfigReader. A scenario file may start from a named preset ("preset: canal_bridge_rain") and
+// override any key; every key is optional (defaults below) and unknown keys are errors naming the file, line
+// and key.
 //
 //   name: my-seq            split: train|test        duration_s: 30       frames: 0 (0 = from duration)
 //   seed: 1                 start_time_s: 1700000000
@@ -46,15 +47,15 @@ struct CameraConfig {
   int height_px = 1080;
   double hfov_deg = 100.0;
   double fps = 30.0;
-  double mount_height_m = 1.6;                                   // above the water line
+  double mount_height_m = 1.6;                                    // above the water line
   std::array<double, 5> distortion{-0.03, 0.005, 0.0, 0.0, 0.0};  // k1 k2 p1 p2 k3 (mild barrel)
   int jpeg_quality = 90;
 };
 
 struct WorldConfig {
   WaterwayType waterway = WaterwayType::kWideRiver;
-  double width_m = 0.0;        // 0: the waterway type's default
-  double bank_height_m = 0.0;  // 0: the waterway type's default
+  double width_m = 0.0;                    // 0: the waterway type's default
+  double bank_height_m = 0.0;              // 0: the waterway type's default
   std::vector<double> bridge_distances_m;  // along the waterway from the ego's start [m]
   double bridge_deck_height_m = 6.0;       // underside of the deck above water [m]
   int bridge_spans = 3;                    // openings between pillars
@@ -98,16 +99,16 @@ struct RadarConfig {
   double angle_noise_deg = 0.3;
   double velocity_noise_mps = 0.08;
   double power_noise_db = 2.5;
-  std::array<double, 3> mean_points{70.80, 30.02, 75.56};   // per object and scan at the reference range
+  std::array<double, 3> mean_points{70.80, 30.02, 75.56};    // per object and scan at the reference range
   std::array<double, 3> mean_power_db{14.57, 11.62, 13.96};  // at the reference range
   double reference_range_m = 80.0;
-  double points_range_exponent = 0.6;   // points ~ (reference / range)^exponent
-  double power_range_slope_db = 4.0;    // power falls by this per decade of range
+  double points_range_exponent = 0.6;      // points ~ (reference / range)^exponent
+  double power_range_slope_db = 4.0;       // power falls by this per decade of range
   double min_detection_probability = 0.7;  // object detection probability at max range
   double water_clutter_per_scan = 6.0;
   double bank_clutter_per_scan = 25.0;
-  double ghost_probability = 0.15;  // chance per object and scan of a water-multipath ghost
-  double time_offset_ms = 0.0;      // radar clock lags the camera clock by this
+  double ghost_probability = 0.15;    // chance per object and scan of a water-multipath ghost
+  double time_offset_ms = 0.0;        // radar clock lags the camera clock by this
   bool offset_in_calibration = true;  // write the offset into the calibration file (else 0: to be estimated)
   std::array<double, 3> mount_offset_m{0.0, 0.0, -0.15};  // radar relative to the camera, body x/y/z [m]
 };
@@ -124,11 +125,11 @@ struct NavConfig {
 };
 
 struct DetectionModelConfig {
-  double miss_probability = 0.04;        // of a fully visible, large, close, daylight object
+  double miss_probability = 0.04;  // of a fully visible, large, close, daylight object
   double false_positives_per_frame = 0.15;
-  double jitter_fraction = 0.03;         // box noise as a fraction of the box size (good conditions)
+  double jitter_fraction = 0.03;  // box noise as a fraction of the box size (good conditions)
   double confidence_noise = 0.06;
-  double min_confidence = 0.05;          // detections below this are not written
+  double min_confidence = 0.05;  // detections below this are not written
 };
 
 struct Scenario {
@@ -149,8 +150,8 @@ struct Scenario {
   [[nodiscard]] std::uint32_t frame_count() const;
 };
 
-// Reads every key (all optional) with `base` supplying defaults; a "preset" key replaces `base` by that preset
-// first. Domain errors (width_px <= 0, unknown enum names, ...) are recorded on the reader.
+// Reads every key (all optional) with `base` supplying defaults; a "preset" key replaces `base` by that
+// preset first. Domain errors (width_px <= 0, unknown enum names, ...) are recorded on the reader.
 Scenario read_scenario(config::ConfigReader& reader, const Scenario& base = Scenario{});
 
 [[nodiscard]] Expected<Scenario> load_scenario_file(const std::string& path);
@@ -169,9 +170,9 @@ std::string to_yaml(const Scenario& scenario);
 struct SuiteEntry {
   std::string sequence;  // sequence name in the dataset
   std::string preset;
-  std::string split;     // train | test
+  std::string split;  // train | test
   double duration_s = 30.0;
-  int width_px = 0;      // 0: the preset's
+  int width_px = 0;  // 0: the preset's
   int height_px = 0;
 };
 std::vector<std::string> suite_names();  // "standard", "mini"

@@ -1,7 +1,7 @@
 #pragma once
-// What the camera sees: the sensor rig (camera + radar on the ego, their calibration), the projection of target
-// hulls and bridges clipped at a near plane, and per-frame ground truth: image boxes, out-of-frame fraction,
-// occlusion by nearer targets and bridges, and visibility.
+// What the camera sees: the sensor rig (camera + radar on the ego, their calibration), the projection of
+// target hulls and bridges clipped at a near plane, and per-frame ground truth: image boxes, out-of-frame
+// fraction, occlusion by nearer targets and bridges, and visibility.
 
 #include <cstdint>
 #include <vector>
@@ -48,35 +48,36 @@ class SensorRig {
   Eigen::Vector3d radar_mount_;
 };
 
-// Image polygon of a convex vertex set (camera frame) after clipping at the near plane: the convex hull of the
-// projected clipped vertices. Empty if the set lies behind the near plane.
-std::vector<Eigen::Vector2d> project_convex(const SensorRig& rig, const std::vector<Eigen::Vector3d>& camera_points);
+// Image polygon of a convex vertex set (camera frame) after clipping at the near plane: the convex hull of
+// the projected clipped vertices. Empty if the set lies behind the near plane.
+std::vector<Eigen::Vector2d> project_convex(const SensorRig& rig,
+                                            const std::vector<Eigen::Vector3d>& camera_points);
 
 struct PolygonPart {
   std::vector<Eigen::Vector2d> polygon;  // image pixels, may extend beyond the image
   std::array<double, 3> color_bgr{};
-  double depth_m = 0.0;                  // camera z of the part's centre
+  double depth_m = 0.0;  // camera z of the part's centre
 };
 
 struct TargetView {
   std::size_t target_index = 0;
   int id = 0;
   ObjectClass object_class = ObjectClass::kShip;
-  double distance_m = 0.0;   // camera to hull centre
-  double depth_m = 0.0;      // camera z of the hull centre
-  bool projected = false;    // some part in front of the camera
+  double distance_m = 0.0;  // camera to hull centre
+  double depth_m = 0.0;     // camera z of the hull centre
+  bool projected = false;   // some part in front of the camera
   std::vector<PolygonPart> parts;
-  BoxTlwh full_box;          // bounding box of the projected hull, unclipped
-  BoxTlwh box;               // clipped to the image
+  BoxTlwh full_box;  // bounding box of the projected hull, unclipped
+  BoxTlwh box;       // clipped to the image
   double in_frame_fraction = 0.0;
-  double occlusion = 0.0;    // fraction of the in-frame silhouette hidden by nearer targets and bridges
-  double visibility = 0.0;   // in-frame * (1 - occlusion), reduced for unlit targets in the dark
+  double occlusion = 0.0;   // fraction of the in-frame silhouette hidden by nearer targets and bridges
+  double visibility = 0.0;  // in-frame * (1 - occlusion), reduced for unlit targets in the dark
   bool lit = true;
-  bool annotated = false;    // written to gt.txt (in the image and at least 2 px each way)
+  bool annotated = false;  // written to gt.txt (in the image and at least 2 px each way)
 };
 
 struct BridgeView {
-  std::vector<PolygonPart> parts;  // deck, pillars
+  std::vector<PolygonPart> parts;       // deck, pillars
   std::vector<Eigen::Vector2d> shadow;  // on the water, under the deck
   double depth_m = 0.0;
 };
@@ -92,8 +93,8 @@ struct FrameView {
 // Visibility factor of an unlit target: night 0.2, nightfall 0.6, day 1.
 double unlit_visibility_factor(TimeOfDay time);
 
-FrameView compute_frame_view(const World& world, const SensorRig& rig, const Scenario& scenario, std::uint32_t frame,
-                             double t_s);
+FrameView compute_frame_view(const World& world, const SensorRig& rig, const Scenario& scenario,
+                             std::uint32_t frame, double t_s);
 
 // Water droplets on the lens: a fixed set per sequence, each present for a span of frames.
 struct Droplet {

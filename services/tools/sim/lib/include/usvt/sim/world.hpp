@@ -28,16 +28,17 @@ struct BodyPose {
 
 struct EgoState {
   BodyPose pose;
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();        // of the body origin, in W
-  Eigen::Vector3d angular_velocity_radps = Eigen::Vector3d::Zero();  // in the body frame (x fwd, y left, z up)
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();  // of the body origin, in W
+  Eigen::Vector3d angular_velocity_radps =
+      Eigen::Vector3d::Zero();  // in the body frame (x fwd, y left, z up)
 };
 
 struct Waterway {
   WaterwayType type = WaterwayType::kWideRiver;
-  double left_bank_y_m = 75.0;   // banks are the lines y = left / right (right < 0)
+  double left_bank_y_m = 75.0;  // banks are the lines y = left / right (right < 0)
   double right_bank_y_m = -75.0;
-  double bank_height_m = 2.0;    // top of the bank or wall above water
-  bool vertical_walls = false;   // canal, moat, dock quay
+  double bank_height_m = 2.0;   // top of the bank or wall above water
+  bool vertical_walls = false;  // canal, moat, dock quay
 };
 
 // A bridge across the waterway at x = x_m: a deck and pillars between the openings.
@@ -50,7 +51,8 @@ struct Bridge {
   std::vector<double> pillar_y_m;
 };
 
-// Axis-aligned box part of a target's shape in its body frame (x fwd, y left, z up, origin at the water line).
+// Axis-aligned box part of a target's shape in its body frame (x fwd, y left, z up, origin at the water
+// line).
 struct ShapePart {
   std::vector<Eigen::Vector3d> vertices;  // a convex hull
   std::array<double, 3> color_bgr{};      // daylight albedo 0..255

@@ -1,0 +1,240 @@
+#include "usvt/sim/generator.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "usvt/dataset/calibration_io.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/nav_csv.hpp"
+#include "usvt/dataset/radar_csv.hpp"
+#include "usvt/dataset/seqinfo.hpp"
+#include "usvt/sim/render.hpp"
+#include "usvt/sim/sensors.hpp"
+#include "usvt/sim/view.hpp"
+#include "usvt/sim/world.hpp"
+
+namespace usvt::sim {
+
+namespace {
+
+// Sub-streams of the sequence seed, one per model, so that changing one model leaves the others' draws alone.
+enum Stream : std::uint64_t {
+  kWorldStream = 1,
+  kRadarStream,
+  kGpsStream,
+  kImuStream,
+  kDetStream,
+  kDropletStream,
+  kRenderStream
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double round2(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
+
+Status write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return error(StatusCode::kIoError, "cannot write " + path);
+  out << text;
+  out.close();
+  if (!out) return error(StatusCode::kIoError, "write failed: " + path);
+  return Status::ok();
+}
+
+}  // namespace
+
+Expected<SequenceReport> generate_sequence(const Scenario& s, const std::string& root,
+                                           const GenerateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const dataset::Split split = s.split == "test" ? dataset::Split::kTest : dataset::Split::kTrain;
+  const dataset::SequencePaths paths = dataset::SequencePaths::make(root, split, s.name);
+  USVT_RETURN_IF_ERROR(paths.create_directories());
+  {
+    // The per-frame calibration directory is not among the layout's writer directories.
+    std::error_code ec;
+    std::filesystem::create_directories(paths.calib_txt_dir, ec);
+    if (ec) return error(StatusCode::kIoError, "cannot create " + paths.calib_txt_dir + ": " + ec.message());
+  }
+
+  auto rig_or = SensorRig::make(s);
+  if (!rig_or) return rig_or.status();
+  const SensorRig rig = std::move(*rig_or);
+  Rng world_rng(mix_seed(s.seed, kWorldStream));
+  const World world = World::build(s, world_rng);
+  Rng droplet_rng(mix_seed(s.seed, kDropletStream));
+  std::vector<Droplet> droplets = draw_droplets(s, droplet_rng);
+
+  SequenceReport report;
+  report.name = s.name;
+  report.split = s.split;
+  report.frames = s.frame_count();
+  const auto start_ns = static_cast<std::int64_t>(std::llround(s.start_time_s * 1e9));
+
+  // Camera views and ground truth.
+  std::vector<FrameView> views;
+  views.reserve(report.frames);
+  std::vector<std::int64_t> stamps;
+  std::vector<dataset::GtRow> gt;
+  for (std::uint32_t f = 1; f <= report.frames; ++f) {
+    const double t = static_cast<double>(f - 1) / s.camera.fps;
+    views.push_back(compute_frame_view(world, rig, s, f, t));
+    stamps.push_back(start_ns + static_cast<std::int64_t>(std::llround(t * 1e9)));
+    for (const TargetView& tv : views.back().targets) {
+      if (!tv.annotated) continue;
+      dataset::GtRow row;
+      row.frame = f;
+      row.id = tv.id;
+      row.box = {round2(tv.box.left), round2(tv.box.top), round2(tv.box.width), round2(tv.box.height)};
+      row.active = true;
+      row.class_id = static_cast<int>(tv.object_class);
+      row.visibility = std::round(tv.visibility * 1000.0) / 1000.0;
+      gt.push_back(row);
+    }
+  }
+  report.gt_rows = gt.size();
+  USVT_RETURN_IF_ERROR(dataset::write_gt(paths.gt, gt, dataset::ClassNumbering::kOneBased));
+
+  Rng det_rng(mix_seed(s.seed, kDetStream));
+  std::vector<dataset::DetRow> det;
+  for (const FrameView& view : views) {
+    auto rows = simulate_detections(s, view, droplets, det_rng);
+    for (auto& row : rows) {
+      row.box = {round2(row.box.left), round2(row.box.top), round2(row.box.width), round2(row.box.height)};
+      row.confidence = std::round(row.confidence * 1e4) / 1e4;
+    }
+    det.insert(det.end(), rows.begin(), rows.end());
+  }
+  report.det_rows = det.size();
+  USVT_RETURN_IF_ERROR(dataset::write_det(paths.det, det));
+
+  // Radar scans, one file per camera frame that has a scan.
+  const RadarModel radar(s, world, rig);
+  Rng radar_rng(mix_seed(s.seed, kRadarStream));
+  dataset::RadarCsvWriteOptions radar_options;
+  radar_options.label_numbering = dataset::ClassNumbering::kOneBased;
+  for (const RadarScanTime& when : radar_schedule(s)) {
+    const FrameView& view = views[when.frame - 1];
+    std::vector<double> occlusion(view.targets.size(), 0.0);
+    for (std::size_t i = 0; i < view.targets.size(); ++i)
+      occlusion[i] = view.targets[i].occlusion;
+    RadarScan scan = radar.scan(when, start_ns, occlusion, radar_rng);
+    report.radar_points += scan.points.size();
+    ++report.radar_scans;
+    USVT_RETURN_IF_ERROR(dataset::write_radar_csv(paths.radar(when.frame), scan, radar_options));
+  }
+
+  Rng gps_rng(mix_seed(s.seed, kGpsStream));
+  const auto gps = simulate_gps(s, world, start_ns, gps_rng);
+  report.gps_fixes = gps.size();
+  USVT_RETURN_IF_ERROR(dataset::write_gps_csv(paths.gps, gps));
+  Rng imu_rng(mix_seed(s.seed, kImuStream));
+  const auto imu = simulate_imu(s, world, start_ns, imu_rng);
+  report.imu_samples = imu.size();
+  USVT_RETURN_IF_ERROR(dataset::write_imu_csv(paths.imu, imu));
+
+  USVT_RETURN_IF_ERROR(dataset::write_calibration_yaml(paths.calib_yaml, rig.calibration()));
+  USVT_RETURN_IF_ERROR(dataset::write_calibration_txt(paths.calib_txt(1), rig.calibration()));
+
+  dataset::SeqInfo info;
+  info.name = s.name;
+  info.frame_rate_hz = s.camera.fps;
+  info.seq_length = report.frames;
+  info.im_width_px = static_cast<std::uint32_t>(s.camera.width_px);
+  info.im_height_px = static_cast<std::uint32_t>(s.camera.height_px);
+  USVT_RETURN_IF_ERROR(dataset::write_seqinfo(paths.seqinfo, info));
+  USVT_RETURN_IF_ERROR(dataset::write_camera_timestamps(paths.timestamps, stamps));
+  USVT_RETURN_IF_ERROR(write_text(paths.sequence_dir + "/usvt-sim.yaml",
+                                  "# Effective usvt-sim scenario of this sequence\n" + to_yaml(s)));
+
+  if (options.write_images) {
+    const auto image_start = std::chrono::steady_clock::now();
+    const Renderer renderer(s, world, rig, droplets, mix_seed(s.seed, kRenderStream));
+    const int threads = std::max(1, options.threads);
+    const int previous_cv_threads = cv::getNumThreads();
+    if (threads > 1) cv::setNumThreads(1);
+    std::atomic<std::uint32_t> next{0};
+    std::atomic<std::uint32_t> done{0};
+    std::mutex failure_mutex;
+    Status failure = Status::ok();
+    const std::vector<int> jpeg_params = {cv::IMWRITE_JPEG_QUALITY, s.camera.jpeg_quality};
+    const auto work = [&](bool reporter) {
+      std::vector<std::uint8_t> bytes;
+      for (;;) {
+        const std::uint32_t i = next.fetch_add(1);
+        if (i >= report.frames) break;
+        {
+          std::lock_guard<std::mutex> lock(failure_mutex);
+          if (!failure.is_ok()) break;
+        }
+        const cv::Mat image = renderer.render(views[i]);
+        Status st = Status::ok();
+        if (!cv::imencode(".jpg", image, bytes, jpeg_params)) {
+          st = error(StatusCode::kIoError, "JPEG encoding failed for frame " + std::to_string(i + 1));
+        } else {
+          st = dataset::write_file_bytes(paths.image(i + 1), bytes);
+        }
+        if (!st.is_ok()) {
+          std::lock_guard<std::mutex> lock(failure_mutex);
+          if (failure.is_ok()) failure = st;
+          break;
+        }
+        const std::uint32_t finished = done.fetch_add(1) + 1;
+        if (reporter && options.progress && (finished % 10 == 0 || finished == report.frames)) {
+          options.progress(s.name, finished, report.frames);
+        }
+      }
+    };
+    std::vector<std::thread> workers;
+    for (int k = 1; k < threads; ++k)
+      workers.emplace_back(work, false);
+    work(true);
+    for (auto& worker : workers)
+      worker.join();
+    if (threads > 1) cv::setNumThreads(previous_cv_threads);
+    if (options.progress) options.progress(s.name, report.frames, report.frames);
+    USVT_RETURN_IF_ERROR(failure);
+    report.image_seconds = seconds_since(image_start);
+  }
+  report.seconds = seconds_since(start);
+  return report;
+}
+
+Expected<std::vector<Scenario>> suite_scenarios(const std::string& suite_name, std::uint64_t seed,
+                                                const SuiteOverrides& overrides) {
+  auto entries = suite(suite_name);
+  if (!entries) return entries.status();
+  std::vector<Scenario> out;
+  for (std::size_t i = 0; i < entries->size(); ++i) {
+    const SuiteEntry& entry = (*entries)[i];
+    auto base = preset(entry.preset);
+    if (!base) return base.status();
+    Scenario s = std::move(*base);
+    s.name = entry.sequence;
+    s.split = entry.split;
+    s.duration_s = entry.duration_s;
+    s.seed = mix_seed(seed, i);
+    if (entry.width_px > 0) s.camera.width_px = entry.width_px;
+    if (entry.height_px > 0) s.camera.height_px = entry.height_px;
+    if (overrides.duration_s > 0.0) s.duration_s = overrides.duration_s;
+    if (overrides.frames > 0) s.frames = overrides.frames;
+    if (overrides.width_px > 0) s.camera.width_px = overrides.width_px;
+    if (overrides.height_px > 0) s.camera.height_px = overrides.height_px;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace usvt::sim
