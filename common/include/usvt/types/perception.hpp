@@ -45,6 +45,9 @@ enum SyncFlag : std::uint32_t {
   kSyncPoseExtrapolated = 2,
   kSyncNoPose = 4,
   kSyncLateRadar = 8,
+  kSyncNoCalibration = 16,         // no calibration yet: points not projected
+  kSyncCompVelocityComputed = 32,  // some points' comp_velocity was computed by sync from doppler and ego motion
+  kSyncForcedRelease = 64,         // released before its decision was final (buffer cap, clock jump, flush)
 };
 
 // One camera frame with its paired radar scan (points projected) and ego pose.
@@ -58,11 +61,15 @@ struct SyncedFrame {
   std::uint32_t flags = 0;            // SyncFlag bits
   EgoPose ego;
   std::vector<RadarPoint> points;
+  std::uint64_t camera_seq = 0;            // seq of the camera sample this frame refers to
+  std::uint64_t calibration_revision = 0;  // revision of the calibration used for u/v (0: none)
 };
 
 enum ClusterFlag : std::uint32_t {
-  kClusterVelocityValid = 1,
-  kClusterImageBoxValid = 2,
+  kClusterVelocityValid = 1,          // 2D velocity fit well conditioned (velocity_x/y, cov, direction set)
+  kClusterImageBoxValid = 2,          // at least one point projects into the image
+  kClusterVelocityIllConditioned = 4, // fit attempted but too few points / too little azimuth spread
+  kClusterDopplerOnly = 8,            // no ego-compensated velocity: radial/2D velocity are relative to ego
 };
 
 struct RadarCluster {
@@ -80,6 +87,10 @@ struct RadarCluster {
   BoxTlwh image_box;
   int class_hint = -1;
   std::uint32_t flags = 0;                // ClusterFlag bits
+  // Added by the cluster stage (not in the IDL message):
+  double azimuth_spread_deg = 0.0;        // max - min point azimuth atan2(y, x)
+  double velocity_residual_mps = 0.0;     // RMS residual of the 2D velocity fit
+  double velocity_condition = 0.0;        // condition number of the fit's normal matrix
 };
 
 struct FrameClusters {
