@@ -1,0 +1,104 @@
+// usvt-cluster as a DDS process: synced frames in, one radar cluster list per camera frame out.
+#include <CLI/CLI.hpp>
+
+#include "dds_node.hpp"
+#include "usvt/cluster/clusterer.hpp"
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dds/convert.hpp"
+#include "usvt/dds/node.hpp"
+
+namespace usvt::cluster {
+
+namespace {
+
+void publish_health(runtime::Health& health, const ClusterHealth& h) {
+  health.set("frames", h.frames);
+  health.set("radar_less_frames", h.radar_less_frames);
+  health.set("input_points", h.input_points);
+  health.set("non_finite_dropped", h.non_finite_dropped);
+  health.set("range_gated", h.range_gated);
+  health.set("fov_gated", h.fov_gated);
+  health.set("power_gated", h.power_gated);
+  health.set("outliers_removed", h.outliers_removed);
+  health.set("clusters", h.clusters);
+  health.set("velocity_ill_conditioned", h.velocity_ill_conditioned);
+}
+
+}  // namespace
+
+int run_dds_node(int argc, char** argv) {
+  CLI::App app{"usvt-cluster: radar DBSCAN clustering stage (DDS process)"};
+  dds::NodeOptions options;
+  dds::add_node_options(app, options);
+  CLI11_PARSE(app, argc, argv);
+  dds::Node node("cluster", options);
+  auto& logger = log::get();
+
+  auto reader_config = config::ConfigReader::from_file(options.config);
+  if (!reader_config) {
+    logger.error("{}", reader_config.status().to_string());
+    return 2;
+  }
+  auto config = load_cluster_config(*reader_config, "cluster");
+  if (const auto s = reader_config->finish(); !config || !s.is_ok()) {
+    logger.error("{}", (!s.is_ok() ? s : config.status()).to_string());
+    return 2;
+  }
+  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  if (!node.start().is_ok()) return 3;
+
+  const auto& p = node.participant();
+  auto in_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
+  auto out_topic = dds::Topic<usvt_msg_RadarClusters>::create(p, dds::topics::kClusters);
+  if (!in_topic || !out_topic) return 3;
+  auto reader =
+      dds::Reader<usvt_msg_SyncedFrame>::create(p, *in_topic, node.data_qos(dds::QosProfile::kReliable));
+  auto writer =
+      dds::Writer<usvt_msg_RadarClusters>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
+  auto waitset = dds::WaitSet::create(p);
+  if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
+    logger.error("creating DDS endpoints failed");
+    return 3;
+  }
+  node.service().on_stop([&] { waitset->wake(); });
+
+  Clusterer clusterer(*config);
+  std::uint64_t seq = 0;
+  node.service().ready("clustering");
+  std::vector<dds::Owned<usvt_msg_SyncedFrame>> samples;
+  while (!node.service().stop_requested()) {
+    node.service().heartbeat();
+    auto woke = waitset->wait(std::chrono::milliseconds(200));
+    if (!woke) {
+      logger.error("{}", woke.status().to_string());
+      return 4;
+    }
+    samples.clear();
+    if (auto taken = reader->take(samples, 8); !taken) {
+      logger.error("{}", taken.status().to_string());
+      node.health().add_error();
+      continue;
+    }
+    for (auto& sample : samples) {
+      node.health().record_received(dds::topics::kSyncedFrame, sample->header.seq);
+      const SyncedFrame frame = dds::from_message(sample.get());
+      const FrameClusters clusters = clusterer.process(frame);
+      dds::ClustersMessage message;
+      dds::to_message(clusters, {++seq, sample->header.source_stamp_ns}, message);
+      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
+        if (s.code() == StatusCode::kCancelled) break;
+        logger.error("{}", s.to_string());
+        node.health().add_dropped();
+        continue;
+      }
+      node.health().add_processed();
+      node.health().record_latency_ns(runtime::wall_time_ns() - sample->header.source_stamp_ns);
+    }
+    publish_health(node.health(), clusterer.health());
+  }
+  logger.info("stopping after {} frames", node.health().processed());
+  return 0;
+}
+
+}  // namespace usvt::cluster

@@ -1,0 +1,145 @@
+// usvt-cluster: radar DBSCAN clustering. Offline mode (--input) clusters one radar CSV; the DDS mode (synced
+// frames in, clusters out) is a second mode beside it, chosen when --input is absent.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "offline_mode.hpp"
+#include "usvt/cluster/cluster_config.hpp"
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+
+namespace {
+
+// Built-in defaults (the values of deploy/config/cluster.yaml) when no --config is given.
+constexpr const char* kDefaultConfig = R"(cluster:
+  dbscan:
+    eps: 1.5
+    min_points: 3
+  features:
+    weight_x: 1.0
+    weight_y: 1.0
+    weight_z: 0.5
+)";
+
+usvt::Expected<std::vector<double>> parse_weights(const std::string& text) {
+  std::vector<double> weights;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      weights.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return usvt::error(usvt::StatusCode::kInvalidArgument, "--weights: '" + item + "' is not a number");
+    }
+  }
+  if (weights.size() != 3 && weights.size() != 4) {
+    return usvt::error(usvt::StatusCode::kInvalidArgument, "--weights: expected x,y,z or x,y,z,v");
+  }
+  return weights;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-cluster: DBSCAN clustering of 4D radar points (scikit-learn's DBSCAN semantics)"};
+  usvt::cluster::app::OfflineOptions offline;
+  std::string config_path, weights_text, velocity_text, log_level = "info";
+  double eps = 0.0;
+  long min_points = 0;
+  app.add_option("--input", offline.input_csv, "radar CSV (USVTrack format): offline mode");
+  app.add_option("--output", offline.labels_csv,
+                 "labels file: one DBSCAN label per input row, -1 = noise/filtered");
+  app.add_option("--features", offline.features_csv, "per-cluster features CSV");
+  app.add_option("--config", config_path, "YAML with a 'cluster' section (deploy/config/cluster.yaml)");
+  auto* eps_opt = app.add_option("--eps", eps, "DBSCAN eps in the weighted feature space");
+  auto* min_opt = app.add_option("--min-points", min_points, "DBSCAN min_samples (the point itself counts)");
+  app.add_option("--weights", weights_text, "feature weights x,y,z[,v]");
+  app.add_option("--velocity", velocity_text, "velocity feature: none, comp or doppler");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  CLI11_PARSE(app, argc, argv);
+  auto& logger = *usvt::log::init("usvt-cluster", log_level);
+
+  auto reader = config_path.empty()
+                    ? usvt::config::ConfigReader::from_string(kDefaultConfig, "<built-in defaults>")
+                    : usvt::config::ConfigReader::from_file(config_path);
+  if (!reader) {
+    logger.error("{}", reader.status().to_string());
+    return 2;
+  }
+  auto config = usvt::cluster::load_cluster_config(*reader, "cluster");
+  if (!config) {
+    logger.error("{}", config.status().to_string());
+    return 2;
+  }
+  if (auto st = reader->finish(); !st.is_ok()) {
+    logger.error("{}", st.to_string());
+    return 2;
+  }
+  // Command-line overrides, validated like the configuration keys.
+  if (eps_opt->count() > 0) {
+    if (!(eps > 0.0)) {
+      logger.error("--eps must be > 0 (got {})", eps);
+      return 2;
+    }
+    config->dbscan.eps = eps;
+  }
+  if (min_opt->count() > 0) {
+    if (min_points < 1) {
+      logger.error("--min-points must be >= 1 (got {})", min_points);
+      return 2;
+    }
+    config->dbscan.min_samples = static_cast<std::size_t>(min_points);
+  }
+  if (!weights_text.empty()) {
+    auto weights = parse_weights(weights_text);
+    if (!weights) {
+      logger.error("{}", weights.status().to_string());
+      return 2;
+    }
+    config->features.weight_x = (*weights)[0];
+    config->features.weight_y = (*weights)[1];
+    config->features.weight_z = (*weights)[2];
+    if (weights->size() == 4) {
+      config->features.weight_velocity = (*weights)[3];
+      if (config->features.velocity == usvt::cluster::VelocityFeature::kNone && velocity_text.empty()) {
+        config->features.velocity = usvt::cluster::VelocityFeature::kCompensated;
+      }
+    }
+  }
+  if (!velocity_text.empty()) {
+    if (velocity_text == "comp") {
+      config->features.velocity = usvt::cluster::VelocityFeature::kCompensated;
+    } else if (velocity_text == "doppler") {
+      config->features.velocity = usvt::cluster::VelocityFeature::kDoppler;
+    } else if (velocity_text == "none") {
+      config->features.velocity = usvt::cluster::VelocityFeature::kNone;
+    } else {
+      logger.error("--velocity must be none, comp or doppler (got '{}')", velocity_text);
+      return 2;
+    }
+  }
+  logger.info("eps {} min_points {} weights {},{},{} velocity {} (weight {})", config->dbscan.eps,
+              config->dbscan.min_samples, config->features.weight_x, config->features.weight_y,
+              config->features.weight_z, usvt::cluster::to_string(config->features.velocity),
+              config->features.weight_velocity);
+
+  if (offline.input_csv.empty()) {
+    logger.error("no --input given: the DDS mode of usvt-cluster is not part of this build");
+    return 2;
+  }
+  if (offline.labels_csv.empty()) {
+    logger.error("--output is required with --input");
+    return 2;
+  }
+  if (auto st = usvt::cluster::app::run_offline(offline, *config); !st.is_ok()) {
+    logger.error("{}", st.to_string());
+    return 1;
+  }
+  return 0;
+}
