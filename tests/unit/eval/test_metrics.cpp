@@ -239,3 +239,19 @@ TEST_CASE("COCO AP: perfect, late true positive, no detections, no gt", "[eval][
     CHECK(usvt::eval::coco_average_precision({image})[0] == -1.0);
   }
 }
+
+TEST_CASE("per-class evaluation rejects tracker rows without a valid class", "[eval][classes]") {
+  const auto scheme = usvt::eval::usvtrack_scheme(1);
+  SECTION("no class column") {
+    const SequenceInput s = sequence("s", 1, "1,1,0,0,10,10,1,1,1\n", "1,1,0,0,10,10,0.9\n");
+    auto result = usvt::eval::evaluate({s}, scheme, {});
+    REQUIRE_FALSE(result.has_value());
+    CHECK_THAT(result.status().message(), Catch::Contains("s.txt:1") && Catch::Contains("--class-agnostic"));
+  }
+  SECTION("class -1") {
+    const SequenceInput s = sequence("s", 1, "1,1,0,0,10,10,1,1,1\n", "1,1,0,0,10,10,0.9,-1\n");
+    auto result = usvt::eval::evaluate({s}, scheme, {});
+    REQUIRE_FALSE(result.has_value());
+    CHECK_THAT(result.status().message(), Catch::Contains("tracker class -1"));
+  }
+}

@@ -283,7 +283,18 @@ Expected<PreparedSequence> prepare_sequence(const SequenceInput& input, const Cl
       }
     }
     if (scheme.mode == ClassMode::kPerClass) {
+      if (n > 0 && !input.tracker.has_class_column) {
+        return error(StatusCode::kInvalidArgument,
+                     input.tracker.source + ":" + std::to_string(tr.lines[0]) +
+                         ": per-class evaluation needs the class in field 8 of every tracker row (or use "
+                         "--class-agnostic)");
+      }
       for (std::size_t j = 0; j < n; ++j) {
+        if (!contains(scheme.valid_file_ids, tr.classes[j])) {
+          return error(StatusCode::kInvalidArgument,
+                       input.tracker.source + ":" + std::to_string(tr.lines[j]) + ": tracker class " +
+                           std::to_string(tr.classes[j]) + " is not ship, boat or vessel in this numbering");
+        }
         if (tr.classes[j] != cls_id) remove_tracker[j] = 1;
       }
     }

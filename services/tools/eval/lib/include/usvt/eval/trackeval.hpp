@@ -70,7 +70,8 @@ struct PreparedSequence {
 };
 
 // Errors (kInvalidArgument, naming file:line): an invalid gt class while preprocessing; a tracker class other
-// than 1 in kMotChallenge mode (TrackEval allows pedestrians only).
+// than 1 in kMotChallenge mode (TrackEval allows pedestrians only); in kPerClass mode a tracker file without a
+// class column or a tracker class that is not one of the scheme's classes.
 [[nodiscard]] Expected<PreparedSequence> prepare_sequence(const SequenceInput& input,
                                                           const ClassScheme& scheme, std::size_t class_index,
                                                           const EvalOptions& options,
