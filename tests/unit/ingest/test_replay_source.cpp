@@ -161,6 +161,9 @@ TEST_CASE("corrupt JPEGs, corrupt CSV rows and missing files are counted and ski
   CHECK(count_kind(events, 0) == 7);
   CHECK(count_kind(events, 1) == 7);
   CHECK(std::holds_alternative<EndOfSequence>(events.back()));
+  const auto health = usvt::ingest::health_counters(counters);
+  CHECK(std::find(health.begin(), health.end(),
+                  std::make_pair(std::string("replay_corrupt_images"), std::uint64_t{2})) != health.end());
 }
 
 TEST_CASE("start offset and duration select a window of the sequence", "[ingest][replay]") {

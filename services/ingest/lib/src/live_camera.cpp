@@ -56,6 +56,15 @@ Status validate(const LiveCameraConfig& config) {
   return Status::ok();
 }
 
+std::vector<std::pair<std::string, std::uint64_t>> health_counters(const LiveCameraCounters& c) {
+  return {{"camera_frames", c.frames},
+          {"camera_open_failures", c.open_failures},
+          {"camera_lost", c.lost},
+          {"camera_reopens", c.reopens},
+          {"camera_encode_failures", c.encode_failures},
+          {"camera_bad_frames", c.empty_frames}};
+}
+
 LiveCamera::LiveCamera(LiveCameraConfig config)
     : config_(std::move(config)),
       capture_(std::make_unique<cv::VideoCapture>()),
@@ -83,7 +92,9 @@ bool LiveCamera::try_open() {
         break;
       case CameraSourceKind::kNetwork:
       case CameraSourceKind::kFile:
-        opened = capture_->open(config_.source, cv::CAP_ANY);
+        // FFmpeg first (files, RTSP), then any backend that takes the string.
+        opened =
+            capture_->open(config_.source, cv::CAP_FFMPEG) || capture_->open(config_.source, cv::CAP_ANY);
         break;
     }
   } catch (const std::exception& e) {

@@ -467,7 +467,6 @@ std::optional<TimedFix> FixAssembler::finish(NmeaCounters& counters) {
       }
       days = best;
     }
-    last_date_days_ = days;
     timed.sensor_time_ns = *days * kNsPerDay + *epoch.time_of_day_ns;
   }
   ++counters.fixes;

@@ -54,6 +54,20 @@ Status validate(const ReplayOptions& options) {
   return Status::ok();
 }
 
+std::vector<std::pair<std::string, std::uint64_t>> health_counters(const ReplayCounters& c) {
+  return {{"replay_camera_frames", c.camera_frames},
+          {"replay_radar_scans", c.radar_scans},
+          {"replay_gps_fixes", c.gps_fixes},
+          {"replay_imu_samples", c.imu_samples},
+          {"replay_bytes_read", c.bytes_read},
+          {"replay_missing_files", c.missing_files},
+          {"replay_corrupt_images", c.corrupt_images},
+          {"replay_bad_files", c.bad_files},
+          {"replay_bad_rows", c.bad_rows},
+          {"replay_out_of_order", c.out_of_order},
+          {"replay_passes", c.passes}};
+}
+
 struct ReplaySource::Streams {
   std::vector<std::int64_t> camera_stamps;  // index = frame - 1
   std::vector<std::uint32_t> radar_frames;

@@ -10,6 +10,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "usvt/common/status.hpp"
 #include "usvt/types/sensor.hpp"
@@ -47,6 +49,9 @@ struct LiveCameraCounters {
   std::uint64_t encode_failures = 0;
   std::uint64_t empty_frames = 0;
 };
+
+// (name, value) pairs for the stage's health counters ("camera_lost", ...).
+std::vector<std::pair<std::string, std::uint64_t>> health_counters(const LiveCameraCounters& counters);
 
 class LiveCamera {
  public:

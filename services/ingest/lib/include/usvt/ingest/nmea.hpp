@@ -140,7 +140,6 @@ class FixAssembler {
 
   AssemblerOptions options_;
   std::optional<Epoch> epoch_;
-  std::optional<std::int64_t> last_date_days_;
 };
 
 // Generation. Each returns one sentence with checksum and CRLF. Latitude/longitude to 1e-7 minutes, time to

@@ -26,6 +26,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -87,6 +88,9 @@ struct ReplayCounters {
   std::uint64_t out_of_order = 0;
   std::uint64_t passes = 0;  // passes finished
 };
+
+// (name, value) pairs for the stage's health counters ("replay_missing_files", ...).
+std::vector<std::pair<std::string, std::uint64_t>> health_counters(const ReplayCounters& counters);
 
 // What the sequence holds (known after open, before any file of the window is read).
 struct ReplayPlan {
