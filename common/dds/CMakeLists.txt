@@ -6,7 +6,8 @@ add_library(usvt_dds STATIC
   src/endpoint.cpp
   src/health_publisher.cpp
   src/convert.cpp
+  src/node.cpp
 )
 add_library(usvt::dds ALIAS usvt_dds)
 target_include_directories(usvt_dds PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(usvt_dds PUBLIC usvt::common usvt::runtime usvt::idl CycloneDDS::ddsc PRIVATE usvt::warnings)
+target_link_libraries(usvt_dds PUBLIC usvt::common usvt::runtime usvt::idl CycloneDDS::ddsc PRIVATE CLI11::CLI11 usvt::warnings)

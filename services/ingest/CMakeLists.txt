@@ -26,5 +26,7 @@ add_executable(usvt-sensor-send tools/usvt-sensor-send.cpp)
 target_link_libraries(usvt-sensor-send PRIVATE usvt::ingest CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-sensor-send RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The DDS process goes here (foundation engineer): add_executable(usvt-ingest src/main.cpp) linking usvt::ingest
-# and the DDS runtime.
+# usvt-ingest: the DDS process around the library.
+add_executable(usvt-ingest src/main.cpp)
+target_link_libraries(usvt-ingest PRIVATE usvt::ingest usvt::dds CLI11::CLI11 usvt::warnings)
+install(TARGETS usvt-ingest RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

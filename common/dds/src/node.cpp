@@ -1,0 +1,47 @@
+#include "usvt/dds/node.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include "usvt/common/log.hpp"
+
+namespace usvt::dds {
+
+void add_node_options(CLI::App& app, NodeOptions& options, bool config_required) {
+  auto* config = app.add_option("--config", options.config, "the stage's YAML configuration");
+  if (config_required) config->required();
+  app.add_option("--dds-config", options.dds_config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  app.add_option("--domain", options.domain, "DDS domain id (default: the configuration's)");
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")->capture_default_str();
+  app.add_flag("--lockstep", options.lockstep, "replay paced by back-pressure: lockstep QoS on every data topic");
+  app.add_option("--health-period-ms", options.health_period_ms, "health sample period")->capture_default_str();
+}
+
+Node::Node(const std::string& stage, const NodeOptions& options) : service_(stage), options_(options) {
+  usvt::log::init("usvt-" + stage, options.log_level);
+  service_.on_stop([this] { cancel_.store(true); });
+}
+
+Status Node::start() {
+  ParticipantOptions p;
+  p.domain_id = options_.domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(options_.domain);
+  p.config = options_.dds_config;
+  auto participant = Participant::create(p);
+  if (!participant) {
+    log::get().error("{}", participant.status().to_string());
+    return participant.status();
+  }
+  participant_ = std::make_unique<Participant>(std::move(*participant));
+  auto health = HealthPublisher::create(*participant_, service_.health(),
+                                        std::chrono::milliseconds(options_.health_period_ms));
+  if (!health) {
+    log::get().error("{}", health.status().to_string());
+    return health.status();
+  }
+  health_publisher_ = std::move(*health);
+  log::get().info("DDS domain {} ({}), {} mode", participant_->domain_id(),
+                  options_.dds_config.empty() ? "$CYCLONEDDS_URI" : options_.dds_config,
+                  options_.lockstep ? "lockstep" : "live");
+  return Status::ok();
+}
+
+}  // namespace usvt::dds

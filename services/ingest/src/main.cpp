@@ -1,0 +1,249 @@
+// usvt-ingest: replays a dataset sequence (USVTrack layout) onto the camera, radar, GPS and IMU topics, in
+// timestamp order across sensors, paced in real time or in lockstep (back-pressure), then an end-of-sequence.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "usvt/common/log.hpp"
+#include "usvt/dds/convert.hpp"
+#include "usvt/dds/node.hpp"
+#include "usvt/ingest/config.hpp"
+
+namespace {
+
+using usvt::dds::Topic;
+using usvt::dds::Writer;
+
+struct Writers {
+  Topic<usvt_msg_CameraImage> camera_topic;
+  Topic<usvt_msg_RadarScan> radar_topic;
+  Topic<usvt_msg_GpsFix> gps_topic;
+  Topic<usvt_msg_ImuSample> imu_topic;
+  Topic<usvt_msg_SequenceInfo> info_topic;
+  Topic<usvt_msg_EndOfSequence> eos_topic;
+  Writer<usvt_msg_CameraImage> camera;
+  Writer<usvt_msg_RadarScan> radar;
+  Writer<usvt_msg_GpsFix> gps;
+  Writer<usvt_msg_ImuSample> imu;
+  Writer<usvt_msg_SequenceInfo> info;
+  Writer<usvt_msg_EndOfSequence> eos;
+};
+
+template <typename T>
+usvt::Expected<std::pair<Topic<T>, Writer<T>>> make(const usvt::dds::Participant& p, const char* name,
+                                                     usvt::dds::QosProfile qos) {
+  auto topic = Topic<T>::create(p, name);
+  if (!topic) return topic.status();
+  auto writer = Writer<T>::create(p, *topic, qos, 16);
+  if (!writer) return writer.status();
+  return std::make_pair(std::move(*topic), std::move(*writer));
+}
+
+usvt::Expected<Writers> make_writers(const usvt::dds::Node& node) {
+  const auto& p = node.participant();
+  const auto sensor = node.data_qos(usvt::dds::QosProfile::kSensor);
+  auto camera = make<usvt_msg_CameraImage>(p, usvt::dds::topics::kCameraImage, sensor);
+  auto radar = make<usvt_msg_RadarScan>(p, usvt::dds::topics::kRadarScan, sensor);
+  auto gps = make<usvt_msg_GpsFix>(p, usvt::dds::topics::kGpsFix, sensor);
+  auto imu = make<usvt_msg_ImuSample>(p, usvt::dds::topics::kImuSample, sensor);
+  auto info = make<usvt_msg_SequenceInfo>(p, usvt::dds::topics::kSequenceInfo, usvt::dds::QosProfile::kLatched);
+  auto eos = make<usvt_msg_EndOfSequence>(p, usvt::dds::topics::kEndOfSequence,
+                                          node.data_qos(usvt::dds::QosProfile::kReliable));
+  if (!camera) return camera.status();
+  if (!radar) return radar.status();
+  if (!gps) return gps.status();
+  if (!imu) return imu.status();
+  if (!info) return info.status();
+  if (!eos) return eos.status();
+  return Writers{std::move(camera->first), std::move(radar->first), std::move(gps->first), std::move(imu->first),
+                 std::move(info->first),   std::move(eos->first),   std::move(camera->second),
+                 std::move(radar->second), std::move(gps->second),  std::move(imu->second),
+                 std::move(info->second),  std::move(eos->second)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-ingest: dataset replay onto DDS"};
+  usvt::dds::NodeOptions options;
+  usvt::dds::add_node_options(app, options);
+  std::string dataset, sequence;
+  double rate = 0.0, start_offset = -1.0, duration = -1.0, wait_timeout_s = 30.0;
+  bool loop = false, quiet = false;
+  unsigned camera_readers = 2, radar_readers = 1, nav_readers = 1, eos_readers = 1;
+  app.add_option("--dataset", dataset, "dataset root (overrides ingest.replay.dataset_root)");
+  app.add_option("--seq", sequence, "sequence name (overrides ingest.replay.sequence)");
+  app.add_option("--rate", rate, "real-time speed factor (overrides ingest.replay.rate)");
+  app.add_flag("--loop", loop, "repeat the sequence (real-time pacing only)");
+  app.add_option("--start-offset", start_offset, "skip this much from the first stamp [s]");
+  app.add_option("--duration", duration, "replay this much [s]");
+  app.add_option("--camera-readers", camera_readers, "wait for this many camera readers before starting")
+      ->capture_default_str();
+  app.add_option("--radar-readers", radar_readers, "... radar readers")->capture_default_str();
+  app.add_option("--nav-readers", nav_readers, "... GPS and IMU readers")->capture_default_str();
+  app.add_option("--eos-readers", eos_readers, "... end-of-sequence readers")->capture_default_str();
+  app.add_option("--wait-timeout", wait_timeout_s, "how long to wait for readers [s]")->capture_default_str();
+  app.add_flag("--quiet", quiet, "no progress line on the terminal");
+  CLI11_PARSE(app, argc, argv);
+  usvt::dds::Node node("ingest", options);
+  auto& logger = usvt::log::get();
+
+  auto config = usvt::ingest::load_ingest_config_file(options.config);
+  if (!config) {
+    logger.error("{}", config.status().to_string());
+    return 2;
+  }
+  auto& replay_config = config->replay;
+  if (config->mode != usvt::ingest::IngestMode::kReplay) {
+    logger.error("{}: ingest.mode live is not wired into the DDS process yet; use mode: replay", options.config);
+    return 2;
+  }
+  if (!dataset.empty()) replay_config.dataset_root = dataset;
+  if (!sequence.empty()) replay_config.sequence = sequence;
+  if (rate > 0.0) replay_config.clock.rate = rate;
+  if (start_offset >= 0.0) replay_config.options.start_offset_s = start_offset;
+  if (duration >= 0.0) replay_config.options.duration_s = duration;
+  if (options.lockstep) replay_config.clock.mode = usvt::ingest::PacingMode::kLockstep;
+  const bool lockstep = replay_config.clock.mode == usvt::ingest::PacingMode::kLockstep;
+  if (lockstep && !options.lockstep) {
+    logger.error("{}: pacing is lockstep: start the process with --lockstep so every topic uses lockstep QoS",
+                 options.config);
+    return 2;
+  }
+  if (loop) {
+    if (lockstep) {
+      logger.error("--loop needs real-time pacing");
+      return 2;
+    }
+    replay_config.options.passes = 0;
+  }
+  if (replay_config.dataset_root.empty() || replay_config.sequence.empty()) {
+    logger.error("a dataset root and a sequence are needed (--dataset, --seq or ingest.replay.*)");
+    return 2;
+  }
+  auto source = usvt::ingest::ReplaySource::open(replay_config.dataset_root, replay_config.sequence,
+                                                 replay_config.options);
+  if (!source) {
+    logger.error("{}", source.status().to_string());
+    return 2;
+  }
+  const auto& plan = (*source)->plan();
+  if (!node.start().is_ok()) return 3;
+  auto writers = make_writers(node);
+  if (!writers) {
+    logger.error("{}", writers.status().to_string());
+    return 3;
+  }
+  auto& service = node.service();
+  usvt::ingest::ReplayClock clock(replay_config.clock);
+  service.on_user_signal([&] { clock.request_toggle_pause(); });
+  service.on_stop([&] { (*source)->stop(); });
+
+  const bool has_radar = replay_config.options.streams.radar && plan.radar_files > 0;
+  const bool has_gps = replay_config.options.streams.gps && plan.gps_fixes > 0;
+  const bool has_imu = replay_config.options.streams.imu && plan.imu_samples > 0;
+  usvt_msg_SequenceInfo info{};
+  usvt::dds::copy_string(info.sequence_name, plan.info.name);
+  info.frame_rate_hz = plan.info.frame_rate_hz;
+  info.frame_count = static_cast<uint32_t>(plan.camera_frames);
+  info.image_width_px = static_cast<uint32_t>(plan.info.im_width_px);
+  info.image_height_px = static_cast<uint32_t>(plan.info.im_height_px);
+  info.has_radar = has_radar;
+  info.has_gps = has_gps;
+  info.has_imu = has_imu;
+  info.lockstep = lockstep;
+  info.first_stamp_ns = plan.window_start_ns;
+  if (auto s = writers->info.write(info); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return 3;
+  }
+
+  // Volatile topics: wait for the consumers, or a lockstep replay would start into the void.
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(wait_timeout_s * 1000));
+  const auto wait = [&](auto& writer, unsigned count, bool needed) {
+    if (!needed || count == 0) return true;
+    const auto s = writer.wait_for_readers(count, timeout, node.cancel_flag());
+    if (!s.is_ok()) logger.error("{}: {}", writer.topic_name(), s.to_string());
+    return s.is_ok();
+  };
+  if (!wait(writers->camera, camera_readers, true) || !wait(writers->radar, radar_readers, has_radar) ||
+      !wait(writers->gps, nav_readers, has_gps) || !wait(writers->imu, nav_readers, has_imu) ||
+      !wait(writers->eos, eos_readers, true)) {
+    return service.stop_requested() ? 0 : 4;
+  }
+  service.ready("replaying " + plan.info.name + (lockstep ? " (lockstep)" : ""));
+  logger.info("replaying {}: {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples ({})", plan.info.name,
+              plan.camera_frames, plan.radar_files, plan.gps_fixes, plan.imu_samples,
+              lockstep ? "lockstep" : "real time x" + std::to_string(replay_config.clock.rate));
+
+  usvt::ingest::Pacer pacer(clock);
+  usvt::ingest::ProgressMeter meter(replay_config.options.passes == 0 ? 0 : plan.camera_frames);
+  std::uint64_t seq_camera = 0, seq_radar = 0, seq_gps = 0, seq_imu = 0, seq_eos = 0;
+  std::int64_t last_progress_ns = 0;
+  usvt::dds::RadarScanMessage radar_message;
+  int rc = 0;
+  while (auto event = (*source)->next()) {
+    service.heartbeat();
+    const std::int64_t stamp = usvt::ingest::stamp_of(*event);
+    if (!lockstep && !pacer.wait_until_due(stamp, *node.cancel_flag())) break;
+    const usvt::dds::Stamping stamping{0, usvt::runtime::wall_time_ns()};
+    usvt::Status status;
+    if (auto* frame = std::get_if<usvt::CameraFrame>(&*event)) {
+      usvt_msg_CameraImage msg;
+      usvt::dds::to_message(*frame, {++seq_camera, stamping.source_stamp_ns}, msg);
+      status = writers->camera.write(msg, node.cancel_flag());
+      node.health().add_processed();
+    } else if (auto* scan = std::get_if<usvt::RadarScan>(&*event)) {
+      usvt::dds::to_message(*scan, {++seq_radar, stamping.source_stamp_ns}, radar_message);
+      status = writers->radar.write(radar_message.msg, node.cancel_flag());
+    } else if (auto* fix = std::get_if<usvt::GpsFix>(&*event)) {
+      usvt_msg_GpsFix msg;
+      usvt::dds::to_message(*fix, plan.info.name, {++seq_gps, stamping.source_stamp_ns}, msg);
+      status = writers->gps.write(msg, node.cancel_flag());
+    } else if (auto* imu = std::get_if<usvt::ImuSample>(&*event)) {
+      usvt_msg_ImuSample msg;
+      usvt::dds::to_message(*imu, plan.info.name, {++seq_imu, stamping.source_stamp_ns}, msg);
+      status = writers->imu.write(msg, node.cancel_flag());
+    } else if (auto* end = std::get_if<usvt::ingest::EndOfSequence>(&*event)) {
+      usvt_msg_EndOfSequence msg{};
+      usvt::dds::copy_string(msg.sequence_name, end->sequence);
+      msg.last_frame = end->last_frame;
+      msg.camera_frames = seq_camera;
+      msg.radar_scans = seq_radar;
+      msg.gps_fixes = seq_gps;
+      msg.imu_samples = seq_imu;
+      msg.stamp_ns = end->stamp_ns;
+      ++seq_eos;
+      status = writers->eos.write(msg, node.cancel_flag());
+    }
+    if (!status.is_ok()) {
+      if (status.code() == usvt::StatusCode::kCancelled) break;
+      logger.error("{}", status.to_string());
+      node.health().add_error();
+    }
+    const std::int64_t now = usvt::runtime::monotonic_ns();
+    if (replay_config.progress_interval_s > 0 && now - last_progress_ns > replay_config.progress_interval_s * 1e9) {
+      last_progress_ns = now;
+      const auto progress = meter.update(seq_camera, stamp - plan.window_start_ns, clock.paused(), now);
+      if (!quiet) std::fprintf(stderr, "\r%s", usvt::ingest::format_progress(progress).c_str());
+      service.status(usvt::ingest::format_progress(progress));
+    }
+  }
+  if (!quiet) std::fprintf(stderr, "\n");
+  const auto counters = (*source)->counters();
+  node.health().set("camera_frames", counters.camera_frames);
+  node.health().set("radar_scans", counters.radar_scans);
+  node.health().set("missing_files", counters.missing_files);
+  node.health().set("corrupt_images", counters.corrupt_images);
+  node.health().set("bad_rows", counters.bad_rows);
+  // Let reliable readers fetch everything before the writers go away.
+  for (dds_entity_t w : {writers->camera.handle(), writers->radar.handle(), writers->gps.handle(),
+                         writers->imu.handle(), writers->eos.handle()}) {
+    (void)dds_wait_for_acks(w, DDS_SECS(10));
+  }
+  logger.info("published {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples; skipped: {} missing, {} "
+              "corrupt images, {} bad rows",
+              seq_camera, seq_radar, seq_gps, seq_imu, counters.missing_files, counters.corrupt_images,
+              counters.bad_rows);
+  return rc;
+}
