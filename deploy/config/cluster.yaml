@@ -1,8 +1,8 @@
 # usvt-cluster: radar DBSCAN clustering (docs/cluster.md explains every key and how the defaults were chosen).
 cluster:
   dbscan:
-    eps: 1.5            # neighbourhood radius in the weighted feature space (required, > 0)
-    min_points: 3       # neighbourhood size that makes a point core, the point itself included (required, >= 1)
+    eps: 3.0            # neighbourhood radius in the weighted feature space (required, > 0)
+    min_points: 5       # neighbourhood size that makes a point core, the point itself included (required, >= 1)
   features:
     weight_x: 1.0       # DBSCAN coordinate = weight * value
     weight_y: 1.0

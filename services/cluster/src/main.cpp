@@ -17,8 +17,8 @@ namespace {
 // Built-in defaults (the values of deploy/config/cluster.yaml) when no --config is given.
 constexpr const char* kDefaultConfig = R"(cluster:
   dbscan:
-    eps: 1.5
-    min_points: 3
+    eps: 3.0
+    min_points: 5
   features:
     weight_x: 1.0
     weight_y: 1.0
