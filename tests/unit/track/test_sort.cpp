@@ -63,3 +63,20 @@ TEST_CASE("OC-SORT removes a tracker after max_age frames without update", "[tra
     t->update(frame(f, {det(100, 100, 50, 50, 0.9)}));
   CHECK(t->stats().tracks_created == 2);
 }
+
+TEST_CASE("Hybrid-SORT keeps one id across a gap and through a crossing of two objects",
+          "[track][hybridsort]") {
+  auto t = make(reference(TrackerKind::kHybridSort));
+  // Two boats moving towards each other on different rows; one is missed on frames 9..10.
+  auto dets_at = [](std::uint32_t f) {
+    std::vector<usvt::Detection> d{det(100.0 + 8.0 * f, 100, 60, 40, 0.9)};
+    if (f < 9 || f > 10) d.push_back(det(400.0 - 8.0 * f, 125, 60, 40, 0.85));
+    return d;
+  };
+  std::set<std::uint64_t> ids;
+  for (std::uint32_t f = 1; f <= 30; ++f)
+    for (const auto& o : t->update(frame(f, dets_at(f))))
+      ids.insert(o.id);
+  CHECK(ids == std::set<std::uint64_t>{1, 2});
+  CHECK(t->stats().tracks_created == 2);
+}

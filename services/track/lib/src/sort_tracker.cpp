@@ -1,6 +1,6 @@
 // OC-SORT (trackers/ocsort_tracker/ocsort.py, association.py, kalmanfilter.py of noahcao/OC_SORT) with its
 // bookkeeping reproduced step by step: velocity direction consistency, the optional BYTE stage,
-// observation-centric recovery against last observations, observation-centric re-update (in SortKalman7) and
+// observation-centric recovery against last observations, observation-centric re-update (in SortKalman) and
 // its output rule.
 
 #include <algorithm>
@@ -27,9 +27,12 @@ geometry::BoxTlbr corners(const Obs& o) {
   return {o[0], o[1], o[2], o[3]};
 }
 
+using Direction = std::array<double, 2>;  // (dy, dx)
+
+template <int M>
 struct SortTrack {
   std::uint64_t id = 0;
-  SortKalman7 kf;
+  SortKalman<M> kf;
   int time_since_update = 0;
   int hits = 0;
   int hit_streak = 0;
@@ -44,13 +47,47 @@ struct SortTrack {
   bool radar_supported = false;
   ClassVotes votes;
   RadarVelocityState radar;
+  // Hybrid-SORT: detection confidence of the last two observations, and the summed corner directions
+  // (left-top, x1/y2, x2/y1, right-bottom).
+  double confidence = 0.0;
+  bool has_confidence_pre = false;
+  double confidence_pre = 0.0;
+  bool has_corner_velocity = false;
+  std::array<Direction, 4> corner_velocity{};
 };
 
+// The four corners Hybrid-SORT follows, as (x, y) of a corner box.
+inline std::array<double, 2> corner(const Obs& o, int k) {
+  switch (k) {
+    case 0:
+      return {o[0], o[1]};
+    case 1:
+      return {o[0], o[3]};
+    case 2:
+      return {o[2], o[1]};
+    default:
+      return {o[2], o[3]};
+  }
+}
+
+inline Direction direction(double x1, double y1, double x2, double y2) {
+  const double norm = std::sqrt((y2 - y1) * (y2 - y1) + (x2 - x1) * (x2 - x1)) + 1e-6;
+  return {(y2 - y1) / norm, (x2 - x1) / norm};
+}
+
+// (pi/2 - angle between the track's direction and the direction to the detection) / pi.
+inline double direction_consistency(const Direction& velocity, const Direction& to_det) {
+  const double cosine = std::clamp(velocity[1] * to_det[1] + velocity[0] * to_det[0], -1.0, 1.0);
+  return (kPi / 2.0 - std::abs(std::acos(cosine))) / kPi;
+}
+
+template <int M>
 class SortTracker final : public Tracker {
  public:
   SortTracker(const TrackerConfig& config, std::shared_ptr<IdCounter> ids, int class_filter)
       : kind_(config.kind),
         params_(config.kind == TrackerKind::kHybridSort ? config.hybridsort.base : config.ocsort),
+        hybrid_(config.hybridsort),
         rcm_(config.rcm),
         ids_(std::move(ids)),
         class_filter_(class_filter) {}
@@ -69,8 +106,25 @@ class SortTracker final : public Tracker {
     int input_index = 0;
   };
   // KalmanBoxTracker.update(bbox) / update(None).
-  void observe(SortTrack& t, const Det& det);
-  Obs previous_observation(const SortTrack& t) const;
+  static constexpr bool kHybrid = M == 5;
+  using Track = SortTrack<M>;
+  // (cx, cy, s, r), or (cx, cy, s, c, r) with the detection confidence for Hybrid-SORT.
+  static typename SortKalman<M>::Meas measurement(const Obs& o) {
+    const Vector4 z = sort_measurement(o[0], o[1], o[2], o[3]);
+    typename SortKalman<M>::Meas m;
+    if constexpr (kHybrid) {
+      m << z(0), z(1), z(2), o[4], z(3);
+    } else {
+      m = z;
+    }
+    return m;
+  }
+  void observe(Track& t, const Det& det);
+  Obs previous_observation(const Track& t) const;
+  [[nodiscard]] double overlap(const geometry::BoxTlbr& a, const geometry::BoxTlbr& b) const {
+    return kHybrid && hybrid_.height_modulated_iou ? geometry::iou_height_modulated(a, b)
+                                                   : geometry::iou_plain(a, b);
+  }
   // Pairs (det, trk) of linear_sum_assignment(cost) for a dense det x trk matrix; empty on a rejected matrix.
   std::vector<std::pair<int, int>> assign_dense(const std::vector<double>& cost, int rows, int cols);
   const RadarEvidence* evidence_of(const Det& d) const {
@@ -81,11 +135,12 @@ class SortTracker final : public Tracker {
 
   TrackerKind kind_;
   OcSortConfig params_;
+  HybridSortConfig hybrid_;
   RcmConfig rcm_;
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
   std::uint32_t frame_count_ = 0;
-  std::vector<SortTrack> trackers_;
+  std::vector<Track> trackers_;
   TrackerStats stats_;
   geometry::LinearSumAssignmentSolver solver_;
   geometry::Assignment assignment_;
@@ -93,7 +148,8 @@ class SortTracker final : public Tracker {
   std::vector<RadarEvidence> evidence_;
 };
 
-Obs SortTracker::previous_observation(const SortTrack& t) const {
+template <int M>
+Obs SortTracker<M>::previous_observation(const Track& t) const {
   for (int i = 0; i < params_.delta_t; ++i) {
     const int dt = params_.delta_t - i;
     auto it = t.observations.find(t.age - dt);
@@ -102,9 +158,35 @@ Obs SortTracker::previous_observation(const SortTrack& t) const {
   return t.observations.empty() ? kNoObservation : t.observations.rbegin()->second;
 }
 
-void SortTracker::observe(SortTrack& t, const Det& det) {
+template <int M>
+void SortTracker<M>::observe(Track& t, const Det& det) {
   const Obs& bbox = det.obs;
-  if (sum(t.last_observation) >= 0.0) {
+  if (kHybrid && sum(t.last_observation) >= 0.0) {
+    // Directions of the four corners from each of the last delta_t observations, summed.
+    std::array<Direction, 4> summed{};
+    bool found = false;
+    for (int i = 0; i < params_.delta_t; ++i) {
+      auto it = t.observations.find(t.age - i - 1);
+      if (it == t.observations.end()) continue;
+      for (int k = 0; k < 4; ++k) {
+        const auto p = corner(it->second, k);
+        const auto q = corner(bbox, k);
+        const Direction d = direction(p[0], p[1], q[0], q[1]);
+        summed[static_cast<std::size_t>(k)][0] += d[0];
+        summed[static_cast<std::size_t>(k)][1] += d[1];
+      }
+      found = true;
+    }
+    if (!found) {
+      for (int k = 0; k < 4; ++k) {
+        const auto p = corner(t.last_observation, k);
+        const auto q = corner(bbox, k);
+        summed[static_cast<std::size_t>(k)] = direction(p[0], p[1], q[0], q[1]);
+      }
+    }
+    t.corner_velocity = summed;
+    t.has_corner_velocity = true;
+  } else if (sum(t.last_observation) >= 0.0) {
     Obs previous = kNoObservation;
     bool found = false;
     for (int i = 0; i < params_.delta_t && !found; ++i) {
@@ -132,7 +214,12 @@ void SortTracker::observe(SortTrack& t, const Det& det) {
   t.time_since_update = 0;
   ++t.hits;
   ++t.hit_streak;
-  t.kf.update(sort_measurement(bbox[0], bbox[1], bbox[2], bbox[3]));
+  t.kf.update(measurement(bbox));
+  if constexpr (kHybrid) {
+    t.confidence_pre = t.confidence;
+    t.has_confidence_pre = true;
+    t.confidence = bbox[4];
+  }
   t.score = bbox[4];
   t.votes.add(det.class_id, bbox[4]);
   const RadarEvidence* ev = evidence_of(det);
@@ -140,8 +227,9 @@ void SortTracker::observe(SortTrack& t, const Det& det) {
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
 }
 
-std::vector<std::pair<int, int>> SortTracker::assign_dense(const std::vector<double>& cost, int rows,
-                                                           int cols) {
+template <int M>
+std::vector<std::pair<int, int>> SortTracker<M>::assign_dense(const std::vector<double>& cost, int rows,
+                                                              int cols) {
   std::vector<std::pair<int, int>> pairs;
   if (!solver_.solve(cost.data(), rows, cols, false, assignment_).is_ok()) return pairs;
   for (std::size_t k = 0; k < assignment_.row_indices.size(); ++k)
@@ -168,7 +256,8 @@ bool any_nan_or_max_above(const std::vector<double>& m, double thresh) {
   return best > thresh;
 }
 
-std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
+template <int M>
+std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   ++stats_.frames;
   if (input.frame > frame_count_) {
     frame_count_ = input.frame;
@@ -204,18 +293,28 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
 
   // Predict; trackers whose prediction is not finite are dropped, as the reference drops NaN rows.
   std::vector<geometry::BoxTlbr> trks;
+  std::vector<double> kalman_score;  // Hybrid-SORT: predicted confidence (first stage TCM)
+  std::vector<double> simple_score;  // Hybrid-SORT: linearly extrapolated confidence (BYTE stage TCM)
   {
-    std::vector<SortTrack> kept;
+    constexpr int kAreaVelocity = M + kSortArea;
+    std::vector<Track> kept;
     kept.reserve(trackers_.size());
-    for (SortTrack& t : trackers_) {
-      if (t.kf.x()(kSortVarea) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kSortVarea) *= 0.0;
+    for (Track& t : trackers_) {
+      if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
       t.kf.predict();
       ++t.age;
       if (t.time_since_update > 0) t.hit_streak = 0;
       ++t.time_since_update;
       geometry::BoxTlbr b;
-      sort_state_to_corners(t.kf.x(), b.x1, b.y1, b.x2, b.y2);
+      sort_state_to_corners(t.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
       if (std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)) {
+        if constexpr (kHybrid) {
+          kalman_score.push_back(std::clamp(t.kf.x()(kSortConfidence), params_.det_thresh, 1.0));
+          const double extrapolated = t.has_confidence_pre && t.confidence_pre != 0.0
+                                          ? t.confidence - (t.confidence_pre - t.confidence)
+                                          : t.confidence;
+          simple_score.push_back(std::clamp(extrapolated, params_.low_thresh, params_.det_thresh));
+        }
         kept.push_back(std::move(t));
         trks.push_back(b);
       }
@@ -236,7 +335,7 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
     std::vector<double> iou(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
     std::vector<double> cost(iou.size());
     for (int t = 0; t < n_trk; ++t) {
-      const SortTrack& trk = trackers_[static_cast<std::size_t>(t)];
+      const Track& trk = trackers_[static_cast<std::size_t>(t)];
       const Obs prev = previous_observation(trk);
       const double valid = prev[4] < 0.0 ? 0.0 : 1.0;
       const double pcx = (prev[0] + prev[2]) / 2.0, pcy = (prev[1] + prev[3]) / 2.0;
@@ -249,10 +348,22 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
         const double norm = std::sqrt(dx * dx + dy * dy) + 1e-6;
         const double cosine = std::clamp(vx * (dx / norm) + vy * (dy / norm), -1.0, 1.0);
         const double diff_angle = (kPi / 2.0 - std::abs(std::acos(cosine))) / kPi;
-        const double angle_cost = ((valid * diff_angle) * params_.inertia) * o[4];
+        double angle_cost = ((valid * diff_angle) * params_.inertia) * o[4];
+        if constexpr (kHybrid) {
+          angle_cost = 0.0;
+          for (int c = 0; c < 4; ++c) {
+            const auto p = corner(prev, c);
+            const auto q = corner(o, c);
+            const Direction to_det = direction(p[0], p[1], q[0], q[1]);
+            const Direction v = trk.has_corner_velocity ? trk.corner_velocity[static_cast<std::size_t>(c)]
+                                                        : Direction{0.0, 0.0};
+            angle_cost += ((valid * direction_consistency(v, to_det)) * params_.inertia) * o[4];
+          }
+          angle_cost -= std::abs(kalman_score[static_cast<std::size_t>(t)] - o[4]) * hybrid_.tcm_first_weight;
+        }
         const auto k =
             static_cast<std::size_t>(d) * static_cast<std::size_t>(n_trk) + static_cast<std::size_t>(t);
-        iou[k] = geometry::iou_plain(corners(o), trks[static_cast<std::size_t>(t)]);
+        iou[k] = overlap(corners(o), trks[static_cast<std::size_t>(t)]);
         cost[k] = -(iou[k] + angle_cost);
       }
     }
@@ -315,8 +426,8 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
     for (int d = 0; d < nr; ++d)
       for (int k = 0; k < nc; ++k)
         iou_left[static_cast<std::size_t>(d * nc + k)] =
-            geometry::iou_plain(corners(dets_second[static_cast<std::size_t>(d)].obs),
-                                trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])]);
+            overlap(corners(dets_second[static_cast<std::size_t>(d)].obs),
+                    trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])]);
     std::vector<int> removed;
     if (rcm_.enabled) {
       std::vector<CostEntry> entries;
@@ -326,8 +437,7 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
           if (!(iou_v > 0.0)) continue;
           const Det& det = dets_second[static_cast<std::size_t>(d)];
           const RadarEvidence* ev = evidence_of(det);
-          const SortTrack& trk =
-              trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
+          const Track& trk = trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
           const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
                                              : rcm_.missing_radar_distance;
           entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
@@ -341,6 +451,15 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
       }
       unmatched_trks = setdiff(unmatched_trks, removed);
     } else if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
+      if constexpr (kHybrid) {
+        // TCM: minus the difference between the extrapolated track confidence and the detection score.
+        for (int d = 0; d < nr; ++d)
+          for (int k = 0; k < nc; ++k)
+            iou_left[static_cast<std::size_t>(d * nc + k)] -=
+                std::abs(simple_score[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])] -
+                         dets_second[static_cast<std::size_t>(d)].obs[4]) *
+                hybrid_.tcm_byte_weight;
+      }
       std::vector<double> neg(iou_left.size());
       for (std::size_t k = 0; k < iou_left.size(); ++k)
         neg[k] = -iou_left[k];
@@ -361,10 +480,10 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
     std::vector<double> iou_left(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
     for (int a = 0; a < nr; ++a)
       for (int b = 0; b < nc; ++b)
-        iou_left[static_cast<std::size_t>(a * nc + b)] = geometry::iou_plain(
-            corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs),
-            corners(trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]
-                        .last_observation));
+        iou_left[static_cast<std::size_t>(a * nc + b)] =
+            overlap(corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs),
+                    corners(trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]
+                                .last_observation));
     if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
       std::vector<double> neg(iou_left.size());
       for (std::size_t k = 0; k < iou_left.size(); ++k)
@@ -384,15 +503,17 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
   }
 
   for (int t : unmatched_trks) {
-    SortTrack& trk = trackers_[static_cast<std::size_t>(t)];
+    Track& trk = trackers_[static_cast<std::size_t>(t)];
     trk.kf.update_missing();
+    trk.has_confidence_pre = false;
     trk.radar_supported = false;
   }
 
   for (int d : unmatched_dets) {
     const Det& det = dets[static_cast<std::size_t>(d)];
-    SortTrack t;
-    t.kf.initiate(det.obs[0], det.obs[1], det.obs[2], det.obs[3]);
+    Track t;
+    t.kf.initiate(measurement(det.obs));
+    t.confidence = det.obs[4];
     t.id = ids_->next();
     t.start_frame = frame_count_;
     t.score = det.obs[4];
@@ -406,13 +527,13 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
 
   std::vector<TrackOutput> out;
   for (std::size_t i = trackers_.size(); i-- > 0;) {
-    const SortTrack& trk = trackers_[i];
+    const Track& trk = trackers_[i];
     if (trk.time_since_update < 1 &&
         (trk.hit_streak >= params_.min_hits ||
          frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)))) {
       geometry::BoxTlbr b;
       if (sum(trk.last_observation) < 0.0) {
-        sort_state_to_corners(trk.kf.x(), b.x1, b.y1, b.x2, b.y2);
+        sort_state_to_corners(trk.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
       } else {
         b = corners(trk.last_observation);
       }
@@ -421,8 +542,8 @@ std::vector<TrackOutput> SortTracker::update(const FrameInput& input) {
       o.class_id = class_filter_ != kAllClasses ? class_filter_ : trk.votes.best();
       o.box = geometry::to_tlwh(b);
       o.score = trk.score;
-      o.velocity_u_pxps = trk.kf.x()(kSortVcx) * params_.frame_rate_hz;
-      o.velocity_v_pxps = trk.kf.x()(kSortVcy) * params_.frame_rate_hz;
+      o.velocity_u_pxps = trk.kf.x()(M + kSortCx) * params_.frame_rate_hz;
+      o.velocity_v_pxps = trk.kf.x()(M + kSortCy) * params_.frame_rate_hz;
       if (trk.radar.valid) {
         o.radar_velocity_x_mps = trk.radar.velocity_mps.x();
         o.radar_velocity_y_mps = trk.radar.velocity_mps.y();
@@ -449,7 +570,8 @@ bool read_obs(ByteReader& r, Obs& o) {
   return true;
 }
 
-std::vector<std::uint8_t> SortTracker::snapshot() const {
+template <int M>
+std::vector<std::uint8_t> SortTracker<M>::snapshot() const {
   ByteWriter w;
   w.put(kSnapshotMagic);
   w.put(kSnapshotVersion);
@@ -459,9 +581,9 @@ std::vector<std::uint8_t> SortTracker::snapshot() const {
   w.put(ids_->last);
   w.put(stats_);
   w.put(static_cast<std::uint32_t>(trackers_.size()));
-  for (const SortTrack& t : trackers_) {
+  for (const Track& t : trackers_) {
     w.put(t.id);
-    const SortKalman7::Raw raw = t.kf.raw();
+    const typename SortKalman<M>::Raw raw = t.kf.raw();
     w.put_matrix(raw.x);
     w.put_matrix(raw.P);
     w.put(static_cast<std::uint8_t>(raw.observed));
@@ -493,11 +615,20 @@ std::vector<std::uint8_t> SortTracker::snapshot() const {
     w.put_matrix(t.radar.covariance);
     w.put(t.radar.last_update_frame);
     w.put(t.radar.updates);
+    w.put(t.confidence);
+    w.put(static_cast<std::uint8_t>(t.has_confidence_pre));
+    w.put(t.confidence_pre);
+    w.put(static_cast<std::uint8_t>(t.has_corner_velocity));
+    for (const Direction& d : t.corner_velocity) {
+      w.put(d[0]);
+      w.put(d[1]);
+    }
   }
   return w.take();
 }
 
-Status SortTracker::restore(const std::vector<std::uint8_t>& bytes) {
+template <int M>
+Status SortTracker<M>::restore(const std::vector<std::uint8_t>& bytes) {
   ByteReader r(bytes);
   std::uint32_t magic = 0, version = 0, kind = 0, frame = 0, n = 0;
   std::int32_t class_filter = 0;
@@ -511,10 +642,10 @@ Status SortTracker::restore(const std::vector<std::uint8_t>& bytes) {
     return snapshot_error("class of the sub-tracker differs");
   if (!r.get(frame) || !r.get(last) || !r.get(stats) || !r.get_count(n, 64))
     return snapshot_error("truncated header");
-  std::vector<SortTrack> trackers;
+  std::vector<Track> trackers;
   for (std::uint32_t k = 0; k < n; ++k) {
-    SortTrack t;
-    SortKalman7::Raw raw;
+    Track t;
+    typename SortKalman<M>::Raw raw;
     std::uint8_t observed = 0, has_saved = 0, has_last_z = 0, has_velocity = 0, supported = 0,
                  radar_valid = 0;
     std::int32_t missing = 0, tsu = 0, hits = 0, streak = 0, age = 0;
@@ -533,6 +664,12 @@ Status SortTracker::restore(const std::vector<std::uint8_t>& bytes) {
          r.get(t.score) && r.get(supported) && read_votes(r, t.votes) && r.get(radar_valid) &&
          r.get_matrix(t.radar.velocity_mps) && r.get_matrix(t.radar.covariance) &&
          r.get(t.radar.last_update_frame) && r.get(t.radar.updates);
+    std::uint8_t has_pre = 0, has_corner = 0;
+    ok = ok && r.get(t.confidence) && r.get(has_pre) && r.get(t.confidence_pre) && r.get(has_corner);
+    for (Direction& d : t.corner_velocity)
+      ok = ok && r.get(d[0]) && r.get(d[1]);
+    t.has_confidence_pre = has_pre != 0;
+    t.has_corner_velocity = has_corner != 0;
     if (!ok) return snapshot_error("truncated or corrupt track");
     if (t.id > last) return snapshot_error("track id above the id counter");
     raw.observed = observed != 0;
@@ -561,7 +698,9 @@ Status SortTracker::restore(const std::vector<std::uint8_t>& bytes) {
 
 std::unique_ptr<Tracker> make_sort_tracker(const TrackerConfig& config, std::shared_ptr<IdCounter> ids,
                                            int class_filter) {
-  return std::make_unique<SortTracker>(config, std::move(ids), class_filter);
+  if (config.kind == TrackerKind::kHybridSort)
+    return std::make_unique<SortTracker<5>>(config, std::move(ids), class_filter);
+  return std::make_unique<SortTracker<4>>(config, std::move(ids), class_filter);
 }
 
 }  // namespace usvt::track::detail
