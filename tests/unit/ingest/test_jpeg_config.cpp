@@ -59,3 +59,24 @@ TEST_CASE("bad ingest configuration names every bad key", "[ingest][config]") {
   CHECK(status.message().find("ingest.live.radar.port") != std::string::npos);
   CHECK(status.message().find("typo_key") != std::string::npos);
 }
+
+TEST_CASE("live sources open as the configuration enables them", "[ingest][config]") {
+  usvt::ingest::LiveConfig live;
+  live.radar_enabled = true;
+  live.radar.listen.bind_address = "127.0.0.1";
+  live.gps_enabled = true;
+  live.gps.transport = usvt::ingest::GpsTransport::kUdp;
+  live.gps.listen.bind_address = "127.0.0.1";
+  auto sources = usvt::ingest::open_live_sources(live);
+  REQUIRE(sources);
+  CHECK(sources->radar);
+  CHECK(sources->gps);
+  CHECK_FALSE(sources->imu);
+  CHECK_FALSE(sources->camera);
+  SECTION("an address that cannot be bound is an error naming it") {
+    live.radar.listen.bind_address = "256.1.1.1";
+    auto bad = usvt::ingest::open_live_sources(live);
+    REQUIRE_FALSE(bad);
+    CHECK(bad.status().message().find("256.1.1.1") != std::string::npos);
+  }
+}

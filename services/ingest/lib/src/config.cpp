@@ -151,6 +151,30 @@ IngestConfig load_ingest_config(config::ConfigReader& r) {
   return c;
 }
 
+Expected<LiveSources> open_live_sources(const LiveConfig& config) {
+  LiveSources sources;
+  if (config.camera_enabled) {
+    USVT_RETURN_IF_ERROR(validate(config.camera));
+    sources.camera = std::make_unique<LiveCamera>(config.camera);
+  }
+  if (config.radar_enabled) {
+    auto radar = UdpRadarSource::open(config.radar);
+    if (!radar) return radar.status();
+    sources.radar = std::move(*radar);
+  }
+  if (config.imu_enabled) {
+    auto imu = UdpImuSource::open(config.imu);
+    if (!imu) return imu.status();
+    sources.imu = std::move(*imu);
+  }
+  if (config.gps_enabled) {
+    auto gps = NmeaGpsSource::open(config.gps);
+    if (!gps) return gps.status();
+    sources.gps = std::move(*gps);
+  }
+  return sources;
+}
+
 Expected<IngestConfig> load_ingest_config_file(const std::string& path) {
   auto reader = config::ConfigReader::from_file(path);
   if (!reader) return reader.status();

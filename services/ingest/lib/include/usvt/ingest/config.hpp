@@ -2,6 +2,7 @@
 // Typed configuration of the ingest stage (deploy/config/ingest.yaml; every key documented in
 // docs/ingest.md). Command-line options of the process override these after loading.
 
+#include <memory>
 #include <string>
 
 #include "usvt/common/config.hpp"
@@ -39,6 +40,16 @@ struct IngestConfig {
   ReplayConfig replay;
   LiveConfig live;
 };
+
+// The live sources a LiveConfig enables (disabled ones stay null). A serial GPS device that is absent at
+// start is retried by the source; a UDP port that cannot be bound is an error naming it.
+struct LiveSources {
+  std::unique_ptr<LiveCamera> camera;
+  std::unique_ptr<RadarSource> radar;
+  std::unique_ptr<ImuSource> imu;
+  std::unique_ptr<GpsSource> gps;
+};
+[[nodiscard]] Expected<LiveSources> open_live_sources(const LiveConfig& config);
 
 // Reads the "ingest" subtree; every problem is recorded in `reader` (call reader.finish() afterwards, it also
 // reports unknown keys). Domain checks (rate > 0, ports, quality) are recorded with reader.reject().
