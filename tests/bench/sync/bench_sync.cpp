@@ -1,6 +1,6 @@
-// Per-frame cost of the synchronizer with a 5,000-point radar scan: the whole lockstep step (push camera and scan,
-// poll: pairing, pose, copy, non-finite filter, doppler compensation, projection with distortion), and the point
-// work alone.
+// Per-frame cost of the synchronizer with a 5,000-point radar scan: the whole lockstep step (push camera and
+// scan, poll: pairing, pose, copy, non-finite filter, doppler compensation, projection with distortion), and
+// the point work alone.
 
 #include <benchmark/benchmark.h>
 
@@ -82,7 +82,8 @@ void BM_SyncFrame5000(benchmark::State& state) {
     closing.frame = frame + 1;
     sync.push_radar(std::move(closing));
     auto frames = sync.poll(0, true);
-    if (frames.size() != 1 || frames[0].points.size() != points.size()) state.SkipWithError("unexpected output");
+    if (frames.size() != 1 || frames[0].points.size() != points.size())
+      state.SkipWithError("unexpected output");
     benchmark::DoNotOptimize(frames.data());
     t += 100 * kMs;
     ++frame;

@@ -7,3 +7,9 @@ usvt_add_test(usvt_sync_tests
     test_calibration_source.cpp
   LIBS usvt::sync usvt::dataset
   LABELS unit)
+
+# usvt::calib (services/tools/calib): calibration estimation on synthetic scenes
+usvt_add_test(usvt_calib_tests
+  SOURCES test_calib_estimation.cpp
+  LIBS usvt::calib usvt::geometry
+  LABELS unit)

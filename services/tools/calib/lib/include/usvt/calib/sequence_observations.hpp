@@ -1,0 +1,34 @@
+#pragma once
+// Radar and image observations of one dataset sequence for the calibration estimate: per radar scan the
+// centroid of each instance's points (points need an instance id, as the simulator and the dataset's labelled
+// radar files give), and per camera frame the centre of each ground-truth box whose id is that instance.
+
+#include <string>
+#include <vector>
+
+#include "usvt/calib/estimate.hpp"
+#include "usvt/common/status.hpp"
+#include "usvt/types/calibration.hpp"
+
+namespace usvt::calib {
+
+struct ObservationOptions {
+  int min_points = 3;             // per instance and scan
+  double min_visibility = 0.5;    // ground-truth rows below are skipped
+  double border_margin_px = 2.0;  // boxes touching the image border are skipped (their centre is biased)
+};
+
+struct SequenceObservations {
+  std::vector<RadarObservation> radar;
+  std::vector<ImageObservation> image;
+  Calibration calibration;  // the sequence's file: intrinsics used, extrinsic the reference
+  std::size_t radar_scans = 0;
+  std::size_t points_without_instance = 0;
+};
+
+// kNotFound / kParseError naming the missing or bad file (dataset, seqinfo, gt, calibration).
+[[nodiscard]] Expected<SequenceObservations> read_sequence_observations(const std::string& dataset_root,
+                                                                        const std::string& sequence,
+                                                                        const ObservationOptions& options);
+
+}  // namespace usvt::calib

@@ -1,0 +1,86 @@
+#include "usvt/calib/sequence_observations.hpp"
+
+#include <map>
+
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/radar_csv.hpp"
+#include "usvt/dataset/seqinfo.hpp"
+
+namespace usvt::calib {
+
+Expected<SequenceObservations> read_sequence_observations(const std::string& dataset_root,
+                                                          const std::string& sequence,
+                                                          const ObservationOptions& options) {
+  auto data = dataset::Dataset::open(dataset_root);
+  if (!data) return data.status();
+  auto paths = data->sequence(sequence);
+  if (!paths) return paths.status();
+  auto info = dataset::read_seqinfo(paths->seqinfo);
+  if (!info) return info.status();
+  dataset::ParseReport report;
+  auto stamps = dataset::camera_timestamps(*paths, *info, 0, &report);
+  if (!stamps) return stamps.status();
+  auto calib = dataset::load_calibration(*paths, *info);
+  if (!calib) return calib.status();
+  auto gt = dataset::read_gt(paths->gt, dataset::ClassNumbering::kAuto, &report);
+  if (!gt) return gt.status();
+
+  SequenceObservations out;
+  out.calibration = *calib;
+  const double width =
+      static_cast<double>(calib->image_width_px != 0 ? calib->image_width_px : info->im_width_px);
+  const double height =
+      static_cast<double>(calib->image_height_px != 0 ? calib->image_height_px : info->im_height_px);
+  for (const auto& row : gt->rows) {
+    if (!row.active || row.visibility < options.min_visibility || row.frame < 1 ||
+        row.frame > stamps->size()) {
+      continue;
+    }
+    const BoxTlwh& b = row.box;
+    if (b.left < options.border_margin_px || b.top < options.border_margin_px ||
+        b.right() > width - options.border_margin_px || b.bottom() > height - options.border_margin_px) {
+      continue;
+    }
+    ImageObservation obs;
+    obs.stamp_ns = (*stamps)[row.frame - 1];
+    obs.instance = row.id;
+    obs.center_px = {b.center_x(), b.center_y()};
+    out.image.push_back(obs);
+  }
+
+  for (const std::uint32_t frame : dataset::radar_frames(*paths)) {
+    auto scan = dataset::read_radar_csv(paths->radar(frame), {}, &report);
+    if (!scan) {
+      log::get().warn("usvt-calib: {}", scan.status().to_string());
+      continue;
+    }
+    ++out.radar_scans;
+    std::int64_t stamp = scan->stamp_ns;
+    if (stamp == 0 && frame >= 1 && frame <= stamps->size()) stamp = (*stamps)[frame - 1];
+    std::map<int, std::pair<Eigen::Vector3d, int>> sums;
+    for (const RadarPoint& p : scan->points) {
+      if ((p.flags & kPointHasInstance) == 0 || p.instance < 0) {
+        ++out.points_without_instance;
+        continue;
+      }
+      auto& [sum, count] = sums.try_emplace(p.instance, Eigen::Vector3d::Zero(), 0).first->second;
+      sum += Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+      ++count;
+    }
+    for (const auto& [instance, sum_count] : sums) {
+      if (sum_count.second < options.min_points) continue;
+      RadarObservation obs;
+      obs.stamp_ns = stamp;
+      obs.instance = instance;
+      obs.centroid_m = sum_count.first / static_cast<double>(sum_count.second);
+      obs.points = sum_count.second;
+      out.radar.push_back(obs);
+    }
+  }
+  if (report.bad_rows() > 0) log::get().warn("usvt-calib: {}", report.summary());
+  return out;
+}
+
+}  // namespace usvt::calib

@@ -1,0 +1,89 @@
+// usvt-calib: estimates the radar-to-camera extrinsic and the radar-camera time offset of a sequence from
+// radar instance centroids and ground-truth boxes, and reports the reprojection error.
+//   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml]
+
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "usvt/calib/estimate.hpp"
+#include "usvt/calib/sequence_observations.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/calibration_io.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-calib: radar-to-camera extrinsic and time offset from a sequence"};
+  std::string root, sequence, out_path, truth_path, log_level = "info";
+  usvt::calib::ObservationOptions obs_options;
+  usvt::calib::EstimationConfig config;
+  double offset_min_ms = -200.0, offset_max_ms = 200.0, coarse_step_ms = 5.0;
+  app.add_option("--dataset", root, "dataset root")->required();
+  app.add_option("--seq", sequence, "sequence name")->required();
+  app.add_option("--out", out_path, "write the estimated calibration (YAML form) here");
+  app.add_option("--truth", truth_path, "reference calibration (YAML or .txt) to compare with");
+  app.add_option("--offset-min-ms", offset_min_ms, "time offset search start [ms]");
+  app.add_option("--offset-max-ms", offset_max_ms, "time offset search end [ms]");
+  app.add_option("--coarse-step-ms", coarse_step_ms, "coarse search step [ms]");
+  app.add_option("--inlier-px", config.inlier_threshold_px,
+                 "RANSAC inlier threshold and cost truncation [px]");
+  app.add_option("--min-points", obs_options.min_points, "radar points per instance and scan");
+  app.add_option("--min-visibility", obs_options.min_visibility, "ground-truth visibility threshold");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  CLI11_PARSE(app, argc, argv);
+  usvt::log::init("usvt-calib", log_level);
+  config.offset_min_ns = static_cast<std::int64_t>(offset_min_ms * 1e6);
+  config.offset_max_ns = static_cast<std::int64_t>(offset_max_ms * 1e6);
+  config.coarse_step_ns = static_cast<std::int64_t>(coarse_step_ms * 1e6);
+
+  auto obs = usvt::calib::read_sequence_observations(root, sequence, obs_options);
+  if (!obs) {
+    usvt::log::get().error("{}", obs.status().to_string());
+    return 1;
+  }
+  std::printf("sequence %s: %zu radar scans, %zu instance centroids, %zu boxes\n", sequence.c_str(),
+              obs->radar_scans, obs->radar.size(), obs->image.size());
+  auto est = usvt::calib::estimate(obs->radar, obs->image, obs->calibration, config);
+  if (!est) {
+    usvt::log::get().error("{}", est.status().to_string());
+    return 1;
+  }
+  std::printf("time offset: %.3f ms (radar stamp + offset = camera stamp)\n",
+              static_cast<double>(est->time_offset_ns) * 1e-6);
+  std::printf("radar_to_camera:\n");
+  for (int r = 0; r < 4; ++r) {
+    std::printf("  %10.6f %10.6f %10.6f %10.6f\n", est->radar_to_camera[static_cast<std::size_t>(r * 4)],
+                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 1)],
+                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 2)],
+                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 3)]);
+  }
+  std::printf("reprojection: rms %.3f px over %zu inliers of %zu pairs, median %.3f px over all\n",
+              est->rms_reprojection_px, est->inliers, est->correspondences, est->median_reprojection_px);
+
+  if (!truth_path.empty()) {
+    auto truth = truth_path.size() > 4 && truth_path.substr(truth_path.size() - 4) == ".txt"
+                     ? usvt::dataset::read_calibration_txt(truth_path)
+                     : usvt::dataset::read_calibration_yaml(truth_path);
+    if (!truth) {
+      usvt::log::get().error("{}", truth.status().to_string());
+      return 1;
+    }
+    const auto [angle_deg, distance_m] =
+        usvt::calib::extrinsic_difference(est->radar_to_camera, truth->radar_to_camera);
+    std::printf("against %s: rotation %.4f deg, translation %.4f m, offset error %.3f ms\n",
+                truth_path.c_str(), angle_deg, distance_m,
+                static_cast<double>(est->time_offset_ns - truth->radar_time_offset_ns) * 1e-6);
+  }
+  if (!out_path.empty()) {
+    usvt::Calibration out = obs->calibration;
+    out.radar_to_camera = est->radar_to_camera;
+    out.radar_time_offset_ns = est->time_offset_ns;
+    const usvt::Status s = usvt::dataset::write_calibration_yaml(out_path, out);
+    if (!s.is_ok()) {
+      usvt::log::get().error("{}", s.to_string());
+      return 1;
+    }
+    std::printf("written %s\n", out_path.c_str());
+  }
+  return 0;
+}
