@@ -1,7 +1,9 @@
 // Hand-checkable cases for each metric family and for the preprocessing rules.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -254,4 +256,32 @@ TEST_CASE("per-class evaluation rejects tracker rows without a valid class", "[e
     REQUIRE_FALSE(result.has_value());
     CHECK_THAT(result.status().message(), Catch::Contains("tracker class -1"));
   }
+}
+
+TEST_CASE("detection AP equals COCOeval's on the committed fixture", "[eval][detection][parity]") {
+  const std::string dir = std::string(USVT_SOURCE_DIR) + "/tests/unit/eval/data/usvtrack_one_based";
+  auto paths = usvt::eval::discover_sequences(dir + "/gt", dir + "/tracker");
+  REQUIRE(paths.has_value());
+  auto seqs = usvt::eval::load_sequences(*paths, MotFileKind::kDetection);
+  REQUIRE(seqs.has_value());
+  auto result = usvt::eval::evaluate_detections(*seqs, usvt::eval::usvtrack_scheme(1));
+  REQUIRE(result.has_value());
+  std::ifstream expected(dir + "/expected_coco_ap.txt");
+  REQUIRE(expected.good());
+  std::string name;
+  std::size_t classes = 0;
+  while (expected >> name) {
+    const auto it = std::find_if(result->classes.begin(), result->classes.end(),
+                                 [&](const usvt::eval::ClassAp& c) { return c.name == name; });
+    REQUIRE(it != result->classes.end());
+    for (std::size_t t = 0; t < usvt::eval::kNumIouThresholds; ++t) {
+      double value = 0;
+      expected >> value;
+      INFO(name << " threshold " << t);
+      CHECK(std::fabs(it->ap[t] - value) <= 1e-9);
+    }
+    ++classes;
+  }
+  CHECK(classes == 3);
+  CHECK(result->map50 > 0.0);
 }
