@@ -158,9 +158,40 @@ struct Cell {
   std::uint32_t end;
 };
 
-inline std::uint64_t pack_key(std::int64_t cx, std::int64_t cy, std::int64_t cz) {
-  return (static_cast<std::uint64_t>(cx) << 42U) | (static_cast<std::uint64_t>(cy) << 21U) |
-         static_cast<std::uint64_t>(cz);
+unsigned bit_width(std::uint64_t v) {
+  unsigned bits = 0;
+  while (v != 0) {
+    ++bits;
+    v >>= 1U;
+  }
+  return bits;
+}
+
+// Stable LSD radix sort of (key, index) pairs on the low `key_bits` bits, 11 bits per pass.
+void radix_sort(std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& index, unsigned key_bits) {
+  constexpr unsigned kDigitBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  std::vector<std::uint64_t> keys_tmp(keys.size());
+  std::vector<std::uint32_t> index_tmp(index.size());
+  std::vector<std::size_t> count(kBuckets);
+  for (unsigned shift = 0; shift < key_bits; shift += kDigitBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const std::uint64_t k : keys)
+      ++count[(k >> shift) & (kBuckets - 1)];
+    std::size_t total = 0;
+    for (std::size_t& c : count) {
+      const std::size_t here = c;
+      c = total;
+      total += here;
+    }
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const std::size_t dst = count[(keys[i] >> shift) & (kBuckets - 1)]++;
+      keys_tmp[dst] = keys[i];
+      index_tmp[dst] = index[i];
+    }
+    keys.swap(keys_tmp);
+    index.swap(index_tmp);
+  }
 }
 
 // Returns false when the input needs the tree replica (borderline pair, or coordinates too spread for the
@@ -173,9 +204,9 @@ bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& 
   // cell.
   const double cell_size = params.eps * (1.0 + 1e-9);
 
-  std::int64_t lo[3] = {0, 0, 0};
-  std::int64_t hi[3] = {0, 0, 0};
-  std::vector<std::int64_t> coords(n * 3, 0);
+  std::int64_t lo[3] = {0, 0, 0};  // unused axes stay at cell 1
+  std::int64_t hi[3] = {1, 1, 1};
+  std::vector<std::int64_t> coords(n * 3, 1);
   for (std::size_t k = 0; k < grid_dims; ++k) {
     double min_v = f.row(0)[k];
     double max_v = min_v;
@@ -196,41 +227,86 @@ bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& 
     if (hi[k] + 2 >= kMaxCellsPerAxis) return false;
   }
 
-  // Sort points by cell key; keep a contiguous copy of features in that order.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+  // Key = cx | cy | cz with just enough bits per axis for the cell coordinates and their +1 neighbours.
+  const unsigned z_bits = bit_width(static_cast<std::uint64_t>(hi[2] + 2));
+  const unsigned y_bits = bit_width(static_cast<std::uint64_t>(hi[1] + 2));
+  const unsigned x_bits = bit_width(static_cast<std::uint64_t>(hi[0] + 2));
+  const std::uint64_t z_mask = (std::uint64_t{1} << z_bits) - 1;
+  const std::uint64_t y_mask = (std::uint64_t{1} << y_bits) - 1;
+  std::vector<std::uint64_t> keys(n);
+  std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) {
-    keyed[i] = {pack_key(coords[i * 3], coords[i * 3 + 1], coords[i * 3 + 2]), static_cast<std::uint32_t>(i)};
+    keys[i] = (static_cast<std::uint64_t>(coords[i * 3]) << (y_bits + z_bits)) |
+              (static_cast<std::uint64_t>(coords[i * 3 + 1]) << z_bits) |
+              static_cast<std::uint64_t>(coords[i * 3 + 2]);
+    order[i] = static_cast<std::uint32_t>(i);
   }
   std::vector<std::int64_t>().swap(coords);
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<std::uint32_t> order(n);
+  radix_sort(keys, order, x_bits + y_bits + z_bits);
+  // Features copied in cell order, and the cells as runs of equal keys.
   std::vector<double> sorted(n * dims);
   std::vector<Cell> cells;
   for (std::size_t s = 0; s < n; ++s) {
-    order[s] = keyed[s].second;
     std::copy(f.row(order[s]), f.row(order[s]) + dims,
               sorted.begin() + static_cast<std::ptrdiff_t>(s * dims));
-    if (cells.empty() || cells.back().key != keyed[s].first) {
-      cells.push_back({keyed[s].first, static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s)});
+    if (cells.empty() || cells.back().key != keys[s]) {
+      cells.push_back({keys[s], static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s)});
     }
     cells.back().end = static_cast<std::uint32_t>(s + 1);
   }
-  std::vector<std::pair<std::uint64_t, std::uint32_t>>().swap(keyed);
+  std::vector<std::uint64_t>().swap(keys);
 
-  constexpr std::uint64_t kAxisMask = (std::uint64_t{1} << 21U) - 1;
+  // Columns: runs of cells sharing (cx, cy), found through an open-addressing hash of the column key.
+  struct Column {
+    std::uint64_t key;  // cx | cy
+    std::uint32_t first_cell;
+    std::uint32_t end_cell;
+  };
+  std::vector<Column> columns;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const std::uint64_t column_key = cells[c].key >> z_bits;
+    if (columns.empty() || columns.back().key != column_key) {
+      columns.push_back({column_key, static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(c)});
+    }
+    columns.back().end_cell = static_cast<std::uint32_t>(c + 1);
+  }
+  std::size_t table_size = 16;
+  while (table_size < 2 * columns.size())
+    table_size *= 2;
+  const std::size_t table_mask = table_size - 1;
+  std::vector<std::uint32_t> table(table_size, kUnset);
+  auto slot_of = [table_mask](std::uint64_t key) {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 20U) & table_mask;
+  };
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    std::size_t slot = slot_of(columns[c].key);
+    while (table[slot] != kUnset)
+      slot = (slot + 1) & table_mask;
+    table[slot] = static_cast<std::uint32_t>(c);
+  }
+  auto find_column = [&](std::uint64_t key) -> const Column* {
+    for (std::size_t slot = slot_of(key);; slot = (slot + 1) & table_mask) {
+      if (table[slot] == kUnset) return nullptr;
+      if (columns[table[slot]].key == key) return &columns[table[slot]];
+    }
+  };
   auto column_ranges = [&](const Cell& cell, std::pair<std::uint32_t, std::uint32_t>* ranges) {
-    const auto cx = static_cast<std::int64_t>(cell.key >> 42U);
-    const auto cy = static_cast<std::int64_t>((cell.key >> 21U) & kAxisMask);
-    const auto cz = static_cast<std::int64_t>(cell.key & kAxisMask);
+    const std::uint64_t cx = cell.key >> (y_bits + z_bits);
+    const std::uint64_t cy = (cell.key >> z_bits) & y_mask;
+    const std::uint64_t cz = cell.key & z_mask;
     int count = 0;
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        const std::uint64_t first = pack_key(cx + dx, cy + dy, cz - 1);
-        const std::uint64_t last = pack_key(cx + dx, cy + dy, cz + 1);
-        const auto a = std::lower_bound(cells.begin(), cells.end(), first,
+    for (std::uint64_t nx = cx - 1; nx <= cx + 1; ++nx) {
+      for (std::uint64_t ny = cy - 1; ny <= cy + 1; ++ny) {
+        const Column* column = find_column((nx << y_bits) | ny);
+        if (column == nullptr) continue;
+        // z cells cz-1..cz+1 of this column are contiguous in key order
+        const std::uint64_t base = column->key << z_bits;
+        const auto first = cells.begin() + column->first_cell;
+        const auto last = cells.begin() + column->end_cell;
+        const auto a = std::lower_bound(first, last, base | (cz - 1),
                                         [](const Cell& c, std::uint64_t k) { return c.key < k; });
-        const auto b =
-            std::upper_bound(a, cells.end(), last, [](std::uint64_t k, const Cell& c) { return k < c.key; });
+        const auto b = std::upper_bound(a, last, base | (cz + 1),
+                                        [](std::uint64_t k, const Cell& c) { return k < c.key; });
         if (a != b) ranges[count++] = {a->begin, std::prev(b)->end};
       }
     }
