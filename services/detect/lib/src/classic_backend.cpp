@@ -7,15 +7,16 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "usvt/common/log.hpp"
+
 namespace usvt::detect {
 
 namespace {
 
 constexpr int kBins = 256;
-constexpr int kEdgeHalfWidth = 3;       // rows either side of a candidate horizon row
-constexpr double kMinEdgeStrength = 6;  // [sum of channel grey levels] weaker steps are not a horizon
-constexpr int kStatsHalfBand = 2;       // rows either side pooled into a row's background statistics
-constexpr int kHorizonBandPx = 2;       // pixels this close to the horizon may match either region
+constexpr int kEdgeRun = 3;        // rows in a row that must leave the water colour to end the water
+constexpr int kStatsHalfBand = 2;  // rows either side pooled into a row's background statistics
+constexpr int kHorizonBandPx = 2;  // pixels this close to the horizon may match either region
 
 struct RowStats {
   std::array<float, 3> median{};
@@ -97,6 +98,8 @@ class ClassicBackend final : public DetectorBackend {
       work_ = image.bgr;
     }
     const HorizonLine horizon = estimate_horizon(work_, config_);
+    usvt::log::get().debug("classic: work {}x{}, waterline found {} y = {:.1f} + {:.4f} x", work_.cols,
+                           work_.rows, horizon.found, horizon.intercept, horizon.slope);
     background_stats(work_, horizon, hist_, stats_);
     foreground(horizon);
     return blobs(horizon, image.to_full_x / shrink, image.to_full_y / shrink);
@@ -128,28 +131,38 @@ class ClassicBackend final : public DetectorBackend {
       }
       return z;
     };
+    upper_.create(rows, cols, CV_8U);
     for (int y = 0; y < rows; ++y) {
       const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
       float* dev = deviation_.ptr<float>(y);
       std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
+      std::uint8_t* u = upper_.ptr<std::uint8_t>(y);
       const RowStats& sky = stats_[static_cast<std::size_t>(y) * 2];
       const RowStats& water = stats_[static_cast<std::size_t>(y) * 2 + 1];
       for (int x = 0; x < cols; ++x) {
         const std::uint8_t* px = p + 3 * x;
-        float z;
+        // Water pixels (and the band at the waterline, which may match either side) form the blob mask;
+        // pixels above the waterline only serve to extend a blob upwards (superstructure).
+        float z = 0.0F;
+        float z_up = 0.0F;
         if (!horizon.found) {
           z = z_of(px, water);
         } else {
           const double dy = y - horizon.at(x);
           if (std::abs(dy) <= kHorizonBandPx) {
             z = std::min(z_of(px, sky), z_of(px, water));
+            z_up = z;
+          } else if (dy > 0) {
+            z = z_of(px, water);
           } else {
-            z = z_of(px, dy < 0 ? sky : water);
+            z_up = z_of(px, sky);
           }
         }
         if (z > 1e8F) z = 0.0F;  // no statistics: treat as background
+        if (z_up > 1e8F) z_up = 0.0F;
         dev[x] = z;
         m[x] = z > threshold ? 255 : 0;
+        u[x] = z_up > threshold ? 255 : 0;
       }
     }
     if (config_.close_kernel_px > 1) {
@@ -175,16 +188,35 @@ class ClassicBackend final : public DetectorBackend {
     const double margin = config_.horizon_margin_frac * work_.rows;
     for (int i = 1; i < n; ++i) {
       const int left = blob_stats_.at<int>(i, cv::CC_STAT_LEFT);
-      const int top = blob_stats_.at<int>(i, cv::CC_STAT_TOP);
+      int top = blob_stats_.at<int>(i, cv::CC_STAT_TOP);
       const int width = blob_stats_.at<int>(i, cv::CC_STAT_WIDTH);
-      const int height = blob_stats_.at<int>(i, cv::CC_STAT_HEIGHT);
+      int height = blob_stats_.at<int>(i, cv::CC_STAT_HEIGHT);
       const int area = blob_stats_.at<int>(i, cv::CC_STAT_AREA);
       if (area < config_.min_area_px) continue;
+      usvt::log::get().debug("classic: blob x {} y {} w {} h {} area {}", left, top, width, height, area);
       if (width > width_limit) continue;
-      if (static_cast<double>(width) / height > config_.max_aspect) continue;
       if (left == 0 && left + width >= work_.cols) continue;
       const double bottom = top + height;
       if (horizon.found && bottom < horizon.at(left + 0.5 * width) - margin) continue;  // in the sky
+      if (horizon.found && top <= horizon.at(left + 0.5 * width) + kHorizonBandPx + 1) {
+        // At the waterline: grow upwards through rows mostly unlike the sky/shore behind (superstructure).
+        const int limit = std::max(0, top - std::max(3 * height, work_.rows / 10));
+        int misses = 0;
+        for (int y = top - 1; y >= limit && misses <= 1; --y) {
+          const std::uint8_t* u = upper_.ptr<std::uint8_t>(y);
+          int on = 0;
+          for (int x = left; x < left + width; ++x)
+            on += u[x] ? 1 : 0;
+          if (on * 10 >= width * 4) {
+            height += top - y;
+            top = y;
+            misses = 0;
+          } else {
+            ++misses;
+          }
+        }
+      }
+      if (static_cast<double>(width) / height > config_.max_aspect) continue;
       const double evidence = z_sum[static_cast<std::size_t>(i)] / area / config_.deviation_threshold;
       const double size_term =
           std::min(1.0, std::sqrt(static_cast<double>(area) / (4.0 * config_.min_area_px)));
@@ -202,7 +234,7 @@ class ClassicBackend final : public DetectorBackend {
   }
 
   ClassicConfig config_;
-  cv::Mat work_, deviation_, mask_, labels_, blob_stats_, centroids_;
+  cv::Mat work_, deviation_, mask_, upper_, labels_, blob_stats_, centroids_;
   std::vector<int> hist_;
   std::vector<RowStats> stats_;
 };
@@ -214,8 +246,8 @@ HorizonLine estimate_horizon(const cv::Mat& bgr, const ClassicConfig& config) {
   const int rows = bgr.rows;
   const int cols = bgr.cols;
   const int strips = std::min(config.horizon_strips, std::max(1, cols / 8));
-  if (rows < 4 * kEdgeHalfWidth) return line;
-  // Per strip: row-mean colour profile, then the row with the largest colour step over +-kEdgeHalfWidth.
+  if (rows < 8 * kEdgeRun) return line;
+  // Per strip: row-mean colour profile, then the waterline of that strip.
   std::vector<cv::Point2d> points;
   std::vector<double> profile(static_cast<std::size_t>(rows) * 3);
   for (int s = 0; s < strips; ++s) {
@@ -231,24 +263,36 @@ HorizonLine estimate_horizon(const cv::Mat& bgr, const ClassicConfig& config) {
       for (int c = 0; c < 3; ++c)
         profile[static_cast<std::size_t>(y) * 3 + c] = sum[c] / (x1 - x0);
     }
-    double best = 0.0;
-    int best_y = -1;
-    for (int y = kEdgeHalfWidth; y + kEdgeHalfWidth < rows; ++y) {
-      double step = 0.0;
-      for (int c = 0; c < 3; ++c) {
-        double above = 0.0, below = 0.0;
-        for (int k = 1; k <= kEdgeHalfWidth; ++k) {
-          above += profile[static_cast<std::size_t>(y - k) * 3 + c];
-          below += profile[static_cast<std::size_t>(y + k - 1) * 3 + c];
+    // Bottom-up: the rows nearest the camera are water; follow the slowly changing water colour upwards and
+    // stop at the first run of kEdgeRun rows that differ from it by more than waterline_step (shore, sky, a
+    // hull).
+    const int start = rows - 1 - rows / 10;
+    double ref[3] = {0, 0, 0};
+    int n_ref = 0;
+    for (int y = start; y < rows; ++y, ++n_ref) {
+      for (int c = 0; c < 3; ++c)
+        ref[c] += profile[static_cast<std::size_t>(y) * 3 + c];
+    }
+    for (double& r : ref)
+      r /= std::max(n_ref, 1);
+    int run = 0;
+    int waterline = -1;
+    for (int y = start - 1; y >= 0; --y) {
+      double diff = 0.0;
+      for (int c = 0; c < 3; ++c)
+        diff += std::abs(profile[static_cast<std::size_t>(y) * 3 + c] - ref[c]);
+      if (diff > config.waterline_step) {
+        if (++run >= kEdgeRun) {
+          waterline = y + kEdgeRun;
+          break;
         }
-        step += std::abs(above - below) / kEdgeHalfWidth;
-      }
-      if (step > best) {
-        best = step;
-        best_y = y;
+      } else {
+        run = 0;
+        for (int c = 0; c < 3; ++c)
+          ref[c] = 0.5 * ref[c] + 0.5 * profile[static_cast<std::size_t>(y) * 3 + c];
       }
     }
-    if (best >= kMinEdgeStrength) points.emplace_back(0.5 * (x0 + x1), best_y);
+    if (waterline > 0) points.emplace_back(0.5 * (x0 + x1), waterline);
   }
   if (points.empty()) return line;
   // Consensus line: the pair (or single point, flat) with most inliers, refit by least squares on them.

@@ -151,6 +151,8 @@ void load_classic(Checker& c, ClassicConfig& k) {
   k.horizon_max_tilt_deg = c.get<double>("classic.horizon_max_tilt_deg", k.horizon_max_tilt_deg);
   c.require(k.horizon_max_tilt_deg >= 0.0 && k.horizon_max_tilt_deg < 45.0, "classic.horizon_max_tilt_deg",
             "must be in [0, 45)");
+  k.waterline_step = c.get<double>("classic.waterline_step", k.waterline_step);
+  c.require(k.waterline_step > 0.0, "classic.waterline_step", "must be > 0");
   k.deviation_threshold = c.get<double>("classic.deviation_threshold", k.deviation_threshold);
   c.require(k.deviation_threshold > 0.0, "classic.deviation_threshold", "must be > 0");
   k.noise_floor = c.get<double>("classic.noise_floor", k.noise_floor);

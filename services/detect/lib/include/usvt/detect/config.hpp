@@ -59,6 +59,7 @@ struct ClassicConfig {
   int work_width = 480;                // [px] width of the work image (downscaled further if larger)
   int horizon_strips = 8;              // vertical strips for the horizon estimate
   double horizon_max_tilt_deg = 10.0;  // reject horizon fits steeper than this (fall back to flat)
+  double waterline_step = 24.0;        // [sum of 3 channel grey levels] row-mean change that ends the water
   double deviation_threshold = 4.0;  // robust z-score (vs. row median / MAD) that marks a pixel as foreground
   double noise_floor = 3.0;          // [grey levels] minimum MAD, so flat regions are not over-sensitive
   int min_area_px = 12;              // smallest blob kept

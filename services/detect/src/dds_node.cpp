@@ -1,0 +1,149 @@
+// usvt-detect as a DDS process.
+#include "dds_node.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/dds/convert.hpp"
+#include "usvt/dds/node.hpp"
+#include "usvt/detect/detector.hpp"
+
+namespace usvt::detect {
+
+int run_dds_node(int argc, char** argv) {
+  CLI::App app{"usvt-detect: camera detection stage (DDS process)"};
+  dds::NodeOptions options;
+  dds::add_node_options(app, options);
+  std::string dataset_root;
+  app.add_option("--dataset", dataset_root, "file backend: read each sequence's det/det.txt from this dataset");
+  CLI11_PARSE(app, argc, argv);
+  dds::Node node("detect", options);
+  auto& logger = log::get();
+
+  auto reader_config = config::ConfigReader::from_file(options.config);
+  if (!reader_config) {
+    logger.error("{}", reader_config.status().to_string());
+    return 2;
+  }
+  auto config = load_detect_config(*reader_config, "detect");
+  if (const auto s = reader_config->finish(); !config || !s.is_ok()) {
+    logger.error("{}", (!s.is_ok() ? s : config.status()).to_string());
+    return 2;
+  }
+  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  std::optional<dataset::Dataset> dataset;
+  if (!dataset_root.empty()) {
+    auto opened = dataset::Dataset::open(dataset_root);
+    if (!opened) {
+      logger.error("{}", opened.status().to_string());
+      return 2;
+    }
+    dataset = std::move(*opened);
+  }
+  // The file backend follows the sequence being replayed; the others are built once, now.
+  const bool per_sequence = config->backend == Backend::kFile && dataset.has_value();
+  std::unique_ptr<Detector> detector;
+  std::string detector_sequence;
+  if (!per_sequence) {
+    auto made = make_detector(*config);
+    if (!made) {
+      logger.error("{}", made.status().to_string());
+      return 2;
+    }
+    detector = std::move(*made);
+    logger.info("{}", detector->describe());
+  }
+  if (!node.start().is_ok()) return 3;
+
+  const auto& p = node.participant();
+  auto in_topic = dds::Topic<usvt_msg_CameraImage>::create(p, dds::topics::kCameraImage);
+  auto out_topic = dds::Topic<usvt_msg_Detections2D>::create(p, dds::topics::kDetections);
+  if (!in_topic || !out_topic) return 3;
+  auto reader = dds::Reader<usvt_msg_CameraImage>::create(p, *in_topic, node.data_qos(dds::QosProfile::kSensor), 4);
+  auto writer =
+      dds::Writer<usvt_msg_Detections2D>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
+  auto waitset = dds::WaitSet::create(p);
+  if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
+    logger.error("creating DDS endpoints failed");
+    return 3;
+  }
+  node.service().on_stop([&] { waitset->wake(); });
+
+  std::uint64_t seq = 0;
+  auto& health = node.health();
+  const std::string backend = to_string(config->backend);
+  node.service().ready("detecting (" + backend + ")");
+  std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
+  while (!node.service().stop_requested()) {
+    node.service().heartbeat();
+    auto woke = waitset->wait(std::chrono::milliseconds(200));
+    if (!woke) {
+      logger.error("{}", woke.status().to_string());
+      return 4;
+    }
+    samples.clear();
+    if (auto taken = reader->take(samples, 4); !taken) {
+      logger.error("{}", taken.status().to_string());
+      health.add_error();
+      continue;
+    }
+    for (auto& sample : samples) {
+      health.record_received(dds::topics::kCameraImage, sample->header.seq);
+      const CameraFrame frame = dds::from_message(sample.get());
+      if (per_sequence && frame.sequence != detector_sequence) {
+        detector_sequence = frame.sequence;
+        auto paths = dataset->sequence(frame.sequence);
+        DetectorConfig sequence_config = *config;
+        if (paths) sequence_config.file.det_path = paths->det;
+        auto made = paths ? make_detector(sequence_config) : Expected<std::unique_ptr<Detector>>(paths.status());
+        if (!made) {
+          logger.error("{}", made.status().to_string());
+          detector.reset();
+        } else {
+          detector = std::move(*made);
+          logger.info("{}", detector->describe());
+        }
+      }
+      FrameDetections detections;
+      detections.sequence = frame.sequence;
+      detections.frame = frame.frame;
+      detections.stamp_ns = frame.stamp_ns;
+      if (detector) {
+        auto result = detector->detect(frame);
+        if (result) {
+          detections = std::move(*result);
+        } else {
+          // The frame is still published (empty), so the tracker's per-frame join never waits for it.
+          logger.warn("{}", result.status().to_string());
+          health.add_error();
+        }
+      } else {
+        health.add_error();
+      }
+      dds::DetectionsMessage message;
+      dds::to_message(detections, backend, {++seq, sample->header.source_stamp_ns}, message);
+      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
+        if (s.code() == StatusCode::kCancelled) break;
+        logger.error("{}", s.to_string());
+        health.add_dropped();
+        continue;
+      }
+      health.add_processed();
+      health.record_latency_ns(runtime::wall_time_ns() - sample->header.source_stamp_ns);
+    }
+    if (detector) {
+      const auto h = detector->health();
+      health.set("decode_failures", h.decode_failures);
+      health.set("bad_frames", h.bad_frames);
+      health.set("inference_failures", h.inference_failures);
+      health.set("detections_out", h.detections_out);
+      health.set("motion_invalid", h.motion_invalid);
+    }
+  }
+  logger.info("stopping after {} frames", health.processed());
+  return 0;
+}
+
+}  // namespace usvt::detect
