@@ -47,6 +47,8 @@ void validate_sort(std::string& p, const OcSortConfig& c, const std::string& at)
   check(p, c.iou_thresh > 0.0 && c.iou_thresh < 1.0, at + ".iou_thresh", "must be in (0, 1)");
   check(p, c.delta_t >= 1, at + ".delta_t", "must be >= 1");
   check(p, std::isfinite(c.inertia) && c.inertia >= 0.0, at + ".inertia", "must be >= 0");
+  check(p, c.dense_assignment_max_cells >= 0, at + ".dense_assignment_max_cells", "must be >= 0");
+  check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
 }
 
 void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& at) {
@@ -73,6 +75,8 @@ void read_sort(config::ConfigReader& r, OcSortConfig& c, const std::string& at) 
   c.inertia = r.optional<double>(at + ".inertia", c.inertia);
   c.use_byte = r.optional<bool>(at + ".use_byte", c.use_byte);
   c.frame_rate_hz = r.optional<double>(at + ".frame_rate_hz", c.frame_rate_hz);
+  c.dense_assignment_max_cells =
+      r.optional<long long>(at + ".dense_assignment_max_cells", c.dense_assignment_max_cells);
 }
 
 }  // namespace

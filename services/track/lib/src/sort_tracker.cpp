@@ -127,6 +127,12 @@ class SortTracker final : public Tracker {
   }
   // Pairs (det, trk) of linear_sum_assignment(cost) for a dense det x trk matrix; empty on a rejected matrix.
   std::vector<std::pair<int, int>> assign_dense(const std::vector<double>& cost, int rows, int cols);
+  // Large frames: the full assignment solved separately on each connected component of overlapping pairs
+  // (an approximation of the dense solve: non-overlapping pairs never survive the IoU filter).
+  template <typename CostFn>
+  std::vector<std::pair<int, int>> assign_by_components(const std::vector<geometry::BoxTlbr>& det_boxes,
+                                                        const std::vector<geometry::BoxTlbr>& trk_boxes,
+                                                        CostFn& pair_cost);
   const RadarEvidence* evidence_of(const Det& d) const {
     if (evidence_.empty()) return nullptr;
     const RadarEvidence& ev = evidence_[static_cast<std::size_t>(d.input_index)];
@@ -237,6 +243,60 @@ std::vector<std::pair<int, int>> SortTracker<M>::assign_dense(const std::vector<
   return pairs;
 }
 
+template <int M>
+template <typename CostFn>
+std::vector<std::pair<int, int>> SortTracker<M>::assign_by_components(
+    const std::vector<geometry::BoxTlbr>& det_boxes, const std::vector<geometry::BoxTlbr>& trk_boxes,
+    CostFn& pair_cost) {
+  const int n_det = static_cast<int>(det_boxes.size());
+  const int n_trk = static_cast<int>(trk_boxes.size());
+  const auto pairs = overlapping_pairs(det_boxes, trk_boxes, 0.0);
+  std::vector<int> parent(static_cast<std::size_t>(n_det + n_trk));
+  for (std::size_t k = 0; k < parent.size(); ++k)
+    parent[k] = static_cast<int>(k);
+  auto root = [&parent](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x)
+      x = parent[static_cast<std::size_t>(x)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (const auto& [d, t] : pairs) {
+    const int a = root(d), b = root(n_det + t);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  std::map<int, std::pair<std::vector<int>, std::vector<int>>> groups;
+  for (const auto& [d, t] : pairs) {
+    (void)t;
+    groups[root(d)];
+  }
+  for (int d = 0; d < n_det; ++d) {
+    auto it = groups.find(root(d));
+    if (it != groups.end()) it->second.first.push_back(d);
+  }
+  for (int t = 0; t < n_trk; ++t) {
+    auto it = groups.find(root(n_det + t));
+    if (it != groups.end()) it->second.second.push_back(t);
+  }
+  std::vector<std::pair<int, int>> matched;
+  std::vector<double> cost;
+  for (const auto& [r, members] : groups) {
+    (void)r;
+    const auto& [ds, ts] = members;
+    const int nr = static_cast<int>(ds.size()), nc = static_cast<int>(ts.size());
+    cost.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+    for (int a = 0; a < nr; ++a)
+      for (int b = 0; b < nc; ++b) {
+        double iou_v = 0.0;
+        cost[static_cast<std::size_t>(a * nc + b)] =
+            pair_cost(ds[static_cast<std::size_t>(a)], ts[static_cast<std::size_t>(b)], iou_v);
+      }
+    for (const auto& [a, b] : assign_dense(cost, nr, nc))
+      matched.emplace_back(ds[static_cast<std::size_t>(a)], ts[static_cast<std::size_t>(b)]);
+  }
+  std::sort(matched.begin(), matched.end());
+  return matched;
+}
+
 // np.setdiff1d(a, b): sorted unique values of a not in b.
 std::vector<int> setdiff(std::vector<int> a, const std::vector<int>& b) {
   std::sort(a.begin(), a.end());
@@ -324,7 +384,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   const int n_trk = static_cast<int>(trackers_.size());
   const int n_det = static_cast<int>(dets.size());
 
-  // First association: IoU + velocity direction consistency.
+  // First association: IoU + velocity direction consistency (+ TCM for Hybrid-SORT).
   std::vector<std::pair<int, int>> matches;
   std::vector<int> unmatched_dets;
   std::vector<int> unmatched_trks;
@@ -332,59 +392,85 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     for (int d = 0; d < n_det; ++d)
       unmatched_dets.push_back(d);
   } else {
-    std::vector<double> iou(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
-    std::vector<double> cost(iou.size());
+    struct TrackCue {
+      Obs prev;
+      double valid = 0.0;
+      double pcx = 0.0, pcy = 0.0;
+      Direction velocity{0.0, 0.0};
+    };
+    std::vector<TrackCue> cues(static_cast<std::size_t>(n_trk));
     for (int t = 0; t < n_trk; ++t) {
       const Track& trk = trackers_[static_cast<std::size_t>(t)];
-      const Obs prev = previous_observation(trk);
-      const double valid = prev[4] < 0.0 ? 0.0 : 1.0;
-      const double pcx = (prev[0] + prev[2]) / 2.0, pcy = (prev[1] + prev[3]) / 2.0;
-      const double vy = trk.has_velocity ? trk.velocity_y : 0.0;
-      const double vx = trk.has_velocity ? trk.velocity_x : 0.0;
-      for (int d = 0; d < n_det; ++d) {
-        const Obs& o = dets[static_cast<std::size_t>(d)].obs;
-        const double dx = (o[0] + o[2]) / 2.0 - pcx;
-        const double dy = (o[1] + o[3]) / 2.0 - pcy;
-        const double norm = std::sqrt(dx * dx + dy * dy) + 1e-6;
-        const double cosine = std::clamp(vx * (dx / norm) + vy * (dy / norm), -1.0, 1.0);
-        const double diff_angle = (kPi / 2.0 - std::abs(std::acos(cosine))) / kPi;
-        double angle_cost = ((valid * diff_angle) * params_.inertia) * o[4];
-        if constexpr (kHybrid) {
-          angle_cost = 0.0;
-          for (int c = 0; c < 4; ++c) {
-            const auto p = corner(prev, c);
-            const auto q = corner(o, c);
-            const Direction to_det = direction(p[0], p[1], q[0], q[1]);
-            const Direction v = trk.has_corner_velocity ? trk.corner_velocity[static_cast<std::size_t>(c)]
-                                                        : Direction{0.0, 0.0};
-            angle_cost += ((valid * direction_consistency(v, to_det)) * params_.inertia) * o[4];
-          }
-          angle_cost -= std::abs(kalman_score[static_cast<std::size_t>(t)] - o[4]) * hybrid_.tcm_first_weight;
-        }
-        const auto k =
-            static_cast<std::size_t>(d) * static_cast<std::size_t>(n_trk) + static_cast<std::size_t>(t);
-        iou[k] = overlap(corners(o), trks[static_cast<std::size_t>(t)]);
-        cost[k] = -(iou[k] + angle_cost);
-      }
+      TrackCue& c = cues[static_cast<std::size_t>(t)];
+      c.prev = previous_observation(trk);
+      c.valid = c.prev[4] < 0.0 ? 0.0 : 1.0;
+      c.pcx = (c.prev[0] + c.prev[2]) / 2.0;
+      c.pcy = (c.prev[1] + c.prev[3]) / 2.0;
+      if (trk.has_velocity) c.velocity = {trk.velocity_y, trk.velocity_x};
     }
+    // Cost -(IoU + direction term) of a pair, the reference's operation order.
+    auto pair_cost = [&](int d, int t, double& iou_out) {
+      const Track& trk = trackers_[static_cast<std::size_t>(t)];
+      const TrackCue& c = cues[static_cast<std::size_t>(t)];
+      const Obs& o = dets[static_cast<std::size_t>(d)].obs;
+      double angle_cost = 0.0;
+      if constexpr (kHybrid) {
+        for (int k = 0; k < 4; ++k) {
+          const auto p = corner(c.prev, k);
+          const auto q = corner(o, k);
+          const Direction v = trk.has_corner_velocity ? trk.corner_velocity[static_cast<std::size_t>(k)]
+                                                      : Direction{0.0, 0.0};
+          angle_cost +=
+              ((c.valid * direction_consistency(v, direction(p[0], p[1], q[0], q[1]))) * params_.inertia) *
+              o[4];
+        }
+        angle_cost -= std::abs(kalman_score[static_cast<std::size_t>(t)] - o[4]) * hybrid_.tcm_first_weight;
+      } else {
+        const Direction to_det = direction(c.pcx, c.pcy, (o[0] + o[2]) / 2.0, (o[1] + o[3]) / 2.0);
+        angle_cost = ((c.valid * direction_consistency(c.velocity, to_det)) * params_.inertia) * o[4];
+      }
+      iou_out = overlap(corners(o), trks[static_cast<std::size_t>(t)]);
+      return -(iou_out + angle_cost);
+    };
     std::vector<std::pair<int, int>> matched;
     if (n_det > 0) {
+      // Pairs above the IoU threshold, for the one-to-one shortcut of the reference.
+      std::vector<std::pair<int, int>> above;
+      const bool dense = static_cast<long long>(n_det) * n_trk <= params_.dense_assignment_max_cells;
+      std::vector<double> cost;
+      std::vector<geometry::BoxTlbr> det_boxes;
+      if (dense) {
+        cost.resize(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
+        for (int d = 0; d < n_det; ++d)
+          for (int t = 0; t < n_trk; ++t) {
+            double iou_v = 0.0;
+            cost[static_cast<std::size_t>(d * n_trk + t)] = pair_cost(d, t, iou_v);
+            if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
+          }
+      } else {
+        det_boxes.resize(static_cast<std::size_t>(n_det));
+        for (int d = 0; d < n_det; ++d)
+          det_boxes[static_cast<std::size_t>(d)] = corners(dets[static_cast<std::size_t>(d)].obs);
+        for (const auto& [d, t] : overlapping_pairs(det_boxes, trks, 0.0)) {
+          double iou_v = 0.0;
+          (void)pair_cost(d, t, iou_v);
+          if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
+        }
+      }
       std::vector<int> row_sum(static_cast<std::size_t>(n_det), 0);
       std::vector<int> col_sum(static_cast<std::size_t>(n_trk), 0);
-      for (int d = 0; d < n_det; ++d)
-        for (int t = 0; t < n_trk; ++t)
-          if (iou[static_cast<std::size_t>(d * n_trk + t)] > params_.iou_thresh) {
-            ++row_sum[static_cast<std::size_t>(d)];
-            ++col_sum[static_cast<std::size_t>(t)];
-          }
+      for (const auto& [d, t] : above) {
+        ++row_sum[static_cast<std::size_t>(d)];
+        ++col_sum[static_cast<std::size_t>(t)];
+      }
       const bool one_to_one = *std::max_element(row_sum.begin(), row_sum.end()) == 1 &&
                               *std::max_element(col_sum.begin(), col_sum.end()) == 1;
       if (one_to_one) {
-        for (int d = 0; d < n_det; ++d)
-          for (int t = 0; t < n_trk; ++t)
-            if (iou[static_cast<std::size_t>(d * n_trk + t)] > params_.iou_thresh) matched.emplace_back(d, t);
-      } else {
+        matched = above;
+      } else if (dense) {
         matched = assign_dense(cost, n_det, n_trk);
+      } else {
+        matched = assign_by_components(det_boxes, trks, pair_cost);
       }
     }
     if (matched.empty()) {
@@ -406,7 +492,9 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       unmatched_dets = setdiff(all_d, md);
       unmatched_trks = setdiff(all_t, mt);
       for (const auto& [d, t] : matched) {
-        if (iou[static_cast<std::size_t>(d * n_trk + t)] < params_.iou_thresh) {
+        const double iou_v =
+            overlap(corners(dets[static_cast<std::size_t>(d)].obs), trks[static_cast<std::size_t>(t)]);
+        if (iou_v < params_.iou_thresh) {
           unmatched_dets.push_back(d);
           unmatched_trks.push_back(t);
         } else {

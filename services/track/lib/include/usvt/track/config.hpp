@@ -58,6 +58,9 @@ struct OcSortConfig {
   double inertia = 0.2;         // weight of the velocity direction consistency
   bool use_byte = false;        // BYTE association of low detections (the stage RCM replaces)
   double frame_rate_hz = 30.0;  // only to report velocities per second
+  // First association solved densely (exactly as the reference) up to this many det x track cells, per
+  // connected component of overlapping pairs above it (docs/tracking.md).
+  long long dense_assignment_max_cells = 40000;
 };
 
 struct HybridSortConfig {

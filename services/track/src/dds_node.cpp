@@ -1,0 +1,269 @@
+// usvt-track as a DDS process.
+//
+// Join: detections and clusters of the same camera frame are tracked together, frames in increasing order. Each
+// input stream arrives in frame order, so when the oldest waiting frames of the two streams differ, the older one
+// will never get its partner: it is tracked alone (detections without radar) or dropped (clusters without
+// detections), and counted. In live mode a frame whose partner is later than --join-timeout-ms is tracked
+// camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
+#include "dds_node.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <map>
+
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/mot.hpp"
+#include "usvt/dds/convert.hpp"
+#include "usvt/dds/node.hpp"
+#include "usvt/track/tracker.hpp"
+
+namespace usvt::track {
+
+namespace {
+
+template <typename T>
+struct Input {
+  dds::Topic<T> topic;
+  dds::Reader<T> reader;
+};
+
+template <typename T>
+Expected<Input<T>> make_input(const dds::Participant& p, const char* name, dds::QosProfile qos, int depth = 16) {
+  auto topic = dds::Topic<T>::create(p, name);
+  if (!topic) return topic.status();
+  auto reader = dds::Reader<T>::create(p, *topic, qos, depth);
+  if (!reader) return reader.status();
+  return Input<T>{std::move(*topic), std::move(*reader)};
+}
+
+template <typename T>
+std::vector<dds::Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
+  std::vector<dds::Owned<T>> samples;
+  for (;;) {
+    auto n = input.reader.take(samples, 16);
+    if (!n) {
+      log::get().error("{}", n.status().to_string());
+      health.add_error();
+      break;
+    }
+    if (*n == 0) break;
+  }
+  return samples;
+}
+
+struct PendingFrame {
+  FrameDetections detections;
+  std::int64_t source_stamp_ns = 0;
+  std::int64_t arrival_ns = 0;
+};
+
+}  // namespace
+
+int run_dds_node(int argc, char** argv) {
+  CLI::App app{"usvt-track: multi-object tracking with RCM (DDS process)"};
+  dds::NodeOptions options;
+  dds::add_node_options(app, options);
+  std::string out_path, tracker_name, rcm = "config", state_file;
+  bool no_radar = false;
+  int join_timeout_ms = 500, snapshot_every = 30;
+  app.add_option("--out", out_path, "also write MOT rows (frame,id,x,y,w,h,score,class,-1,-1) to this file");
+  app.add_option("--tracker", tracker_name, "override track.tracker");
+  app.add_option("--rcm", rcm, "on, off or config")->capture_default_str();
+  app.add_flag("--no-radar", no_radar, "camera only: do not subscribe to radar clusters");
+  app.add_option("--join-timeout-ms", join_timeout_ms, "live mode: longest wait for a frame's clusters")
+      ->capture_default_str();
+  app.add_option("--snapshot-every", snapshot_every, "publish the restart snapshot every N frames (0: never)")
+      ->capture_default_str();
+  app.add_option("--state-file", state_file, "also keep the snapshot in this file and resume from it at start");
+  CLI11_PARSE(app, argc, argv);
+  dds::Node node("track", options);
+  auto& logger = log::get();
+
+  auto reader_config = config::ConfigReader::from_file(options.config);
+  if (!reader_config) {
+    logger.error("{}", reader_config.status().to_string());
+    return 2;
+  }
+  TrackerConfig config = load_tracker_config(*reader_config, "track");
+  if (const auto s = reader_config->finish(); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return 2;
+  }
+  if (!tracker_name.empty()) {
+    const auto kind = tracker_kind_from_string(tracker_name);
+    if (!kind) {
+      logger.error("--tracker: unknown tracker '{}'", tracker_name);
+      return 2;
+    }
+    config.kind = *kind;
+  }
+  if (rcm == "on") config.rcm.enabled = true;
+  else if (rcm == "off") config.rcm.enabled = false;
+  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  auto tracker = make_tracker(config);
+  if (!tracker) {
+    logger.error("{}", tracker.status().to_string());
+    return 2;
+  }
+  if (!state_file.empty()) {
+    std::ifstream in(state_file, std::ios::binary);
+    if (in) {
+      std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (auto s = (*tracker)->restore(bytes); s.is_ok()) {
+        logger.info("resumed from {}: last id {}", state_file, (*tracker)->last_id());
+      } else {
+        logger.error("{}: {} (starting fresh)", state_file, s.to_string());
+      }
+    }
+  }
+  if (!node.start().is_ok()) return 3;
+
+  const auto& p = node.participant();
+  const auto data_qos = node.data_qos(dds::QosProfile::kReliable);
+  auto detections = make_input<usvt_msg_Detections2D>(p, dds::topics::kDetections, data_qos);
+  auto clusters = make_input<usvt_msg_RadarClusters>(p, dds::topics::kClusters, data_qos);
+  auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, data_qos);
+  auto tracks_topic = dds::Topic<usvt_msg_TrackList>::create(p, dds::topics::kTracks);
+  auto state_topic = dds::Topic<usvt_msg_TrackerSnapshot>::create(p, dds::topics::kTrackerSnapshot);
+  if (!detections || !clusters || !eos || !tracks_topic || !state_topic) return 3;
+  auto writer = dds::Writer<usvt_msg_TrackList>::create(p, *tracks_topic, data_qos);
+  auto state_writer = dds::Writer<usvt_msg_TrackerSnapshot>::create(p, *state_topic, dds::QosProfile::kLatched);
+  auto waitset = dds::WaitSet::create(p);
+  if (!writer || !state_writer || !waitset) return 3;
+  dds_attach_t id = 0;
+  for (dds_entity_t r : {detections->reader.handle(), clusters->reader.handle(), eos->reader.handle()}) {
+    if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
+  }
+  node.service().on_stop([&] { waitset->wake(); });
+
+  std::map<std::uint32_t, PendingFrame> pending_dets;
+  std::map<std::uint32_t, FrameClusters> pending_clusters;
+  std::vector<dataset::TrackRow> rows;
+  std::optional<usvt_msg_EndOfSequence> end;
+  std::uint64_t seq = 0, frames_done = 0, snapshot_seq = 0;
+  std::string sequence;
+  auto& health = node.health();
+  const char* kind_name = to_string(config.kind);
+
+  const auto write_output = [&] {
+    if (out_path.empty()) return;
+    if (auto s = dataset::write_tracks(out_path, rows); !s.is_ok()) logger.error("{}", s.to_string());
+  };
+  const auto save_snapshot = [&](std::uint32_t frame) {
+    const auto bytes = (*tracker)->snapshot();
+    usvt_msg_TrackerSnapshot msg{};
+    dds::fill_header(msg.header, sequence, frame, 0, {++snapshot_seq, runtime::wall_time_ns()});
+    dds::copy_string(msg.tracker, kind_name);
+    msg.next_id = (*tracker)->last_id() + 1;
+    msg.format_version = 1;
+    msg.state._buffer = const_cast<std::uint8_t*>(bytes.data());
+    msg.state._length = msg.state._maximum = static_cast<uint32_t>(bytes.size());
+    msg.state._release = false;
+    if (auto s = state_writer->write(msg); !s.is_ok()) logger.warn("snapshot: {}", s.to_string());
+    if (!state_file.empty()) {
+      const std::string tmp = state_file + ".tmp";
+      {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      }
+      std::rename(tmp.c_str(), state_file.c_str());
+    }
+  };
+  const auto track_frame = [&](PendingFrame&& frame, const FrameClusters* radar) -> bool {
+    FrameInput input;
+    input.frame = frame.detections.frame;
+    input.stamp_ns = frame.detections.stamp_ns;
+    input.detections = std::move(frame.detections.detections);
+    input.motion = frame.detections.motion;
+    if (radar != nullptr && !radar->radar_less) {
+      input.radar_available = true;
+      input.clusters = radar->clusters;
+    }
+    const auto outputs = (*tracker)->update(input);
+    for (const auto& t : outputs) {
+      dataset::TrackRow row;
+      row.frame = input.frame;
+      row.id = static_cast<int>(t.id);
+      row.box = t.box;
+      row.score = t.score;
+      row.class_id = t.class_id;
+      rows.push_back(row);
+    }
+    dds::TrackListMessage message;
+    dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name, config.rcm.enabled,
+                    radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns}, message);
+    if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
+      if (s.code() == StatusCode::kCancelled) return false;
+      logger.error("{}", s.to_string());
+      health.add_dropped();
+    }
+    health.add_processed();
+    health.record_latency_ns(runtime::wall_time_ns() - frame.source_stamp_ns);
+    ++frames_done;
+    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0) save_snapshot(input.frame);
+    return true;
+  };
+
+  node.service().ready("tracking with " + std::string(kind_name) + (config.rcm.enabled ? " + RCM" : ""));
+  while (!node.service().stop_requested()) {
+    node.service().heartbeat();
+    auto woke = waitset->wait(std::chrono::milliseconds(100));
+    if (!woke) {
+      logger.error("{}", woke.status().to_string());
+      return 4;
+    }
+    const std::int64_t now = runtime::monotonic_ns();
+    for (auto& s : take_all(*detections, health)) {
+      health.record_received(dds::topics::kDetections, s->header.seq);
+      if (sequence != s->header.sequence_name) sequence = s->header.sequence_name;
+      pending_dets[s->header.frame] = {dds::from_message(s.get()), s->header.source_stamp_ns, now};
+    }
+    for (auto& s : take_all(*clusters, health)) {
+      health.record_received(dds::topics::kClusters, s->header.seq);
+      if (!no_radar) pending_clusters[s->header.frame] = dds::from_message(s.get());
+    }
+    for (auto& s : take_all(*eos, health)) end = s.get();
+
+    bool stopped = false;
+    while (!pending_dets.empty() && !stopped) {
+      auto det = pending_dets.begin();
+      if (no_radar) {
+        stopped = !track_frame(std::move(det->second), nullptr);
+        pending_dets.erase(det);
+        continue;
+      }
+      if (!pending_clusters.empty() && pending_clusters.begin()->first < det->first) {
+        pending_clusters.erase(pending_clusters.begin());  // its detections are gone
+        health.add("clusters_without_detections");
+        continue;
+      }
+      const auto radar = pending_clusters.find(det->first);
+      if (radar != pending_clusters.end()) {
+        stopped = !track_frame(std::move(det->second), &radar->second);
+        pending_clusters.erase(radar);
+        pending_dets.erase(det);
+      } else if (!pending_clusters.empty() ||
+                 (!options.lockstep && now - det->second.arrival_ns > join_timeout_ms * 1'000'000LL)) {
+        health.add("camera_only_frames");
+        stopped = !track_frame(std::move(det->second), nullptr);
+        pending_dets.erase(det);
+      } else {
+        break;  // wait for this frame's clusters
+      }
+    }
+    if (end && frames_done >= end->camera_frames && pending_dets.empty()) {
+      write_output();
+      logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence_name, frames_done,
+                  rows.size(), out_path.empty() ? "" : " -> " + out_path);
+      node.service().status("sequence " + std::string(end->sequence_name) + " done");
+      end.reset();
+    }
+  }
+  write_output();
+  logger.info("stopping after {} frames", frames_done);
+  return 0;
+}
+
+}  // namespace usvt::track
