@@ -5,6 +5,7 @@ usvt_add_test(usvt_sync_tests
     test_pose.cpp
     test_projection.cpp
     test_calibration_source.cpp
+    test_offline.cpp
   LIBS usvt::sync usvt::dataset
   LABELS unit)
 
