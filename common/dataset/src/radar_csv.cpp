@@ -1,5 +1,6 @@
 #include "usvt/dataset/radar_csv.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -169,6 +170,12 @@ Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& so
   std::vector<std::string_view> fields;
   fields.reserve(columns + 2);
   std::vector<PendingPoint> pending;
+  const std::size_t expected_rows = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  scan.points.reserve(expected_rows);
+  pending.reserve(expected_rows);
+  std::array<bool, kColumnCount> required{};
+  for (std::size_t c = 0; c < required.size(); ++c)
+    required[c] = radar_columns()[c].required;
   bool have_stamp = false;
   while (cursor.next(line)) {
     if (detail::is_blank_or_comment(line)) continue;
@@ -203,12 +210,11 @@ Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& so
         has_stamp = true;
         continue;
       }
-      const bool required = radar_columns()[static_cast<std::size_t>(role)].required;
       double value = std::numeric_limits<double>::quiet_NaN();
       if (!field.empty() && !detail::parse_double(field, value)) {
         why = std::string(column_name(role)) + ": '" + std::string(field) + "' is not a number";
         row_ok = false;
-      } else if (required && !std::isfinite(value)) {
+      } else if (required[static_cast<std::size_t>(role)] && !std::isfinite(value)) {
         why = std::string(column_name(role)) + ": " +
               (field.empty() ? "empty" : "non-finite value '" + std::string(field) + "'");
         row_ok = false;

@@ -74,15 +74,16 @@ bool is_blank_or_comment(std::string_view line) {
 
 void split_fields(std::string_view line, char sep, std::vector<std::string_view>& fields) {
   fields.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t at = line.find(sep, start);
-    if (at == std::string_view::npos) {
-      fields.push_back(trim(line.substr(start)));
-      return;
+  // A plain scan: fields are short, so a memchr call per field costs more than it saves.
+  const char* p = line.data();
+  const char* const end = line.data() + line.size();
+  const char* start = p;
+  for (;; ++p) {
+    if (p == end || *p == sep) {
+      fields.push_back(trim(std::string_view(start, static_cast<std::size_t>(p - start))));
+      if (p == end) return;
+      start = p + 1;
     }
-    fields.push_back(trim(line.substr(start, at - start)));
-    start = at + 1;
   }
 }
 
@@ -129,73 +130,65 @@ bool parse_double_slow(std::string_view s, double& out) {
 }  // namespace
 
 bool parse_double(std::string_view s, double& out) {
-  if (s.empty()) return false;
-  std::size_t i = 0;
+  const char* p = s.data();
+  const char* const end = s.data() + s.size();
+  if (p == end) return false;
   bool negative = false;
-  if (s[i] == '+' || s[i] == '-') {
-    negative = s[i] == '-';
-    ++i;
+  if (*p == '+' || *p == '-') {
+    negative = *p == '-';
+    ++p;
   }
-  const std::string_view body = s.substr(i);
-  if (lower_equals(body, "nan")) {
-    out = std::numeric_limits<double>::quiet_NaN();
-    return true;
-  }
-  if (lower_equals(body, "inf") || lower_equals(body, "infinity")) {
-    out = negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-    return true;
-  }
+  const auto is_digit = [](char c) { return static_cast<unsigned>(c - '0') < 10U; };
+  // All digits go into the mantissa (it wraps past 19 digits; such numbers take the strtod path).
   std::uint64_t mantissa = 0;
-  int significant = 0;
+  const char* const int_begin = p;
+  while (p < end && is_digit(*p))
+    mantissa = mantissa * 10U + static_cast<std::uint64_t>(*p++ - '0');
+  std::ptrdiff_t digits = p - int_begin;
   int exponent = 0;
-  bool truncated = false;
-  bool any_digit = false;
-  const auto take_digit = [&](int digit, bool after_point) {
-    any_digit = true;
-    if (mantissa == 0 && digit == 0) {
-      if (after_point) --exponent;  // leading zeros after the point only shift the exponent
-      return;
-    }
-    if (significant < 19) {
-      mantissa = mantissa * 10U + static_cast<std::uint64_t>(digit);
-      ++significant;
-      if (after_point) --exponent;
-    } else {
-      truncated = true;
-      if (!after_point) ++exponent;
-    }
-  };
-  while (i < s.size() && s[i] >= '0' && s[i] <= '9')
-    take_digit(s[i++] - '0', false);
-  if (i < s.size() && s[i] == '.') {
-    ++i;
-    while (i < s.size() && s[i] >= '0' && s[i] <= '9')
-      take_digit(s[i++] - '0', true);
+  if (p < end && *p == '.') {
+    ++p;
+    const char* const frac_begin = p;
+    while (p < end && is_digit(*p))
+      mantissa = mantissa * 10U + static_cast<std::uint64_t>(*p++ - '0');
+    digits += p - frac_begin;
+    exponent = -static_cast<int>(p - frac_begin);
   }
-  if (!any_digit) return false;
-  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
+  if (digits == 0) {
+    const std::string_view body(int_begin, static_cast<std::size_t>(end - int_begin));
+    if (lower_equals(body, "nan")) {
+      out = std::numeric_limits<double>::quiet_NaN();
+      return true;
+    }
+    if (lower_equals(body, "inf") || lower_equals(body, "infinity")) {
+      out = negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+      return true;
+    }
+    return false;
+  }
+  if (p < end && (*p == 'e' || *p == 'E')) {
+    ++p;
     bool exp_negative = false;
-    if (i < s.size() && (s[i] == '+' || s[i] == '-')) {
-      exp_negative = s[i] == '-';
-      ++i;
+    if (p < end && (*p == '+' || *p == '-')) {
+      exp_negative = *p == '-';
+      ++p;
     }
-    if (i >= s.size()) return false;
+    if (p == end || !is_digit(*p)) return false;
     int exp_value = 0;
-    while (i < s.size() && s[i] >= '0' && s[i] <= '9') {
-      if (exp_value < 100000) exp_value = exp_value * 10 + (s[i] - '0');
-      ++i;
+    while (p < end && is_digit(*p)) {
+      if (exp_value < 100000) exp_value = exp_value * 10 + (*p - '0');
+      ++p;
     }
-    if (i < s.size()) return false;
     exponent += exp_negative ? -exp_value : exp_value;
   }
-  if (i != s.size()) return false;
+  if (p != end) return false;
+  if (digits > 19) return parse_double_slow(s, out);
   if (mantissa == 0) {
     out = negative ? -0.0 : 0.0;
     return true;
   }
   constexpr std::uint64_t kMaxExactMantissa = std::uint64_t{1} << 53U;
-  if (!truncated && mantissa <= kMaxExactMantissa && exponent >= -22 && exponent <= 22) {
+  if (mantissa <= kMaxExactMantissa && exponent >= -22 && exponent <= 22) {
     double value = static_cast<double>(mantissa);
     value = exponent >= 0 ? value * kPow10[static_cast<std::size_t>(exponent)]
                           : value / kPow10[static_cast<std::size_t>(-exponent)];
@@ -257,6 +250,34 @@ void append_float(std::string& out, float value) {
     append_int(out, static_cast<std::int64_t>(value));
     if (value == 0.0F && std::signbit(value)) out.insert(out.size() - 1, "-");
     return;
+  }
+  // Fast path: the fewest decimals d such that round(|v| 10^d) / 10^d reads back as v. parse_double computes
+  // mantissa / 10^d the same way, so the reader gets exactly this float back.
+  const double magnitude = std::fabs(static_cast<double>(value));
+  if (std::isfinite(magnitude) && magnitude >= 1e-5 && magnitude < 1e7) {
+    for (std::size_t decimals = 1; decimals <= 16; ++decimals) {
+      const double scaled = magnitude * kPow10[decimals];
+      if (scaled >= 1e15) break;
+      const auto mantissa = static_cast<std::uint64_t>(std::llround(scaled));
+      if (static_cast<float>(static_cast<double>(mantissa) / kPow10[decimals]) != std::fabs(value)) continue;
+      std::array<char, 24> digits{};
+      const auto result = std::to_chars(digits.data(), digits.data() + digits.size(), mantissa);
+      std::string_view text(digits.data(), static_cast<std::size_t>(result.ptr - digits.data()));
+      if (std::signbit(value)) out += '-';
+      if (text.size() <= decimals) {
+        out += "0.";
+        out.append(decimals - text.size(), '0');
+        out += text;
+      } else {
+        out += text.substr(0, text.size() - decimals);
+        out += '.';
+        out += text.substr(text.size() - decimals);
+      }
+      while (out.back() == '0')
+        out.pop_back();  // "1.50" -> "1.5"; the integral case was handled above
+      if (out.back() == '.') out.pop_back();
+      return;
+    }
   }
   std::array<char, 32> buffer{};
   for (const int precision : {7, 9}) {
