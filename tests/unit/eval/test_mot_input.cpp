@@ -1,9 +1,12 @@
 // Bad input gives a clear error naming file and line; good variants parse.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "usvt/eval/mot_input.hpp"
+#include "usvt/eval/trackeval.hpp"
 
 namespace {
 
@@ -96,4 +99,44 @@ TEST_CASE("sequence discovery finds the USVTrack layout and reports missing trac
   auto missing = usvt::eval::discover_sequences(data + "/gt", data + "/gt");
   REQUIRE_FALSE(missing.has_value());
   CHECK_THAT(missing.status().message(), Catch::Contains("tracker file not found for sequence seq00"));
+}
+
+TEST_CASE("the USVTrack dataset layout images/<split>/<seq> is found", "[eval][input]") {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(USVT_BINARY_DIR) / "eval_layout_test";
+  fs::remove_all(root);
+  const fs::path seq = root / "images" / "test" / "harbour01";
+  fs::create_directories(seq / "gt");
+  fs::create_directories(root / "results");
+  std::ofstream(seq / "seqinfo.ini") << "[Sequence]\nname=harbour01\nseqLength=2\n";
+  std::ofstream(seq / "gt" / "gt.txt") << "1,1,0,0,10,10,1,0,1\n2,1,0,0,10,10,1,2,1\n";
+  std::ofstream(root / "results" / "harbour01.txt") << "1,1,0,0,10,10,0.9,0,-1,-1\n";
+  auto found = usvt::eval::discover_sequences(root.string(), (root / "results").string(), "test");
+  REQUIRE(found.has_value());
+  REQUIRE(found->size() == 1);
+  CHECK(found->front().gt == (seq / "gt" / "gt.txt").string());
+  auto loaded = usvt::eval::load_sequences(*found);
+  REQUIRE(loaded.has_value());
+  bool ambiguous = true;
+  auto first_id = usvt::eval::detect_first_class_id(*loaded, ambiguous);
+  REQUIRE(first_id.has_value());
+  CHECK(*first_id == 0);
+  CHECK_FALSE(ambiguous);
+  auto none = usvt::eval::discover_sequences(root.string(), (root / "results").string(), "train");
+  CHECK_FALSE(none.has_value());
+  fs::remove_all(root);
+}
+
+TEST_CASE("class numbering detection rejects gt that mixes 0 and 3", "[eval][input]") {
+  usvt::eval::SequenceInput s;
+  s.name = "m";
+  s.num_frames = 1;
+  auto gt =
+      parse_mot_file("1,1,0,0,10,10,1,0,1\n1,2,20,0,10,10,1,3,1\n", "m/gt.txt", 1, MotFileKind::kGroundTruth);
+  REQUIRE(gt.has_value());
+  s.gt = *gt;
+  bool ambiguous = false;
+  auto first_id = usvt::eval::detect_first_class_id({s}, ambiguous);
+  REQUIRE_FALSE(first_id.has_value());
+  CHECK_THAT(first_id.status().message(), Catch::Contains("m/gt.txt:1") && Catch::Contains("m/gt.txt:2"));
 }

@@ -27,7 +27,7 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
-// 0 or 1 for the first class id of ship/boat/vessel; decides "auto" from the gt class ids.
+// 0 or 1 for the first class id of ship/boat/vessel; "auto" decides from the gt class ids.
 usvt::Expected<int> resolve_numbering(const std::string& numbering,
                                       const std::vector<usvt::eval::SequenceInput>& seqs) {
   if (numbering == "0" || numbering == "zero_based") return 0;
@@ -35,34 +35,15 @@ usvt::Expected<int> resolve_numbering(const std::string& numbering,
   if (numbering != "auto") {
     return usvt::error(usvt::StatusCode::kInvalidArgument, "--class-numbering must be auto, 0 or 1");
   }
-  bool has_zero = false;
-  bool has_three = false;
-  std::string zero_where;
-  std::string three_where;
-  for (const auto& s : seqs) {
-    for (const auto& f : s.gt.frames) {
-      for (std::size_t k = 0; k < f.classes.size(); ++k) {
-        if (f.classes[k] == 0 && !has_zero) {
-          has_zero = true;
-          zero_where = s.gt.source + ":" + std::to_string(f.lines[k]);
-        }
-        if (f.classes[k] == 3 && !has_three) {
-          has_three = true;
-          three_where = s.gt.source + ":" + std::to_string(f.lines[k]);
-        }
-      }
-    }
+  bool ambiguous = false;
+  auto first_id = usvt::eval::detect_first_class_id(seqs, ambiguous);
+  if (!first_id) {
+    return usvt::error(first_id.status().code(), first_id.status().message() + "; pass --class-numbering");
   }
-  if (has_zero && has_three) {
-    return usvt::error(usvt::StatusCode::kInvalidArgument,
-                       "gt uses class 0 (" + zero_where + ") and class 3 (" + three_where +
-                           "): not one numbering of ship/boat/vessel; pass --class-numbering");
-  }
-  if (has_zero) return 0;
-  if (!has_three) {
+  if (ambiguous) {
     usvt::log::get().warn("gt class ids are only 1/2: assuming 1-based numbering (ship=1, boat=2, vessel=3)");
   }
-  return 1;
+  return *first_id;
 }
 
 int fail(const usvt::Status& status) {

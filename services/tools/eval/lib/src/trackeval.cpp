@@ -156,6 +156,25 @@ AlphaArray hota_alphas() {
   return alphas;
 }
 
+Expected<int> detect_first_class_id(const std::vector<SequenceInput>& sequences, bool& ambiguous) {
+  std::string zero_at;
+  std::string three_at;
+  for (const SequenceInput& s : sequences) {
+    for (const MotFrame& f : s.gt.frames) {
+      for (std::size_t k = 0; k < f.classes.size(); ++k) {
+        if (f.classes[k] == 0 && zero_at.empty()) zero_at = s.gt.source + ":" + std::to_string(f.lines[k]);
+        if (f.classes[k] == 3 && three_at.empty()) three_at = s.gt.source + ":" + std::to_string(f.lines[k]);
+      }
+    }
+  }
+  ambiguous = zero_at.empty() && three_at.empty();
+  if (!zero_at.empty() && !three_at.empty()) {
+    return error(StatusCode::kInvalidArgument, "gt uses class 0 (" + zero_at + ") and class 3 (" + three_at +
+                                                   "): not one numbering of ship/boat/vessel");
+  }
+  return zero_at.empty() ? 1 : 0;
+}
+
 ClassScheme mot_challenge_scheme(bool mot20) {
   ClassScheme scheme;
   scheme.mode = ClassMode::kMotChallenge;

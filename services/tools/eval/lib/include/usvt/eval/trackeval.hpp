@@ -44,6 +44,11 @@ ClassScheme mot_challenge_scheme(bool mot20 = false);
 // ship/boat/vessel numbered first_id, first_id+1, first_id+2 (first_id 0 or 1); no distractor classes.
 ClassScheme usvtrack_scheme(int first_id, bool class_agnostic = false);
 
+// The first class id (0 or 1) of ship/boat/vessel in these gt files: 0 if any gt class is 0, 1 if any is 3
+// (both: kInvalidArgument naming one line of each), else 1 with `ambiguous` set (only 1s and 2s, or no rows).
+[[nodiscard]] Expected<int> detect_first_class_id(const std::vector<SequenceInput>& sequences,
+                                                  bool& ambiguous);
+
 struct EvalOptions {
   bool preprocessing = true;  // TrackEval's DO_PREPROC: distractor removal and gt class filter
 };
@@ -70,8 +75,8 @@ struct PreparedSequence {
 };
 
 // Errors (kInvalidArgument, naming file:line): an invalid gt class while preprocessing; a tracker class other
-// than 1 in kMotChallenge mode (TrackEval allows pedestrians only); in kPerClass mode a tracker file without a
-// class column or a tracker class that is not one of the scheme's classes.
+// than 1 in kMotChallenge mode (TrackEval allows pedestrians only); in kPerClass mode a tracker file without
+// a class column or a tracker class that is not one of the scheme's classes.
 [[nodiscard]] Expected<PreparedSequence> prepare_sequence(const SequenceInput& input,
                                                           const ClassScheme& scheme, std::size_t class_index,
                                                           const EvalOptions& options,
