@@ -85,3 +85,20 @@ TEST_CASE("progress reports rate and ETA over the measuring window", "[ingest][c
   CHECK(paused.eta_s < 0.0);
   CHECK(usvt::ingest::format_progress(paused).find("[paused]") != std::string::npos);
 }
+
+TEST_CASE("steps let one sample through while paused and resume continues from there", "[ingest][clock]") {
+  ReplayClock clock;
+  CHECK(*clock.wait_ns(0, 0) == 0);
+  clock.pause(10 * kMs);
+  clock.request_step();
+  CHECK(*clock.wait_ns(100 * kMs, 20 * kMs) == 0);  // stepped although its time has not come
+  CHECK_FALSE(clock.wait_ns(200 * kMs, 30 * kMs));  // one step, one sample
+  clock.resume(5'000 * kMs);
+  CHECK(*clock.wait_ns(200 * kMs, 5'000 * kMs) == 100 * kMs);  // re-anchored at the stepped sample
+
+  SECTION("a step while running is ignored") {
+    clock.request_step();
+    clock.pause(6'000 * kMs);
+    CHECK_FALSE(clock.wait_ns(300 * kMs, 6'000 * kMs));
+  }
+}

@@ -24,7 +24,14 @@ void ReplayClock::apply_requests(std::int64_t now_ns) {
 
 std::optional<std::int64_t> ReplayClock::wait_ns(std::int64_t stamp_ns, std::int64_t now_ns) {
   apply_requests(now_ns);
-  if (paused()) return std::nullopt;
+  if (paused()) {
+    unsigned steps = pending_steps_.load(std::memory_order_relaxed);
+    while (steps > 0 && !pending_steps_.compare_exchange_weak(steps, steps - 1, std::memory_order_relaxed)) {
+    }
+    if (steps == 0) return std::nullopt;
+    last_stepped_stamp_ns_ = stamp_ns;
+    return 0;
+  }
   if (config_.mode == PacingMode::kLockstep) return 0;
   if (!anchor_) {
     anchor_ = std::make_pair(stamp_ns, now_ns);
@@ -35,13 +42,25 @@ std::optional<std::int64_t> ReplayClock::wait_ns(std::int64_t stamp_ns, std::int
   return std::max<std::int64_t>(0, due - now_ns);
 }
 
+void ReplayClock::request_step() noexcept {
+  pending_steps_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void ReplayClock::pause(std::int64_t now_ns) {
-  if (!paused_since_ns_) paused_since_ns_ = now_ns;
+  if (paused_since_ns_) return;
+  paused_since_ns_ = now_ns;
+  pending_steps_.store(0, std::memory_order_relaxed);  // steps asked for while running are ignored
 }
 
 void ReplayClock::resume(std::int64_t now_ns) {
   if (!paused_since_ns_) return;
-  if (anchor_) anchor_->second += now_ns - *paused_since_ns_;
+  if (last_stepped_stamp_ns_) {
+    anchor_ = std::make_pair(*last_stepped_stamp_ns_, now_ns);
+  } else if (anchor_) {
+    anchor_->second += now_ns - *paused_since_ns_;
+  }
+  last_stepped_stamp_ns_.reset();
+  pending_steps_.store(0, std::memory_order_relaxed);
   paused_since_ns_.reset();
 }
 

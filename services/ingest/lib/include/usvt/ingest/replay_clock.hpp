@@ -46,6 +46,12 @@ class ReplayClock {
   void request_toggle_pause() noexcept { pending_toggles_.fetch_add(1, std::memory_order_relaxed); }
   void apply_requests(std::int64_t now_ns);
 
+  // While paused, lets exactly one more sample through (the control topic's REPLAY_STEP); steps requested
+  // while running are dropped when the clock pauses. Safe from any thread (a lock-free atomic). On resume
+  // after steps the clock re-anchors at the last stepped sample, so the replay goes on from there without a
+  // burst.
+  void request_step() noexcept;
+
   [[nodiscard]] const ReplayClockConfig& config() const { return config_; }
 
  private:
@@ -53,6 +59,8 @@ class ReplayClock {
   std::optional<std::pair<std::int64_t, std::int64_t>> anchor_;  // (stamp, wall)
   std::optional<std::int64_t> paused_since_ns_;
   std::atomic<unsigned> pending_toggles_{0};
+  std::atomic<unsigned> pending_steps_{0};
+  std::optional<std::int64_t> last_stepped_stamp_ns_;
 };
 
 // Sleeps on the monotonic clock until a sample is due, in slices of at most `slice_ns` so that pause toggles
