@@ -145,3 +145,16 @@ TEST_CASE("Tracker configuration loads from YAML and names bad keys", "[track][c
     CHECK(c.bytetrack.track_buffer_frames == 100);
   }
 }
+
+TEST_CASE("The deployed track.yaml loads without problems", "[track][config]") {
+  auto reader = usvt::config::ConfigReader::from_file(std::string(USVT_SOURCE_DIR) + "/deploy/config/track.yaml");
+  REQUIRE(reader);
+  const TrackerConfig c = load_tracker_config(*reader);
+  const usvt::Status s = reader->finish();
+  INFO(s.to_string());
+  REQUIRE(s.is_ok());
+  CHECK(c.kind == TrackerKind::kByteTrack);
+  CHECK(c.per_class);
+  CHECK(c.bytetrack.new_track_thresh == 0.2);
+  CHECK_FALSE(c.rcm.enabled);
+}

@@ -1,0 +1,45 @@
+# usvt-track configuration (loaded with `usvt-track --config deploy/config/track.yaml`, and by the tracker
+# process). Every key below `track.` except `tracker` is optional: the preset gives the defaults and any key
+# given here overrides it. Unknown keys are errors.
+track:
+  tracker: bytetrack          # bytetrack | ocsort | botsort | hybridsort
+  preset: usvtrack            # usvtrack (paper thresholds) | reference (each tracker's own defaults)
+  per_class: true             # one tracker per class, classes never mixed
+
+  bytetrack:
+    high_thresh: 0.5          # first association: score > high
+    low_thresh: 0.1           # second association: low < score < high
+    new_track_thresh: 0.2     # new track: score >= this
+    track_buffer_frames: 100  # lost tracks kept int(frame_rate / 30 * buffer) frames
+    frame_rate_hz: 30.0
+    match_thresh: 0.8         # first-stage cost limit (1 - IoU * score)
+    second_match_thresh: 0.5  # second-stage IoU distance limit (when RCM is off)
+    unconfirmed_match_thresh: 0.7
+    duplicate_iou_distance: 0.15
+    fuse_score: true
+
+  botsort:
+    camera_motion_compensation: true   # needs GlobalMotion per frame
+
+  ocsort:
+    det_thresh: 0.5
+    max_age_frames: 100
+    use_byte: true            # the BYTE stage is the one RCM replaces
+
+  rcm:
+    enabled: false            # --rcm on the command line
+    theta_rcm: 0.5            # gate on 1 - exp(-lambda * D_radar)
+    theta_iou: 0.5            # gate on the IoU distance
+    alpha: 0.7                # weight of the radar term
+    lambda: 1.2
+    missing_radar_distance: 0.5   # normalised radar distance when a side has no radar evidence
+    assignment_thresh: 0.5        # RCM pairs costing more are never matched
+    min_point_count: 1
+    velocity_process_noise_mps: 0.5
+    min_velocity_std_mps: 0.27    # radar velocity resolution
+    radar_state_max_age_frames: 15
+    stage1_radar_gate: false      # beyond the paper
+    stage1_gate: 0.9
+    radar_keepalive: false        # beyond the paper
+    keepalive_max_frames: 30
+    keepalive_min_iou: 0.1
