@@ -29,9 +29,17 @@ int main(int argc, char** argv) {
                  "RANSAC inlier threshold and cost truncation [px]");
   app.add_option("--min-points", obs_options.min_points, "radar points per instance and scan");
   app.add_option("--min-visibility", obs_options.min_visibility, "ground-truth visibility threshold");
+  std::string anchor = "centroid";
+  app.add_option("--anchor", anchor,
+                 "centroid (radar centroid - box centre) or waterline (low radar point - box bottom)")
+      ->check(CLI::IsMember({"centroid", "waterline"}));
+  bool print_curve = false;
+  app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   CLI11_PARSE(app, argc, argv);
   usvt::log::init("usvt-calib", log_level);
+  obs_options.anchor =
+      anchor == "waterline" ? usvt::calib::Anchor::kWaterline : usvt::calib::Anchor::kCentroid;
   config.offset_min_ns = static_cast<std::int64_t>(offset_min_ms * 1e6);
   config.offset_max_ns = static_cast<std::int64_t>(offset_max_ms * 1e6);
   config.coarse_step_ns = static_cast<std::int64_t>(coarse_step_ms * 1e6);
@@ -47,6 +55,12 @@ int main(int argc, char** argv) {
   if (!est) {
     usvt::log::get().error("{}", est.status().to_string());
     return 1;
+  }
+  if (print_curve) {
+    for (const auto& e : est->offset_curve) {
+      std::printf("  offset %8.3f ms  cost %10.4f px^2  pairs %zu\n", static_cast<double>(e.offset_ns) * 1e-6,
+                  e.cost_px2, e.correspondences);
+    }
   }
   std::printf("time offset: %.3f ms (radar stamp + offset = camera stamp)\n",
               static_cast<double>(est->time_offset_ns) * 1e-6);

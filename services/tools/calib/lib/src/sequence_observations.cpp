@@ -1,5 +1,6 @@
 #include "usvt/calib/sequence_observations.hpp"
 
+#include <algorithm>
 #include <map>
 
 #include "usvt/common/log.hpp"
@@ -46,7 +47,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     ImageObservation obs;
     obs.stamp_ns = (*stamps)[row.frame - 1];
     obs.instance = row.id;
-    obs.center_px = {b.center_x(), b.center_y()};
+    obs.center_px = {b.center_x(), options.anchor == Anchor::kWaterline ? b.bottom() : b.center_y()};
     out.image.push_back(obs);
   }
 
@@ -60,6 +61,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     std::int64_t stamp = scan->stamp_ns;
     if (stamp == 0 && frame >= 1 && frame <= stamps->size()) stamp = (*stamps)[frame - 1];
     std::map<int, std::pair<Eigen::Vector3d, int>> sums;
+    std::map<int, std::vector<double>> heights;
     for (const RadarPoint& p : scan->points) {
       if ((p.flags & kPointHasInstance) == 0 || p.instance < 0) {
         ++out.points_without_instance;
@@ -68,6 +70,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       auto& [sum, count] = sums.try_emplace(p.instance, Eigen::Vector3d::Zero(), 0).first->second;
       sum += Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
       ++count;
+      heights[p.instance].push_back(p.z_m);
     }
     for (const auto& [instance, sum_count] : sums) {
       if (sum_count.second < options.min_points) continue;
@@ -75,6 +78,13 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       obs.stamp_ns = stamp;
       obs.instance = instance;
       obs.centroid_m = sum_count.first / static_cast<double>(sum_count.second);
+      if (options.anchor == Anchor::kWaterline) {
+        auto& z = heights[instance];
+        const auto k =
+            static_cast<std::size_t>(options.waterline_percentile * static_cast<double>(z.size() - 1));
+        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(k), z.end());
+        obs.centroid_m.z() = z[k];
+      }
       obs.points = sum_count.second;
       out.radar.push_back(obs);
     }

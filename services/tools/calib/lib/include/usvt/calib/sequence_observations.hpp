@@ -12,10 +12,18 @@
 
 namespace usvt::calib {
 
+// Which point of a target the radar and the image observations stand for.
+enum class Anchor {
+  kCentroid,   // radar: centroid of the instance's points; image: box centre
+  kWaterline,  // radar: mean x, y and the low z percentile (the waterline); image: bottom centre of the box
+};
+
 struct ObservationOptions {
-  int min_points = 3;             // per instance and scan
-  double min_visibility = 0.5;    // ground-truth rows below are skipped
-  double border_margin_px = 2.0;  // boxes touching the image border are skipped (their centre is biased)
+  Anchor anchor = Anchor::kCentroid;
+  double waterline_percentile = 0.1;  // kWaterline: fraction of the points' z values below the anchor height
+  int min_points = 3;                 // per instance and scan
+  double min_visibility = 0.5;        // ground-truth rows below are skipped
+  double border_margin_px = 2.0;      // boxes touching the image border are skipped (their centre is biased)
 };
 
 struct SequenceObservations {
