@@ -16,8 +16,9 @@ int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-detect: camera detection stage (DDS process)"};
   dds::NodeOptions options;
   dds::add_node_options(app, options);
-  std::string dataset_root;
+  std::string dataset_root, backend_override;
   app.add_option("--dataset", dataset_root, "file backend: read each sequence's det/det.txt from this dataset");
+  app.add_option("--backend", backend_override, "override detect.backend: classic, onnx or file");
   CLI11_PARSE(app, argc, argv);
   dds::Node node("detect", options);
   auto& logger = log::get();
@@ -33,6 +34,13 @@ int run_dds_node(int argc, char** argv) {
     return 2;
   }
   logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  if (backend_override == "classic") config->backend = Backend::kClassic;
+  else if (backend_override == "onnx") config->backend = Backend::kOnnx;
+  else if (backend_override == "file") config->backend = Backend::kFile;
+  else if (!backend_override.empty()) {
+    logger.error("--backend: unknown backend '{}' (classic, onnx, file)", backend_override);
+    return 2;
+  }
   std::optional<dataset::Dataset> dataset;
   if (!dataset_root.empty()) {
     auto opened = dataset::Dataset::open(dataset_root);

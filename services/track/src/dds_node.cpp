@@ -66,7 +66,7 @@ int run_dds_node(int argc, char** argv) {
   dds::NodeOptions options;
   dds::add_node_options(app, options);
   std::string out_path, tracker_name, rcm = "config", state_file;
-  bool no_radar = false;
+  bool no_radar = false, exit_after_sequence = false;
   int join_timeout_ms = 500, snapshot_every = 30;
   app.add_option("--out", out_path, "also write MOT rows (frame,id,x,y,w,h,score,class,-1,-1) to this file");
   app.add_option("--tracker", tracker_name, "override track.tracker");
@@ -77,6 +77,7 @@ int run_dds_node(int argc, char** argv) {
   app.add_option("--snapshot-every", snapshot_every, "publish the restart snapshot every N frames (0: never)")
       ->capture_default_str();
   app.add_option("--state-file", state_file, "also keep the snapshot in this file and resume from it at start");
+  app.add_flag("--exit-after-sequence", exit_after_sequence, "exit once a replayed sequence is complete");
   CLI11_PARSE(app, argc, argv);
   dds::Node node("track", options);
   auto& logger = log::get();
@@ -259,6 +260,10 @@ int run_dds_node(int argc, char** argv) {
                   rows.size(), out_path.empty() ? "" : " -> " + out_path);
       node.service().status("sequence " + std::string(end->sequence_name) + " done");
       end.reset();
+      if (exit_after_sequence) {
+        (void)dds_wait_for_acks(writer->handle(), DDS_SECS(5));
+        return 0;
+      }
     }
   }
   write_output();

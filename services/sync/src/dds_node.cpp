@@ -1,0 +1,281 @@
+// usvt-sync as a DDS process.
+#include "dds_node.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/dataset/seqinfo.hpp"
+#include "usvt/dds/convert.hpp"
+#include "usvt/dds/node.hpp"
+#include "usvt/sync/calibration_source.hpp"
+#include "usvt/sync/synchronizer.hpp"
+
+namespace usvt::sync {
+
+namespace {
+
+using dds::Owned;
+using dds::QosProfile;
+
+template <typename T>
+struct Input {
+  dds::Topic<T> topic;
+  dds::Reader<T> reader;
+};
+
+template <typename T>
+Expected<Input<T>> make_input(const dds::Participant& p, const char* name, QosProfile qos, int depth = 16) {
+  auto topic = dds::Topic<T>::create(p, name);
+  if (!topic) return topic.status();
+  auto reader = dds::Reader<T>::create(p, *topic, qos, depth);
+  if (!reader) return reader.status();
+  return Input<T>{std::move(*topic), std::move(*reader)};
+}
+
+template <typename T>
+std::vector<Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
+  std::vector<Owned<T>> samples;
+  for (;;) {
+    auto n = input.reader.take(samples, 16);
+    if (!n) {
+      log::get().error("{}", n.status().to_string());
+      health.add_error();
+      break;
+    }
+    if (*n == 0) break;
+  }
+  return samples;
+}
+
+struct CalibrationSettings {
+  std::string file;
+  std::uint32_t width = 0, height = 0;
+};
+
+}  // namespace
+
+int run_dds_node(int argc, char** argv) {
+  CLI::App app{"usvt-sync: time synchronisation and calibration stage (DDS process)"};
+  dds::NodeOptions options;
+  dds::add_node_options(app, options);
+  std::string dataset_root;
+  app.add_option("--dataset", dataset_root,
+                 "replay: take each sequence's calibration from this dataset (else sync.calibration.file)");
+  CLI11_PARSE(app, argc, argv);
+  dds::Node node("sync", options);
+  auto& logger = log::get();
+
+  auto reader_config = config::ConfigReader::from_file(options.config);
+  if (!reader_config) {
+    logger.error("{}", reader_config.status().to_string());
+    return 2;
+  }
+  const SyncConfig config = read_sync_config(*reader_config, "sync");
+  CalibrationSettings calib_settings;
+  calib_settings.file = reader_config->optional<std::string>("sync.calibration.file", "");
+  calib_settings.width = reader_config->optional<unsigned>("sync.calibration.image_width", 0U);
+  calib_settings.height = reader_config->optional<unsigned>("sync.calibration.image_height", 0U);
+  if (const auto s = reader_config->finish(); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return 2;
+  }
+  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  std::optional<dataset::Dataset> dataset;
+  if (!dataset_root.empty()) {
+    auto opened = dataset::Dataset::open(dataset_root);
+    if (!opened) {
+      logger.error("{}", opened.status().to_string());
+      return 2;
+    }
+    dataset = std::move(*opened);
+  }
+  std::optional<CalibrationFile> calib_file;
+  Synchronizer synchronizer(config);
+  if (!dataset) {
+    if (calib_settings.file.empty()) {
+      logger.error("{}: no calibration: set sync.calibration.file or pass --dataset", options.config);
+      return 2;
+    }
+    calib_file.emplace(calib_settings.file, CalibrationFile::Options{calib_settings.width, calib_settings.height});
+    auto calib = calib_file->load();
+    if (!calib) {
+      logger.error("{}", calib.status().to_string());
+      return 2;
+    }
+    if (auto s = synchronizer.set_calibration(*calib); !s.is_ok()) {
+      logger.error("{}", s.to_string());
+      return 2;
+    }
+  }
+  if (!node.start().is_ok()) return 3;
+
+  const auto& p = node.participant();
+  const QosProfile sensor = node.data_qos(QosProfile::kSensor);
+  auto camera = make_input<usvt_msg_CameraImage>(p, dds::topics::kCameraImage, sensor);
+  auto radar = make_input<usvt_msg_RadarScan>(p, dds::topics::kRadarScan, sensor);
+  auto gps = make_input<usvt_msg_GpsFix>(p, dds::topics::kGpsFix, sensor, 64);
+  auto imu = make_input<usvt_msg_ImuSample>(p, dds::topics::kImuSample, sensor, 64);
+  auto info = make_input<usvt_msg_SequenceInfo>(p, dds::topics::kSequenceInfo, QosProfile::kLatched);
+  auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence,
+                                                node.data_qos(QosProfile::kReliable));
+  auto out_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
+  auto calib_topic = dds::Topic<usvt_msg_Calibration>::create(p, dds::topics::kCalibration);
+  if (!camera || !radar || !gps || !imu || !info || !eos || !out_topic || !calib_topic) {
+    logger.error("creating DDS endpoints failed");
+    return 3;
+  }
+  auto writer = dds::Writer<usvt_msg_SyncedFrame>::create(p, *out_topic, node.data_qos(QosProfile::kReliable));
+  auto calib_writer = dds::Writer<usvt_msg_Calibration>::create(p, *calib_topic, QosProfile::kLatched);
+  auto waitset = dds::WaitSet::create(p);
+  if (!writer || !calib_writer || !waitset) {
+    logger.error("creating DDS endpoints failed");
+    return 3;
+  }
+  dds_attach_t id = 0;
+  for (dds_entity_t r : {camera->reader.handle(), radar->reader.handle(), gps->reader.handle(),
+                         imu->reader.handle(), info->reader.handle(), eos->reader.handle()}) {
+    if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
+  }
+  std::atomic<bool> reload{false};
+  node.service().on_stop([&] { waitset->wake(); });
+  node.service().on_reload([&] {
+    reload = true;
+    waitset->wake();
+  });
+
+  std::uint64_t calib_revision = 0;
+  const auto publish_calibration = [&](const Calibration& calib) {
+    usvt_msg_Calibration msg;
+    dds::to_message(calib, "camera0", ++calib_revision, msg);
+    if (auto s = calib_writer->write(msg); !s.is_ok()) logger.error("{}", s.to_string());
+  };
+  if (calib_file) publish_calibration(*calib_file->load());
+
+  std::uint64_t seq = 0;
+  std::uint64_t received[kNumStreams] = {0, 0, 0, 0};
+  std::optional<usvt_msg_EndOfSequence> end;
+  bool ended[kNumStreams] = {false, false, false, false};
+  std::string sequence;
+  std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> camera_samples;  // frame -> (seq, source stamp)
+  auto& health = node.health();
+  node.service().ready(dataset ? "waiting for a sequence" : "synchronising");
+  while (!node.service().stop_requested()) {
+    node.service().heartbeat();
+    auto woke = waitset->wait(std::chrono::milliseconds(100));
+    if (!woke) {
+      logger.error("{}", woke.status().to_string());
+      return 4;
+    }
+    if (reload.exchange(false) && calib_file) {
+      auto changed = calib_file->reload_if_changed();
+      if (!changed) {
+        logger.error("calibration reload: {} (keeping the previous one)", changed.status().to_string());
+        health.add_error();
+      } else if (*changed) {
+        if (auto s = synchronizer.set_calibration(**changed); s.is_ok()) {
+          publish_calibration(**changed);
+          logger.info("calibration reloaded from {}", calib_file->path());
+        } else {
+          logger.error("{}", s.to_string());
+        }
+      }
+    }
+    for (auto& s : take_all(*info, health)) {
+      if (sequence == s->sequence_name) continue;
+      sequence = s->sequence_name;
+      synchronizer.reset();
+      synchronizer.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
+      std::fill(std::begin(received), std::end(received), 0);
+      std::fill(std::begin(ended), std::end(ended), false);
+      end.reset();
+      logger.info("sequence {}: radar {}, gps {}, imu {}", sequence, s->has_radar, s->has_gps, s->has_imu);
+      if (dataset) {
+        auto paths = dataset->sequence(sequence);
+        if (!paths) {
+          logger.error("{}", paths.status().to_string());
+          health.add_error();
+          continue;
+        }
+        auto seqinfo = dataset::read_seqinfo(paths->seqinfo);
+        auto calib = seqinfo ? dataset::load_calibration(*paths, *seqinfo) : Expected<Calibration>(seqinfo.status());
+        if (!calib) {
+          logger.error("{}", calib.status().to_string());
+          health.add_error();
+        } else if (auto st = synchronizer.set_calibration(*calib); !st.is_ok()) {
+          logger.error("{}", st.to_string());
+          health.add_error();
+        } else {
+          publish_calibration(*calib);
+        }
+      }
+    }
+    const std::int64_t now = runtime::monotonic_ns();
+    for (auto& s : take_all(*radar, health)) {
+      health.record_received(dds::topics::kRadarScan, s->header.seq);
+      ++received[static_cast<int>(Stream::kRadar)];
+      synchronizer.push_radar(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(*gps, health)) {
+      health.record_received(dds::topics::kGpsFix, s->header.seq);
+      ++received[static_cast<int>(Stream::kGps)];
+      synchronizer.push_gps(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(*imu, health)) {
+      health.record_received(dds::topics::kImuSample, s->header.seq);
+      ++received[static_cast<int>(Stream::kImu)];
+      synchronizer.push_imu(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(*camera, health)) {
+      health.record_received(dds::topics::kCameraImage, s->header.seq);
+      ++received[static_cast<int>(Stream::kCamera)];
+      CameraFrameMeta meta{s->header.sequence_name, s->header.frame, s->header.stamp_ns, s->header.seq,
+                           options.lockstep ? 0 : now};
+      synchronizer.push_camera(meta);
+      camera_samples[s->header.frame] = {s->header.seq, s->header.source_stamp_ns};
+    }
+    for (auto& s : take_all(*eos, health)) end = s.get();
+    if (end) {
+      // The marker travels on its own topic: a stream has ended once all of its announced samples are here.
+      const std::uint64_t announced[kNumStreams] = {end->camera_frames, end->radar_scans, end->gps_fixes,
+                                                    end->imu_samples};
+      for (int k = 0; k < kNumStreams; ++k) {
+        if (!ended[k] && received[k] >= announced[k]) {
+          ended[k] = true;
+          synchronizer.mark_end_of_stream(static_cast<Stream>(k));
+        }
+      }
+    }
+    for (const auto& frame : synchronizer.poll(now, options.lockstep)) {
+      dds::SyncedFrameMessage message;
+      std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};
+      if (const auto it = camera_samples.find(frame.frame); it != camera_samples.end()) {
+        camera_sample = it->second;
+        camera_samples.erase(camera_samples.begin(), std::next(it));
+      }
+      dds::to_message(frame, camera_sample.first, synchronizer.calibration_revision(),
+                      {++seq, camera_sample.second}, message);
+      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
+        if (s.code() == StatusCode::kCancelled) break;
+        logger.error("{}", s.to_string());
+        health.add_dropped();
+        continue;
+      }
+      health.add_processed();
+    }
+    const auto& c = synchronizer.counters();
+    health.set("frames_released", c.frames_released);
+    health.set("radar_less", c.radar_less);
+    health.set("late_radar", c.late_radar);
+    health.set("pose_extrapolated", c.pose_extrapolated);
+    health.set("no_pose", c.no_pose);
+    health.set("non_finite_points_dropped", c.non_finite_points_dropped);
+  }
+  logger.info("stopping after {} frames", health.processed());
+  return 0;
+}
+
+}  // namespace usvt::sync
