@@ -121,17 +121,20 @@ class ClassicBackend final : public DetectorBackend {
     deviation_.create(rows, cols, CV_32F);
     mask_.create(rows, cols, CV_8U);
     const float floor = static_cast<float>(config_.noise_floor);
+    const float ceiling = static_cast<float>(std::max(config_.noise_ceiling, config_.noise_floor));
     const float threshold = static_cast<float>(config_.deviation_threshold);
     auto z_of = [&](const std::uint8_t* px, const RowStats& s) {
       if (!s.valid) return 1e9F;
       float z = 0.0F;
       for (std::size_t c = 0; c < 3; ++c) {
-        const float d = std::abs(static_cast<float>(px[c]) - s.median[c]) / std::max(s.sigma[c], floor);
+        const float d =
+            std::abs(static_cast<float>(px[c]) - s.median[c]) / std::clamp(s.sigma[c], floor, ceiling);
         z = std::max(z, d);
       }
       return z;
     };
     upper_.create(rows, cols, CV_8U);
+    const double seed_band = std::max(1.0, config_.seed_band_frac * rows);
     for (int y = 0; y < rows; ++y) {
       const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
       float* dev = deviation_.ptr<float>(y);
@@ -156,6 +159,7 @@ class ClassicBackend final : public DetectorBackend {
             z = z_of(px, water);
           } else {
             z_up = z_of(px, sky);
+            if (dy >= -seed_band) z = z_up;  // hulls at the far bank stand just above the waterline
           }
         }
         if (z > 1e8F) z = 0.0F;  // no statistics: treat as background
@@ -200,7 +204,7 @@ class ClassicBackend final : public DetectorBackend {
       if (horizon.found && bottom < horizon.at(left + 0.5 * width) - margin) continue;  // in the sky
       if (horizon.found && top <= horizon.at(left + 0.5 * width) + kHorizonBandPx + 1) {
         // At the waterline: grow upwards through rows mostly unlike the sky/shore behind (superstructure).
-        const int limit = std::max(0, top - std::max(3 * height, work_.rows / 10));
+        const int limit = std::max(0, top - std::max(4 * height, work_.rows / 10));
         int misses = 0;
         for (int y = top - 1; y >= limit && misses <= 1; --y) {
           const std::uint8_t* u = upper_.ptr<std::uint8_t>(y);
@@ -296,7 +300,7 @@ HorizonLine estimate_horizon(const cv::Mat& bgr, const ClassicConfig& config) {
   }
   if (points.empty()) return line;
   // Consensus line: the pair (or single point, flat) with most inliers, refit by least squares on them.
-  const double tolerance = std::max(2.0, 0.02 * rows);
+  const double tolerance = std::max(2.0, 0.01 * rows);
   const double max_slope = std::tan(config.horizon_max_tilt_deg * M_PI / 180.0);
   auto inliers_of = [&](double intercept, double slope, std::vector<int>& idx) {
     idx.clear();

@@ -151,12 +151,17 @@ void load_classic(Checker& c, ClassicConfig& k) {
   k.horizon_max_tilt_deg = c.get<double>("classic.horizon_max_tilt_deg", k.horizon_max_tilt_deg);
   c.require(k.horizon_max_tilt_deg >= 0.0 && k.horizon_max_tilt_deg < 45.0, "classic.horizon_max_tilt_deg",
             "must be in [0, 45)");
+  k.seed_band_frac = c.get<double>("classic.seed_band_frac", k.seed_band_frac);
+  c.require(k.seed_band_frac >= 0.0 && k.seed_band_frac < 0.5, "classic.seed_band_frac",
+            "must be in [0, 0.5)");
   k.waterline_step = c.get<double>("classic.waterline_step", k.waterline_step);
   c.require(k.waterline_step > 0.0, "classic.waterline_step", "must be > 0");
   k.deviation_threshold = c.get<double>("classic.deviation_threshold", k.deviation_threshold);
   c.require(k.deviation_threshold > 0.0, "classic.deviation_threshold", "must be > 0");
   k.noise_floor = c.get<double>("classic.noise_floor", k.noise_floor);
   c.require(k.noise_floor > 0.0, "classic.noise_floor", "must be > 0");
+  k.noise_ceiling = c.get<double>("classic.noise_ceiling", k.noise_ceiling);
+  c.require(k.noise_ceiling >= k.noise_floor, "classic.noise_ceiling", "must be >= classic.noise_floor");
   k.min_area_px = c.get<int>("classic.min_area_px", k.min_area_px);
   c.require(k.min_area_px >= 1, "classic.min_area_px", "must be >= 1");
   k.max_width_frac = c.get<double>("classic.max_width_frac", k.max_width_frac);

@@ -59,12 +59,15 @@ struct ClassicConfig {
   int work_width = 480;                // [px] width of the work image (downscaled further if larger)
   int horizon_strips = 8;              // vertical strips for the horizon estimate
   double horizon_max_tilt_deg = 10.0;  // reject horizon fits steeper than this (fall back to flat)
+  double seed_band_frac = 0.015;       // blobs start in the water and this far above the waterline
   double waterline_step = 24.0;        // [sum of 3 channel grey levels] row-mean change that ends the water
   double deviation_threshold = 4.0;  // robust z-score (vs. row median / MAD) that marks a pixel as foreground
   double noise_floor = 3.0;          // [grey levels] minimum MAD, so flat regions are not over-sensitive
-  int min_area_px = 12;              // smallest blob kept
-  double max_width_frac = 0.5;       // wider blobs are shore lines or glare bands
-  double max_aspect = 12.0;          // width / height above this is a wave streak
+  double noise_ceiling = 10.0;  // [grey levels] maximum sigma, so cluttered rows (shore, buildings) still
+                                // show hulls
+  int min_area_px = 12;         // smallest blob kept
+  double max_width_frac = 0.5;  // wider blobs are shore lines or glare bands
+  double max_aspect = 12.0;     // width / height above this is a wave streak
   double horizon_margin_frac = 0.02;  // a blob's bottom must be below horizon - margin (not a cloud or bird)
   int close_kernel_px = 3;            // morphological closing joining hull and superstructure
   double box_padding_frac = 0.0;      // grow boxes by this fraction of their size

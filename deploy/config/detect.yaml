@@ -1,0 +1,48 @@
+# usvt-detect configuration (docs/detect.md lists every key). Defaults shown; all keys optional except
+# detect.onnx.model (backend onnx) and detect.file.det_path (backend file).
+detect:
+  backend: classic              # classic | onnx | file
+  score_threshold: 0.1          # low threshold: the tracker's second association stage uses 0.1..0.6 boxes
+  max_detections: 300           # per frame, highest scores first
+  onnx:
+    # model: /opt/usvt/models/yolov9t-usv.onnx
+    input_width: 640
+    input_height: 640
+    channel_order: rgb          # rgb | bgr (network input order; frames arrive BGR)
+    scale: 0.00392156862745098  # input = (pixel * scale - mean) / std, per network channel
+    mean: [0.0, 0.0, 0.0]
+    std: [1.0, 1.0, 1.0]
+    pad_value: 114              # letterbox border grey
+    layout: auto                # auto | v5 ([1, N, 5+C]) | v8 ([1, 4+C, N], also YOLOv9/v10/v11)
+    nms_iou: 0.45               # class-aware NMS
+    class_map: [ship, boat, vessel]  # model class i -> usvt class; "ignore" drops a model class
+    max_candidates: 30000
+  file:
+    # det_path: images/test/seq/det/det.txt
+    class: boat                 # det.txt has no class column
+  classic:
+    decode_reduction: 4         # JPEG decoded at 1/4 size (1, 2, 4, 8)
+    work_width: 480             # [px]
+    horizon_strips: 8
+    horizon_max_tilt_deg: 10.0
+    seed_band_frac: 0.015
+    waterline_step: 24.0
+    deviation_threshold: 4.0
+    noise_floor: 3.0
+    noise_ceiling: 10.0
+    min_area_px: 12
+    max_width_frac: 0.5
+    max_aspect: 12.0
+    horizon_margin_frac: 0.02
+    close_kernel_px: 3
+    box_padding_frac: 0.0
+    class: boat
+  motion:
+    enabled: true               # publish FrameDetections.motion (camera-motion compensation for the tracker)
+    work_width: 320
+    max_features: 200
+    feature_quality: 0.01
+    min_feature_distance_px: 8.0
+    min_features: 12
+    min_inliers: 8
+    ransac_reproj_px: 2.0

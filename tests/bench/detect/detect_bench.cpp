@@ -1,0 +1,115 @@
+// Per-frame latency of each detect backend on a 1920x1080 JPEG frame, JPEG decode included. Each benchmark
+// reports the per-frame median and p99 (counters p50_ms, p99_ms) over its iterations.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../../unit/detect/scene.hpp"
+#include "usvt/detect/detector.hpp"
+#include "usvt/detect/motion.hpp"
+
+namespace {
+
+const usvt::CameraFrame& scene_frame() {
+  static const usvt::CameraFrame frame = [] {
+    using usvt::detect::test::Hull;
+    const std::vector<Hull> hulls{{cv::Rect(600, 395, 180, 40), cv::Rect(640, 365, 80, 30)},
+                                  {cv::Rect(1400, 700, 90, 30), cv::Rect()},
+                                  {cv::Rect(200, 420, 60, 20), cv::Rect(215, 405, 20, 15)}};
+    return usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, hulls, 5), 1);
+  }();
+  return frame;
+}
+
+void record(benchmark::State& state, std::vector<double>& ms) {
+  if (ms.empty()) return;
+  std::sort(ms.begin(), ms.end());
+  state.counters["p50_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+}
+
+void run_detector(benchmark::State& state, const usvt::detect::DetectorConfig& cfg,
+                  const usvt::CameraFrame& frame) {
+  auto detector = usvt::detect::make_detector(cfg);
+  if (!detector) {
+    state.SkipWithError(detector.status().to_string().c_str());
+    return;
+  }
+  std::vector<double> ms;
+  std::size_t dets = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    auto result = (*detector)->detect(frame);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (!result) {
+      state.SkipWithError(result.status().to_string().c_str());
+      return;
+    }
+    dets += result->detections.size();
+    benchmark::DoNotOptimize(result);
+  }
+  record(state, ms);
+  state.counters["dets_per_frame"] = static_cast<double>(dets) / static_cast<double>(ms.size());
+}
+
+usvt::detect::DetectorConfig base(usvt::detect::Backend backend, bool motion) {
+  usvt::detect::DetectorConfig cfg;
+  cfg.backend = backend;
+  cfg.motion.enabled = motion;
+  return cfg;
+}
+
+void BM_Classic1080pJpeg(benchmark::State& state) {
+  run_detector(state, base(usvt::detect::Backend::kClassic, false), scene_frame());
+}
+BENCHMARK(BM_Classic1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_Classic1080pJpegWithMotion(benchmark::State& state) {
+  run_detector(state, base(usvt::detect::Backend::kClassic, true), scene_frame());
+}
+BENCHMARK(BM_Classic1080pJpegWithMotion)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_OnnxTiny1080pJpeg(benchmark::State& state) {
+  auto cfg = base(usvt::detect::Backend::kOnnx, false);
+  cfg.onnx.model_path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/tiny_v8.onnx";
+  cfg.onnx.input_width = 64;
+  cfg.onnx.input_height = 64;
+  cfg.onnx.class_map = {0, 1, 2, -1};
+  run_detector(state, cfg, scene_frame());
+}
+BENCHMARK(BM_OnnxTiny1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_OnnxYoloSized640_1080pJpeg(benchmark::State& state) {
+  auto cfg = base(usvt::detect::Backend::kOnnx, false);
+  cfg.onnx.model_path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/yolo_sized.onnx";
+  std::vector<int> coco(80, -1);
+  coco[8] = 1;  // COCO "boat"
+  cfg.onnx.class_map = coco;
+  run_detector(state, cfg, scene_frame());
+}
+BENCHMARK(BM_OnnxYoloSized640_1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(10.0);
+
+void BM_File1080p(benchmark::State& state) {
+  const std::string path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/bench_det.txt";
+  {
+    std::ofstream out(path);
+    for (int f = 1; f <= 1000; ++f) {
+      for (int k = 0; k < 10; ++k)
+        out << f << ",-1," << 100 * k << ",500,80,40,0." << (k + 1) % 10 << ",-1,-1,-1\n";
+    }
+  }
+  auto cfg = base(usvt::detect::Backend::kFile, false);
+  cfg.file.det_path = path;
+  usvt::CameraFrame frame = scene_frame();
+  frame.frame = 500;
+  run_detector(state, cfg, frame);
+}
+BENCHMARK(BM_File1080p)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
