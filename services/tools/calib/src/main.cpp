@@ -2,7 +2,9 @@
 // radar instance centroids and ground-truth boxes, and reports the reprojection error.
 //   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml]
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--anchor", anchor,
                  "centroid (radar centroid - box centre) or waterline (low radar point - box bottom)")
       ->check(CLI::IsMember({"centroid", "waterline"}));
+  double truth_offset_ms = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--truth-offset-ms", truth_offset_ms,
+                 "true time offset when --truth's file does not hold it [ms]");
   bool print_curve = false;
   app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
@@ -82,11 +87,14 @@ int main(int argc, char** argv) {
       usvt::log::get().error("{}", truth.status().to_string());
       return 1;
     }
+    const double true_offset_ns = std::isnan(truth_offset_ms)
+                                      ? static_cast<double>(truth->radar_time_offset_ns)
+                                      : truth_offset_ms * 1e6;
     const auto [angle_deg, distance_m] =
         usvt::calib::extrinsic_difference(est->radar_to_camera, truth->radar_to_camera);
     std::printf("against %s: rotation %.4f deg, translation %.4f m, offset error %.3f ms\n",
                 truth_path.c_str(), angle_deg, distance_m,
-                static_cast<double>(est->time_offset_ns - truth->radar_time_offset_ns) * 1e-6);
+                (static_cast<double>(est->time_offset_ns) - true_offset_ns) * 1e-6);
   }
   if (!out_path.empty()) {
     usvt::Calibration out = obs->calibration;
