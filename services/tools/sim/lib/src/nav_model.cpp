@@ -45,7 +45,7 @@ std::vector<GpsFix> simulate_gps(const Scenario& s, const World& world, std::int
   const double lat0 = s.nav.origin_latitude_deg, lon0 = s.nav.origin_longitude_deg;
   for (int k = 0;; ++k) {
     const double t = k * dt;
-    if (t > world.duration_s()) break;
+    if (t >= world.duration_s() - 1e-9) break;  // [0, duration)
     const EgoState e = world.ego_at(t);
     err_e = a * err_e + b * rng.normal(0.0, sigma);
     err_n = a * err_n + b * rng.normal(0.0, sigma);
@@ -88,7 +88,7 @@ std::vector<ImuSample> simulate_imu(const Scenario& s, const World& world, std::
   const Eigen::Vector3d field_w = enu_to_w * field_enu;
   for (int k = 0;; ++k) {
     const double t = k * dt;
-    if (t > world.duration_s()) break;
+    if (t >= world.duration_s() - 1e-9) break;  // [0, duration)
     const EgoState e = world.ego_at(t);
     const Eigen::Matrix3d r_wb = e.pose.rotation();
     ImuSample sample;

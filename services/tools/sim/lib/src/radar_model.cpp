@@ -20,6 +20,21 @@ double clamp(double v, double lo, double hi) {
 // Mean L*H of each class (see world.cpp sizes), for the point-count size factor.
 constexpr double kMeanSideArea[3] = {32.0 * 7.5, 5.5 * 1.8, 13.0 * 4.2};
 
+// Top of the target's parts above body x (the hull everywhere, superstructure where it spans x).
+double height_at(const Target& target, double x) {
+  double top = 0.0;
+  for (const ShapePart& part : target.parts) {
+    double lo = 1e18, hi = -1e18, z = 0.0;
+    for (const auto& v : part.vertices) {
+      lo = std::min(lo, v.x());
+      hi = std::max(hi, v.x());
+      z = std::max(z, v.z());
+    }
+    if (x >= lo - 0.25 && x <= hi + 0.25) top = std::max(top, z);
+  }
+  return top > 0.0 ? top : target.height_m;
+}
+
 }  // namespace
 
 std::vector<RadarScanTime> radar_schedule(const Scenario& s) {
@@ -120,12 +135,12 @@ RadarScan RadarModel::scan(const RadarScanTime& when, std::int64_t start_ns,
     if (!rng.bernoulli(pd)) continue;
     const int cls = static_cast<int>(target.object_class);
     const double range_factor =
-        clamp(std::pow(rc.reference_range_m / std::max(range, 1.0), rc.points_range_exponent), 0.3, 2.5);
+        clamp(std::pow(rc.reference_range_m / std::max(range, 1.0), rc.points_range_exponent), 0.3, 1.6);
     const double size_factor =
         clamp(std::pow(target.length_m * target.height_m / kMeanSideArea[cls], 0.3), 0.6, 1.6);
     const double occ = i < occlusion.size() ? occlusion[i] : 0.0;
     const double expected =
-        rc.mean_points[static_cast<std::size_t>(cls)] * range_factor * size_factor * (1.0 - 0.7 * occ);
+        rc.mean_points[static_cast<std::size_t>(cls)] * range_factor * size_factor * (1.0 - 0.4 * occ);
     const int n = rng.poisson(expected);
     if (n <= 0) continue;
     // Faces seen from the radar, weighted by their apparent area.
@@ -145,17 +160,17 @@ RadarScan RadarModel::scan(const RadarScanTime& when, std::int64_t start_ns,
     const std::size_t first_point = scan.points.size();
     for (int k = 0; k < n; ++k) {
       Eigen::Vector3d pt;
-      const double z =
-          target.height_m * std::pow(rng.uniform(), 1.6);  // hulls reflect more than superstructure
+      const double u = rng.uniform();  // height fraction; hulls reflect more than superstructure
       if (rng.uniform() * (side_weight + end_weight) < side_weight) {
         const double x = rng.uniform(-0.5, 0.5) * target.length_m;
         const double taper =
             x > 0.3 * target.length_m ? 1.0 - (x - 0.3 * target.length_m) / (0.2 * target.length_m) : 1.0;
-        pt = {x, side_sign * 0.5 * target.width_m * std::max(0.1, taper), z};
+        pt = {x, side_sign * 0.5 * target.width_m * std::max(0.1, taper), 0.0};
       } else {
         pt = {end_sign * 0.5 * target.length_m * (end_sign > 0 ? 0.95 : 1.0),
-              rng.uniform(-0.5, 0.5) * target.width_m, z};
+              rng.uniform(-0.5, 0.5) * target.width_m, 0.0};
       }
+      pt.z() = height_at(target, pt.x()) * std::pow(u, 1.6);
       const Eigen::Vector3d pw = pose.position_m + r_wt * pt;
       add_point(scan, pw, velocity_w, power_mean + rng.normal(0.0, rc.power_noise_db), cls, target.id, ego,
                 w_to_r, rng);

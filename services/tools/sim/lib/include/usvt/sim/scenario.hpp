@@ -101,7 +101,7 @@ struct RadarConfig {
   double power_noise_db = 2.5;
   std::array<double, 3> mean_points{70.80, 30.02, 75.56};    // per object and scan at the reference range
   std::array<double, 3> mean_power_db{14.57, 11.62, 13.96};  // at the reference range
-  double reference_range_m = 80.0;
+  double reference_range_m = 100.0;
   double points_range_exponent = 0.6;      // points ~ (reference / range)^exponent
   double power_range_slope_db = 4.0;       // power falls by this per decade of range
   double min_detection_probability = 0.7;  // object detection probability at max range

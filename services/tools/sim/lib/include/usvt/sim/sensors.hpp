@@ -2,11 +2,11 @@
 // Radar, GPS and IMU models and the detection error model.
 //
 // Radar (Oculii EAGLE-like): scans at rate_hz; per target a detection probability falling with range, a point
-// count ~ Poisson(mean_points * clamp((reference_range / range)^exponent) * size * (1 - 0.7 occlusion)),
-// points on the hull faces seen by the radar, range/angle/doppler noise and quantisation, power falling with
-// range, water and bank clutter, bridge returns, water-multipath ghosts. Points carry label (class) and
-// instance (target id); ghosts and clutter carry -1. comp_velocity = doppler + ego velocity along the line of
-// sight.
+// count ~ Poisson(mean_points * clamp((reference_range / range)^exponent, 0.3, 1.6) * size * (1 - 0.4
+// occlusion)), points on the hull faces seen by the radar, range/angle/doppler noise and quantisation, power
+// falling with range, water and bank clutter, bridge returns, water-multipath ghosts. Points carry label
+// (class) and instance (target id); ghosts and clutter carry -1. comp_velocity = doppler + ego velocity along
+// the line of sight.
 //
 // Detection error model (not a detector): from the ground truth of a frame, each annotated object is detected
 // with a probability and a confidence that fall with low visibility, small size, distance, darkness (unlit
