@@ -69,6 +69,22 @@ TEST_CASE("file backend publishes each frame's det.txt rows for that frame only"
   }
 }
 
+TEST_CASE("file backend with motion still publishes rows when the pixels are bad", "[detect][file]") {
+  usvt::detect::DetectorConfig cfg;
+  cfg.backend = usvt::detect::Backend::kFile;
+  cfg.motion.enabled = true;
+  cfg.file.det_path = write_det("detect_file_motion_det.txt", "2,-1,10,20,30,40,0.9,-1,-1,-1\n");
+  auto detector = usvt::detect::make_detector(cfg);
+  REQUIRE(detector.has_value());
+  auto result = (*detector)->detect(frame_number(2));  // JPEG encoding, no bytes
+  REQUIRE(result.has_value());
+  CHECK(result->detections.size() == 1);
+  CHECK_FALSE(result->motion.valid);
+  CHECK((*detector)->health().decode_failures == 1);
+  CHECK((*detector)->health().frames_failed == 0);
+  CHECK((*detector)->health().motion_invalid == 1);
+}
+
 TEST_CASE("file backend start-up error names the missing det file", "[detect][file]") {
   usvt::detect::DetectorConfig cfg;
   cfg.backend = usvt::detect::Backend::kFile;

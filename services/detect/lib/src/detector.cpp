@@ -33,19 +33,24 @@ class PipelineDetector final : public Detector {
 
     int reduction =
         backend_->decode_reduction(static_cast<int>(frame.width_px), static_cast<int>(frame.height_px));
-    // Motion needs pixels even when the backend does not; a 1/4 decode is plenty for flow.
-    if (reduction == 0 && motion_) reduction = 4;
+    // Motion needs pixels even when the backend does not; a 1/4 decode is plenty for flow. Then bad pixels
+    // only cost the motion estimate, not the frame.
+    const bool pixels_optional = reduction == 0;
+    if (pixels_optional && motion_) reduction = 4;
     DecodedImage image;
     if (reduction > 0) {
       bool decode_failure = false;
       auto decoded = decode_frame(frame, reduction, decode_failure);
-      if (!decoded) {
-        ++health_.frames_failed;
+      if (decoded) {
+        image = std::move(*decoded);
+      } else {
         ++(decode_failure ? health_.decode_failures : health_.bad_frames);
         if (motion_) motion_->reset();
-        return decoded.status();
+        if (!pixels_optional) {
+          ++health_.frames_failed;
+          return decoded.status();
+        }
       }
-      image = std::move(*decoded);
     }
     auto dets = backend_->run(frame, image);
     if (!dets) {

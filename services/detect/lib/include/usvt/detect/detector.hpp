@@ -22,7 +22,9 @@
 
 namespace usvt::detect {
 
-// Counters since construction. Every failed frame increments frames_failed and exactly one cause.
+// Counters since construction. Every failed frame increments frames_failed and exactly one cause. With the
+// file backend, pixels serve only the motion estimate: a frame whose pixels are bad still succeeds (invalid
+// motion) and counts only its cause.
 struct DetectorHealth {
   std::uint64_t frames_in = 0;
   std::uint64_t frames_ok = 0;
