@@ -13,6 +13,6 @@ target_include_directories(usvt_sync PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/inc
 target_link_libraries(usvt_sync PUBLIC usvt::common usvt::geometry Eigen3::Eigen PRIVATE usvt::dataset usvt::warnings)
 set_target_properties(usvt_sync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(usvt-sync src/main.cpp)
-target_link_libraries(usvt-sync PRIVATE usvt::sync usvt::common CLI11::CLI11 usvt::warnings)
+add_executable(usvt-sync src/main.cpp src/dds_node.cpp)
+target_link_libraries(usvt-sync PRIVATE usvt::sync usvt::common usvt::dataset usvt::dds CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-sync RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -157,7 +157,8 @@ int run_dds_node(int argc, char** argv) {
 
   std::uint64_t seq = 0;
   std::uint64_t received[kNumStreams] = {0, 0, 0, 0};
-  std::optional<usvt_msg_EndOfSequence> end;
+  usvt_msg_EndOfSequence end{};
+  bool have_end = false;
   bool ended[kNumStreams] = {false, false, false, false};
   std::string sequence;
   std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> camera_samples;  // frame -> (seq, source stamp)
@@ -191,7 +192,7 @@ int run_dds_node(int argc, char** argv) {
       synchronizer.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
       std::fill(std::begin(received), std::end(received), 0);
       std::fill(std::begin(ended), std::end(ended), false);
-      end.reset();
+      have_end = false;
       logger.info("sequence {}: radar {}, gps {}, imu {}", sequence, s->has_radar, s->has_gps, s->has_imu);
       if (dataset) {
         auto paths = dataset->sequence(sequence);
@@ -237,11 +238,14 @@ int run_dds_node(int argc, char** argv) {
       synchronizer.push_camera(meta);
       camera_samples[s->header.frame] = {s->header.seq, s->header.source_stamp_ns};
     }
-    for (auto& s : take_all(*eos, health)) end = s.get();
-    if (end) {
+    for (auto& s : take_all(*eos, health)) {
+      end = s.get();
+      have_end = true;
+    }
+    if (have_end) {
       // The marker travels on its own topic: a stream has ended once all of its announced samples are here.
-      const std::uint64_t announced[kNumStreams] = {end->camera_frames, end->radar_scans, end->gps_fixes,
-                                                    end->imu_samples};
+      const std::uint64_t announced[kNumStreams] = {end.camera_frames, end.radar_scans, end.gps_fixes,
+                                                    end.imu_samples};
       for (int k = 0; k < kNumStreams; ++k) {
         if (!ended[k] && received[k] >= announced[k]) {
           ended[k] = true;

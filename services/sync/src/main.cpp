@@ -7,11 +7,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds_node.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/sync/offline.hpp"
 
 int main(int argc, char** argv) {
+  // Offline mode over a dataset when --seq/--out are given; otherwise the DDS process.
+  if (!usvt::cli::has_option(argc, argv, {"--seq", "--out"})) return usvt::sync::run_dds_node(argc, argv);
   CLI::App app{
       "usvt-sync: pair camera frames with radar scans and ego pose, offline over a dataset directory"};
   usvt::sync::OfflineOptions options;
