@@ -196,9 +196,11 @@ void radix_sort(std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& in
 
 // Returns false when the input needs the tree replica (borderline pair, or coordinates too spread for the
 // key).
-bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& result) {
+// kDims: the feature count when known at compile time (lets the distance loops unroll), 0 = f.dims.
+template <std::size_t kDims>
+bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& result) {
   const std::size_t n = f.rows();
-  const std::size_t dims = f.dims;
+  const std::size_t dims = kDims != 0 ? kDims : f.dims;
   const std::size_t grid_dims = std::min<std::size_t>(dims, 3);
   // A cell slightly larger than eps keeps every pair within eps in adjacent cells despite rounding in x /
   // cell.
@@ -323,29 +325,57 @@ bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& 
 
   // Pass 1: neighbourhood sizes (and the borderline check on every pair within reach).
   std::vector<std::uint8_t> core_sorted(n, 0);
-  std::pair<std::uint32_t, std::uint32_t> ranges[9];
-  for (const Cell& cell : cells) {
-    const int range_count = column_ranges(cell, ranges);
+  // Neighbour ranges are looked up once per cell and kept for the later passes when that stays small
+  // (at most kCachedCells cells, 72 bytes each at worst); beyond that each pass looks them up again.
+  constexpr std::size_t kCachedCells = std::size_t{1} << 18U;
+  const bool cache_ranges = cells.size() <= kCachedCells;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> cached;
+  std::vector<std::uint32_t> cached_begin;
+  if (cache_ranges) {
+    cached.reserve(cells.size() * 4);
+    cached_begin.reserve(cells.size() + 1);
+  }
+  std::pair<std::uint32_t, std::uint32_t> local[9];
+  // Returns the neighbour ranges of cells[c] and their count.
+  auto ranges_of = [&](std::size_t c,
+                       bool first_pass) -> std::pair<const std::pair<std::uint32_t, std::uint32_t>*, int> {
+    if (cache_ranges && !first_pass) {
+      return {cached.data() + cached_begin[c], static_cast<int>(cached_begin[c + 1] - cached_begin[c])};
+    }
+    const int count = column_ranges(cells[c], local);
+    if (cache_ranges) {
+      cached_begin.push_back(static_cast<std::uint32_t>(cached.size()));
+      cached.insert(cached.end(), local, local + count);
+      if (c + 1 == cells.size()) cached_begin.push_back(static_cast<std::uint32_t>(cached.size()));
+    }
+    return {local, count};
+  };
+
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Cell& cell = cells[c];
+    const auto [ranges, range_count] = ranges_of(c, true);
     for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
       const double* ps = &sorted[s * dims];
       std::size_t count = 0;
+      bool borderline = false;
       for (int r = 0; r < range_count; ++r) {
         for (std::uint32_t t = ranges[r].first; t < ranges[r].second; ++t) {
           const double d2 = squared_distance(ps, &sorted[t * dims], dims);
-          if (d2 <= border_hi) {
-            if (d2 >= border_lo) return false;
-            ++count;
-          }
+          // branch-free: the outcome is close to random across candidates
+          count += static_cast<std::size_t>(d2 <= border_hi);
+          borderline |= (d2 >= border_lo) & (d2 <= border_hi);
         }
       }
+      if (borderline) return false;
       core_sorted[s] = count >= params.min_samples ? 1 : 0;
     }
   }
 
   // Pass 2: connected components of core points.
   UnionFind components(n);
-  for (const Cell& cell : cells) {
-    const int range_count = column_ranges(cell, ranges);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Cell& cell = cells[c];
+    const auto [ranges, range_count] = ranges_of(c, false);
     for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
       if (core_sorted[s] == 0) continue;
       const double* ps = &sorted[s * dims];
@@ -376,8 +406,9 @@ bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& 
   std::vector<int>().swap(root_label);
 
   // Pass 3: a non-core point joins the lowest-numbered cluster with a core point within eps.
-  for (const Cell& cell : cells) {
-    const int range_count = column_ranges(cell, ranges);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Cell& cell = cells[c];
+    const auto [ranges, range_count] = ranges_of(c, false);
     for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
       if (core_sorted[s] != 0) continue;
       const double* ps = &sorted[s * dims];
@@ -402,6 +433,12 @@ bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& 
     result.core[order[s]] = core_sorted[s];
   }
   return true;
+}
+
+bool run_grid(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& result) {
+  if (f.dims == 3) return run_grid_impl<3>(f, params, result);
+  if (f.dims == 4) return run_grid_impl<4>(f, params, result);
+  return run_grid_impl<0>(f, params, result);
 }
 
 }  // namespace
