@@ -133,6 +133,8 @@ TrackerConfig make_preset(TrackerKind kind, Preset preset) {
       s->low_thresh = 0.1;
       s->max_age_frames = 100;
       s->use_byte = true;
+      // Not bound to reference parity: always solve per connected component (docs/tracking.md).
+      s->dense_assignment_max_cells = 0;
     }
     c.per_class = true;
   }

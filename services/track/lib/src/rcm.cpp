@@ -15,22 +15,36 @@ std::vector<RadarEvidence> associate_radar_evidence(const std::vector<BoxTlwh>& 
   std::vector<RadarEvidence> out(boxes.size());
   const std::uint32_t needed = kClusterVelocityValid | kClusterImageBoxValid;
   const double min_var = config.min_velocity_std_mps * config.min_velocity_std_mps;
+  // Usable clusters sorted by image-box centre x, so each box scans only the clusters whose centre x is
+  // inside it.
+  std::vector<std::pair<double, std::size_t>> by_x;
+  by_x.reserve(clusters.size());
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    const RadarCluster& cl = clusters[c];
+    if ((cl.flags & needed) != needed || cl.point_count < config.min_point_count) continue;
+    const double cx = cl.image_box.center_x();
+    if (std::isfinite(cx)) by_x.emplace_back(cx, c);
+  }
+  std::sort(by_x.begin(), by_x.end());
   for (std::size_t d = 0; d < boxes.size(); ++d) {
     const BoxTlwh& box = boxes[d];
     const geometry::BoxTlbr det = geometry::to_tlbr(box);
     int best = -1;
     double best_iou = -1.0;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
+    auto first = std::lower_bound(by_x.begin(), by_x.end(), std::make_pair(det.x1, std::size_t{0}));
+    for (auto it = first; it != by_x.end() && it->first <= det.x2; ++it) {
+      const std::size_t c = it->second;
       const RadarCluster& cl = clusters[c];
-      if ((cl.flags & needed) != needed || cl.point_count < config.min_point_count) continue;
       const double cx = cl.image_box.center_x();
       const double cy = cl.image_box.center_y();
       if (!(cx >= det.x1 && cx <= det.x2 && cy >= det.y1 && cy <= det.y2)) continue;
       if (!std::isfinite(cl.velocity_x_mps) || !std::isfinite(cl.velocity_y_mps)) continue;
       const double overlap = geometry::iou_plain(det, geometry::to_tlbr(cl.image_box));
       const double score = std::isfinite(overlap) ? overlap : 0.0;
-      if (best < 0 || score > best_iou ||
-          (score == best_iou && cl.point_count > clusters[static_cast<std::size_t>(best)].point_count)) {
+      const RadarCluster* current = best < 0 ? nullptr : &clusters[static_cast<std::size_t>(best)];
+      if (current == nullptr || score > best_iou ||
+          (score == best_iou && cl.point_count > current->point_count) ||
+          (score == best_iou && cl.point_count == current->point_count && static_cast<int>(c) < best)) {
         best = static_cast<int>(c);
         best_iou = score;
       }

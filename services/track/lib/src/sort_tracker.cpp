@@ -127,6 +127,26 @@ class SortTracker final : public Tracker {
   }
   // Pairs (det, trk) of linear_sum_assignment(cost) for a dense det x trk matrix; empty on a rejected matrix.
   std::vector<std::pair<int, int>> assign_dense(const std::vector<double>& cost, int rows, int cols);
+  // linear_sum_assignment(-score) of a rows x cols matrix: dense up to dense_assignment_max_cells, above it
+  // the positive entries per connected component (pairs with score <= 0 cannot pass the IoU filter).
+  std::vector<std::pair<int, int>> assign_max(const std::vector<double>& score, int rows, int cols);
+  // Row-major overlap matrix; above the dense limit only overlapping pairs are computed (the others are 0).
+  [[nodiscard]] std::vector<double> overlap_matrix(const std::vector<geometry::BoxTlbr>& a,
+                                                   const std::vector<geometry::BoxTlbr>& b) const {
+    std::vector<double> m(a.size() * b.size(), 0.0);
+    const int nc = static_cast<int>(b.size());
+    if (static_cast<long long>(a.size()) * static_cast<long long>(b.size()) <=
+        params_.dense_assignment_max_cells) {
+      for (std::size_t i = 0; i < a.size(); ++i)
+        for (std::size_t j = 0; j < b.size(); ++j)
+          m[i * b.size() + j] = overlap(a[i], b[j]);
+    } else {
+      for (const auto& [i, j] : overlapping_pairs(a, b, 0.0))
+        m[static_cast<std::size_t>(i * nc + j)] =
+            overlap(a[static_cast<std::size_t>(i)], b[static_cast<std::size_t>(j)]);
+    }
+    return m;
+  }
   // Large frames: the full assignment solved separately on each connected component of overlapping pairs
   // (an approximation of the dense solve: non-overlapping pairs never survive the IoU filter).
   template <typename CostFn>
@@ -297,13 +317,32 @@ std::vector<std::pair<int, int>> SortTracker<M>::assign_by_components(
   return matched;
 }
 
+template <int M>
+std::vector<std::pair<int, int>> SortTracker<M>::assign_max(const std::vector<double>& score, int rows,
+                                                            int cols) {
+  if (static_cast<long long>(rows) * cols <= params_.dense_assignment_max_cells) {
+    std::vector<double> neg(score.size());
+    for (std::size_t k = 0; k < score.size(); ++k)
+      neg[k] = -score[k];
+    return assign_dense(neg, rows, cols);
+  }
+  std::vector<CostEntry> entries;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const double v = score[static_cast<std::size_t>(r * cols + c)];
+      if (v > 0.0) entries.push_back({r, c, -v});
+    }
+  return limited_.solve(rows, cols, entries, 0.0).matches;
+}
+
 // np.setdiff1d(a, b): sorted unique values of a not in b.
-std::vector<int> setdiff(std::vector<int> a, const std::vector<int>& b) {
+std::vector<int> setdiff(std::vector<int> a, std::vector<int> b) {
   std::sort(a.begin(), a.end());
   a.erase(std::unique(a.begin(), a.end()), a.end());
+  std::sort(b.begin(), b.end());
   std::vector<int> out;
   for (int v : a)
-    if (std::find(b.begin(), b.end(), v) == b.end()) out.push_back(v);
+    if (!std::binary_search(b.begin(), b.end(), v)) out.push_back(v);
   return out;
 }
 
@@ -357,9 +396,9 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   std::vector<double> simple_score;  // Hybrid-SORT: linearly extrapolated confidence (BYTE stage TCM)
   {
     constexpr int kAreaVelocity = M + kSortArea;
-    std::vector<Track> kept;
-    kept.reserve(trackers_.size());
-    for (Track& t : trackers_) {
+    std::size_t kept = 0;  // compacted in place: trackers are large, moving them all each frame is not free
+    for (std::size_t i = 0; i < trackers_.size(); ++i) {
+      Track& t = trackers_[i];
       if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
       t.kf.predict();
       ++t.age;
@@ -375,11 +414,12 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
                                           : t.confidence;
           simple_score.push_back(std::clamp(extrapolated, params_.low_thresh, params_.det_thresh));
         }
-        kept.push_back(std::move(t));
+        if (kept != i) trackers_[kept] = std::move(t);
+        ++kept;
         trks.push_back(b);
       }
     }
-    trackers_ = std::move(kept);
+    trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
   }
   const int n_trk = static_cast<int>(trackers_.size());
   const int n_det = static_cast<int>(dets.size());
@@ -510,12 +550,14 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   if (params_.use_byte && !dets_second.empty() && !unmatched_trks.empty()) {
     const int nr = static_cast<int>(dets_second.size());
     const int nc = static_cast<int>(unmatched_trks.size());
-    std::vector<double> iou_left(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+    std::vector<geometry::BoxTlbr> rows_box(static_cast<std::size_t>(nr)),
+        cols_box(static_cast<std::size_t>(nc));
     for (int d = 0; d < nr; ++d)
-      for (int k = 0; k < nc; ++k)
-        iou_left[static_cast<std::size_t>(d * nc + k)] =
-            overlap(corners(dets_second[static_cast<std::size_t>(d)].obs),
-                    trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])]);
+      rows_box[static_cast<std::size_t>(d)] = corners(dets_second[static_cast<std::size_t>(d)].obs);
+    for (int k = 0; k < nc; ++k)
+      cols_box[static_cast<std::size_t>(k)] =
+          trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
+    std::vector<double> iou_left = overlap_matrix(rows_box, cols_box);
     std::vector<int> removed;
     if (rcm_.enabled) {
       std::vector<CostEntry> entries;
@@ -548,10 +590,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
                          dets_second[static_cast<std::size_t>(d)].obs[4]) *
                 hybrid_.tcm_byte_weight;
       }
-      std::vector<double> neg(iou_left.size());
-      for (std::size_t k = 0; k < iou_left.size(); ++k)
-        neg[k] = -iou_left[k];
-      for (const auto& [d, k] : assign_dense(neg, nr, nc)) {
+      for (const auto& [d, k] : assign_max(iou_left, nr, nc)) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
         if (iou_left[static_cast<std::size_t>(d * nc + k)] < params_.iou_thresh) continue;
         observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
@@ -565,19 +604,18 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   if (!unmatched_dets.empty() && !unmatched_trks.empty()) {
     const int nr = static_cast<int>(unmatched_dets.size());
     const int nc = static_cast<int>(unmatched_trks.size());
-    std::vector<double> iou_left(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+    std::vector<geometry::BoxTlbr> rows_box(static_cast<std::size_t>(nr)),
+        cols_box(static_cast<std::size_t>(nc));
     for (int a = 0; a < nr; ++a)
-      for (int b = 0; b < nc; ++b)
-        iou_left[static_cast<std::size_t>(a * nc + b)] =
-            overlap(corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs),
-                    corners(trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]
-                                .last_observation));
+      rows_box[static_cast<std::size_t>(a)] =
+          corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs);
+    for (int b = 0; b < nc; ++b)
+      cols_box[static_cast<std::size_t>(b)] = corners(
+          trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])].last_observation);
+    const std::vector<double> iou_left = overlap_matrix(rows_box, cols_box);
     if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
-      std::vector<double> neg(iou_left.size());
-      for (std::size_t k = 0; k < iou_left.size(); ++k)
-        neg[k] = -iou_left[k];
       std::vector<int> removed_d, removed_t;
-      for (const auto& [a, b] : assign_dense(neg, nr, nc)) {
+      for (const auto& [a, b] : assign_max(iou_left, nr, nc)) {
         if (iou_left[static_cast<std::size_t>(a * nc + b)] < params_.iou_thresh) continue;
         const int d = unmatched_dets[static_cast<std::size_t>(a)];
         const int t = unmatched_trks[static_cast<std::size_t>(b)];
