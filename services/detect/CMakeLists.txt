@@ -28,6 +28,6 @@ if("src/mot.cpp" IN_LIST usvt_detect_dataset_sources)
   target_compile_definitions(usvt_detect PRIVATE USVT_DETECT_HAVE_DATASET=1)
 endif()
 
-add_executable(usvt-detect src/main.cpp)
-target_link_libraries(usvt-detect PRIVATE usvt::detect usvt::dataset CLI11::CLI11 usvt::warnings)
+add_executable(usvt-detect src/main.cpp src/dds_node.cpp)
+target_link_libraries(usvt-detect PRIVATE usvt::dds usvt::detect usvt::dataset CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-detect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

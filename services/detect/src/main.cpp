@@ -16,6 +16,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds_node.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/classes.hpp"
@@ -209,6 +211,8 @@ int run_offline(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Offline mode over files when --images is given; otherwise the DDS process.
+  if (!usvt::cli::has_option(argc, argv, {"--images"})) return usvt::detect::run_dds_node(argc, argv);
   CLI::App app{"usvt-detect: camera detection (classic, onnx or file backend)"};
   Options opt;
   app.add_option("--images", opt.images, "image directory, or a MOT sequence directory (seqinfo.ini, img1/)")
