@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -11,6 +12,22 @@ using namespace usvt;
 using namespace usvt::dataset;
 
 namespace {
+
+// The speed bound applies to optimised builds without sanitizers; other builds only get a generous sanity
+// bound.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define USVT_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define USVT_TEST_SANITIZED 1
+#endif
+#if defined(__OPTIMIZE__) && !defined(USVT_TEST_SANITIZED)
+constexpr double kParseBoundMs = 10.0;
+#else
+constexpr double kParseBoundMs = 200.0;
+#endif
 
 RadarScan sample_scan(std::size_t points, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -231,5 +248,5 @@ TEST_CASE("radar CSV of 5000 points parses fast", "[dataset][radar][speed]") {
   }
   std::sort(ms.begin(), ms.end());
   INFO("median parse time " << ms[ms.size() / 2] << " ms for " << text.size() << " bytes");
-  CHECK(ms[ms.size() / 2] < 10.0);
+  CHECK(ms[ms.size() / 2] < kParseBoundMs);
 }
