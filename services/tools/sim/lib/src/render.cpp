@@ -540,7 +540,8 @@ void Renderer::build_background() {
 
 void Renderer::draw_bridge(cv::Mat& image, const BridgeView& bridge) const {
   if (bridge.depth_m < -20.0) return;
-  if (!bridge.shadow.empty() && scenario_.world.time_of_day == TimeOfDay::kDay) {
+  if (!bridge.shadow.empty() && scenario_.world.time_of_day == TimeOfDay::kDay &&
+      (scenario_.world.weather == Weather::kClear || scenario_.world.glare)) {
     blend_polygon(image, bridge.shadow, {0, 0, 0}, 0.35);
   }
   for (const auto& part : bridge.parts) {
