@@ -24,6 +24,6 @@ add_library(usvt::cluster_baselines ALIAS usvt_cluster_baselines)
 target_include_directories(usvt_cluster_baselines SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(usvt_cluster_baselines PUBLIC usvt::cluster PRIVATE ${PCL_LIBRARIES} usvt::warnings)
 
-add_executable(usvt-cluster src/main.cpp src/offline_mode.cpp)
-target_link_libraries(usvt-cluster PRIVATE usvt::cluster usvt::dataset usvt::common CLI11::CLI11 usvt::warnings)
+add_executable(usvt-cluster src/main.cpp src/offline_mode.cpp src/dds_node.cpp)
+target_link_libraries(usvt-cluster PRIVATE usvt::dds usvt::cluster usvt::dataset usvt::common CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-cluster RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -9,6 +9,8 @@
 
 #include "offline_mode.hpp"
 #include "usvt/cluster/cluster_config.hpp"
+#include "dds_node.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 
@@ -47,6 +49,8 @@ usvt::Expected<std::vector<double>> parse_weights(const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Offline mode over files when --input is given; otherwise the DDS process.
+  if (!usvt::cli::has_option(argc, argv, {"--input"})) return usvt::cluster::run_dds_node(argc, argv);
   CLI::App app{"usvt-cluster: DBSCAN clustering of 4D radar points (scikit-learn's DBSCAN semantics)"};
   usvt::cluster::app::OfflineOptions offline;
   std::string config_path, weights_text, velocity_text, log_level = "info";
