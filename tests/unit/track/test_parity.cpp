@@ -12,7 +12,7 @@ using namespace usvt::track::test;
 
 namespace {
 
-std::vector<Row> run(TrackerKind kind, const std::string& det_path) {
+std::vector<Row> run(TrackerKind kind, const std::string& det_path, bool use_byte = false) {
   const std::vector<Row> dets = read_rows(det_path);
   REQUIRE_FALSE(dets.empty());
   std::map<std::uint32_t, std::vector<usvt::Detection>> frames;
@@ -21,7 +21,9 @@ std::vector<Row> run(TrackerKind kind, const std::string& det_path) {
     frames[r.frame].push_back(det(r.x, r.y, r.w, r.h, r.score));
     last = std::max(last, r.frame);
   }
-  auto tracker = make(reference(kind));
+  TrackerConfig config = reference(kind);
+  config.ocsort.use_byte = use_byte;
+  auto tracker = make(config);
   std::vector<Row> out;
   for (std::uint32_t f = 1; f <= last; ++f) {
     for (const auto& t : tracker->update(frame(f, frames[f])))
@@ -74,4 +76,9 @@ TEST_CASE("OC-SORT reference preset reproduces the reference rows", "[track][par
     compare(run(TrackerKind::kOcSort, kData + "dense_det.txt"),
             read_rows(kData + "dense_ocsort_reference.txt"));
   }
+}
+
+TEST_CASE("OC-SORT reference preset with its BYTE stage reproduces the reference rows", "[track][parity]") {
+  compare(run(TrackerKind::kOcSort, kData + "dense_det.txt", true),
+          read_rows(kData + "dense_ocsort_byte_reference.txt"));
 }
