@@ -130,8 +130,8 @@ int run_offline(const OfflineOptions& opt) {
   if (opt.no_per_class) config.per_class = false;
   if (!opt.radar_dir.empty()) {
     log.error(
-        "--radar-dir: radar clusters in offline mode need usvt::cluster, which is not available in this "
-        "build");
+        "--radar-dir: radar clustering is not wired into the offline mode yet (use the library API with "
+        "FrameInput::clusters)");
     return 2;
   }
   if (config.rcm.enabled) log.warn("--rcm without radar input: every pair uses the missing-radar distance");
@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
   app.add_option("--tracker", opt.tracker, "bytetrack | ocsort | botsort | hybridsort");
   app.add_option("--preset", opt.preset, "usvtrack | reference");
   app.add_option("--config", opt.config_path, "YAML with a 'track:' section (overrides --tracker/--preset)");
-  app.add_option("--radar-dir", opt.radar_dir, "directory of radar CSVs (needs usvt::cluster)");
+  app.add_option("--radar-dir", opt.radar_dir, "directory of radar CSVs (not wired yet)");
   app.add_option("--calib", opt.calib_path, "calibration file for --radar-dir");
   app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
   app.add_flag("--per-class", opt.per_class, "track each class separately");
