@@ -13,6 +13,6 @@ target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/in
 target_link_libraries(usvt_track PUBLIC usvt::common usvt::geometry Eigen3::Eigen PRIVATE usvt::warnings)
 set_target_properties(usvt_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(usvt-track src/main.cpp)
-target_link_libraries(usvt-track PRIVATE usvt::track CLI11::CLI11 usvt::warnings)
+add_executable(usvt-track src/main.cpp src/dds_node.cpp)
+target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

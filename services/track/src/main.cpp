@@ -12,6 +12,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds_node.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/track/tracker.hpp"
@@ -183,6 +185,8 @@ int run_offline(const OfflineOptions& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Offline mode over a det.txt when --det is given; otherwise the DDS process.
+  if (!usvt::cli::has_option(argc, argv, {"--det"})) return usvt::track::run_dds_node(argc, argv);
   CLI::App app{
       "usvt-track: multi-object tracking (ByteTrack, OC-SORT, BoT-SORT, Hybrid-SORT) with optional RCM"};
   OfflineOptions opt;
