@@ -7,8 +7,12 @@ build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; tracker=${4
 work=$(mktemp -d)
 pids=()
 cleanup() {
+  local status=0
   for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || status=1; done
+  for log in "$work"/*.log; do
+    [ -s "$log" ] && { echo "--- $(basename "$log")"; tail -n 20 "$log"; }
+  done
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -23,18 +27,18 @@ dds="$src/deploy/cyclonedds/loopback.xml"
   --config-dir "$config" --detector file --tracker "$tracker" --rcm "$rcm" --quiet --log-level warn
 
 common=(--dds-config "$dds" --domain "$domain" --lockstep --log-level warn)
-"$build/services/sync/usvt-sync" --config "$config/sync.yaml" --dataset "$work/data" "${common[@]}" &
+"$build/services/sync/usvt-sync" --config "$config/sync.yaml" --dataset "$work/data" "${common[@]}" 2>"$work/sync.log" &
 pids+=($!)
 "$build/services/detect/usvt-detect" --config "$config/detect.yaml" --dataset "$work/data" "${common[@]}" \
-  --backend file &
+  --backend file 2>"$work/detect.log" &
 pids+=($!)
-"$build/services/cluster/usvt-cluster" --config "$config/cluster.yaml" "${common[@]}" &
+"$build/services/cluster/usvt-cluster" --config "$config/cluster.yaml" "${common[@]}" 2>"$work/cluster.log" &
 pids+=($!)
 "$build/services/track/usvt-track" --config "$config/track.yaml" --tracker "$tracker" --rcm "$rcm" \
-  --out "$work/dds.txt" --exit-after-sequence "${common[@]}" &
+  --out "$work/dds.txt" --exit-after-sequence "${common[@]}" 2>"$work/track.log" &
 track_pid=$!
 "$build/services/ingest/usvt-ingest" --config "$config/ingest.yaml" --dataset "$work/data" --seq "$seq_name" \
-  "${common[@]}" --quiet --eos-readers 2 &
+  "${common[@]}" --quiet --eos-readers 2 2>"$work/ingest.log" &
 pids+=($!)
 wait "$track_pid"
 cmp "$work/inproc/$seq_name.txt" "$work/dds.txt"

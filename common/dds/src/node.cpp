@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "usvt/common/log.hpp"
+#include "usvt/dds/endpoint.hpp"
 
 namespace usvt::dds {
 
@@ -18,7 +19,7 @@ void add_node_options(CLI::App& app, NodeOptions& options, bool config_required)
 
 Node::Node(const std::string& stage, const NodeOptions& options) : service_(stage), options_(options) {
   usvt::log::init("usvt-" + stage, options.log_level);
-  service_.on_stop([this] { cancel_.store(true); });
+  cancel_on_stop_ = service_.on_stop([this] { cancel_.store(true); });
 }
 
 Status Node::start() {
@@ -42,6 +43,15 @@ Status Node::start() {
                   options_.dds_config.empty() ? "$CYCLONEDDS_URI" : options_.dds_config,
                   options_.lockstep ? "lockstep" : "live");
   return Status::ok();
+}
+
+Status Node::wait_for_downstream(dds_entity_t writer, std::uint32_t count) const {
+  if (!options_.lockstep || count == 0) return Status::ok();
+  for (;;) {
+    const auto s = wait_for_matched(writer, true, count, std::chrono::seconds(5), &cancel_);
+    if (s.code() != StatusCode::kTimeout) return s;
+    log::get().info("waiting for {} reader(s) downstream", count);
+  }
 }
 
 }  // namespace usvt::dds

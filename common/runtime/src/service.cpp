@@ -41,12 +41,7 @@ void Service::request_stop() {
   if (stop_.exchange(true, std::memory_order_acq_rel)) return;
   health_.set_state(StageState::kStopping);
   (void)notifier_.stopping();
-  std::vector<std::function<void()>> callbacks;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    callbacks = on_stop_;
-  }
-  for (auto& callback : callbacks) callback();
+  invoke(Kind::kStop);
   stop_cv_.notify_all();
 }
 
@@ -55,19 +50,43 @@ bool Service::wait_for_stop(std::chrono::milliseconds timeout) {
   return stop_cv_.wait_for(lock, timeout, [this] { return stop_requested(); });
 }
 
-void Service::on_stop(std::function<void()> callback) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  on_stop_.push_back(std::move(callback));
+CallbackRegistration Service::add(Kind kind, std::function<void()> callback) {
+  std::lock_guard<std::recursive_mutex> lock(callbacks_mutex_);
+  const std::uint64_t id = next_callback_id_++;
+  callbacks_.push_back({id, kind, std::move(callback)});
+  return CallbackRegistration(this, id);
 }
 
-void Service::on_reload(std::function<void()> callback) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  on_reload_.push_back(std::move(callback));
+void Service::remove(std::uint64_t id) {
+  std::lock_guard<std::recursive_mutex> lock(callbacks_mutex_);
+  for (auto it = callbacks_.begin(); it != callbacks_.end(); ++it) {
+    if (it->id == id) {
+      callbacks_.erase(it);
+      return;
+    }
+  }
 }
 
-void Service::on_user_signal(std::function<void()> callback) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  on_user_.push_back(std::move(callback));
+void Service::invoke(Kind kind) {
+  std::lock_guard<std::recursive_mutex> lock(callbacks_mutex_);
+  for (const auto& callback : callbacks_) {
+    if (callback.kind == kind) callback.fn();
+  }
+}
+
+void CallbackRegistration::reset() {
+  if (service_ != nullptr) service_->remove(id_);
+  service_ = nullptr;
+}
+
+CallbackRegistration Service::on_stop(std::function<void()> callback) { return add(Kind::kStop, std::move(callback)); }
+
+CallbackRegistration Service::on_reload(std::function<void()> callback) {
+  return add(Kind::kReload, std::move(callback));
+}
+
+CallbackRegistration Service::on_user_signal(std::function<void()> callback) {
+  return add(Kind::kUser, std::move(callback));
 }
 
 void Service::heartbeat() { last_heartbeat_ns_.store(monotonic_ns(), std::memory_order_relaxed); }
@@ -103,13 +122,8 @@ void Service::run() {
       usvt::log::get().info("signal {}: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
       request_stop();
     } else if (sig == SIGHUP || sig == SIGUSR1) {
-      std::vector<std::function<void()>> callbacks;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        callbacks = sig == SIGHUP ? on_reload_ : on_user_;
-      }
-      usvt::log::get().info("signal {}: {} callback(s)", sig == SIGHUP ? "SIGHUP" : "SIGUSR1", callbacks.size());
-      for (auto& callback : callbacks) callback();
+      usvt::log::get().info("signal {}", sig == SIGHUP ? "SIGHUP" : "SIGUSR1");
+      invoke(sig == SIGHUP ? Kind::kReload : Kind::kUser);
     }
     if (ping_every_ns > 0) {
       const std::int64_t now = monotonic_ns();

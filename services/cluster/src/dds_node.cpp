@@ -31,6 +31,9 @@ int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-cluster: radar DBSCAN clustering stage (DDS process)"};
   dds::NodeOptions options;
   dds::add_node_options(app, options);
+  unsigned downstream_readers = 1;
+  app.add_option("--downstream-readers", downstream_readers, "lockstep: readers of the output to wait for")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   dds::Node node("cluster", options);
   auto& logger = log::get();
@@ -61,10 +64,12 @@ int run_dds_node(int argc, char** argv) {
     logger.error("creating DDS endpoints failed");
     return 3;
   }
-  node.service().on_stop([&] { waitset->wake(); });
+  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   Clusterer clusterer(*config);
   std::uint64_t seq = 0;
+  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
+  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
   node.service().ready("clustering");
   std::vector<dds::Owned<usvt_msg_SyncedFrame>> samples;
   while (!node.service().stop_requested()) {

@@ -16,6 +16,9 @@ int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-detect: camera detection stage (DDS process)"};
   dds::NodeOptions options;
   dds::add_node_options(app, options);
+  unsigned downstream_readers = 1;
+  app.add_option("--downstream-readers", downstream_readers, "lockstep: readers of the output to wait for")
+      ->capture_default_str();
   std::string dataset_root, backend_override;
   app.add_option("--dataset", dataset_root, "file backend: read each sequence's det/det.txt from this dataset");
   app.add_option("--backend", backend_override, "override detect.backend: classic, onnx or file");
@@ -77,11 +80,13 @@ int run_dds_node(int argc, char** argv) {
     logger.error("creating DDS endpoints failed");
     return 3;
   }
-  node.service().on_stop([&] { waitset->wake(); });
+  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   std::uint64_t seq = 0;
   auto& health = node.health();
   const std::string backend = to_string(config->backend);
+  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
+  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
   node.service().ready("detecting (" + backend + ")");
   std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
   while (!node.service().stop_requested()) {

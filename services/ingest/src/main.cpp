@@ -136,8 +136,8 @@ int main(int argc, char** argv) {
   }
   auto& service = node.service();
   usvt::ingest::ReplayClock clock(replay_config.clock);
-  service.on_user_signal([&] { clock.request_toggle_pause(); });
-  service.on_stop([&] { (*source)->stop(); });
+  auto registration_1 = service.on_user_signal([&] { clock.request_toggle_pause(); });
+  auto registration_2 = service.on_stop([&] { (*source)->stop(); });
 
   const bool has_radar = replay_config.options.streams.radar && plan.radar_files > 0;
   const bool has_gps = replay_config.options.streams.gps && plan.gps_fixes > 0;

@@ -62,6 +62,9 @@ int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-sync: time synchronisation and calibration stage (DDS process)"};
   dds::NodeOptions options;
   dds::add_node_options(app, options);
+  unsigned downstream_readers = 1;
+  app.add_option("--downstream-readers", downstream_readers, "lockstep: readers of the output to wait for")
+      ->capture_default_str();
   std::string dataset_root;
   app.add_option("--dataset", dataset_root,
                  "replay: take each sequence's calibration from this dataset (else sync.calibration.file)");
@@ -141,8 +144,8 @@ int run_dds_node(int argc, char** argv) {
     if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
   }
   std::atomic<bool> reload{false};
-  node.service().on_stop([&] { waitset->wake(); });
-  node.service().on_reload([&] {
+  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
+  auto registration_2 = node.service().on_reload([&] {
     reload = true;
     waitset->wake();
   });
@@ -163,6 +166,8 @@ int run_dds_node(int argc, char** argv) {
   std::string sequence;
   std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> camera_samples;  // frame -> (seq, source stamp)
   auto& health = node.health();
+  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
+  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
   node.service().ready(dataset ? "waiting for a sequence" : "synchronising");
   while (!node.service().stop_requested()) {
     node.service().heartbeat();

@@ -137,7 +137,7 @@ int run_dds_node(int argc, char** argv) {
   for (dds_entity_t r : {detections->reader.handle(), clusters->reader.handle(), eos->reader.handle()}) {
     if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
   }
-  node.service().on_stop([&] { waitset->wake(); });
+  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   std::map<std::uint32_t, PendingFrame> pending_dets;
   std::map<std::uint32_t, FrameClusters> pending_clusters;

@@ -42,10 +42,15 @@ class Node {
   [[nodiscard]] QosProfile data_qos(QosProfile live) const { return options_.lockstep ? QosProfile::kLockstep : live; }
   [[nodiscard]] const std::atomic<bool>* cancel_flag() const { return &cancel_; }
 
+  // Lockstep only (a no-op otherwise): blocks until `writer` has `count` matched readers, so nothing this stage
+  // writes is lost to a consumer that has not been discovered yet. kCancelled on shutdown.
+  [[nodiscard]] Status wait_for_downstream(dds_entity_t writer, std::uint32_t count = 1) const;
+
  private:
   runtime::Service service_;
   NodeOptions options_;
   std::atomic<bool> cancel_{false};
+  runtime::CallbackRegistration cancel_on_stop_;
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<HealthPublisher> health_publisher_;
 };

@@ -9,6 +9,7 @@
 //   while (!service.stop_requested()) { service.heartbeat(); ... }
 
 #include <atomic>
+#include <cstdint>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
@@ -21,6 +22,36 @@
 #include "usvt/runtime/notify.hpp"
 
 namespace usvt::runtime {
+
+class Service;
+
+// Keeps a callback registered while it lives: declare it after the objects the callback uses, so it is
+// unregistered (waiting for a running call to finish) before they are destroyed.
+class [[nodiscard]] CallbackRegistration {
+ public:
+  CallbackRegistration() = default;
+  CallbackRegistration(Service* service, std::uint64_t id) : service_(service), id_(id) {}
+  ~CallbackRegistration() { reset(); }
+  CallbackRegistration(const CallbackRegistration&) = delete;
+  CallbackRegistration& operator=(const CallbackRegistration&) = delete;
+  CallbackRegistration(CallbackRegistration&& other) noexcept : service_(other.service_), id_(other.id_) {
+    other.service_ = nullptr;
+  }
+  CallbackRegistration& operator=(CallbackRegistration&& other) noexcept {
+    if (this != &other) {
+      reset();
+      service_ = other.service_;
+      id_ = other.id_;
+      other.service_ = nullptr;
+    }
+    return *this;
+  }
+  void reset();
+
+ private:
+  Service* service_ = nullptr;
+  std::uint64_t id_ = 0;
+};
 
 class Service {
  public:
@@ -37,10 +68,10 @@ class Service {
   // Blocks until a stop is requested or the timeout passes; true if stopping.
   bool wait_for_stop(std::chrono::milliseconds timeout);
 
-  // Callbacks run on the runtime's thread, never in signal context.
-  void on_stop(std::function<void()> callback);
-  void on_reload(std::function<void()> callback);       // SIGHUP
-  void on_user_signal(std::function<void()> callback);  // SIGUSR1
+  // Callbacks run on the runtime's thread, never in signal context, while their registration lives.
+  CallbackRegistration on_stop(std::function<void()> callback);
+  CallbackRegistration on_reload(std::function<void()> callback);       // SIGHUP
+  CallbackRegistration on_user_signal(std::function<void()> callback);  // SIGUSR1
 
   // The main loop is alive: watchdog pings are sent only while heartbeats keep coming (within the interval).
   void heartbeat();
@@ -53,6 +84,11 @@ class Service {
   [[nodiscard]] const std::string& stage() const { return stage_; }
 
  private:
+  friend class CallbackRegistration;
+  enum class Kind { kStop, kReload, kUser };
+  CallbackRegistration add(Kind kind, std::function<void()> callback);
+  void remove(std::uint64_t id);
+  void invoke(Kind kind);
   void run();
 
   std::string stage_;
@@ -63,7 +99,14 @@ class Service {
   std::atomic<std::int64_t> last_heartbeat_ns_;
   std::mutex mutex_;
   std::condition_variable stop_cv_;
-  std::vector<std::function<void()>> on_stop_, on_reload_, on_user_;
+  std::recursive_mutex callbacks_mutex_;  // held while callbacks run, so removal waits for a running one
+  struct Callback {
+    std::uint64_t id;
+    Kind kind;
+    std::function<void()> fn;
+  };
+  std::vector<Callback> callbacks_;
+  std::uint64_t next_callback_id_ = 1;
   std::thread thread_;
 };
 
