@@ -33,7 +33,7 @@ Status write_text_file(const std::string& path, std::string_view text) {
   if (file == nullptr) {
     return error(StatusCode::kIoError, "cannot create '" + path + "': " + std::strerror(errno));
   }
-  const std::size_t written = std::fwrite(text.data(), 1, text.size(), file);
+  const std::size_t written = text.empty() ? 0 : std::fwrite(text.data(), 1, text.size(), file);
   const bool close_failed = std::fclose(file) != 0;
   if (written != text.size() || close_failed)
     return error(StatusCode::kIoError, "write error on '" + path + "'");
