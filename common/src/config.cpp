@@ -14,11 +14,13 @@ std::vector<std::string> split_key(const std::string& key) {
   std::vector<std::string> parts;
   std::string part;
   std::istringstream in(key);
-  while (std::getline(in, part, '.')) parts.push_back(part);
+  while (std::getline(in, part, '.'))
+    parts.push_back(part);
   return parts;
 }
 
-void collect_leaves(const YAML::Node& node, const std::string& prefix, std::vector<std::pair<std::string, int>>& out) {
+void collect_leaves(const YAML::Node& node, const std::string& prefix,
+                    std::vector<std::pair<std::string, int>>& out) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
       const std::string name = kv.first.as<std::string>();
@@ -34,19 +36,58 @@ void collect_leaves(const YAML::Node& node, const std::string& prefix, std::vect
 
 template <typename T>
 const char* type_name();
-template <> const char* type_name<bool>() { return "bool"; }
-template <> const char* type_name<int>() { return "integer"; }
-template <> const char* type_name<unsigned>() { return "unsigned integer"; }
-template <> const char* type_name<long>() { return "integer"; }
-template <> const char* type_name<unsigned long>() { return "unsigned integer"; }
-template <> const char* type_name<long long>() { return "integer"; }
-template <> const char* type_name<unsigned long long>() { return "unsigned integer"; }
-template <> const char* type_name<double>() { return "number"; }
-template <> const char* type_name<float>() { return "number"; }
-template <> const char* type_name<std::string>() { return "string"; }
-template <> const char* type_name<std::vector<double>>() { return "list of numbers"; }
-template <> const char* type_name<std::vector<int>>() { return "list of integers"; }
-template <> const char* type_name<std::vector<std::string>>() { return "list of strings"; }
+template <>
+const char* type_name<bool>() {
+  return "bool";
+}
+template <>
+const char* type_name<int>() {
+  return "integer";
+}
+template <>
+const char* type_name<unsigned>() {
+  return "unsigned integer";
+}
+template <>
+const char* type_name<long>() {
+  return "integer";
+}
+template <>
+const char* type_name<unsigned long>() {
+  return "unsigned integer";
+}
+template <>
+const char* type_name<long long>() {
+  return "integer";
+}
+template <>
+const char* type_name<unsigned long long>() {
+  return "unsigned integer";
+}
+template <>
+const char* type_name<double>() {
+  return "number";
+}
+template <>
+const char* type_name<float>() {
+  return "number";
+}
+template <>
+const char* type_name<std::string>() {
+  return "string";
+}
+template <>
+const char* type_name<std::vector<double>>() {
+  return "list of numbers";
+}
+template <>
+const char* type_name<std::vector<int>>() {
+  return "list of integers";
+}
+template <>
+const char* type_name<std::vector<std::string>>() {
+  return "list of strings";
+}
 
 }  // namespace
 
@@ -91,7 +132,8 @@ struct ConfigReader::Impl {
     try {
       if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
         // yaml-cpp happily wraps "-1" into an unsigned: reject it.
-        if (node.IsScalar() && !node.Scalar().empty() && node.Scalar()[0] == '-') throw YAML::BadConversion(node.Mark());
+        if (node.IsScalar() && !node.Scalar().empty() && node.Scalar()[0] == '-')
+          throw YAML::BadConversion(node.Mark());
       }
       if constexpr (std::is_same_v<T, std::string>) {
         if (!node.IsScalar()) throw YAML::BadConversion(node.Mark());
@@ -99,7 +141,8 @@ struct ConfigReader::Impl {
       out = node.as<T>();
       return true;
     } catch (const YAML::Exception&) {
-      std::string shown = node.IsScalar() ? "'" + node.Scalar() + "'" : (node.IsSequence() ? "a list" : "a map");
+      std::string shown =
+          node.IsScalar() ? "'" + node.Scalar() + "'" : (node.IsSequence() ? "a list" : "a map");
       errors.push_back(where(node) + ": key '" + key + "' must be a " + type_name<T>() + ", got " + shown);
       return false;
     }
@@ -136,7 +179,9 @@ Expected<ConfigReader> ConfigReader::from_file(const std::string& path) {
   return from_string(buffer.str(), path);
 }
 
-bool ConfigReader::has(const std::string& key) const { return impl_->find(key).IsDefined(); }
+bool ConfigReader::has(const std::string& key) const {
+  return impl_->find(key).IsDefined();
+}
 
 template <typename T>
 T ConfigReader::required(const std::string& key) {
@@ -169,7 +214,9 @@ void ConfigReader::reject(const std::string& key, const std::string& why) {
   impl_->errors.push_back(where + ": key '" + key + "' " + why);
 }
 
-void ConfigReader::accept_subtree(const std::string& key) { impl_->accepted_prefixes.push_back(key); }
+void ConfigReader::accept_subtree(const std::string& key) {
+  impl_->accepted_prefixes.push_back(key);
+}
 
 Status ConfigReader::finish() {
   std::vector<std::pair<std::string, int>> leaves;
@@ -184,7 +231,8 @@ Status ConfigReader::finish() {
     for (const auto& used : impl_->consumed) {
       if (path.rfind(used + ".", 0) == 0) accepted = true;
     }
-    if (!accepted) impl_->errors.push_back(impl_->source + ":" + std::to_string(line) + ": unknown key '" + path + "'");
+    if (!accepted)
+      impl_->errors.push_back(impl_->source + ":" + std::to_string(line) + ": unknown key '" + path + "'");
   }
   if (impl_->errors.empty()) return Status::ok();
   std::string message;
@@ -201,10 +249,12 @@ std::string ConfigReader::effective_yaml() const {
   return out.c_str();
 }
 
-const std::string& ConfigReader::source() const { return impl_->source; }
+const std::string& ConfigReader::source() const {
+  return impl_->source;
+}
 
-#define USVT_CONFIG_INSTANTIATE(T)                                      \
-  template T ConfigReader::required<T>(const std::string&);             \
+#define USVT_CONFIG_INSTANTIATE(T)                          \
+  template T ConfigReader::required<T>(const std::string&); \
   template T ConfigReader::optional<T>(const std::string&, const T&);
 USVT_CONFIG_INSTANTIATE(bool)
 USVT_CONFIG_INSTANTIATE(int)

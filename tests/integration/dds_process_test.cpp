@@ -47,11 +47,12 @@ TEST_CASE("a 5000-point radar scan crosses a process boundary unchanged", "[inte
   for (std::size_t i = 0; i < got.points.size(); ++i) {
     const auto& a = got.points[i];
     const auto& b = expected.points[i];
-    const bool same = a.range_m == b.range_m && a.doppler_mps == b.doppler_mps && a.azimuth_deg == b.azimuth_deg &&
-                      a.elevation_deg == b.elevation_deg && a.power_db == b.power_db && a.x_m == b.x_m &&
-                      a.y_m == b.y_m && a.z_m == b.z_m && a.comp_height_m == b.comp_height_m &&
-                      a.comp_velocity_mps == b.comp_velocity_mps && a.u_px == b.u_px && a.v_px == b.v_px &&
-                      a.label == b.label && a.instance == b.instance && a.flags == b.flags;
+    const bool same = a.range_m == b.range_m && a.doppler_mps == b.doppler_mps &&
+                      a.azimuth_deg == b.azimuth_deg && a.elevation_deg == b.elevation_deg &&
+                      a.power_db == b.power_db && a.x_m == b.x_m && a.y_m == b.y_m && a.z_m == b.z_m &&
+                      a.comp_height_m == b.comp_height_m && a.comp_velocity_mps == b.comp_velocity_mps &&
+                      a.u_px == b.u_px && a.v_px == b.v_px && a.label == b.label &&
+                      a.instance == b.instance && a.flags == b.flags;
     if (!same) ++mismatches;
   }
   CHECK(mismatches == 0);

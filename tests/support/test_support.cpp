@@ -13,9 +13,13 @@
 
 namespace usvt::test {
 
-std::string loopback_config() { return std::string(USVT_SOURCE_DIR) + "/deploy/cyclonedds/loopback.xml"; }
+std::string loopback_config() {
+  return std::string(USVT_SOURCE_DIR) + "/deploy/cyclonedds/loopback.xml";
+}
 
-std::string binary_path(const std::string& relative) { return std::string(USVT_BINARY_DIR) + "/" + relative; }
+std::string binary_path(const std::string& relative) {
+  return std::string(USVT_BINARY_DIR) + "/" + relative;
+}
 
 RadarScan make_radar_scan(std::uint64_t seed, std::size_t points) {
   std::mt19937_64 rng(seed);
@@ -52,7 +56,8 @@ ChildProcess::ChildProcess(const std::string& program, const std::vector<std::st
   argv_storage.push_back(program);
   argv_storage.insert(argv_storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
-  for (auto& a : argv_storage) argv.push_back(a.data());
+  for (auto& a : argv_storage)
+    argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_ = ::fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
@@ -85,7 +90,8 @@ int ChildProcess::wait(int timeout_ms) {
       if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
       return -1;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return -1;
 #ifdef SYS_pidfd_open
     // Wait on the child's exit as an event (pidfd becomes readable when it exits).

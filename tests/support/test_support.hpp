@@ -1,5 +1,6 @@
 #pragma once
-// Helpers shared by tests: the loopback Cyclone configuration, deterministic sample generators, child processes.
+// Helpers shared by tests: the loopback Cyclone configuration, deterministic sample generators, child
+// processes.
 
 #include <sys/types.h>
 

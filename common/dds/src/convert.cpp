@@ -16,12 +16,14 @@ void borrow(Seq& seq, std::vector<Elem>& storage) {
 usvt_msg_Box2D to_box(const BoxTlwh& b) {
   return {b.left, b.top, b.width, b.height};
 }
-BoxTlwh from_box(const usvt_msg_Box2D& b) { return {b.left_px, b.top_px, b.width_px, b.height_px}; }
+BoxTlwh from_box(const usvt_msg_Box2D& b) {
+  return {b.left_px, b.top_px, b.width_px, b.height_px};
+}
 
 }  // namespace
 
-void fill_header(usvt_msg_Header& header, const std::string& sequence, std::uint32_t frame, std::int64_t stamp_ns,
-                 const Stamping& stamping) {
+void fill_header(usvt_msg_Header& header, const std::string& sequence, std::uint32_t frame,
+                 std::int64_t stamp_ns, const Stamping& stamping) {
   copy_string(header.sequence_name, sequence);
   header.frame = frame;
   header.seq = stamping.seq;
@@ -96,7 +98,8 @@ void to_message(const RadarScan& scan, const Stamping& stamping, RadarScanMessag
   fill_header(out.msg.header, scan.sequence, scan.frame, scan.stamp_ns, stamping);
   copy_string(out.msg.radar_id, "radar0");
   out.points.resize(scan.points.size());
-  for (std::size_t i = 0; i < scan.points.size(); ++i) to_message(scan.points[i], out.points[i]);
+  for (std::size_t i = 0; i < scan.points.size(); ++i)
+    to_message(scan.points[i], out.points[i]);
   borrow(out.msg.points, out.points);
 }
 
@@ -106,11 +109,13 @@ RadarScan from_message(const usvt_msg_RadarScan& msg) {
   scan.frame = msg.header.frame;
   scan.stamp_ns = msg.header.stamp_ns;
   scan.points.reserve(msg.points._length);
-  for (uint32_t i = 0; i < msg.points._length; ++i) scan.points.push_back(from_message(msg.points._buffer[i]));
+  for (uint32_t i = 0; i < msg.points._length; ++i)
+    scan.points.push_back(from_message(msg.points._buffer[i]));
   return scan;
 }
 
-void to_message(const GpsFix& fix, const std::string& sequence, const Stamping& stamping, usvt_msg_GpsFix& out) {
+void to_message(const GpsFix& fix, const std::string& sequence, const Stamping& stamping,
+                usvt_msg_GpsFix& out) {
   std::memset(&out, 0, sizeof(out));
   fill_header(out.header, sequence, 0, fix.stamp_ns, stamping);
   out.latitude_deg = fix.latitude_deg;
@@ -210,11 +215,21 @@ void to_message(const SyncedFrame& frame, std::uint64_t camera_seq, std::uint64_
   m.time_offset_ns = frame.time_offset_ns;
   m.flags = frame.flags;
   const auto& e = frame.ego;
-  m.ego = {e.east_m, e.north_m, e.up_m, e.yaw_deg, e.pitch_deg, e.roll_deg, e.velocity_east_mps,
-           e.velocity_north_mps, e.velocity_up_mps, e.position_valid, e.attitude_valid};
+  m.ego = {e.east_m,
+           e.north_m,
+           e.up_m,
+           e.yaw_deg,
+           e.pitch_deg,
+           e.roll_deg,
+           e.velocity_east_mps,
+           e.velocity_north_mps,
+           e.velocity_up_mps,
+           e.position_valid,
+           e.attitude_valid};
   m.calibration_revision = calibration_revision;
   out.points.resize(frame.points.size());
-  for (std::size_t i = 0; i < frame.points.size(); ++i) to_message(frame.points[i], out.points[i]);
+  for (std::size_t i = 0; i < frame.points.size(); ++i)
+    to_message(frame.points[i], out.points[i]);
   borrow(m.points, out.points);
 }
 
@@ -227,11 +242,20 @@ SyncedFrame from_message(const usvt_msg_SyncedFrame& m) {
   f.radar_frame = m.radar_frame;
   f.time_offset_ns = m.time_offset_ns;
   f.flags = m.flags;
-  f.ego = {m.ego.east_m, m.ego.north_m, m.ego.up_m, m.ego.yaw_deg, m.ego.pitch_deg, m.ego.roll_deg,
-           m.ego.velocity_east_mps, m.ego.velocity_north_mps, m.ego.velocity_up_mps, m.ego.position_valid,
+  f.ego = {m.ego.east_m,
+           m.ego.north_m,
+           m.ego.up_m,
+           m.ego.yaw_deg,
+           m.ego.pitch_deg,
+           m.ego.roll_deg,
+           m.ego.velocity_east_mps,
+           m.ego.velocity_north_mps,
+           m.ego.velocity_up_mps,
+           m.ego.position_valid,
            m.ego.attitude_valid};
   f.points.reserve(m.points._length);
-  for (uint32_t i = 0; i < m.points._length; ++i) f.points.push_back(from_message(m.points._buffer[i]));
+  for (uint32_t i = 0; i < m.points._length; ++i)
+    f.points.push_back(from_message(m.points._buffer[i]));
   return f;
 }
 
@@ -286,7 +310,8 @@ void to_message(const FrameClusters& fc, const Stamping& stamping, ClustersMessa
     o.radial_velocity_mps = c.radial_velocity_mps;
     o.velocity_x_mps = c.velocity_x_mps;
     o.velocity_y_mps = c.velocity_y_mps;
-    for (int k = 0; k < 3; ++k) o.velocity_cov[k] = c.velocity_cov[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 3; ++k)
+      o.velocity_cov[k] = c.velocity_cov[static_cast<std::size_t>(k)];
     o.direction_deg = c.direction_deg;
     o.extent_length_m = c.extent_length_m;
     o.extent_width_m = c.extent_width_m;
@@ -321,7 +346,8 @@ FrameClusters from_message(const usvt_msg_RadarClusters& msg) {
     c.radial_velocity_mps = o.radial_velocity_mps;
     c.velocity_x_mps = o.velocity_x_mps;
     c.velocity_y_mps = o.velocity_y_mps;
-    for (int k = 0; k < 3; ++k) c.velocity_cov[static_cast<std::size_t>(k)] = o.velocity_cov[k];
+    for (int k = 0; k < 3; ++k)
+      c.velocity_cov[static_cast<std::size_t>(k)] = o.velocity_cov[k];
     c.direction_deg = o.direction_deg;
     c.extent_length_m = o.extent_length_m;
     c.extent_width_m = o.extent_width_m;
@@ -337,19 +363,27 @@ FrameClusters from_message(const usvt_msg_RadarClusters& msg) {
 namespace {
 usvt_msg_TrackState to_message(TrackState s) {
   switch (s) {
-    case TrackState::kTentative: return usvt_msg_TRACK_TENTATIVE;
-    case TrackState::kTracked: return usvt_msg_TRACK_TRACKED;
-    case TrackState::kLost: return usvt_msg_TRACK_LOST;
-    case TrackState::kRemoved: return usvt_msg_TRACK_REMOVED;
+    case TrackState::kTentative:
+      return usvt_msg_TRACK_TENTATIVE;
+    case TrackState::kTracked:
+      return usvt_msg_TRACK_TRACKED;
+    case TrackState::kLost:
+      return usvt_msg_TRACK_LOST;
+    case TrackState::kRemoved:
+      return usvt_msg_TRACK_REMOVED;
   }
   return usvt_msg_TRACK_TRACKED;
 }
 TrackState from_message(usvt_msg_TrackState s) {
   switch (s) {
-    case usvt_msg_TRACK_TENTATIVE: return TrackState::kTentative;
-    case usvt_msg_TRACK_TRACKED: return TrackState::kTracked;
-    case usvt_msg_TRACK_LOST: return TrackState::kLost;
-    case usvt_msg_TRACK_REMOVED: return TrackState::kRemoved;
+    case usvt_msg_TRACK_TENTATIVE:
+      return TrackState::kTentative;
+    case usvt_msg_TRACK_TRACKED:
+      return TrackState::kTracked;
+    case usvt_msg_TRACK_LOST:
+      return TrackState::kLost;
+    case usvt_msg_TRACK_REMOVED:
+      return TrackState::kRemoved;
   }
   return TrackState::kTracked;
 }

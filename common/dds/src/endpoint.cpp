@@ -15,8 +15,8 @@ Expected<std::uint32_t> matched_count(dds_entity_t endpoint, bool is_writer) {
   return st.current_count;
 }
 
-Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count, std::chrono::milliseconds timeout,
-                        const std::atomic<bool>* cancel) {
+Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count,
+                        std::chrono::milliseconds timeout, const std::atomic<bool>* cancel) {
   const dds_entity_t participant = dds_get_participant(endpoint);
   if (participant < 0) return dds_error(participant, "participant of endpoint");
   Entity waitset(dds_create_waitset(participant));
@@ -31,12 +31,14 @@ Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t cou
     auto current = matched_count(endpoint, is_writer);
     if (!current) return current.status();
     if (*current >= count) break;
-    if (cancel != nullptr && cancel->load()) return error(StatusCode::kCancelled, "waiting for matched peers");
+    if (cancel != nullptr && cancel->load())
+      return error(StatusCode::kCancelled, "waiting for matched peers");
     const dds_time_t now = dds_time();
     if (now >= deadline) {
       (void)dds_waitset_detach(waitset.handle(), endpoint);
       return error(StatusCode::kTimeout, "only " + std::to_string(*current) + " of " + std::to_string(count) +
-                                             " peers matched after " + std::to_string(timeout.count()) + " ms");
+                                             " peers matched after " + std::to_string(timeout.count()) +
+                                             " ms");
     }
     // Wake at least every 100 ms to observe `cancel`.
     dds_waitset_wait_until(waitset.handle(), nullptr, 0, std::min(deadline, now + DDS_MSECS(100)));
@@ -66,8 +68,8 @@ Status WaitSet::attach_reader(dds_entity_t reader, dds_attach_t id) {
 
 Expected<std::vector<dds_attach_t>> WaitSet::wait(std::chrono::milliseconds timeout) {
   std::vector<dds_attach_t> triggered(conditions_.size() + 1);
-  const dds_return_t n = dds_waitset_wait(waitset_.handle(), triggered.data(), triggered.size(),
-                                          DDS_MSECS(timeout.count()));
+  const dds_return_t n =
+      dds_waitset_wait(waitset_.handle(), triggered.data(), triggered.size(), DDS_MSECS(timeout.count()));
   if (n < 0) return dds_error(n, "waitset wait");
   triggered.resize(static_cast<std::size_t>(n));
   for (auto id : triggered) {
@@ -79,6 +81,8 @@ Expected<std::vector<dds_attach_t>> WaitSet::wait(std::chrono::milliseconds time
   return triggered;
 }
 
-void WaitSet::wake() { (void)dds_set_guardcondition(guard_.handle(), true); }
+void WaitSet::wake() {
+  (void)dds_set_guardcondition(guard_.handle(), true);
+}
 
 }  // namespace usvt::dds

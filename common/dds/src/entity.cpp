@@ -8,10 +8,14 @@ Status dds_error(dds_return_t rc, const std::string& what) {
 
 const char* to_string(QosProfile profile) {
   switch (profile) {
-    case QosProfile::kSensor: return "sensor";
-    case QosProfile::kLockstep: return "lockstep";
-    case QosProfile::kLatched: return "latched";
-    case QosProfile::kReliable: return "reliable";
+    case QosProfile::kSensor:
+      return "sensor";
+    case QosProfile::kLockstep:
+      return "lockstep";
+    case QosProfile::kLatched:
+      return "latched";
+    case QosProfile::kReliable:
+      return "reliable";
   }
   return "unknown";
 }
@@ -34,8 +38,8 @@ QosPtr make_qos(QosProfile profile, int depth) {
       dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, depth);
       break;
     case QosProfile::kLockstep:
-      // Writer: a write blocks for up to 1 s when readers are full (Writer::write retries); readers: a bounded
-      // queue, so a slow reader stops acknowledging and the writer waits instead of dropping.
+      // Writer: a write blocks for up to 1 s when readers are full (Writer::write retries); readers: a
+      // bounded queue, so a slow reader stops acknowledging and the writer waits instead of dropping.
       dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
       dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);

@@ -19,17 +19,22 @@ void copy_string(char (&dst)[N], const std::string& src) {
 
 usvt_msg_StageState to_message(runtime::StageState s) {
   switch (s) {
-    case runtime::StageState::kStarting: return usvt_msg_STAGE_STARTING;
-    case runtime::StageState::kRunning: return usvt_msg_STAGE_RUNNING;
-    case runtime::StageState::kDegraded: return usvt_msg_STAGE_DEGRADED;
-    case runtime::StageState::kStopping: return usvt_msg_STAGE_STOPPING;
+    case runtime::StageState::kStarting:
+      return usvt_msg_STAGE_STARTING;
+    case runtime::StageState::kRunning:
+      return usvt_msg_STAGE_RUNNING;
+    case runtime::StageState::kDegraded:
+      return usvt_msg_STAGE_DEGRADED;
+    case runtime::StageState::kStopping:
+      return usvt_msg_STAGE_STOPPING;
   }
   return usvt_msg_STAGE_STARTING;
 }
 
 }  // namespace
 
-void to_message(const runtime::HealthSnapshot& snapshot, usvt_msg_StageHealth& out, HealthSampleStorage& storage) {
+void to_message(const runtime::HealthSnapshot& snapshot, usvt_msg_StageHealth& out,
+                HealthSampleStorage& storage) {
   std::memset(&out, 0, sizeof(out));
   copy_string(out.stage, snapshot.stage);
   char host[65] = {};
@@ -67,8 +72,8 @@ void to_message(const runtime::HealthSnapshot& snapshot, usvt_msg_StageHealth& o
 }
 
 Expected<std::unique_ptr<HealthPublisher>> HealthPublisher::create(const Participant& participant,
-                                                                  runtime::Health& health,
-                                                                  std::chrono::milliseconds period) {
+                                                                   runtime::Health& health,
+                                                                   std::chrono::milliseconds period) {
   auto topic = Topic<usvt_msg_StageHealth>::create(participant, topics::kHealth);
   if (!topic) return topic.status();
   auto writer = Writer<usvt_msg_StageHealth>::create(participant, *topic, QosProfile::kReliable, 1);

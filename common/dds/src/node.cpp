@@ -10,11 +10,14 @@ namespace usvt::dds {
 void add_node_options(CLI::App& app, NodeOptions& options, bool config_required) {
   auto* config = app.add_option("--config", options.config, "the stage's YAML configuration");
   if (config_required) config->required();
-  app.add_option("--dds-config", options.dds_config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  app.add_option("--dds-config", options.dds_config,
+                 "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
   app.add_option("--domain", options.domain, "DDS domain id (default: the configuration's)");
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")->capture_default_str();
-  app.add_flag("--lockstep", options.lockstep, "replay paced by back-pressure: lockstep QoS on every data topic");
-  app.add_option("--health-period-ms", options.health_period_ms, "health sample period")->capture_default_str();
+  app.add_flag("--lockstep", options.lockstep,
+               "replay paced by back-pressure: lockstep QoS on every data topic");
+  app.add_option("--health-period-ms", options.health_period_ms, "health sample period")
+      ->capture_default_str();
 }
 
 Node::Node(const std::string& stage, const NodeOptions& options) : service_(stage), options_(options) {

@@ -14,7 +14,8 @@ Expected<Participant> Participant::create(const ParticipantOptions& options) {
     if (domain == DDS_DOMAIN_DEFAULT) domain = 0;
     const std::string config = config_uri_for(options.config);
     const dds_entity_t d = dds_create_domain(domain, config.c_str());
-    if (d < 0) return dds_error(d, "create domain " + std::to_string(domain) + " with config '" + config + "'");
+    if (d < 0)
+      return dds_error(d, "create domain " + std::to_string(domain) + " with config '" + config + "'");
     p.domain_ = Entity(d);
   }
   const dds_entity_t h = dds_create_participant(domain, nullptr, nullptr);

@@ -6,12 +6,14 @@
 namespace usvt::runtime {
 
 std::int64_t wall_time_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
 std::int64_t monotonic_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -82,7 +84,8 @@ HealthSnapshot Health::snapshot() const {
     s.state = state_;
     s.status = status_;
     s.counters.assign(counters_.begin(), counters_.end());
-    for (const auto& [name, track] : topics_) s.topics.emplace_back(name, track.counters);
+    for (const auto& [name, track] : topics_)
+      s.topics.emplace_back(name, track.counters);
     sorted = latencies_;
     s.latency_max_ms = static_cast<double>(latency_max_) * 1e-6;
   }

@@ -11,7 +11,8 @@
 namespace usvt::runtime {
 
 Notifier::Notifier() {
-  if (const char* path = std::getenv("NOTIFY_SOCKET"); path != nullptr && path[0] != '\0') socket_path_ = path;
+  if (const char* path = std::getenv("NOTIFY_SOCKET"); path != nullptr && path[0] != '\0')
+    socket_path_ = path;
   const char* usec = std::getenv("WATCHDOG_USEC");
   const char* pid = std::getenv("WATCHDOG_PID");
   const bool for_us = pid == nullptr || std::strtol(pid, nullptr, 10) == static_cast<long>(::getpid());
@@ -42,7 +43,8 @@ Status Notifier::send(const std::string& state) const {
   const int saved = errno;
   ::close(fd);
   if (sent < 0) {
-    return error(StatusCode::kIoError, "notify '" + state + "' to " + socket_path_ + ": " + std::strerror(saved));
+    return error(StatusCode::kIoError,
+                 "notify '" + state + "' to " + socket_path_ + ": " + std::strerror(saved));
   }
   return Status::ok();
 }

@@ -79,7 +79,9 @@ void CallbackRegistration::reset() {
   service_ = nullptr;
 }
 
-CallbackRegistration Service::on_stop(std::function<void()> callback) { return add(Kind::kStop, std::move(callback)); }
+CallbackRegistration Service::on_stop(std::function<void()> callback) {
+  return add(Kind::kStop, std::move(callback));
+}
 
 CallbackRegistration Service::on_reload(std::function<void()> callback) {
   return add(Kind::kReload, std::move(callback));
@@ -89,7 +91,9 @@ CallbackRegistration Service::on_user_signal(std::function<void()> callback) {
   return add(Kind::kUser, std::move(callback));
 }
 
-void Service::heartbeat() { last_heartbeat_ns_.store(monotonic_ns(), std::memory_order_relaxed); }
+void Service::heartbeat() {
+  last_heartbeat_ns_.store(monotonic_ns(), std::memory_order_relaxed);
+}
 
 void Service::ready(const std::string& status_text) {
   health_.set_state(StageState::kRunning);
@@ -107,12 +111,15 @@ void Service::status(const std::string& text) {
 void Service::run() {
   const sigset_t set = handled_signals();
   const auto watchdog = notifier_.watchdog_interval();
-  // Ping at half the interval systemd asked for; wake at least every 100 ms to notice shutdown of this object.
+  // Ping at half the interval systemd asked for; wake at least every 100 ms to notice shutdown of this
+  // object.
   const std::int64_t ping_every_ns = watchdog ? watchdog->count() * 1000 / 2 : 0;
-  const std::int64_t wake_ns = ping_every_ns > 0 ? std::min<std::int64_t>(ping_every_ns / 2, 100'000'000) : 100'000'000;
+  const std::int64_t wake_ns =
+      ping_every_ns > 0 ? std::min<std::int64_t>(ping_every_ns / 2, 100'000'000) : 100'000'000;
   std::int64_t last_ping_ns = 0;
   while (!exit_thread_.load(std::memory_order_acquire)) {
-    timespec timeout{static_cast<time_t>(wake_ns / 1'000'000'000), static_cast<long>(wake_ns % 1'000'000'000)};
+    timespec timeout{static_cast<time_t>(wake_ns / 1'000'000'000),
+                     static_cast<long>(wake_ns % 1'000'000'000)};
     const int sig = sigtimedwait(&set, nullptr, &timeout);
     if (sig == SIGINT || sig == SIGTERM) {
       if (stop_requested()) {

@@ -20,7 +20,8 @@ int run_dds_node(int argc, char** argv) {
   app.add_option("--downstream-readers", downstream_readers, "lockstep: readers of the output to wait for")
       ->capture_default_str();
   std::string dataset_root, backend_override;
-  app.add_option("--dataset", dataset_root, "file backend: read each sequence's det/det.txt from this dataset");
+  app.add_option("--dataset", dataset_root,
+                 "file backend: read each sequence's det/det.txt from this dataset");
   app.add_option("--backend", backend_override, "override detect.backend: classic, onnx or file");
   CLI11_PARSE(app, argc, argv);
   dds::Node node("detect", options);
@@ -37,9 +38,12 @@ int run_dds_node(int argc, char** argv) {
     return 2;
   }
   logger.info("effective configuration:\n{}", reader_config->effective_yaml());
-  if (backend_override == "classic") config->backend = Backend::kClassic;
-  else if (backend_override == "onnx") config->backend = Backend::kOnnx;
-  else if (backend_override == "file") config->backend = Backend::kFile;
+  if (backend_override == "classic")
+    config->backend = Backend::kClassic;
+  else if (backend_override == "onnx")
+    config->backend = Backend::kOnnx;
+  else if (backend_override == "file")
+    config->backend = Backend::kFile;
   else if (!backend_override.empty()) {
     logger.error("--backend: unknown backend '{}' (classic, onnx, file)", backend_override);
     return 2;
@@ -72,7 +76,8 @@ int run_dds_node(int argc, char** argv) {
   auto in_topic = dds::Topic<usvt_msg_CameraImage>::create(p, dds::topics::kCameraImage);
   auto out_topic = dds::Topic<usvt_msg_Detections2D>::create(p, dds::topics::kDetections);
   if (!in_topic || !out_topic) return 3;
-  auto reader = dds::Reader<usvt_msg_CameraImage>::create(p, *in_topic, node.data_qos(dds::QosProfile::kSensor), 4);
+  auto reader =
+      dds::Reader<usvt_msg_CameraImage>::create(p, *in_topic, node.data_qos(dds::QosProfile::kSensor), 4);
   auto writer =
       dds::Writer<usvt_msg_Detections2D>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
   auto waitset = dds::WaitSet::create(p);
@@ -110,7 +115,8 @@ int run_dds_node(int argc, char** argv) {
         auto paths = dataset->sequence(frame.sequence);
         DetectorConfig sequence_config = *config;
         if (paths) sequence_config.file.det_path = paths->det;
-        auto made = paths ? make_detector(sequence_config) : Expected<std::unique_ptr<Detector>>(paths.status());
+        auto made =
+            paths ? make_detector(sequence_config) : Expected<std::unique_ptr<Detector>>(paths.status());
         if (!made) {
           logger.error("{}", made.status().to_string());
           detector.reset();

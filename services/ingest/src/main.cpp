@@ -31,7 +31,7 @@ struct Writers {
 
 template <typename T>
 usvt::Expected<std::pair<Topic<T>, Writer<T>>> make(const usvt::dds::Participant& p, const char* name,
-                                                     usvt::dds::QosProfile qos) {
+                                                    usvt::dds::QosProfile qos) {
   auto topic = Topic<T>::create(p, name);
   if (!topic) return topic.status();
   auto writer = Writer<T>::create(p, *topic, qos, 16);
@@ -46,7 +46,8 @@ usvt::Expected<Writers> make_writers(const usvt::dds::Node& node) {
   auto radar = make<usvt_msg_RadarScan>(p, usvt::dds::topics::kRadarScan, sensor);
   auto gps = make<usvt_msg_GpsFix>(p, usvt::dds::topics::kGpsFix, sensor);
   auto imu = make<usvt_msg_ImuSample>(p, usvt::dds::topics::kImuSample, sensor);
-  auto info = make<usvt_msg_SequenceInfo>(p, usvt::dds::topics::kSequenceInfo, usvt::dds::QosProfile::kLatched);
+  auto info =
+      make<usvt_msg_SequenceInfo>(p, usvt::dds::topics::kSequenceInfo, usvt::dds::QosProfile::kLatched);
   auto eos = make<usvt_msg_EndOfSequence>(p, usvt::dds::topics::kEndOfSequence,
                                           node.data_qos(usvt::dds::QosProfile::kReliable));
   if (!camera) return camera.status();
@@ -55,10 +56,10 @@ usvt::Expected<Writers> make_writers(const usvt::dds::Node& node) {
   if (!imu) return imu.status();
   if (!info) return info.status();
   if (!eos) return eos.status();
-  return Writers{std::move(camera->first), std::move(radar->first), std::move(gps->first), std::move(imu->first),
-                 std::move(info->first),   std::move(eos->first),   std::move(camera->second),
-                 std::move(radar->second), std::move(gps->second),  std::move(imu->second),
-                 std::move(info->second),  std::move(eos->second)};
+  return Writers{std::move(camera->first),  std::move(radar->first),  std::move(gps->first),
+                 std::move(imu->first),     std::move(info->first),   std::move(eos->first),
+                 std::move(camera->second), std::move(radar->second), std::move(gps->second),
+                 std::move(imu->second),    std::move(info->second),  std::move(eos->second)};
 }
 
 }  // namespace
@@ -95,7 +96,8 @@ int main(int argc, char** argv) {
   }
   auto& replay_config = config->replay;
   if (config->mode != usvt::ingest::IngestMode::kReplay) {
-    logger.error("{}: ingest.mode live is not wired into the DDS process yet; use mode: replay", options.config);
+    logger.error("{}: ingest.mode live is not wired into the DDS process yet; use mode: replay",
+                 options.config);
     return 2;
   }
   if (!dataset.empty()) replay_config.dataset_root = dataset;
@@ -172,8 +174,8 @@ int main(int argc, char** argv) {
     return service.stop_requested() ? 0 : 4;
   }
   service.ready("replaying " + plan.info.name + (lockstep ? " (lockstep)" : ""));
-  logger.info("replaying {}: {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples ({})", plan.info.name,
-              plan.camera_frames, plan.radar_files, plan.gps_fixes, plan.imu_samples,
+  logger.info("replaying {}: {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples ({})",
+              plan.info.name, plan.camera_frames, plan.radar_files, plan.gps_fixes, plan.imu_samples,
               lockstep ? "lockstep" : "real time x" + std::to_string(replay_config.clock.rate));
 
   usvt::ingest::Pacer pacer(clock);
@@ -222,7 +224,8 @@ int main(int argc, char** argv) {
       node.health().add_error();
     }
     const std::int64_t now = usvt::runtime::monotonic_ns();
-    if (replay_config.progress_interval_s > 0 && now - last_progress_ns > replay_config.progress_interval_s * 1e9) {
+    if (replay_config.progress_interval_s > 0 &&
+        now - last_progress_ns > replay_config.progress_interval_s * 1e9) {
       last_progress_ns = now;
       const auto progress = meter.update(seq_camera, stamp - plan.window_start_ns, clock.paused(), now);
       if (!quiet) std::fprintf(stderr, "\r%s", usvt::ingest::format_progress(progress).c_str());
@@ -241,9 +244,10 @@ int main(int argc, char** argv) {
                          writers->imu.handle(), writers->eos.handle()}) {
     (void)dds_wait_for_acks(w, DDS_SECS(10));
   }
-  logger.info("published {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples; skipped: {} missing, {} "
-              "corrupt images, {} bad rows",
-              seq_camera, seq_radar, seq_gps, seq_imu, counters.missing_files, counters.corrupt_images,
-              counters.bad_rows);
+  logger.info(
+      "published {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples; skipped: {} missing, {} "
+      "corrupt images, {} bad rows",
+      seq_camera, seq_radar, seq_gps, seq_imu, counters.missing_files, counters.corrupt_images,
+      counters.bad_rows);
   return rc;
 }

@@ -103,7 +103,8 @@ int run_dds_node(int argc, char** argv) {
       logger.error("{}: no calibration: set sync.calibration.file or pass --dataset", options.config);
       return 2;
     }
-    calib_file.emplace(calib_settings.file, CalibrationFile::Options{calib_settings.width, calib_settings.height});
+    calib_file.emplace(calib_settings.file,
+                       CalibrationFile::Options{calib_settings.width, calib_settings.height});
     auto calib = calib_file->load();
     if (!calib) {
       logger.error("{}", calib.status().to_string());
@@ -131,7 +132,8 @@ int run_dds_node(int argc, char** argv) {
     logger.error("creating DDS endpoints failed");
     return 3;
   }
-  auto writer = dds::Writer<usvt_msg_SyncedFrame>::create(p, *out_topic, node.data_qos(QosProfile::kReliable));
+  auto writer =
+      dds::Writer<usvt_msg_SyncedFrame>::create(p, *out_topic, node.data_qos(QosProfile::kReliable));
   auto calib_writer = dds::Writer<usvt_msg_Calibration>::create(p, *calib_topic, QosProfile::kLatched);
   auto waitset = dds::WaitSet::create(p);
   if (!writer || !calib_writer || !waitset) {
@@ -164,7 +166,8 @@ int run_dds_node(int argc, char** argv) {
   bool have_end = false;
   bool ended[kNumStreams] = {false, false, false, false};
   std::string sequence;
-  std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> camera_samples;  // frame -> (seq, source stamp)
+  std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
+      camera_samples;  // frame -> (seq, source stamp)
   auto& health = node.health();
   // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
   if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
@@ -207,7 +210,8 @@ int run_dds_node(int argc, char** argv) {
           continue;
         }
         auto seqinfo = dataset::read_seqinfo(paths->seqinfo);
-        auto calib = seqinfo ? dataset::load_calibration(*paths, *seqinfo) : Expected<Calibration>(seqinfo.status());
+        auto calib =
+            seqinfo ? dataset::load_calibration(*paths, *seqinfo) : Expected<Calibration>(seqinfo.status());
         if (!calib) {
           logger.error("{}", calib.status().to_string());
           health.add_error();

@@ -1,10 +1,10 @@
 // usvt-track as a DDS process.
 //
-// Join: detections and clusters of the same camera frame are tracked together, frames in increasing order. Each
-// input stream arrives in frame order, so when the oldest waiting frames of the two streams differ, the older one
-// will never get its partner: it is tracked alone (detections without radar) or dropped (clusters without
-// detections), and counted. In live mode a frame whose partner is later than --join-timeout-ms is tracked
-// camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
+// Join: detections and clusters of the same camera frame are tracked together, frames in increasing order.
+// Each input stream arrives in frame order, so when the oldest waiting frames of the two streams differ, the
+// older one will never get its partner: it is tracked alone (detections without radar) or dropped (clusters
+// without detections), and counted. In live mode a frame whose partner is later than --join-timeout-ms is
+// tracked camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
 #include "dds_node.hpp"
 
 #include <CLI/CLI.hpp>
@@ -30,7 +30,8 @@ struct Input {
 };
 
 template <typename T>
-Expected<Input<T>> make_input(const dds::Participant& p, const char* name, dds::QosProfile qos, int depth = 16) {
+Expected<Input<T>> make_input(const dds::Participant& p, const char* name, dds::QosProfile qos,
+                              int depth = 16) {
   auto topic = dds::Topic<T>::create(p, name);
   if (!topic) return topic.status();
   auto reader = dds::Reader<T>::create(p, *topic, qos, depth);
@@ -76,7 +77,8 @@ int run_dds_node(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--snapshot-every", snapshot_every, "publish the restart snapshot every N frames (0: never)")
       ->capture_default_str();
-  app.add_option("--state-file", state_file, "also keep the snapshot in this file and resume from it at start");
+  app.add_option("--state-file", state_file,
+                 "also keep the snapshot in this file and resume from it at start");
   app.add_flag("--exit-after-sequence", exit_after_sequence, "exit once a replayed sequence is complete");
   CLI11_PARSE(app, argc, argv);
   dds::Node node("track", options);
@@ -100,8 +102,10 @@ int run_dds_node(int argc, char** argv) {
     }
     config.kind = *kind;
   }
-  if (rcm == "on") config.rcm.enabled = true;
-  else if (rcm == "off") config.rcm.enabled = false;
+  if (rcm == "on")
+    config.rcm.enabled = true;
+  else if (rcm == "off")
+    config.rcm.enabled = false;
   logger.info("effective configuration:\n{}", reader_config->effective_yaml());
   auto tracker = make_tracker(config);
   if (!tracker) {
@@ -130,7 +134,8 @@ int run_dds_node(int argc, char** argv) {
   auto state_topic = dds::Topic<usvt_msg_TrackerSnapshot>::create(p, dds::topics::kTrackerSnapshot);
   if (!detections || !clusters || !eos || !tracks_topic || !state_topic) return 3;
   auto writer = dds::Writer<usvt_msg_TrackList>::create(p, *tracks_topic, data_qos);
-  auto state_writer = dds::Writer<usvt_msg_TrackerSnapshot>::create(p, *state_topic, dds::QosProfile::kLatched);
+  auto state_writer =
+      dds::Writer<usvt_msg_TrackerSnapshot>::create(p, *state_topic, dds::QosProfile::kLatched);
   auto waitset = dds::WaitSet::create(p);
   if (!writer || !state_writer || !waitset) return 3;
   dds_attach_t id = 0;
@@ -193,8 +198,9 @@ int run_dds_node(int argc, char** argv) {
       rows.push_back(row);
     }
     dds::TrackListMessage message;
-    dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name, config.rcm.enabled,
-                    radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns}, message);
+    dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name,
+                    config.rcm.enabled, radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns},
+                    message);
     if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
       if (s.code() == StatusCode::kCancelled) return false;
       logger.error("{}", s.to_string());
@@ -203,7 +209,8 @@ int run_dds_node(int argc, char** argv) {
     health.add_processed();
     health.record_latency_ns(runtime::wall_time_ns() - frame.source_stamp_ns);
     ++frames_done;
-    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0) save_snapshot(input.frame);
+    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0)
+      save_snapshot(input.frame);
     return true;
   };
 
@@ -225,7 +232,8 @@ int run_dds_node(int argc, char** argv) {
       health.record_received(dds::topics::kClusters, s->header.seq);
       if (!no_radar) pending_clusters[s->header.frame] = dds::from_message(s.get());
     }
-    for (auto& s : take_all(*eos, health)) end = s.get();
+    for (auto& s : take_all(*eos, health))
+      end = s.get();
 
     bool stopped = false;
     while (!pending_dets.empty() && !stopped) {

@@ -97,10 +97,14 @@ int main(int argc, char** argv) {
   bool is_pong = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--config" && i + 1 < argc) config = argv[++i];
-    else if (a == "--domain" && i + 1 < argc) domain = static_cast<dds_domainid_t>(std::atoi(argv[++i]));
-    else if (a == "--rounds" && i + 1 < argc) rounds = std::atoi(argv[++i]);
-    else if (a == "--pong") is_pong = true;
+    if (a == "--config" && i + 1 < argc)
+      config = argv[++i];
+    else if (a == "--domain" && i + 1 < argc)
+      domain = static_cast<dds_domainid_t>(std::atoi(argv[++i]));
+    else if (a == "--rounds" && i + 1 < argc)
+      rounds = std::atoi(argv[++i]);
+    else if (a == "--pong")
+      is_pong = true;
     else {
       std::fprintf(stderr, "usage: %s [--config FILE] [--domain N] [--rounds N]\n", argv[0]);
       return 2;
@@ -113,19 +117,21 @@ int main(int argc, char** argv) {
     if (!p) return 1;
     int rc = pong<usvt_msg_EndOfSequence>(*p, "small", rounds + std::max(10, rounds / 20));
     if (rc == 0) rc = pong<usvt_msg_RadarScan>(*p, "radar5000", scan_rounds + std::max(10, scan_rounds / 20));
-    if (rc == 0) rc = pong<usvt_msg_CameraImage>(*p, "image400k", image_rounds + std::max(10, image_rounds / 20));
+    if (rc == 0)
+      rc = pong<usvt_msg_CameraImage>(*p, "image400k", image_rounds + std::max(10, image_rounds / 20));
     return rc;
   }
   const pid_t child = ::fork();
   if (child == 0) {
-    std::vector<std::string> args = {argv[0], "--pong", "--domain", std::to_string(domain), "--rounds",
-                                     std::to_string(rounds)};
+    std::vector<std::string> args = {
+        argv[0], "--pong", "--domain", std::to_string(domain), "--rounds", std::to_string(rounds)};
     if (!config.empty()) {
       args.push_back("--config");
       args.push_back(config);
     }
     std::vector<char*> cargs;
-    for (auto& s : args) cargs.push_back(s.data());
+    for (auto& s : args)
+      cargs.push_back(s.data());
     cargs.push_back(nullptr);
     ::execv("/proc/self/exe", cargs.data());
     ::_exit(127);
@@ -142,7 +148,8 @@ int main(int argc, char** argv) {
   usvt::RadarScan scan;
   scan.sequence = "bench";
   scan.points.resize(5000);
-  for (std::size_t i = 0; i < scan.points.size(); ++i) scan.points[i].range_m = static_cast<float>(i);
+  for (std::size_t i = 0; i < scan.points.size(); ++i)
+    scan.points[i].range_m = static_cast<float>(i);
   usvt::dds::RadarScanMessage scan_msg;
   usvt::dds::to_message(scan, {1, 0}, scan_msg);
   ok = ok && ping(*p, "radar5000", scan_msg.msg, scan_rounds, 5000 * sizeof(usvt_msg_RadarPoint));

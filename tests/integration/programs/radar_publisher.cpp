@@ -1,5 +1,5 @@
-// Test peer: publishes one seeded radar scan (lockstep QoS) once a reader is matched, then waits for the reader to
-// acknowledge it. Usage: usvt_test_radar_publisher DOMAIN CONFIG SEED POINTS
+// Test peer: publishes one seeded radar scan (lockstep QoS) once a reader is matched, then waits for the
+// reader to acknowledge it. Usage: usvt_test_radar_publisher DOMAIN CONFIG SEED POINTS
 #include <cstdlib>
 #include <string>
 

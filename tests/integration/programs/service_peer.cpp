@@ -6,6 +6,7 @@ int main() {
   usvt::runtime::Service service("test-peer");
   usvt::log::init("test-peer");
   service.ready("waiting for a stop signal");
-  while (!service.wait_for_stop(std::chrono::milliseconds(100))) service.heartbeat();
+  while (!service.wait_for_stop(std::chrono::milliseconds(100)))
+    service.heartbeat();
   return 0;
 }

@@ -41,7 +41,8 @@ TEST_CASE("config wrong type names key, line and value", "[config]") {
   (void)reader->required<unsigned>("min_points");
   const auto status = reader->finish();
   REQUIRE_FALSE(status.is_ok());
-  CHECK(status.message().find("cluster.yaml:1: key 'eps_m' must be a number, got 'abc'") != std::string::npos);
+  CHECK(status.message().find("cluster.yaml:1: key 'eps_m' must be a number, got 'abc'") !=
+        std::string::npos);
   CHECK(status.message().find("key 'min_points' must be a unsigned integer") != std::string::npos);
 }
 

@@ -57,13 +57,16 @@ TEST_CASE("lockstep writer blocks instead of dropping when the reader is full", 
       REQUIRE_FALSE(woke->empty());
       std::vector<Owned<usvt_msg_EndOfSequence>> samples;
       REQUIRE(reader->take(samples, 2));
-      for (auto& s : samples) received.push_back(s->last_frame);
+      for (auto& s : samples)
+        received.push_back(s->last_frame);
     }
   });
-  for (std::uint32_t i = kQueue + 1; i <= kSamples; ++i) REQUIRE(writer->write(marker(i)).is_ok());
+  for (std::uint32_t i = kQueue + 1; i <= kSamples; ++i)
+    REQUIRE(writer->write(marker(i)).is_ok());
   consumer.join();
   REQUIRE(received.size() == kSamples);
-  for (std::uint32_t i = 0; i < kSamples; ++i) CHECK(received[i] == i + 1);
+  for (std::uint32_t i = 0; i < kSamples; ++i)
+    CHECK(received[i] == i + 1);
 }
 
 TEST_CASE("latched sample reaches a reader that joins later", "[dds][qos]") {
@@ -128,7 +131,8 @@ TEST_CASE("DDS errors carry the return code text", "[dds]") {
 }
 
 TEST_CASE("invalid configuration is a clear error", "[dds]") {
-  auto p = Participant::create({3, "<CycloneDDS><Domain><General><NoSuchElement/></General></Domain></CycloneDDS>"});
+  auto p = Participant::create(
+      {3, "<CycloneDDS><Domain><General><NoSuchElement/></General></Domain></CycloneDDS>"});
   REQUIRE_FALSE(p);
   CHECK(p.status().code() == usvt::StatusCode::kDdsError);
   CHECK(p.status().message().find("create domain 3") != std::string::npos);

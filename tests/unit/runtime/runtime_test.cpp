@@ -14,7 +14,8 @@ using usvt::runtime::Notifier;
 
 TEST_CASE("health counts seq gaps as lost and restarts as a reset", "[runtime][health]") {
   Health health("test");
-  for (std::uint64_t seq : {1, 2, 3, 7, 8, 1, 2}) health.record_received("usvt/radar/scan", seq);
+  for (std::uint64_t seq : {1, 2, 3, 7, 8, 1, 2})
+    health.record_received("usvt/radar/scan", seq);
   const auto snap = health.snapshot();
   REQUIRE(snap.topics.size() == 1);
   CHECK(snap.topics[0].second.received == 7);
@@ -23,7 +24,8 @@ TEST_CASE("health counts seq gaps as lost and restarts as a reset", "[runtime][h
 
 TEST_CASE("health latency percentiles come from recorded samples", "[runtime][health]") {
   Health health("test");
-  for (int i = 1; i <= 100; ++i) health.record_latency_ns(i * 1'000'000LL);
+  for (int i = 1; i <= 100; ++i)
+    health.record_latency_ns(i * 1'000'000LL);
   const auto snap = health.snapshot();
   CHECK(snap.latency_p50_ms == Approx(51.0).margin(1.0));
   CHECK(snap.latency_p99_ms == Approx(99.0).margin(1.0));

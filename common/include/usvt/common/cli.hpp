@@ -6,8 +6,8 @@
 
 namespace usvt::cli {
 
-// True if any of `names` ("--det", ...) is among the arguments, alone or as "--det=...". The stage executables use
-// it to choose between their offline mode (over files) and their DDS process mode.
+// True if any of `names` ("--det", ...) is among the arguments, alone or as "--det=...". The stage
+// executables use it to choose between their offline mode (over files) and their DDS process mode.
 inline bool has_option(int argc, char** argv, std::initializer_list<const char*> names) {
   for (int i = 1; i < argc; ++i) {
     for (const char* name : names) {

@@ -1,6 +1,7 @@
 #pragma once
-// Typed YAML configuration. A ConfigReader hands out values by key and records every problem (missing required
-// key, unknown key, wrong type) with the key's full path and line; finish() turns them into one Status.
+// Typed YAML configuration. A ConfigReader hands out values by key and records every problem (missing
+// required key, unknown key, wrong type) with the key's full path and line; finish() turns them into one
+// Status.
 //
 //   auto reader = ConfigReader::from_file("deploy/config/track.yaml");
 //   if (!reader) return reader.status();
@@ -22,14 +23,15 @@ class ConfigReader {
  public:
   static Expected<ConfigReader> from_file(const std::string& path);
   // `source` names the text in messages (e.g. "<command line>").
-  static Expected<ConfigReader> from_string(const std::string& yaml_text, const std::string& source = "<string>");
+  static Expected<ConfigReader> from_string(const std::string& yaml_text,
+                                            const std::string& source = "<string>");
 
   ConfigReader(ConfigReader&&) noexcept;
   ConfigReader& operator=(ConfigReader&&) noexcept;
   ~ConfigReader();
 
-  // Keys are dotted paths ("cluster.dbscan.eps_m"). On a problem the error is recorded and T{} / the default is
-  // returned, so loading continues and every problem is reported at once by finish().
+  // Keys are dotted paths ("cluster.dbscan.eps_m"). On a problem the error is recorded and T{} / the default
+  // is returned, so loading continues and every problem is reported at once by finish().
   template <typename T>
   T required(const std::string& key);
   template <typename T>

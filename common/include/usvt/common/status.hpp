@@ -1,5 +1,6 @@
 #pragma once
-// Status and Expected: the error-return types of usvt. Every fallible call returns one and the caller must look.
+// Status and Expected: the error-return types of usvt. Every fallible call returns one and the caller must
+// look.
 
 #include <optional>
 #include <string>
@@ -17,7 +18,7 @@ enum class StatusCode {
   kDdsError,         // a Cyclone DDS call failed; message carries dds_strretcode()
   kTimeout,
   kUnsupported,
-  kCancelled,        // shutdown requested
+  kCancelled,  // shutdown requested
   kInternal,
 };
 
@@ -41,13 +42,15 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
-inline Status error(StatusCode code, std::string message) { return {code, std::move(message)}; }
+inline Status error(StatusCode code, std::string message) {
+  return {code, std::move(message)};
+}
 
 // A value or the Status that explains why there is none.
 template <typename T>
 class [[nodiscard]] Expected {
  public:
-  Expected(T value) : storage_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Expected(T value) : storage_(std::move(value)) {}         // NOLINT(google-explicit-constructor)
   Expected(Status status) : storage_(std::move(status)) {}  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] bool has_value() const { return std::holds_alternative<T>(storage_); }
@@ -71,8 +74,8 @@ class [[nodiscard]] Expected {
 }  // namespace usvt
 
 // Returns from the enclosing function if the Status expression is not ok.
-#define USVT_RETURN_IF_ERROR(expr)                  \
-  do {                                              \
-    ::usvt::Status usvt_status_tmp_ = (expr);       \
+#define USVT_RETURN_IF_ERROR(expr)                          \
+  do {                                                      \
+    ::usvt::Status usvt_status_tmp_ = (expr);               \
     if (!usvt_status_tmp_.is_ok()) return usvt_status_tmp_; \
   } while (false)

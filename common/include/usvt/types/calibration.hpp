@@ -8,7 +8,7 @@ namespace usvt {
 
 // Camera intrinsics, distortion and the radar-to-camera extrinsic.
 struct Calibration {
-  std::string source;                        // file it came from
+  std::string source;  // file it came from
   std::uint32_t image_width_px = 0;
   std::uint32_t image_height_px = 0;
   std::array<double, 9> camera_matrix{};     // K, row-major [px]

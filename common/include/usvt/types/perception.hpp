@@ -13,7 +13,7 @@ namespace usvt {
 
 struct Detection {
   BoxTlwh box;
-  int class_id = 0;   // ObjectClass value
+  int class_id = 0;  // ObjectClass value
   double score = 0.0;
 };
 
@@ -45,20 +45,21 @@ enum SyncFlag : std::uint32_t {
   kSyncPoseExtrapolated = 2,
   kSyncNoPose = 4,
   kSyncLateRadar = 8,
-  kSyncNoCalibration = 16,         // no calibration yet: points not projected
-  kSyncCompVelocityComputed = 32,  // some points' comp_velocity was computed by sync from doppler and ego motion
-  kSyncForcedRelease = 64,         // released before its decision was final (buffer cap, clock jump, flush)
+  kSyncNoCalibration = 16,  // no calibration yet: points not projected
+  kSyncCompVelocityComputed =
+      32,                   // some points' comp_velocity was computed by sync from doppler and ego motion
+  kSyncForcedRelease = 64,  // released before its decision was final (buffer cap, clock jump, flush)
 };
 
 // One camera frame with its paired radar scan (points projected) and ego pose.
 struct SyncedFrame {
   std::string sequence;
   std::uint32_t frame = 0;
-  std::int64_t stamp_ns = 0;          // camera stamp
-  std::int64_t radar_stamp_ns = 0;    // paired scan on the camera clock, 0 if radar-less
+  std::int64_t stamp_ns = 0;        // camera stamp
+  std::int64_t radar_stamp_ns = 0;  // paired scan on the camera clock, 0 if radar-less
   std::uint32_t radar_frame = 0;
-  std::int64_t time_offset_ns = 0;    // camera stamp - radar stamp
-  std::uint32_t flags = 0;            // SyncFlag bits
+  std::int64_t time_offset_ns = 0;  // camera stamp - radar stamp
+  std::uint32_t flags = 0;          // SyncFlag bits
   EgoPose ego;
   std::vector<RadarPoint> points;
   std::uint64_t camera_seq = 0;            // seq of the camera sample this frame refers to
@@ -66,10 +67,10 @@ struct SyncedFrame {
 };
 
 enum ClusterFlag : std::uint32_t {
-  kClusterVelocityValid = 1,          // 2D velocity fit well conditioned (velocity_x/y, cov, direction set)
-  kClusterImageBoxValid = 2,          // at least one point projects into the image
-  kClusterVelocityIllConditioned = 4, // fit attempted but too few points / too little azimuth spread
-  kClusterDopplerOnly = 8,            // no ego-compensated velocity: radial/2D velocity are relative to ego
+  kClusterVelocityValid = 1,           // 2D velocity fit well conditioned (velocity_x/y, cov, direction set)
+  kClusterImageBoxValid = 2,           // at least one point projects into the image
+  kClusterVelocityIllConditioned = 4,  // fit attempted but too few points / too little azimuth spread
+  kClusterDopplerOnly = 8,             // no ego-compensated velocity: radial/2D velocity are relative to ego
 };
 
 struct RadarCluster {
@@ -81,16 +82,16 @@ struct RadarCluster {
   double mean_power_db = 0.0, max_power_db = 0.0;
   double radial_velocity_mps = 0.0;
   double velocity_x_mps = 0.0, velocity_y_mps = 0.0;
-  std::array<double, 3> velocity_cov{};   // xx, xy, yy
+  std::array<double, 3> velocity_cov{};  // xx, xy, yy
   double direction_deg = 0.0;
   double extent_length_m = 0.0, extent_width_m = 0.0, extent_yaw_deg = 0.0;
   BoxTlwh image_box;
   int class_hint = -1;
-  std::uint32_t flags = 0;                // ClusterFlag bits
+  std::uint32_t flags = 0;  // ClusterFlag bits
   // Added by the cluster stage (not in the IDL message):
-  double azimuth_spread_deg = 0.0;        // max - min point azimuth atan2(y, x)
-  double velocity_residual_mps = 0.0;     // RMS residual of the 2D velocity fit
-  double velocity_condition = 0.0;        // condition number of the fit's normal matrix
+  double azimuth_spread_deg = 0.0;     // max - min point azimuth atan2(y, x)
+  double velocity_residual_mps = 0.0;  // RMS residual of the 2D velocity fit
+  double velocity_condition = 0.0;     // condition number of the fit's normal matrix
 };
 
 struct FrameClusters {

@@ -22,26 +22,26 @@ enum RadarPointFlag : std::uint16_t {
 // One 4D radar detection: every column of the USVTrack radar CSV.
 struct RadarPoint {
   float range_m = 0.0F;
-  float doppler_mps = 0.0F;        // radial velocity, positive away from the radar
+  float doppler_mps = 0.0F;  // radial velocity, positive away from the radar
   float azimuth_deg = 0.0F;
   float elevation_deg = 0.0F;
   float power_db = 0.0F;
-  float x_m = 0.0F;                // radar frame: x forward, y left, z up
+  float x_m = 0.0F;  // radar frame: x forward, y left, z up
   float y_m = 0.0F;
   float z_m = 0.0F;
   float comp_height_m = 0.0F;
   float comp_velocity_mps = 0.0F;  // ego-motion compensated radial velocity
   float u_px = 0.0F;
   float v_px = 0.0F;
-  std::int16_t label = -1;         // 0-based class of the point, -1: none
-  std::int32_t instance = -1;      // object instance, -1: none
-  std::uint16_t flags = 0;         // RadarPointFlag bits
+  std::int16_t label = -1;     // 0-based class of the point, -1: none
+  std::int32_t instance = -1;  // object instance, -1: none
+  std::uint16_t flags = 0;     // RadarPointFlag bits
 };
 
 struct RadarScan {
   std::string sequence;
-  std::uint32_t frame = 0;         // camera frame index the scan file belongs to (1-based), 0 if none
-  std::int64_t stamp_ns = 0;       // sensor time [ns]
+  std::uint32_t frame = 0;    // camera frame index the scan file belongs to (1-based), 0 if none
+  std::int64_t stamp_ns = 0;  // sensor time [ns]
   std::vector<RadarPoint> points;
 };
 
@@ -61,7 +61,7 @@ struct ImuSample {
   std::int64_t stamp_ns = 0;
   double pitch_deg = 0.0;
   double roll_deg = 0.0;
-  double yaw_deg = 0.0;            // heading, clockwise from north
+  double yaw_deg = 0.0;  // heading, clockwise from north
   double angular_velocity_radps[3] = {0.0, 0.0, 0.0};
   double linear_velocity_mps[3] = {0.0, 0.0, 0.0};
   double magnetic_field_ut[3] = {0.0, 0.0, 0.0};
@@ -72,7 +72,7 @@ enum class ImageEncoding { kJpeg, kBgr8 };
 // A camera frame as bytes: JPEG exactly as on disk, or packed BGR8.
 struct CameraFrame {
   std::string sequence;
-  std::uint32_t frame = 0;         // 1-based frame index
+  std::uint32_t frame = 0;  // 1-based frame index
   std::int64_t stamp_ns = 0;
   ImageEncoding encoding = ImageEncoding::kJpeg;
   std::uint32_t width_px = 0;

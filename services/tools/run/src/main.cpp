@@ -1,5 +1,6 @@
-// usvt-run: the whole pipeline in one process (no DDS) over a dataset in the USVTrack layout, real or simulated.
-// Writes one MOT tracker-result file per sequence (<out>/<seq>.txt), the layout usvt-eval and TrackEval read.
+// usvt-run: the whole pipeline in one process (no DDS) over a dataset in the USVTrack layout, real or
+// simulated. Writes one MOT tracker-result file per sequence (<out>/<seq>.txt), the layout usvt-eval and
+// TrackEval read.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -36,9 +37,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!detector.empty()) {
-    if (detector == "classic") config->detect.backend = usvt::detect::Backend::kClassic;
-    else if (detector == "onnx") config->detect.backend = usvt::detect::Backend::kOnnx;
-    else if (detector == "file") config->detect.backend = usvt::detect::Backend::kFile;
+    if (detector == "classic")
+      config->detect.backend = usvt::detect::Backend::kClassic;
+    else if (detector == "onnx")
+      config->detect.backend = usvt::detect::Backend::kOnnx;
+    else if (detector == "file")
+      config->detect.backend = usvt::detect::Backend::kFile;
     else {
       logger.error("--detector: unknown backend '{}' (classic, onnx, file)", detector);
       return 2;
@@ -66,8 +70,10 @@ int main(int argc, char** argv) {
     }
     config->track.kind = kind;
   }
-  if (rcm == "on") config->track.rcm.enabled = true;
-  else if (rcm == "off") config->track.rcm.enabled = false;
+  if (rcm == "on")
+    config->track.rcm.enabled = true;
+  else if (rcm == "off")
+    config->track.rcm.enabled = false;
   else if (rcm != "config") {
     logger.error("--rcm: expected on, off or config, got '{}'", rcm);
     return 2;
@@ -96,7 +102,8 @@ int main(int argc, char** argv) {
   } else if (split == "all") {
     selected = dataset->sequences();
   } else if (split == "test" || split == "train") {
-    selected = dataset->sequences(split == "test" ? usvt::dataset::Split::kTest : usvt::dataset::Split::kTrain);
+    selected =
+        dataset->sequences(split == "test" ? usvt::dataset::Split::kTest : usvt::dataset::Split::kTrain);
   } else {
     logger.error("--split: expected train, test or all, got '{}'", split);
     return 2;
@@ -112,9 +119,10 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  logger.info("tracker {} (rcm {}), detector {}, radar {}, {} sequence(s)", usvt::track::to_string(config->track.kind),
-              config->track.rcm.enabled ? "on" : "off", usvt::detect::to_string(config->detect.backend),
-              config->use_radar ? "on" : "off", selected.size());
+  logger.info("tracker {} (rcm {}), detector {}, radar {}, {} sequence(s)",
+              usvt::track::to_string(config->track.kind), config->track.rcm.enabled ? "on" : "off",
+              usvt::detect::to_string(config->detect.backend), config->use_radar ? "on" : "off",
+              selected.size());
   int failures = 0;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const auto& paths = selected[i];
@@ -138,12 +146,13 @@ int main(int argc, char** argv) {
       continue;
     }
     const auto& st = result->stats;
-    logger.info("{}: {} frames ({} radar-less), {} detections, {} clusters, {} track rows, {:.1f} frames/s -> {}",
-                st.sequence, st.frames_tracked, st.radar_less_frames, st.detections, st.clusters, st.track_rows,
-                st.seconds > 0 ? static_cast<double>(st.frames_tracked) / st.seconds : 0.0, out);
+    logger.info(
+        "{}: {} frames ({} radar-less), {} detections, {} clusters, {} track rows, {:.1f} frames/s -> {}",
+        st.sequence, st.frames_tracked, st.radar_less_frames, st.detections, st.clusters, st.track_rows,
+        st.seconds > 0 ? static_cast<double>(st.frames_tracked) / st.seconds : 0.0, out);
     if (st.replay_errors + st.detector_failures > 0) {
-      logger.warn("{}: {} replay errors, {} detector failures (see the log above)", st.sequence, st.replay_errors,
-                  st.detector_failures);
+      logger.warn("{}: {} replay errors, {} detector failures (see the log above)", st.sequence,
+                  st.replay_errors, st.detector_failures);
     }
   }
   return failures == 0 ? 0 : 1;

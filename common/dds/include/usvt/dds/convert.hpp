@@ -15,17 +15,18 @@ namespace usvt::dds {
 
 // Publication bookkeeping a service adds to every sample it writes.
 struct Stamping {
-  std::uint64_t seq = 0;              // writer's counter, from 1
-  std::int64_t source_stamp_ns = 0;   // wall clock when ingest published the originating sample
+  std::uint64_t seq = 0;             // writer's counter, from 1
+  std::int64_t source_stamp_ns = 0;  // wall clock when ingest published the originating sample
 };
 
-void fill_header(usvt_msg_Header& header, const std::string& sequence, std::uint32_t frame, std::int64_t stamp_ns,
-                 const Stamping& stamping);
+void fill_header(usvt_msg_Header& header, const std::string& sequence, std::uint32_t frame,
+                 std::int64_t stamp_ns, const Stamping& stamping);
 
 template <std::size_t N>
 void copy_string(char (&dst)[N], const std::string& src) {
   const std::size_t n = src.size() < N - 1 ? src.size() : N - 1;
-  for (std::size_t i = 0; i < n; ++i) dst[i] = src[i];
+  for (std::size_t i = 0; i < n; ++i)
+    dst[i] = src[i];
   dst[n] = '\0';
 }
 
@@ -45,9 +46,11 @@ void to_message(const RadarPoint& p, usvt_msg_RadarPoint& out);
 RadarPoint from_message(const usvt_msg_RadarPoint& p);
 
 // --- navigation -----------------------------------------------------------------------------------------
-void to_message(const GpsFix& fix, const std::string& sequence, const Stamping& stamping, usvt_msg_GpsFix& out);
+void to_message(const GpsFix& fix, const std::string& sequence, const Stamping& stamping,
+                usvt_msg_GpsFix& out);
 GpsFix from_message(const usvt_msg_GpsFix& msg);
-void to_message(const ImuSample& imu, const std::string& sequence, const Stamping& stamping, usvt_msg_ImuSample& out);
+void to_message(const ImuSample& imu, const std::string& sequence, const Stamping& stamping,
+                usvt_msg_ImuSample& out);
 ImuSample from_message(const usvt_msg_ImuSample& msg);
 
 // --- calibration ----------------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 #pragma once
-// Typed topics, writers and readers over the idlc-generated C types. A TypeSupport<T> specialisation maps each
-// C type to its descriptor (usvt/dds/types.hpp has them for every usvt message).
+// Typed topics, writers and readers over the idlc-generated C types. A TypeSupport<T> specialisation maps
+// each C type to its descriptor (usvt/dds/types.hpp has them for every usvt message).
 
 #include <atomic>
 #include <chrono>
@@ -49,8 +49,8 @@ template <typename T>
 class Topic {
  public:
   static Expected<Topic> create(const Participant& participant, const std::string& name) {
-    const dds_entity_t h = dds_create_topic(participant.handle(), TypeSupport<T>::descriptor(), name.c_str(), nullptr,
-                                            nullptr);
+    const dds_entity_t h =
+        dds_create_topic(participant.handle(), TypeSupport<T>::descriptor(), name.c_str(), nullptr, nullptr);
     if (h < 0) return dds_error(h, "create topic '" + name + "'");
     return Topic(Entity(h), name);
   }
@@ -64,8 +64,8 @@ class Topic {
 };
 
 // Blocks until `count` peers are matched (publication/subscription matched status) or the timeout passes.
-Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count, std::chrono::milliseconds timeout,
-                        const std::atomic<bool>* cancel = nullptr);
+Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count,
+                        std::chrono::milliseconds timeout, const std::atomic<bool>* cancel = nullptr);
 // Currently matched peers of a writer or reader.
 Expected<std::uint32_t> matched_count(dds_entity_t endpoint, bool is_writer);
 
@@ -80,8 +80,8 @@ class Writer {
     return Writer(Entity(h), topic.name(), profile);
   }
 
-  // Writes one sample. For kLockstep a full reader queue blocks the call (back-pressure); it retries until the
-  // sample is accepted or *cancel becomes true (then kCancelled).
+  // Writes one sample. For kLockstep a full reader queue blocks the call (back-pressure); it retries until
+  // the sample is accepted or *cancel becomes true (then kCancelled).
   Status write(const T& sample, const std::atomic<bool>* cancel = nullptr) {
     for (;;) {
       const dds_return_t rc = dds_write(entity_.handle(), &sample);
@@ -89,14 +89,17 @@ class Writer {
       if (rc != DDS_RETCODE_TIMEOUT || profile_ != QosProfile::kLockstep) {
         return dds_error(rc, "write on '" + topic_ + "'");
       }
-      if (cancel != nullptr && cancel->load()) return error(StatusCode::kCancelled, "write on '" + topic_ + "'");
+      if (cancel != nullptr && cancel->load())
+        return error(StatusCode::kCancelled, "write on '" + topic_ + "'");
     }
   }
   Status wait_for_readers(std::uint32_t count, std::chrono::milliseconds timeout,
                           const std::atomic<bool>* cancel = nullptr) const {
     return wait_for_matched(entity_.handle(), true, count, timeout, cancel);
   }
-  [[nodiscard]] Expected<std::uint32_t> matched_readers() const { return matched_count(entity_.handle(), true); }
+  [[nodiscard]] Expected<std::uint32_t> matched_readers() const {
+    return matched_count(entity_.handle(), true);
+  }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
   [[nodiscard]] const std::string& topic_name() const { return topic_; }
 
@@ -124,8 +127,10 @@ class Reader {
     std::vector<Owned<T>> buffer(max);
     std::vector<void*> pointers(max);
     std::vector<dds_sample_info_t> infos(max);
-    for (std::size_t i = 0; i < max; ++i) pointers[i] = &buffer[i].get();
-    const dds_return_t n = dds_take(entity_.handle(), pointers.data(), infos.data(), max, static_cast<uint32_t>(max));
+    for (std::size_t i = 0; i < max; ++i)
+      pointers[i] = &buffer[i].get();
+    const dds_return_t n =
+        dds_take(entity_.handle(), pointers.data(), infos.data(), max, static_cast<uint32_t>(max));
     if (n < 0) return dds_error(n, "take on '" + topic_ + "'");
     std::size_t taken = 0;
     for (dds_return_t i = 0; i < n; ++i) {
@@ -139,7 +144,9 @@ class Reader {
                           const std::atomic<bool>* cancel = nullptr) const {
     return wait_for_matched(entity_.handle(), false, count, timeout, cancel);
   }
-  [[nodiscard]] Expected<std::uint32_t> matched_writers() const { return matched_count(entity_.handle(), false); }
+  [[nodiscard]] Expected<std::uint32_t> matched_writers() const {
+    return matched_count(entity_.handle(), false);
+  }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
   [[nodiscard]] const std::string& topic_name() const { return topic_; }
 

@@ -14,8 +14,9 @@ namespace usvt::dds {
 
 class HealthPublisher {
  public:
-  static Expected<std::unique_ptr<HealthPublisher>> create(const Participant& participant, runtime::Health& health,
-                                                          std::chrono::milliseconds period);
+  static Expected<std::unique_ptr<HealthPublisher>> create(const Participant& participant,
+                                                           runtime::Health& health,
+                                                           std::chrono::milliseconds period);
   ~HealthPublisher();
   HealthPublisher(const HealthPublisher&) = delete;
   HealthPublisher& operator=(const HealthPublisher&) = delete;
@@ -24,8 +25,8 @@ class HealthPublisher {
   Status publish_now();
 
  private:
-  HealthPublisher(Topic<usvt_msg_StageHealth> topic, Writer<usvt_msg_StageHealth> writer, runtime::Health& health,
-                  std::chrono::milliseconds period);
+  HealthPublisher(Topic<usvt_msg_StageHealth> topic, Writer<usvt_msg_StageHealth> writer,
+                  runtime::Health& health, std::chrono::milliseconds period);
   void run();
 
   Topic<usvt_msg_StageHealth> topic_;
@@ -43,6 +44,7 @@ struct HealthSampleStorage {
   std::vector<usvt_msg_Counter> counters;
   std::vector<usvt_msg_TopicStats> topics;
 };
-void to_message(const runtime::HealthSnapshot& snapshot, usvt_msg_StageHealth& out, HealthSampleStorage& storage);
+void to_message(const runtime::HealthSnapshot& snapshot, usvt_msg_StageHealth& out,
+                HealthSampleStorage& storage);
 
 }  // namespace usvt::dds

@@ -16,11 +16,11 @@ class App;
 namespace usvt::dds {
 
 struct NodeOptions {
-  std::string config;          // the stage's YAML configuration
-  std::string dds_config;      // Cyclone XML (file path); empty: $CYCLONEDDS_URI
-  int domain = -1;             // DDS domain id; -1: the configuration's default
+  std::string config;      // the stage's YAML configuration
+  std::string dds_config;  // Cyclone XML (file path); empty: $CYCLONEDDS_URI
+  int domain = -1;         // DDS domain id; -1: the configuration's default
   std::string log_level = "info";
-  bool lockstep = false;       // replay paced by back-pressure: every topic uses the lockstep QoS profile
+  bool lockstep = false;  // replay paced by back-pressure: every topic uses the lockstep QoS profile
   int health_period_ms = 1000;
 };
 
@@ -39,11 +39,13 @@ class Node {
   [[nodiscard]] const Participant& participant() const { return *participant_; }
   [[nodiscard]] const NodeOptions& options() const { return options_; }
   // The profile for data topics: lockstep in lockstep mode, else `live`.
-  [[nodiscard]] QosProfile data_qos(QosProfile live) const { return options_.lockstep ? QosProfile::kLockstep : live; }
+  [[nodiscard]] QosProfile data_qos(QosProfile live) const {
+    return options_.lockstep ? QosProfile::kLockstep : live;
+  }
   [[nodiscard]] const std::atomic<bool>* cancel_flag() const { return &cancel_; }
 
-  // Lockstep only (a no-op otherwise): blocks until `writer` has `count` matched readers, so nothing this stage
-  // writes is lost to a consumer that has not been discovered yet. kCancelled on shutdown.
+  // Lockstep only (a no-op otherwise): blocks until `writer` has `count` matched readers, so nothing this
+  // stage writes is lost to a consumer that has not been discovered yet. kCancelled on shutdown.
   [[nodiscard]] Status wait_for_downstream(dds_entity_t writer, std::uint32_t count = 1) const;
 
  private:

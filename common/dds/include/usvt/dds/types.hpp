@@ -14,10 +14,10 @@
 #include "track.h"
 #include "usvt/dds/endpoint.hpp"
 
-#define USVT_DDS_TYPE_SUPPORT(CTYPE)                                                              \
-  template <>                                                                                     \
-  struct usvt::dds::TypeSupport<CTYPE> {                                                          \
-    static const dds_topic_descriptor_t* descriptor() { return &CTYPE##_desc; }                   \
+#define USVT_DDS_TYPE_SUPPORT(CTYPE)                                            \
+  template <>                                                                   \
+  struct usvt::dds::TypeSupport<CTYPE> {                                        \
+    static const dds_topic_descriptor_t* descriptor() { return &CTYPE##_desc; } \
   };
 
 USVT_DDS_TYPE_SUPPORT(usvt_msg_CameraImage)

@@ -1,6 +1,6 @@
 #pragma once
-// Stage health: thread-safe counters and latency statistics a stage updates on its hot path, and a snapshot the
-// runtime publishes periodically. No DDS in here.
+// Stage health: thread-safe counters and latency statistics a stage updates on its hot path, and a snapshot
+// the runtime publishes periodically. No DDS in here.
 
 #include <array>
 #include <atomic>

@@ -1,6 +1,7 @@
 #pragma once
-// The runtime every usvt process uses: graceful stop on SIGINT/SIGTERM, SIGHUP (reload) and SIGUSR1 callbacks,
-// the systemd notify protocol (READY/STATUS/WATCHDOG/STOPPING) and the stage's health. No DDS in here.
+// The runtime every usvt process uses: graceful stop on SIGINT/SIGTERM, SIGHUP (reload) and SIGUSR1
+// callbacks, the systemd notify protocol (READY/STATUS/WATCHDOG/STOPPING) and the stage's health. No DDS in
+// here.
 //
 //   usvt::runtime::Service service("track");      // first thing in main(), before any thread starts
 //   service.on_stop([&] { waitset.wake(); });
@@ -9,9 +10,9 @@
 //   while (!service.stop_requested()) { service.heartbeat(); ... }
 
 #include <atomic>
-#include <cstdint>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -55,9 +56,9 @@ class [[nodiscard]] CallbackRegistration {
 
 class Service {
  public:
-  // Blocks SIGINT, SIGTERM, SIGHUP and SIGUSR1 in the calling thread (threads created later inherit the mask) and
-  // starts the thread that handles them and pings the systemd watchdog. A second SIGINT/SIGTERM while stopping
-  // exits the process at once (status 130).
+  // Blocks SIGINT, SIGTERM, SIGHUP and SIGUSR1 in the calling thread (threads created later inherit the mask)
+  // and starts the thread that handles them and pings the systemd watchdog. A second SIGINT/SIGTERM while
+  // stopping exits the process at once (status 130).
   explicit Service(std::string stage);
   ~Service();
   Service(const Service&) = delete;

@@ -138,7 +138,8 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
     } else if (auto* imu = std::get_if<ImuSample>(&*event)) {
       synchronizer.push_imu(*imu);
     } else if (std::holds_alternative<ingest::EndOfSequence>(*event)) {
-      for (auto stream : {sync::Stream::kCamera, sync::Stream::kRadar, sync::Stream::kGps, sync::Stream::kImu}) {
+      for (auto stream :
+           {sync::Stream::kCamera, sync::Stream::kRadar, sync::Stream::kGps, sync::Stream::kImu}) {
         synchronizer.mark_end_of_stream(stream);
       }
     }
@@ -149,8 +150,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   result.stats.replay_errors = counters.missing_files + counters.corrupt_images + counters.bad_files +
                                counters.bad_rows + counters.out_of_order;
   result.stats.track_rows = result.tracks.size();
-  result.stats.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }
 

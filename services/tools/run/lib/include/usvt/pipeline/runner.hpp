@@ -1,7 +1,7 @@
 #pragma once
 // The in-process pipeline: the same stage libraries the five DDS processes run (ingest replay, sync, detect,
-// cluster, track), composed in one process without DDS. usvt-run and usvt-bench use it; the multi-process replay
-// must produce the same tracks.
+// cluster, track), composed in one process without DDS. usvt-run and usvt-bench use it; the multi-process
+// replay must produce the same tracks.
 
 #include <cstdint>
 #include <functional>
@@ -53,8 +53,8 @@ struct SequenceResult {
 using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
 
 // Runs one sequence. The file detector reads the sequence's own det/det.txt (the configured det_path is
-// replaced). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that cannot be
-// built.
+// replaced). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that
+// cannot be built.
 Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const PipelineConfig& config,
                                       const Progress& progress = {});
 
