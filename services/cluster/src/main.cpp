@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "dds_node.hpp"
 #include "offline_mode.hpp"
 #include "usvt/cluster/cluster_config.hpp"
-#include "dds_node.hpp"
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"

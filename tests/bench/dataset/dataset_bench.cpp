@@ -30,21 +30,23 @@ usvt::RadarScan make_scan(std::size_t points) {
     p.v_px = 540.0F + 500.0F * unit(rng);
     p.label = static_cast<std::int16_t>(i % 3);
     p.instance = static_cast<std::int32_t>(i % 7);
-    p.flags = usvt::kPointHasCompHeight | usvt::kPointHasCompVelocity | usvt::kPointHasUv | usvt::kPointHasLabel |
-              usvt::kPointHasInstance;
+    p.flags = usvt::kPointHasCompHeight | usvt::kPointHasCompVelocity | usvt::kPointHasUv |
+              usvt::kPointHasLabel | usvt::kPointHasInstance;
     scan.points.push_back(p);
   }
   return scan;
 }
 
 void BM_ParseRadarCsv(benchmark::State& state) {
-  const std::string text = usvt::dataset::format_radar_csv(make_scan(static_cast<std::size_t>(state.range(0))));
+  const std::string text =
+      usvt::dataset::format_radar_csv(make_scan(static_cast<std::size_t>(state.range(0))));
   for (auto _ : state) {
     usvt::dataset::ParseReport report;
     auto scan = usvt::dataset::parse_radar_csv(text, "000001.csv", {}, &report);
     benchmark::DoNotOptimize(scan);
   }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(text.size()));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(text.size()));
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_ParseRadarCsv)->Arg(5000)->Unit(benchmark::kMicrosecond);
@@ -62,8 +64,12 @@ BENCHMARK(BM_FormatRadarCsv)->Arg(5000)->Unit(benchmark::kMicrosecond);
 void BM_ParseGt(benchmark::State& state) {
   std::vector<usvt::dataset::GtRow> rows;
   for (int i = 0; i < state.range(0); ++i) {
-    rows.push_back({static_cast<std::uint32_t>(1 + i / 5), i % 5, {100.0 + i % 1000, 200.5, 64.0, 48.25}, true,
-                    i % 3, 0.75});
+    rows.push_back({static_cast<std::uint32_t>(1 + i / 5),
+                    i % 5,
+                    {100.0 + i % 1000, 200.5, 64.0, 48.25},
+                    true,
+                    i % 3,
+                    0.75});
   }
   const std::string text = usvt::dataset::format_gt(rows);
   for (auto _ : state) {

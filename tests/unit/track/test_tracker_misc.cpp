@@ -147,7 +147,8 @@ TEST_CASE("Tracker configuration loads from YAML and names bad keys", "[track][c
 }
 
 TEST_CASE("The deployed track.yaml loads without problems", "[track][config]") {
-  auto reader = usvt::config::ConfigReader::from_file(std::string(USVT_SOURCE_DIR) + "/deploy/config/track.yaml");
+  auto reader =
+      usvt::config::ConfigReader::from_file(std::string(USVT_SOURCE_DIR) + "/deploy/config/track.yaml");
   REQUIRE(reader);
   const TrackerConfig c = load_tracker_config(*reader);
   const usvt::Status s = reader->finish();
