@@ -2,6 +2,7 @@
 add_subdirectory(sim)
 add_subdirectory(eval)
 add_subdirectory(bench)
+add_subdirectory(bus)
 add_subdirectory(spy)
 add_subdirectory(record)
 add_subdirectory(viz)

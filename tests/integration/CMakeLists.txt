@@ -9,3 +9,7 @@ usvt_add_test(usvt_integration_dds_tests
   LIBS usvt::dds usvt_test_support
   LABELS integration)
 add_dependencies(usvt_integration_dds_tests usvt_test_radar_publisher usvt_test_service_peer)
+
+add_subdirectory(spy)
+add_subdirectory(record)
+add_subdirectory(launch)

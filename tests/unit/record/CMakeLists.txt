@@ -1,0 +1,1 @@
+# Unit tests for services/tools/record.
