@@ -13,3 +13,14 @@ add_dependencies(usvt_integration_dds_tests usvt_test_radar_publisher usvt_test_
 add_subdirectory(spy)
 add_subdirectory(record)
 add_subdirectory(launch)
+
+# Five stage processes in lockstep over DDS give tracks byte-identical to the in-process runner.
+foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on")
+  list(GET case 0 domain)
+  list(GET case 1 tracker)
+  list(GET case 2 rcm)
+  add_test(NAME pipeline_replay_identical_${tracker}_rcm_${rcm}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_replay.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${tracker} ${rcm})
+  set_tests_properties(pipeline_replay_identical_${tracker}_rcm_${rcm} PROPERTIES LABELS integration TIMEOUT 120)
+endforeach()

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   std::string dataset, sequence;
   double rate = 0.0, start_offset = -1.0, duration = -1.0, wait_timeout_s = 30.0;
   bool loop = false, quiet = false;
-  unsigned camera_readers = 2, radar_readers = 1, nav_readers = 1, eos_readers = 1;
+  unsigned camera_readers = 2, radar_readers = 1, nav_readers = 1, eos_readers = 1, info_readers = 1;
   app.add_option("--dataset", dataset, "dataset root (overrides ingest.replay.dataset_root)");
   app.add_option("--seq", sequence, "sequence name (overrides ingest.replay.sequence)");
   app.add_option("--rate", rate, "real-time speed factor (overrides ingest.replay.rate)");
@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
   app.add_option("--radar-readers", radar_readers, "... radar readers")->capture_default_str();
   app.add_option("--nav-readers", nav_readers, "... GPS and IMU readers")->capture_default_str();
   app.add_option("--eos-readers", eos_readers, "... end-of-sequence readers")->capture_default_str();
+  app.add_option("--info-readers", info_readers,
+                 "lockstep: ... sequence-info readers, which acknowledge it before the first sample")
+      ->capture_default_str();
   app.add_option("--wait-timeout", wait_timeout_s, "how long to wait for readers [s]")->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line on the terminal");
   CLI11_PARSE(app, argc, argv);
@@ -172,6 +175,16 @@ int main(int argc, char** argv) {
       !wait(writers->gps, nav_readers, has_gps) || !wait(writers->imu, nav_readers, has_imu) ||
       !wait(writers->eos, eos_readers, true)) {
     return service.stop_requested() ? 0 : 4;
+  }
+  // The sequence info is latched: a late reader gets it as historical data, which can arrive after the first
+  // live samples of the other topics. In lockstep, its readers must hold it before any sample goes out.
+  if (lockstep) {
+    if (!wait(writers->info, info_readers, true)) return service.stop_requested() ? 0 : 4;
+    if (const dds_return_t rc = dds_wait_for_acks(writers->info.handle(), DDS_SECS(10)); rc != DDS_RETCODE_OK) {
+      logger.error("{}: sequence info not acknowledged by its readers: {}", writers->info.topic_name(),
+                   dds_strretcode(rc));
+      return 4;
+    }
   }
   service.ready("replaying " + plan.info.name + (lockstep ? " (lockstep)" : ""));
   logger.info("replaying {}: {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples ({})",

@@ -195,12 +195,15 @@ int run_dds_node(int argc, char** argv) {
     }
     for (auto& s : take_all(*info, health)) {
       if (sequence == s->sequence_name) continue;
+      // A new sequence starts from scratch; the first one keeps what arrived ahead of its (latched) info.
+      if (!sequence.empty()) {
+        synchronizer.reset();
+        std::fill(std::begin(received), std::end(received), 0);
+        std::fill(std::begin(ended), std::end(ended), false);
+        have_end = false;
+      }
       sequence = s->sequence_name;
-      synchronizer.reset();
       synchronizer.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
-      std::fill(std::begin(received), std::end(received), 0);
-      std::fill(std::begin(ended), std::end(ended), false);
-      have_end = false;
       logger.info("sequence {}: radar {}, gps {}, imu {}", sequence, s->has_radar, s->has_gps, s->has_imu);
       if (dataset) {
         auto paths = dataset->sequence(sequence);
