@@ -1,0 +1,43 @@
+#pragma once
+// Condition groups of simulated sequences, taken from the effective scenario the simulator writes next to
+// each sequence (images/<split>/<seq>/usvt-sim.yaml). A sequence may belong to several groups (a night rain
+// sequence with droplets is in "night", "fog/rain/snow" and "droplets"); "clear" holds the sequences in
+// none of the others.
+
+#include <string>
+#include <vector>
+
+#include "usvt/common/status.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/sim/scenario.hpp"
+
+namespace usvt::bench {
+
+enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge };
+constexpr int kNumConditionGroups = 5;
+
+// "clear", "night", "fog/rain/snow", "droplets", "bridge".
+const char* to_string(ConditionGroup group);
+std::vector<ConditionGroup> all_condition_groups();
+
+struct ConditionConfig {
+  // A sequence is in "bridge" when the ego comes within this distance of a bridge (the bridge then covers a
+  // large part of the image and occludes targets) [m].
+  double bridge_near_m = 80.0;
+};
+
+// night:          time of day night or nightfall
+// fog/rain/snow:  weather fog, rain or snow
+// droplets:       lens droplets > 0
+// bridge:         min distance from the ego to a bridge during the sequence <= bridge_near_m
+// clear:          none of the above (day, clear or overcast, possibly glare)
+std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario,
+                                             const ConditionConfig& config = {});
+
+// Path of the effective scenario of a sequence.
+std::string scenario_path(const dataset::SequencePaths& paths);
+
+// kNotFound naming the file when the sequence has no usvt-sim.yaml (not a simulated sequence).
+[[nodiscard]] Expected<sim::Scenario> load_sequence_scenario(const dataset::SequencePaths& paths);
+
+}  // namespace usvt::bench

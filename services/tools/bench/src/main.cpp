@@ -1,0 +1,109 @@
+// usvt-bench: the paper's Table IV (tracking, with and without RCM, plus RCM ablations) and Table III
+// (detection) on the simulated suite, in one process. Progress and timing on stderr; the results page on
+// stdout and in <out>/results.md (and --write-docs FILE).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "usvt/bench/bench.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/eval/report.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-bench: Tables III/IV of the paper on the simulator suite"};
+  usvt::bench::BenchOptions options;
+  std::string config_dir = "deploy/config", write_docs, chart, log_level = "warn";
+  bool no_detection = false;
+  app.add_option("--suite", options.suite, "standard or mini")->capture_default_str();
+  app.add_option("--seed", options.seed, "simulator seed")->capture_default_str();
+  app.add_option("--data", options.data_dir,
+                 "dataset folder: reused when it holds the suite, else generated");
+  app.add_option("--out", options.out_dir, "output folder (tracks, results.md, chart)");
+  app.add_option("--jobs", options.jobs, "worker threads")->capture_default_str();
+  app.add_option("--config-dir", config_dir, "pipeline configuration folder")->capture_default_str();
+  app.add_option("--write-docs", write_docs,
+                 "also write the results page here (chart into images/ beside it)");
+  app.add_option("--chart", chart, "chart PNG path (default: beside the results page)");
+  app.add_option("--variant", options.only, "run only these variants (e.g. bytetrack bytetrack+rcm)");
+  app.add_flag("--no-detection", no_detection, "skip the detection table");
+  app.add_option("--log-level", log_level)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  auto& logger = *usvt::log::init("usvt-bench", log_level);
+  options.detection = !no_detection;
+  if (options.jobs < 1) {
+    logger.error("--jobs must be >= 1, got {}", options.jobs);
+    return 2;
+  }
+  if (options.out_dir.empty()) options.out_dir = "out/bench-" + options.suite;
+  if (options.data_dir.empty())
+    options.data_dir = options.out_dir + "/data-seed" + std::to_string(options.seed);
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir, ec);
+  if (ec) {
+    logger.error("cannot create {}: {}", options.out_dir, ec.message());
+    return 2;
+  }
+
+  auto base = usvt::pipeline::load_pipeline_config(config_dir);
+  if (!base) {
+    logger.error("{}", base.status().to_string());
+    return 2;
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const auto progress = [&](const std::string& line) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::fprintf(stderr, "%7.1f s  %s\n", t, line.c_str());
+    std::fflush(stderr);
+  };
+  auto result = usvt::bench::run_benchmark(options, *base, progress);
+  if (!result) {
+    logger.error("{}", result.status().to_string());
+    return 1;
+  }
+
+  std::string command = "usvt-bench --suite " + options.suite + " --seed " + std::to_string(options.seed);
+  std::string page_path = options.out_dir + "/results.md";
+  std::string chart_link = "bench_tracking.png";
+  std::string chart_path = options.out_dir + "/" + chart_link;
+  if (!write_docs.empty()) {
+    command += " --write-docs " + write_docs;
+    const auto dir = std::filesystem::path(write_docs).parent_path();
+    chart_link = "images/bench_tracking.png";
+    chart_path = (dir / chart_link).string();
+    std::filesystem::create_directories(dir / "images", ec);
+  }
+  if (!chart.empty()) {
+    chart_path = chart;
+    chart_link = std::filesystem::path(chart).filename().string();
+  }
+  if (auto s = usvt::bench::write_chart_png(*result, chart_path); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return 1;
+  }
+  const std::string page = usvt::bench::format_results_markdown(*result, chart_link, command);
+  for (const auto& path : {page_path, write_docs}) {
+    if (path.empty()) continue;
+    if (auto s = usvt::eval::write_text_file(path, page); !s.is_ok()) {
+      logger.error("{}", s.to_string());
+      return 1;
+    }
+  }
+  std::fwrite(page.data(), 1, page.size(), stdout);
+
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  char timing[512];
+  std::snprintf(
+      timing, sizeof timing,
+      "suite %s seed %llu, %d jobs: %s %.1f s, tracking runs %.1f s, detection %.1f s, total %.1f s\n",
+      options.suite.c_str(), static_cast<unsigned long long>(options.seed), options.jobs,
+      result->generated ? "generation" : "reuse check", result->generate_seconds, result->track_seconds,
+      result->detect_seconds, total);
+  std::fputs(timing, stderr);
+  std::ofstream(options.out_dir + "/timing.txt") << timing;
+  std::fprintf(stderr, "results: %s%s%s, chart: %s\n", page_path.c_str(), write_docs.empty() ? "" : " and ",
+               write_docs.c_str(), chart_path.c_str());
+  return 0;
+}

@@ -1,0 +1,215 @@
+// usvt-viz: renders a sequence in the USVTrack layout with ground truth or tracks (boxes with ids and
+// classes), radar points projected into the image (colour = range, radius = power), optionally a second
+// tracker side by side and a bird's-eye view of radar clusters and tracks; to PNG frames and/or a video.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "usvt/cluster/clusterer.hpp"
+#include "usvt/common/config.hpp"
+#include "usvt/common/log.hpp"
+#include "usvt/dataset/layout.hpp"
+#include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/radar_csv.hpp"
+#include "usvt/viz/render.hpp"
+
+namespace {
+
+using BoxesByFrame = std::map<std::uint32_t, std::vector<usvt::viz::VizBox>>;
+
+usvt::Expected<BoxesByFrame> load_tracks(const std::string& path) {
+  auto file = usvt::dataset::read_tracks(path);
+  if (!file) return file.status();
+  BoxesByFrame out;
+  for (const auto& r : file->rows)
+    out[r.frame].push_back({r.box, r.id, r.class_id});
+  return out;
+}
+
+usvt::Expected<BoxesByFrame> load_gt(const std::string& path) {
+  auto file = usvt::dataset::read_gt(path);
+  if (!file) return file.status();
+  BoxesByFrame out;
+  for (const auto& r : file->rows) {
+    if (r.active) out[r.frame].push_back({r.box, r.id, r.class_id});
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-viz: draw a sequence with gt or tracks, radar points and a bird's-eye view"};
+  std::string root, sequence, tracks_path, tracks2_path, label = "tracks", label2 = "tracks 2", out_dir,
+                                                         video;
+  std::string config_dir = "deploy/config", log_level = "warn";
+  std::uint32_t from = 1, to = 0, step = 1;
+  double scale = 0.5, fps = 0.0;
+  bool bev = false, no_radar = false, gt_too = false;
+  app.add_option("--dataset", root, "dataset root")->required();
+  app.add_option("--seq", sequence, "sequence name")->required();
+  app.add_option("--tracks", tracks_path, "MOT tracks file (default: draw the ground truth)");
+  app.add_option("--tracks2", tracks2_path, "second tracks file: drawn side by side");
+  app.add_option("--label", label, "caption of the first panel")->capture_default_str();
+  app.add_option("--label2", label2, "caption of the second panel")->capture_default_str();
+  app.add_flag("--gt", gt_too, "with --tracks: draw the ground truth panel next to it");
+  app.add_option("--from", from, "first frame")->capture_default_str();
+  app.add_option("--to", to, "last frame (0: the sequence's last)");
+  app.add_option("--step", step, "every n-th frame")->capture_default_str();
+  app.add_option("--scale", scale, "image scale")->capture_default_str();
+  app.add_option("--out", out_dir, "folder for NNNNNN.png frames");
+  app.add_option("--video", video, "video file (.mp4; falls back to MJPG .avi)");
+  app.add_option("--fps", fps, "video frame rate (0: the sequence's / step)");
+  app.add_flag("--bev", bev, "append a bird's-eye view of radar points, clusters and tracks");
+  app.add_flag("--no-radar", no_radar, "do not draw radar points");
+  app.add_option("--config-dir", config_dir, "folder with cluster.yaml (for the bird's-eye clusters)")
+      ->capture_default_str();
+  app.add_option("--log-level", log_level)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  auto& logger = *usvt::log::init("usvt-viz", log_level);
+  if (out_dir.empty() && video.empty()) {
+    logger.error("nothing to write: give --out and/or --video");
+    return 2;
+  }
+  if (step < 1 || scale <= 0.0 || scale > 4.0) {
+    logger.error("--step must be >= 1 and --scale in (0, 4]");
+    return 2;
+  }
+
+  auto dataset = usvt::dataset::Dataset::open(root);
+  if (!dataset) {
+    logger.error("{}", dataset.status().to_string());
+    return 2;
+  }
+  auto paths = dataset->sequence(sequence);
+  if (!paths) {
+    logger.error("{}", paths.status().to_string());
+    return 2;
+  }
+  auto info = usvt::dataset::read_seqinfo(paths->seqinfo);
+  if (!info) {
+    logger.error("{}", info.status().to_string());
+    return 2;
+  }
+  std::vector<std::pair<std::string, BoxesByFrame>> panels;
+  const auto add_panel = [&](const std::string& caption, usvt::Expected<BoxesByFrame> boxes) {
+    if (!boxes) {
+      logger.error("{}", boxes.status().to_string());
+      return false;
+    }
+    panels.emplace_back(caption, std::move(*boxes));
+    return true;
+  };
+  if (tracks_path.empty() || gt_too) {
+    if (!add_panel("ground truth", load_gt(paths->gt))) return 2;
+  }
+  if (!tracks_path.empty() && !add_panel(label, load_tracks(tracks_path))) return 2;
+  if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path))) return 2;
+
+  usvt::cluster::ClusterConfig cluster_config;
+  if (bev) {
+    auto reader = usvt::config::ConfigReader::from_file(config_dir + "/cluster.yaml");
+    if (!reader) {
+      logger.error("{}", reader.status().to_string());
+      return 2;
+    }
+    auto loaded = usvt::cluster::load_cluster_config(*reader, "cluster");
+    if (!loaded) {
+      logger.error("{}", loaded.status().to_string());
+      return 2;
+    }
+    if (auto s = reader->finish(); !s.is_ok()) {
+      logger.error("{}", s.to_string());
+      return 2;
+    }
+    cluster_config = *loaded;
+  }
+  usvt::cluster::Clusterer clusterer(cluster_config);
+  const auto radar_frames = usvt::dataset::radar_frames(*paths);
+
+  if (to == 0 || to > info->seq_length) to = info->seq_length;
+  if (!out_dir.empty()) std::filesystem::create_directories(out_dir);
+  usvt::viz::VideoSink sink;
+  bool sink_open = false;
+  const usvt::viz::RenderStyle style;
+  int written = 0, failures = 0;
+  for (std::uint32_t f = from; f <= to; f += step) {
+    const std::string image_path = paths->image_in(*info, f);
+    cv::Mat full = cv::imread(image_path, cv::IMREAD_COLOR);
+    if (full.empty()) {
+      logger.warn("{}: cannot read the image, frame skipped", image_path);
+      ++failures;
+      continue;
+    }
+    cv::Mat base;
+    cv::resize(full, base, cv::Size(), scale, scale, cv::INTER_AREA);
+    // The scan of this frame, else the latest one before it (radar runs at half the camera rate).
+    std::vector<usvt::RadarPoint> points;
+    const auto it = std::upper_bound(radar_frames.begin(), radar_frames.end(), f);
+    if (it != radar_frames.begin() && f - *(it - 1) <= 2) {
+      auto scan = usvt::dataset::read_radar_csv(paths->radar(*(it - 1)));
+      if (scan) {
+        points = std::move(scan->points);
+      } else {
+        logger.warn("{}", scan.status().to_string());
+        ++failures;
+      }
+    }
+    cv::Mat composed;
+    for (const auto& [caption, boxes] : panels) {
+      cv::Mat panel = base.clone();
+      if (!no_radar) usvt::viz::draw_radar_points(panel, points, style, scale);
+      const auto found = boxes.find(f);
+      if (found != boxes.end()) usvt::viz::draw_boxes(panel, found->second, style, scale);
+      usvt::viz::draw_caption(panel, caption + "  frame " + std::to_string(f));
+      composed = composed.empty() ? panel : usvt::viz::side_by_side(composed, panel);
+    }
+    if (bev) {
+      const auto clusters = clusterer.cluster_points(points);
+      const auto found = panels.back().second.find(f);
+      const std::vector<usvt::viz::VizBox> none;
+      const auto placed = usvt::viz::place_tracks(found != panels.back().second.end() ? found->second : none,
+                                                  clusters.clusters);
+      usvt::viz::BevStyle bev_style;
+      bev_style.height_px = bev_style.width_px = base.rows;
+      cv::Mat view = usvt::viz::render_bev(points, clusters.labels, clusters.clusters, placed, bev_style);
+      usvt::viz::draw_caption(view, "radar BEV: clusters + " + panels.back().first, 0.5);
+      composed = usvt::viz::side_by_side(composed, view);
+    }
+    if (!out_dir.empty()) {
+      const std::string png = out_dir + "/" + usvt::dataset::frame_file_stem(f) + ".png";
+      if (!cv::imwrite(png, composed)) {
+        logger.error("{}: cannot write", png);
+        return 1;
+      }
+    }
+    if (!video.empty()) {
+      if (!sink_open) {
+        const double rate = fps > 0 ? fps : info->frame_rate_hz / step;
+        if (auto s = sink.open(video, rate, composed.size()); !s.is_ok()) {
+          logger.error("{}", s.to_string());
+          return 1;
+        }
+        sink_open = true;
+        if (sink.fell_back()) {
+          std::fprintf(stderr, "no MP4 encoder in this OpenCV build; writing Motion-JPEG to %s\n",
+                       sink.path().c_str());
+        }
+      }
+      if (auto s = sink.write(composed); !s.is_ok()) {
+        logger.error("{}", s.to_string());
+        return 1;
+      }
+    }
+    ++written;
+  }
+  sink.close();
+  std::printf("%d frame(s) rendered%s%s%s%s, %d problem(s)\n", written, out_dir.empty() ? "" : " to ",
+              out_dir.c_str(), video.empty() ? "" : ", video ",
+              sink_open ? (sink.path() + " (" + sink.fourcc() + ")").c_str() : "", failures);
+  return written > 0 ? 0 : 1;
+}
