@@ -38,6 +38,9 @@ track:
     velocity_process_noise_mps: 0.5
     min_velocity_std_mps: 0.27    # radar velocity resolution
     radar_state_max_age_frames: 15
+    radial_evidence: true         # ill-conditioned 2-D fits still give their radial velocity (1 dof)
+    radial_init_std_mps: 3.0      # tangential std of a radar state started from radial evidence
+    radar_gate_probability: 0.99  # D_radar scaled so theta_rcm sits at this chi quantile (0: unscaled)
     stage1_radar_gate: false      # beyond the paper
     stage1_gate: 0.9
     radar_keepalive: false        # beyond the paper

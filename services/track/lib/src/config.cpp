@@ -164,6 +164,12 @@ Status validate(const TrackerConfig& c) {
   check(p, std::isfinite(r.min_velocity_std_mps) && r.min_velocity_std_mps > 0.0, "rcm.min_velocity_std_mps",
         "must be > 0");
   check(p, r.radar_state_max_age_frames >= 0, "rcm.radar_state_max_age_frames", "must be >= 0");
+  check(p, std::isfinite(r.radial_init_std_mps) && r.radial_init_std_mps > 0.0, "rcm.radial_init_std_mps",
+        "must be > 0");
+  check(p,
+        std::isfinite(r.radar_gate_probability) && r.radar_gate_probability >= 0.0 &&
+            r.radar_gate_probability < 1.0,
+        "rcm.radar_gate_probability", "must be in [0, 1)");
   check(p, unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
   check(p, r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
   check(p, unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
@@ -215,6 +221,9 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   m.min_velocity_std_mps = r.optional<double>(at + ".min_velocity_std_mps", m.min_velocity_std_mps);
   m.radar_state_max_age_frames =
       r.optional<int>(at + ".radar_state_max_age_frames", m.radar_state_max_age_frames);
+  m.radial_evidence = r.optional<bool>(at + ".radial_evidence", m.radial_evidence);
+  m.radial_init_std_mps = r.optional<double>(at + ".radial_init_std_mps", m.radial_init_std_mps);
+  m.radar_gate_probability = r.optional<double>(at + ".radar_gate_probability", m.radar_gate_probability);
   m.stage1_radar_gate = r.optional<bool>(at + ".stage1_radar_gate", m.stage1_radar_gate);
   m.stage1_gate = r.optional<double>(at + ".stage1_gate", m.stage1_gate);
   m.radar_keepalive = r.optional<bool>(at + ".radar_keepalive", m.radar_keepalive);

@@ -196,7 +196,7 @@ bool TwoStageTracker::radar_keeps_alive(StTrack& t, const FrameInput& input) con
         std::max(cl.velocity_cov[2], rcm_.min_velocity_std_mps * rcm_.min_velocity_std_mps);
     // Needs a radar history that agrees: a track never seen by radar is not kept on radar alone.
     const double d = radar_mahalanobis(t.radar, ev, frame_id_, rcm_);
-    if (d < 0.0 || 1.0 - std::exp(-rcm_.lambda * d) > rcm_.theta_rcm) continue;
+    if (d < 0.0 || normalize_radar_distance(d, ev.degrees_of_freedom(), rcm_) > rcm_.theta_rcm) continue;
     ++t.keepalive_frames;
     t.radar.update(ev, frame_id_, rcm_);
     return true;
@@ -274,7 +274,8 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
                                  if (ev == nullptr) return false;
                                  const double d = radar_mahalanobis(
                                      pool[static_cast<std::size_t>(e.row)]->radar, *ev, frame_id_, rcm_);
-                                 return d >= 0.0 && 1.0 - std::exp(-rcm_.lambda * d) > rcm_.stage1_gate;
+                                 return d >= 0.0 && normalize_radar_distance(d, ev->degrees_of_freedom(),
+                                                                             rcm_) > rcm_.stage1_gate;
                                }),
                 costs.end());
   }

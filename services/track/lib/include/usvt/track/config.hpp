@@ -83,6 +83,11 @@ struct RcmConfig {
   double velocity_process_noise_mps = 0.5;  // per-frame random walk std of the track's radar velocity [m/s]
   double min_velocity_std_mps = 0.27;       // floor of a cluster's velocity std (radar resolution) [m/s]
   int radar_state_max_age_frames = 15;      // a radar state not refreshed for longer is forgotten
+  // Clusters whose 2-D velocity fit is ill-conditioned give 1-D evidence from their mean radial velocity.
+  bool radial_evidence = true;
+  double radial_init_std_mps = 3.0;  // tangential std of a radar state started from radial evidence only
+  // D_radar scaled so that D̂ = theta_rcm at this chi-square probability (0: unscaled Mahalanobis distance).
+  double radar_gate_probability = 0.99;
   // Beyond the paper, off by default.
   bool stage1_radar_gate = false;  // forbid first-stage pairs whose D̂_radar > stage1_gate
   double stage1_gate = 0.9;
