@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"usvt-bench: Tables III/IV of the paper on the simulator suite"};
   usvt::bench::BenchOptions options;
   std::string config_dir = "deploy/config", write_docs, chart, log_level = "warn";
+  std::vector<std::string> notes;
   bool no_detection = false;
   app.add_option("--suite", options.suite, "standard or mini")->capture_default_str();
   app.add_option("--seed", options.seed, "simulator seed")->capture_default_str();
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
                  "also write the results page here (chart into images/ beside it)");
   app.add_option("--chart", chart, "chart PNG path (default: beside the results page)");
   app.add_option("--variant", options.only, "run only these variants (e.g. bytetrack bytetrack+rcm)");
+  app.add_option("--note", notes, "a line for the results page (e.g. which code state was measured)");
   app.add_flag("--no-detection", no_detection, "skip the detection table");
   app.add_option("--log-level", log_level)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -83,6 +85,8 @@ int main(int argc, char** argv) {
     logger.error("{}", s.to_string());
     return 1;
   }
+  for (const auto& n : notes)
+    result->notes.push_back(n);
   const std::string page = usvt::bench::format_results_markdown(*result, chart_link, command);
   for (const auto& path : {page_path, write_docs}) {
     if (path.empty()) continue;

@@ -192,9 +192,12 @@ std::string format_results_markdown(const BenchResult& result, const std::string
            "recall-precision curve on that class alone); mAP50 and mAP50-95 average those; class-agnostic: "
            "every gt class as one.\n\n"
         << format_detection_table(result.detection) << "\n";
+  }
+  if (!result.notes.empty()) {
+    out << "Notes:\n\n";
     for (const auto& n : result.notes)
       out << "- " << n << "\n";
-    if (!result.notes.empty()) out << "\n";
+    out << "\n";
   }
 
   out << "## Counts\n\n| variant | track rows | detections | clusters |\n|---|---:|---:|---:|\n";

@@ -91,8 +91,10 @@ int draw_radar_points(cv::Mat& image, const std::vector<RadarPoint>& points, con
   for (const auto* p : order) {
     const cv::Point centre = to_point(p->u_px, p->v_px, scale);
     if (centre.x < 0 || centre.y < 0 || centre.x >= image.cols || centre.y >= image.rows) continue;
-    cv::circle(image, centre, power_radius(p->power_db, style), range_colour(p->range_m, style.max_range_m),
-               cv::FILLED, cv::LINE_AA);
+    // Radii shrink with the image, but less than it, so points stay visible on small pictures.
+    const double shrink = std::clamp(scale, 0.5, 1.0);
+    const int radius = std::max(1, static_cast<int>(std::lround(power_radius(p->power_db, style) * shrink)));
+    cv::circle(image, centre, radius, range_colour(p->range_m, style.max_range_m), cv::FILLED, cv::LINE_AA);
     ++drawn;
   }
   return drawn;

@@ -45,7 +45,8 @@ const char* class_label(int class_id);  // "ship", "boat", "vessel", "" for -1
 // `image` (image width / original width).
 void draw_boxes(cv::Mat& image, const std::vector<VizBox>& boxes, const RenderStyle& style,
                 double scale = 1.0);
-// Points with a valid projection (kPointHasUv, not behind the camera, inside the image) as filled circles.
+// Points with a valid projection (kPointHasUv, not behind the camera, inside the image) as filled circles
+// (radius shrunk by the scale, at most by half).
 // Returns the number drawn.
 int draw_radar_points(cv::Mat& image, const std::vector<RadarPoint>& points, const RenderStyle& style,
                       double scale = 1.0);
