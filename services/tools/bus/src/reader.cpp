@@ -1,0 +1,153 @@
+#include "usvt/bus/reader.hpp"
+
+#include <dds/ddsi/ddsi_serdata.h>
+
+#include <array>
+
+namespace usvt::bus {
+namespace {
+
+constexpr std::size_t kTakeBatch = 64;
+
+struct QosDeleter {
+  void operator()(dds_qos_t* qos) const { dds_delete_qos(qos); }
+};
+
+}  // namespace
+
+Expected<RawReader> RawReader::create(dds_entity_t participant, const std::string& topic,
+                                      const RawReaderOptions& options) {
+  auto discovery = Discovery::create(participant);
+  if (!discovery) return discovery.status();
+  auto endpoint = discovery->wait_for_topic(topic, options.discovery_timeout);
+  if (!endpoint) return endpoint.status();
+  return create(participant, *endpoint, discovery->endpoints_of(topic), options);
+}
+
+Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointInfo& endpoint,
+                                      const std::vector<EndpointInfo>& all_endpoints,
+                                      const RawReaderOptions& options) {
+  if (!endpoint.type_info)
+    return error(StatusCode::kUnsupported,
+                 "topic '" + endpoint.topic + "': its endpoints announce no XTypes type information");
+  RawReader reader;
+  reader.topic_name_ = endpoint.topic;
+  reader.type_name_ = endpoint.type_name;
+
+  dds_domainid_t domain = 0;
+  (void)dds_get_domainid(participant, &domain);
+  const std::string where = "topic '" + endpoint.topic + "' on domain " + std::to_string(domain);
+
+  // dds_find_topic clones the remote topic (name, type and topic QoS); it needs topic discovery.
+  dds_entity_t topic = dds_find_topic(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.topic.c_str(),
+                                      endpoint.type_info.get(), options.type_timeout);
+  if (topic <= 0) {
+    dds_topic_descriptor_t* descriptor = nullptr;
+    const dds_return_t rc = dds_create_topic_descriptor(
+        DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(), options.type_timeout, &descriptor);
+    if (rc != DDS_RETCODE_OK) return usvt::dds::dds_error(rc, "type of " + where);
+    topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
+    dds_delete_topic_descriptor(descriptor);
+    if (topic < 0) return usvt::dds::dds_error(topic, "dds_create_topic for " + where);
+  }
+  reader.topic_ = usvt::dds::Entity(topic);
+
+  auto type = resolve_type(participant, endpoint.type_info.get(), options.type_timeout);
+  if (!type) return error(type.status().code(), where + ": " + type.status().message());
+  reader.type_ = *type;
+
+  // Match what the writers offer unless told otherwise.
+  bool any_writer = false;
+  bool all_reliable = true;
+  bool all_durable = true;
+  for (const EndpointInfo& other : all_endpoints) {
+    if (!other.is_writer) continue;
+    any_writer = true;
+    all_reliable = all_reliable && other.qos.reliability == Reliability::kReliable;
+    all_durable = all_durable && other.qos.durability != Durability::kVolatile;
+  }
+  QosSummary& qos = reader.qos_;
+  qos.reliability = options.reliability.value_or(any_writer && all_reliable ? Reliability::kReliable
+                                                                            : Reliability::kBestEffort);
+  qos.durability = options.durability.value_or(any_writer && all_durable ? Durability::kTransientLocal
+                                                                         : Durability::kVolatile);
+  qos.history = options.keep_all ? HistoryKind::kKeepAll : HistoryKind::kKeepLast;
+  qos.depth = options.depth;
+
+  std::unique_ptr<dds_qos_t, QosDeleter> dds_qos(dds_create_qos());
+  dds_qset_reliability(
+      dds_qos.get(),
+      qos.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+      DDS_MSECS(100));
+  dds_qset_durability(dds_qos.get(), qos.durability == Durability::kVolatile
+                                         ? DDS_DURABILITY_VOLATILE
+                                         : DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(dds_qos.get(), options.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                   options.depth);
+
+  reader.reader_ = usvt::dds::Entity(dds_create_reader(participant, topic, dds_qos.get(), nullptr));
+  if (!reader.reader_.valid()) return usvt::dds::dds_error(reader.reader_.handle(), "reader of " + where);
+  reader.waitset_ = usvt::dds::Entity(dds_create_waitset(participant));
+  if (!reader.waitset_.valid()) return usvt::dds::dds_error(reader.waitset_.handle(), "dds_create_waitset");
+  reader.read_condition_ = dds_create_readcondition(reader.reader_.handle(), DDS_ANY_STATE);
+  if (reader.read_condition_ < 0)
+    return usvt::dds::dds_error(reader.read_condition_, "dds_create_readcondition");
+  reader.guard_ = usvt::dds::Entity(dds_create_guardcondition(participant));
+  if (!reader.guard_.valid())
+    return usvt::dds::dds_error(reader.guard_.handle(), "dds_create_guardcondition");
+  dds_return_t rc = dds_waitset_attach(reader.waitset_.handle(), reader.read_condition_, 0);
+  if (rc == DDS_RETCODE_OK) rc = dds_waitset_attach(reader.waitset_.handle(), reader.guard_.handle(), 1);
+  if (rc != DDS_RETCODE_OK) return usvt::dds::dds_error(rc, "dds_waitset_attach");
+  return reader;
+}
+
+Expected<bool> RawReader::wait(dds_duration_t timeout) {
+  std::array<dds_attach_t, 2> triggered{};
+  const dds_return_t rc = dds_waitset_wait(waitset_.handle(), triggered.data(), triggered.size(), timeout);
+  if (rc < 0) return usvt::dds::dds_error(rc, "dds_waitset_wait on " + topic_name_);
+  bool guard = false;
+  (void)dds_take_guardcondition(guard_.handle(), &guard);
+  if (guard) return error(StatusCode::kCancelled, "reader of " + topic_name_ + " interrupted");
+  return rc > 0;
+}
+
+void RawReader::interrupt() const {
+  (void)dds_set_guardcondition(guard_.handle(), true);
+}
+
+Expected<std::size_t> RawReader::take(std::vector<RawSample>& out, std::size_t max) {
+  std::size_t total = 0;
+  while (total < max) {
+    std::array<ddsi_serdata*, kTakeBatch> serdata{};
+    std::array<dds_sample_info_t, kTakeBatch> infos{};
+    const auto want = static_cast<std::uint32_t>(std::min(kTakeBatch, max - total));
+    const dds_return_t n = dds_takecdr(reader_.handle(), serdata.data(), want, infos.data(), 0);
+    if (n < 0) return usvt::dds::dds_error(n, "dds_takecdr on " + topic_name_);
+    const dds_time_t now = dds_time();
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto index = static_cast<std::size_t>(i);
+      RawSample sample;
+      const std::uint32_t size = ddsi_serdata_size(serdata[index]);
+      sample.bytes.resize(size);
+      if (size > 0) ddsi_serdata_to_ser(serdata[index], 0, size, sample.bytes.data());
+      sample.source_timestamp_ns = infos[index].source_timestamp;
+      sample.reception_ns = now;
+      sample.valid_data = infos[index].valid_data;
+      sample.publication_handle = infos[index].publication_handle;
+      ddsi_serdata_unref(serdata[index]);
+      out.push_back(std::move(sample));
+    }
+    total += static_cast<std::size_t>(n);
+    if (static_cast<std::uint32_t>(n) < want) break;
+  }
+  return total;
+}
+
+Expected<std::uint32_t> RawReader::matched_writers() const {
+  dds_subscription_matched_status_t status{};
+  const dds_return_t rc = dds_get_subscription_matched_status(reader_.handle(), &status);
+  if (rc != DDS_RETCODE_OK) return usvt::dds::dds_error(rc, "matched status of " + topic_name_);
+  return status.current_count;
+}
+
+}  // namespace usvt::bus
