@@ -110,5 +110,23 @@ TEST_CASE("frames written as PNG and video decode again", "[viz]") {
   cv::Mat decoded;
   CHECK(capture.read(decoded));
   CHECK(decoded.size() == pair.size());
+
+  SECTION("a path that is not .mp4 gets Motion-JPEG in an .avi") {
+    usvt::viz::VideoSink avi;
+    REQUIRE(avi.open((dir / "clip.mkv").string(), 10.0, pair.size()).is_ok());
+    CHECK(avi.fourcc() == "MJPG");
+    CHECK(fs::path(avi.path()).extension() == ".avi");
+    CHECK_FALSE(avi.fell_back());
+    REQUIRE(avi.write(frame).is_ok());  // other sizes are resized to the video's
+    avi.close();
+    cv::VideoCapture again(avi.path());
+    cv::Mat first;
+    REQUIRE(again.read(first));
+    CHECK(first.size() == pair.size());
+  }
+  SECTION("writing to a closed sink is an error") {
+    usvt::viz::VideoSink closed;
+    CHECK_FALSE(closed.write(pair).is_ok());
+  }
   fs::remove_all(dir);
 }
