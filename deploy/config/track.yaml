@@ -5,12 +5,14 @@ track:
   tracker: bytetrack          # bytetrack | ocsort | botsort | hybridsort
   preset: usvtrack            # usvtrack (paper thresholds) | reference (each tracker's own defaults)
   per_class: true             # one tracker per class, classes never mixed
+  time_base: seconds          # seconds: clock from sensor stamps, lifetimes *_s | frames: reference counting
 
   bytetrack:
     high_thresh: 0.5          # first association: score > high
     low_thresh: 0.1           # second association: low < score < high
     new_track_thresh: 0.2     # new track: score >= this
-    track_buffer_frames: 100  # lost tracks kept int(frame_rate / 30 * buffer) frames
+    track_buffer_frames: 100  # time_base frames: lost tracks kept int(frame_rate / 30 * buffer) frames
+    track_buffer_s: 3.333     # time_base seconds: lost tracks kept this long
     frame_rate_hz: 30.0
     match_thresh: 0.8         # first-stage cost limit (1 - IoU * score)
     second_match_thresh: 0.5  # second-stage IoU distance limit (when RCM is off)
@@ -23,7 +25,8 @@ track:
 
   ocsort:
     det_thresh: 0.5
-    max_age_frames: 100
+    max_age_frames: 100       # time_base frames
+    max_age_s: 3.333          # time_base seconds
     use_byte: true            # the BYTE stage is the one RCM replaces
 
   rcm:
@@ -37,7 +40,8 @@ track:
     min_point_count: 1
     velocity_process_noise_mps: 0.5
     min_velocity_std_mps: 0.27    # radar velocity resolution
-    radar_state_max_age_frames: 15
+    radar_state_max_age_frames: 15  # time_base frames
+    radar_state_max_age_s: 0.5      # time_base seconds
     radial_evidence: true         # ill-conditioned 2-D fits still give their radial velocity (1 dof)
     radial_init_std_mps: 3.0      # tangential std of a radar state started from radial evidence
     radar_gate_probability: 0.99  # D_radar scaled so theta_rcm sits at this chi quantile (0: unscaled)

@@ -68,7 +68,7 @@ int run_dds_node(int argc, char** argv) {
   dds::add_node_options(app, options);
   std::string out_path, tracker_name, rcm = "config", state_file;
   bool no_radar = false, exit_after_sequence = false;
-  int join_timeout_ms = 500, snapshot_every = 30;
+  int join_timeout_ms = 500, snapshot_every = 30, eos_grace_ms = 2000;
   app.add_option("--out", out_path, "also write MOT rows (frame,id,x,y,w,h,score,class,-1,-1) to this file");
   app.add_option("--tracker", tracker_name, "override track.tracker");
   app.add_option("--rcm", rcm, "on, off or config")->capture_default_str();
@@ -80,6 +80,10 @@ int run_dds_node(int argc, char** argv) {
   app.add_option("--state-file", state_file,
                  "also keep the snapshot in this file and resume from it at start");
   app.add_flag("--exit-after-sequence", exit_after_sequence, "exit once a replayed sequence is complete");
+  app.add_option("--eos-grace-ms", eos_grace_ms,
+                 "live mode: after the end-of-sequence marker, frames still missing are given up after this "
+                 "long without input")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   dds::Node node("track", options);
   auto& logger = log::get();
@@ -112,11 +116,13 @@ int run_dds_node(int argc, char** argv) {
     logger.error("{}", tracker.status().to_string());
     return 2;
   }
+  bool resumed = false;
   if (!state_file.empty()) {
     std::ifstream in(state_file, std::ios::binary);
     if (in) {
       std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       if (auto s = (*tracker)->restore(bytes); s.is_ok()) {
+        resumed = true;
         logger.info("resumed from {}: last id {}", state_file, (*tracker)->last_id());
       } else {
         logger.error("{}: {} (starting fresh)", state_file, s.to_string());
@@ -149,13 +155,32 @@ int run_dds_node(int argc, char** argv) {
   std::vector<dataset::TrackRow> rows;
   std::optional<usvt_msg_EndOfSequence> end;
   std::uint64_t seq = 0, frames_done = 0, snapshot_seq = 0;
+  std::int64_t last_input_ns = runtime::monotonic_ns();
   std::string sequence;
   auto& health = node.health();
   const char* kind_name = to_string(config.kind);
 
+  // The tracks file grows by appending; a resumed tracker continues the file its predecessor left, which
+  // holds exactly the rows up to its last snapshot (rows and snapshot are written together).
+  std::uint64_t rows_written = 0;
+  if (!out_path.empty() && !resumed) {
+    if (auto s = dataset::write_tracks(out_path, {}); !s.is_ok()) {
+      logger.error("{}", s.to_string());
+      return 2;
+    }
+  }
   const auto write_output = [&] {
-    if (out_path.empty()) return;
-    if (auto s = dataset::write_tracks(out_path, rows); !s.is_ok()) logger.error("{}", s.to_string());
+    if (out_path.empty() || rows.empty()) return;
+    std::FILE* f = std::fopen(out_path.c_str(), "ab");
+    const std::string text = dataset::format_tracks(rows);
+    if (f == nullptr || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0) {
+      logger.error("{}: cannot append {} track rows", out_path, rows.size());
+      health.add_error();
+    } else {
+      rows_written += rows.size();
+    }
+    if (f != nullptr) std::fclose(f);
+    rows.clear();
   };
   const auto save_snapshot = [&](std::uint32_t frame) {
     const auto bytes = (*tracker)->snapshot();
@@ -169,6 +194,7 @@ int run_dds_node(int argc, char** argv) {
     msg.state._release = false;
     if (auto s = state_writer->write(msg); !s.is_ok()) logger.warn("snapshot: {}", s.to_string());
     if (!state_file.empty()) {
+      write_output();
       const std::string tmp = state_file + ".tmp";
       {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -197,6 +223,9 @@ int run_dds_node(int argc, char** argv) {
       row.class_id = t.class_id;
       rows.push_back(row);
     }
+    ++frames_done;
+    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0)
+      save_snapshot(input.frame);  // before publishing: an id others saw is never handed out again
     dds::TrackListMessage message;
     dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name,
                     config.rcm.enabled, radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns},
@@ -208,9 +237,6 @@ int run_dds_node(int argc, char** argv) {
     }
     health.add_processed();
     health.record_latency_ns(runtime::wall_time_ns() - frame.source_stamp_ns);
-    ++frames_done;
-    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0)
-      save_snapshot(input.frame);
     return true;
   };
 
@@ -223,6 +249,7 @@ int run_dds_node(int argc, char** argv) {
       return 4;
     }
     const std::int64_t now = runtime::monotonic_ns();
+    if (!woke->empty()) last_input_ns = now;
     for (auto& s : take_all(*detections, health)) {
       health.record_received(dds::topics::kDetections, s->header.seq);
       if (sequence != s->header.sequence_name) sequence = s->header.sequence_name;
@@ -262,10 +289,19 @@ int run_dds_node(int argc, char** argv) {
         break;  // wait for this frame's clusters
       }
     }
-    if (end && frames_done >= end->camera_frames && pending_dets.empty()) {
+    // Live mode: frames lost upstream never come; give them up once the input has been quiet for a while.
+    const bool given_up = !options.lockstep && now - last_input_ns > eos_grace_ms * 1'000'000LL;
+    if (end && pending_dets.empty() && (frames_done >= end->camera_frames || given_up)) {
       write_output();
+      if (frames_done < end->camera_frames) {
+        health.set("frames_missing_at_end", end->camera_frames - frames_done);
+        logger.warn(
+            "{}: {} of {} announced frames tracked by this process (the rest were lost upstream or "
+            "before a restart)",
+            end->sequence_name, frames_done, end->camera_frames);
+      }
       logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence_name, frames_done,
-                  rows.size(), out_path.empty() ? "" : " -> " + out_path);
+                  rows_written, out_path.empty() ? "" : " -> " + out_path);
       node.service().status("sequence " + std::string(end->sequence_name) + " done");
       end.reset();
       if (exit_after_sequence) {

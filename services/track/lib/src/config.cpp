@@ -36,6 +36,8 @@ void validate_byte(std::string& p, const ByteTrackConfig& c, const std::string& 
   check(p, unit_interval(c.duplicate_iou_distance), at + ".duplicate_iou_distance", "must be in [0, 1]");
   check(p, c.track_buffer_frames >= 0, at + ".track_buffer_frames", "must be >= 0");
   check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
+  check(p, std::isfinite(c.track_buffer_s) && c.track_buffer_s >= 0.0, at + ".track_buffer_s",
+        "must be >= 0");
 }
 
 void validate_sort(std::string& p, const OcSortConfig& c, const std::string& at) {
@@ -49,6 +51,7 @@ void validate_sort(std::string& p, const OcSortConfig& c, const std::string& at)
   check(p, std::isfinite(c.inertia) && c.inertia >= 0.0, at + ".inertia", "must be >= 0");
   check(p, c.dense_assignment_max_cells >= 0, at + ".dense_assignment_max_cells", "must be >= 0");
   check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
+  check(p, std::isfinite(c.max_age_s) && c.max_age_s >= 0.0, at + ".max_age_s", "must be >= 0");
 }
 
 void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& at) {
@@ -61,6 +64,10 @@ void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& a
       r.optional<double>(at + ".unconfirmed_match_thresh", c.unconfirmed_match_thresh);
   c.duplicate_iou_distance = r.optional<double>(at + ".duplicate_iou_distance", c.duplicate_iou_distance);
   c.track_buffer_frames = r.optional<int>(at + ".track_buffer_frames", c.track_buffer_frames);
+  // Older files give the buffer in frames only: its time is buffer / 30 s, as ByteTrack scales it.
+  if (r.has(at + ".track_buffer_frames") && !r.has(at + ".track_buffer_s"))
+    c.track_buffer_s = c.track_buffer_frames / 30.0;
+  c.track_buffer_s = r.optional<double>(at + ".track_buffer_s", c.track_buffer_s);
   c.frame_rate_hz = r.optional<double>(at + ".frame_rate_hz", c.frame_rate_hz);
   c.fuse_score = r.optional<bool>(at + ".fuse_score", c.fuse_score);
 }
@@ -77,6 +84,9 @@ void read_sort(config::ConfigReader& r, OcSortConfig& c, const std::string& at) 
   c.frame_rate_hz = r.optional<double>(at + ".frame_rate_hz", c.frame_rate_hz);
   c.dense_assignment_max_cells =
       r.optional<long long>(at + ".dense_assignment_max_cells", c.dense_assignment_max_cells);
+  if (r.has(at + ".max_age_frames") && !r.has(at + ".max_age_s"))
+    c.max_age_s = c.max_age_frames / c.frame_rate_hz;
+  c.max_age_s = r.optional<double>(at + ".max_age_s", c.max_age_s);
 }
 
 }  // namespace
@@ -97,6 +107,17 @@ const char* to_string(TrackerKind kind) {
 
 const char* to_string(Preset preset) {
   return preset == Preset::kReference ? "reference" : "usvtrack";
+}
+
+const char* to_string(TimeBase base) {
+  return base == TimeBase::kSeconds ? "seconds" : "frames";
+}
+
+std::optional<TimeBase> time_base_from_string(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "frames") return TimeBase::kFrames;
+  if (t == "seconds") return TimeBase::kSeconds;
+  return std::nullopt;
 }
 
 std::optional<TrackerKind> tracker_kind_from_string(const std::string& text) {
@@ -127,16 +148,19 @@ TrackerConfig make_preset(TrackerKind kind, Preset preset) {
       b->low_thresh = 0.1;
       b->new_track_thresh = 0.2;
       b->track_buffer_frames = 100;
+      b->track_buffer_s = 100.0 / 30.0;
     }
     for (OcSortConfig* s : {&c.ocsort, &c.hybridsort.base}) {
       s->det_thresh = 0.5;
       s->low_thresh = 0.1;
       s->max_age_frames = 100;
+      s->max_age_s = 100.0 / 30.0;
       s->use_byte = true;
       // Not bound to reference parity: always solve per connected component (docs/tracking.md).
       s->dense_assignment_max_cells = 0;
     }
     c.per_class = true;
+    c.time_base = TimeBase::kSeconds;
   }
   return c;
 }
@@ -164,6 +188,8 @@ Status validate(const TrackerConfig& c) {
   check(p, std::isfinite(r.min_velocity_std_mps) && r.min_velocity_std_mps > 0.0, "rcm.min_velocity_std_mps",
         "must be > 0");
   check(p, r.radar_state_max_age_frames >= 0, "rcm.radar_state_max_age_frames", "must be >= 0");
+  check(p, std::isfinite(r.radar_state_max_age_s) && r.radar_state_max_age_s >= 0.0,
+        "rcm.radar_state_max_age_s", "must be >= 0");
   check(p, std::isfinite(r.radial_init_std_mps) && r.radial_init_std_mps > 0.0, "rcm.radial_init_std_mps",
         "must be > 0");
   check(p,
@@ -194,6 +220,13 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   }
   TrackerConfig c = make_preset(kind, preset);
   c.per_class = r.optional<bool>(prefix + ".per_class", c.per_class);
+  const std::string base_name =
+      r.optional<std::string>(prefix + ".time_base", std::string(to_string(c.time_base)));
+  if (auto b = time_base_from_string(base_name)) {
+    c.time_base = *b;
+  } else {
+    r.reject(prefix + ".time_base", "unknown time base '" + base_name + "' (frames, seconds)");
+  }
   read_byte(r, c.bytetrack, prefix + ".bytetrack");
   read_byte(r, c.botsort.base, prefix + ".botsort");
   c.botsort.camera_motion_compensation =
@@ -221,6 +254,9 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   m.min_velocity_std_mps = r.optional<double>(at + ".min_velocity_std_mps", m.min_velocity_std_mps);
   m.radar_state_max_age_frames =
       r.optional<int>(at + ".radar_state_max_age_frames", m.radar_state_max_age_frames);
+  if (r.has(at + ".radar_state_max_age_frames") && !r.has(at + ".radar_state_max_age_s"))
+    m.radar_state_max_age_s = m.radar_state_max_age_frames / 30.0;
+  m.radar_state_max_age_s = r.optional<double>(at + ".radar_state_max_age_s", m.radar_state_max_age_s);
   m.radial_evidence = r.optional<bool>(at + ".radial_evidence", m.radial_evidence);
   m.radial_init_std_mps = r.optional<double>(at + ".radial_init_std_mps", m.radial_init_std_mps);
   m.radar_gate_probability = r.optional<double>(at + ".radar_gate_probability", m.radar_gate_probability);

@@ -2,6 +2,8 @@
 // Shared private core of the trackers: assignment with a cost limit solved per connected component, candidate
 // pairs of overlapping boxes, class votes, id counter, and the snapshot byte stream.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -126,6 +128,54 @@ class ByteReader {
   std::size_t pos_ = 0;
   bool ok_ = true;
 };
+
+// The tracker's clock in nominal frames. Time base frames: the frame index (one step per update() when it
+// does not increase). Time base seconds: anchored at the first frame index, then advanced by the sensor
+// stamps at `rate_hz` (at least one step per update(); the fraction carried over); without stamps, by frame
+// indices.
+class FrameClock {
+ public:
+  FrameClock(bool seconds, double rate_hz) : seconds_(seconds), rate_hz_(rate_hz) {}
+  // The new clock value after `previous`; `out_of_order` set when neither stamp nor index increased.
+  std::uint32_t advance(std::uint32_t previous, std::uint32_t frame, std::int64_t stamp_ns,
+                        bool& out_of_order) {
+    out_of_order = false;
+    if (seconds_ && stamp_ns > 0 && has_stamp_) {
+      const std::int64_t last = last_stamp_ns_;
+      last_stamp_ns_ = std::max(last, stamp_ns);
+      if (stamp_ns > last) {
+        const double exact = carry_ + static_cast<double>(stamp_ns - last) * 1e-9 * rate_hz_;
+        const double step = std::max(1.0, std::round(exact));
+        carry_ = std::clamp(exact - step, -0.5, 0.5);
+        const double next = static_cast<double>(previous) + step;
+        return next >= 4.0e9 ? previous + 1 : static_cast<std::uint32_t>(next);
+      }
+      out_of_order = true;
+      return previous + 1;
+    }
+    if (seconds_ && stamp_ns > 0) {
+      has_stamp_ = true;
+      last_stamp_ns_ = stamp_ns;
+    }
+    if (frame > previous) return frame;
+    out_of_order = true;
+    return previous + 1;
+  }
+
+ private:
+  bool seconds_;
+  double rate_hz_;
+  bool has_stamp_ = false;
+  std::int64_t last_stamp_ns_ = 0;
+  double carry_ = 0.0;
+};
+
+// Lifetime in clock steps: frames as given, or seconds at the nominal rate.
+inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double rate_hz) {
+  if (!seconds) return frames;
+  const double steps = std::round(lifetime_s * rate_hz);
+  return steps > 1.0e9 ? 1000000000 : static_cast<int>(steps);
+}
 
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"

@@ -90,7 +90,13 @@ class SortTracker final : public Tracker {
         hybrid_(config.hybridsort),
         rcm_(config.rcm),
         ids_(std::move(ids)),
-        class_filter_(class_filter) {}
+        class_filter_(class_filter),
+        seconds_(config.time_base == TimeBase::kSeconds),
+        clock_(seconds_, params_.frame_rate_hz) {
+    max_age_ = lifetime_steps(seconds_, params_.max_age_frames, params_.max_age_s, params_.frame_rate_hz);
+    rcm_.radar_state_max_age_frames = lifetime_steps(seconds_, rcm_.radar_state_max_age_frames,
+                                                     rcm_.radar_state_max_age_s, params_.frame_rate_hz);
+  }
 
   std::vector<TrackOutput> update(const FrameInput& input) override;
   [[nodiscard]] std::vector<std::uint8_t> snapshot() const override;
@@ -166,6 +172,9 @@ class SortTracker final : public Tracker {
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
   std::uint32_t frame_count_ = 0;
+  bool seconds_;
+  FrameClock clock_;
+  int max_age_ = 30;  // in clock steps
   std::vector<Track> trackers_;
   TrackerStats stats_;
   geometry::LinearSumAssignmentSolver solver_;
@@ -358,12 +367,17 @@ bool any_nan_or_max_above(const std::vector<double>& m, double thresh) {
 template <int M>
 std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   ++stats_.frames;
-  if (input.frame > frame_count_) {
-    frame_count_ = input.frame;
-  } else {
-    ++stats_.out_of_order_frames;
-    ++frame_count_;
-  }
+  bool out_of_order = false;
+  const std::uint32_t previous_frame = frame_count_;
+  frame_count_ = clock_.advance(frame_count_, input.frame, input.stamp_ns, out_of_order);
+  if (out_of_order) ++stats_.out_of_order_frames;
+  // Time base seconds: steps of dropped frames are predicted as frames without observation (the re-update
+  // replays the gap), without breaking the hit streak; at most past the maximum age.
+  const int skipped_steps =
+      !seconds_ || previous_frame == 0
+          ? 0
+          : static_cast<int>(std::min<std::uint32_t>(frame_count_ - previous_frame - 1,
+                                                     static_cast<std::uint32_t>(std::max(0, max_age_)) + 1U));
   const bool use_radar = input.radar_available && rcm_.enabled;
   evidence_.clear();
   if (use_radar) {
@@ -399,11 +413,20 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     std::size_t kept = 0;  // compacted in place: trackers are large, moving them all each frame is not free
     for (std::size_t i = 0; i < trackers_.size(); ++i) {
       Track& t = trackers_[i];
+      for (int k = 0; k < skipped_steps; ++k) {
+        if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
+        t.kf.predict();
+        t.kf.update_missing();
+        ++t.age;
+        ++t.time_since_update;
+      }
       if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
       t.kf.predict();
       ++t.age;
-      if (t.time_since_update > 0) t.hit_streak = 0;
+      if (t.time_since_update > skipped_steps) t.hit_streak = 0;
       ++t.time_since_update;
+      // Past the maximum age during the dropped frames: the reference would have removed it there.
+      if (skipped_steps > 0 && t.time_since_update - 1 > max_age_) continue;
       geometry::BoxTlbr b;
       sort_state_to_corners(t.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
       if (std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)) {
@@ -680,8 +703,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       o.hits = static_cast<std::uint32_t>(trk.hits);
       out.push_back(o);
     }
-    if (trk.time_since_update > params_.max_age_frames)
-      trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(i));
+    if (trk.time_since_update > max_age_) trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(i));
   }
   return out;
 }

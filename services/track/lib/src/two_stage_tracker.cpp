@@ -91,8 +91,16 @@ class TwoStageTracker final : public Tracker {
         rcm_(config.rcm),
         kalman_(config.kind == TrackerKind::kBotSort ? BoxModel::kXywh : BoxModel::kXyah),
         ids_(std::move(ids)),
-        class_filter_(class_filter) {
-    max_time_lost_ = static_cast<int>(params_.frame_rate_hz / 30.0 * params_.track_buffer_frames);
+        class_filter_(class_filter),
+        seconds_(config.time_base == TimeBase::kSeconds),
+        clock_(config.time_base == TimeBase::kSeconds, config.kind == TrackerKind::kBotSort
+                                                           ? config.botsort.base.frame_rate_hz
+                                                           : config.bytetrack.frame_rate_hz) {
+    const bool seconds = config.time_base == TimeBase::kSeconds;
+    max_time_lost_ = seconds ? lifetime_steps(true, 0, params_.track_buffer_s, params_.frame_rate_hz)
+                             : static_cast<int>(params_.frame_rate_hz / 30.0 * params_.track_buffer_frames);
+    rcm_.radar_state_max_age_frames = lifetime_steps(seconds, rcm_.radar_state_max_age_frames,
+                                                     rcm_.radar_state_max_age_s, params_.frame_rate_hz);
   }
 
   std::vector<TrackOutput> update(const FrameInput& input) override;
@@ -103,12 +111,14 @@ class TwoStageTracker final : public Tracker {
   [[nodiscard]] std::uint64_t last_id() const override { return ids_->last; }
 
  private:
-  void predict(StTrack& t) const {
+  // One predict per clock step since the last update() (1 in time base frames, as the reference).
+  void predict(StTrack& t, std::uint32_t steps) const {
     if (t.state != StState::kTracked) {
       if (kalman_.model() == BoxModel::kXywh) t.kf.mean(kVshapeA) = 0.0;
       t.kf.mean(kVshapeB) = 0.0;
     }
-    kalman_.predict(t.kf);
+    for (std::uint32_t k = 0; k < steps; ++k)
+      kalman_.predict(t.kf);
   }
   [[nodiscard]] geometry::BoxTlbr tlbr(const StTrack& t) const {
     return geometry::to_tlbr(kalman_.box(t.kf.mean));
@@ -133,6 +143,8 @@ class TwoStageTracker final : public Tracker {
   int max_time_lost_ = 30;
 
   std::uint32_t frame_id_ = 0;
+  bool seconds_;
+  FrameClock clock_;
   std::vector<TrackPtr> tracked_;
   std::vector<TrackPtr> lost_;
   std::unordered_set<std::uint64_t> removed_ids_;
@@ -206,12 +218,15 @@ bool TwoStageTracker::radar_keeps_alive(StTrack& t, const FrameInput& input) con
 
 std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   ++stats_.frames;
-  if (input.frame > frame_id_) {
-    frame_id_ = input.frame;
-  } else {
-    ++stats_.out_of_order_frames;
-    ++frame_id_;
-  }
+  bool out_of_order = false;
+  const std::uint32_t previous_frame = frame_id_;
+  frame_id_ = clock_.advance(frame_id_, input.frame, input.stamp_ns, out_of_order);
+  if (out_of_order) ++stats_.out_of_order_frames;
+  // Steps skipped (dropped frames in time base seconds) are predicted too, at most past the lost buffer.
+  const std::uint32_t predict_steps =
+      !seconds_ || previous_frame == 0
+          ? 1U
+          : std::min(frame_id_ - previous_frame, static_cast<std::uint32_t>(max_time_lost_) + 2U);
   const bool use_radar = input.radar_available && (rcm_.enabled || rcm_.stage1_radar_gate);
   evidence_.clear();
   if (use_radar) {
@@ -251,6 +266,20 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   std::vector<TrackPtr> lost_now;
   std::vector<TrackPtr> removed_now;
 
+  if (predict_steps > 1) {
+    // Lost tracks whose buffer ran out during the dropped frames are gone before this frame's matching.
+    std::vector<TrackPtr> kept;
+    for (const auto& t : lost_) {
+      if (static_cast<std::int64_t>(frame_id_) - 1 - static_cast<std::int64_t>(t->frame_id) >
+          max_time_lost_) {
+        t->state = StState::kRemoved;
+      } else {
+        kept.push_back(t);
+      }
+    }
+    lost_ = std::move(kept);
+  }
+
   std::vector<TrackPtr> unconfirmed;
   std::vector<TrackPtr> tracked_confirmed;
   for (const auto& t : tracked_)
@@ -259,7 +288,7 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   // Stage 1: confirmed and lost tracks vs high detections.
   std::vector<TrackPtr> pool = joint(tracked_confirmed, lost_);
   for (auto& t : pool)
-    predict(*t);
+    predict(*t, predict_steps);
   if (cmc_ && input.motion.valid) {
     for (auto& t : pool)
       kalman_.apply_affine(t->kf, input.motion);

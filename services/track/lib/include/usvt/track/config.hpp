@@ -21,9 +21,15 @@ namespace usvt::track {
 
 enum class TrackerKind { kByteTrack, kOcSort, kBotSort, kHybridSort };
 enum class Preset { kUsvtrack, kReference };
+// frames: one update() is one frame, lifetimes count update() calls (the references). seconds: the clock runs
+// on the sensor stamps in nominal frames of frame_rate_hz (skipped frames advance it, the Kalman filters
+// predict across them) and lifetimes are the *_s keys.
+enum class TimeBase { kFrames, kSeconds };
 
 const char* to_string(TrackerKind kind);
 const char* to_string(Preset preset);
+const char* to_string(TimeBase base);
+std::optional<TimeBase> time_base_from_string(const std::string& text);
 // "bytetrack", "ocsort", "botsort", "hybridsort" (also "byte", "oc-sort", "bot-sort", "hybrid-sort").
 std::optional<TrackerKind> tracker_kind_from_string(const std::string& text);
 std::optional<Preset> preset_from_string(const std::string& text);
@@ -39,11 +45,12 @@ struct ByteTrackConfig {
   double duplicate_iou_distance = 0.15;   // tracked/lost pairs closer than this are duplicates
   int track_buffer_frames = 30;           // lost tracks are kept int(frame_rate / 30 * buffer) frames
   double frame_rate_hz = 30.0;
-  bool fuse_score = true;  // first/unconfirmed cost 1 - IoU * score
+  bool fuse_score = true;       // first/unconfirmed cost 1 - IoU * score
+  double track_buffer_s = 1.0;  // time base seconds: lost tracks are kept this long
 };
 
 struct BotSortConfig {
-  ByteTrackConfig base{0.6, 0.1, 0.7, 0.8, 0.5, 0.7, 0.15, 30, 30.0, true};
+  ByteTrackConfig base{0.6, 0.1, 0.7, 0.8, 0.5, 0.7, 0.15, 30, 30.0, true, 1.0};
   bool camera_motion_compensation = true;  // apply GlobalMotion to predicted means and covariances
 };
 
@@ -61,10 +68,11 @@ struct OcSortConfig {
   // First association solved densely (exactly as the reference) up to this many det x track cells, per
   // connected component of overlapping pairs above it (docs/tracking.md).
   long long dense_assignment_max_cells = 40000;
+  double max_age_s = 1.0;  // time base seconds: removed when not updated for longer than this
 };
 
 struct HybridSortConfig {
-  OcSortConfig base{0.6, 0.1, 30, 3, 0.25, 3, 0.05, true, 30.0};
+  OcSortConfig base{0.6, 0.1, 30, 3, 0.25, 3, 0.05, true, 30.0, 40000, 1.0};
   double tcm_first_weight = 1.0;  // confidence-difference cost weight, first association
   double tcm_byte_weight = 1.0;   // confidence-difference cost weight, BYTE association
   bool height_modulated_iou = true;
@@ -83,6 +91,7 @@ struct RcmConfig {
   double velocity_process_noise_mps = 0.5;  // per-frame random walk std of the track's radar velocity [m/s]
   double min_velocity_std_mps = 0.27;       // floor of a cluster's velocity std (radar resolution) [m/s]
   int radar_state_max_age_frames = 15;      // a radar state not refreshed for longer is forgotten
+  double radar_state_max_age_s = 0.5;       // the same in time base seconds
   // Clusters whose 2-D velocity fit is ill-conditioned give 1-D evidence from their mean radial velocity.
   bool radial_evidence = true;
   double radial_init_std_mps = 3.0;  // tangential std of a radar state started from radial evidence only
@@ -99,6 +108,7 @@ struct RcmConfig {
 struct TrackerConfig {
   TrackerKind kind = TrackerKind::kByteTrack;
   bool per_class = false;  // one tracker per class, classes never mixed
+  TimeBase time_base = TimeBase::kFrames;
   ByteTrackConfig bytetrack;
   BotSortConfig botsort;
   OcSortConfig ocsort;
