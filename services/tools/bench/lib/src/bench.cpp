@@ -141,6 +141,10 @@ std::vector<Variant> default_variants() {
            [](track::RcmConfig& r) { r.min_velocity_std_mps = 0.5; });
   ablation("procnoise0.2", "RCM, velocity_process_noise_mps 0.2",
            [](track::RcmConfig& r) { r.velocity_process_noise_mps = 0.2; });
+  ablation("noradial", "RCM, no radial-only evidence",
+           [](track::RcmConfig& r) { r.radial_evidence = false; });
+  ablation("unscaled", "RCM, unscaled Mahalanobis D_radar",
+           [](track::RcmConfig& r) { r.radar_gate_probability = 0.0; });
   ablation("stage1gate", "RCM + stage-1 radar gate", [](track::RcmConfig& r) { r.stage1_radar_gate = true; });
   ablation("keepalive", "RCM + radar keep-alive", [](track::RcmConfig& r) { r.radar_keepalive = true; });
   ablation("gate+keepalive", "RCM + gate + keep-alive", [](track::RcmConfig& r) {

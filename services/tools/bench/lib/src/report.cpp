@@ -154,7 +154,9 @@ std::string format_results_markdown(const BenchResult& result, const std::string
   if (ablation_all.size() > 2) {
     out << "## RCM ablations (ByteTrack, all test sequences)\n\nDeltas against ByteTrack without RCM. The "
            "switches are docs/rcm.md's: the distance used when a side has no radar evidence, the floor of "
-           "the cluster velocity std, the track radar-velocity process noise, the stage-1 radar gate and the "
+           "the cluster velocity std, the track radar-velocity process noise, radial-only evidence from "
+           "ill-conditioned clusters off, D_radar without the chi-square scaling, the stage-1 radar gate and "
+           "the "
            "radar keep-alive (both beyond the paper), and a control run with RCM on but no radar input.\n\n"
         << format_tracking_table(ablation_all) << "\n";
     out << "HOTA of the ablations per condition group (delta against ByteTrack without RCM):\n\n| variant |";
