@@ -1,0 +1,25 @@
+# usvt-launch: the five stage processes replaying one sequence in lockstep (back-pressure paces the replay, the
+# same samples in the same order every run); the tracker exits after the sequence, so use --exit-when track.
+#   usvt-launch deploy/pipeline-lockstep.yaml --exit-when track --var dataset=DIR --var seq=NAME --var out=FILE
+launch:
+  order: [sync, detect, cluster, track, ingest]
+  defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt]
+  common_args: [--dds-config, "{dds_config}", --domain, "{domain}", --log-level, "{log_level}", --lockstep]
+  stop_timeout_s: 10
+  max_restarts: 0
+  health_period_s: 0
+  stages:
+    sync:
+      command: [usvt-sync, --config, "{config_dir}/sync.yaml", --dataset, "{dataset}"]
+    detect:
+      command: [usvt-detect, --config, "{config_dir}/detect.yaml", --dataset, "{dataset}", --backend,
+                "{detector}"]
+    cluster:
+      command: [usvt-cluster, --config, "{config_dir}/cluster.yaml"]
+    track:
+      command: [usvt-track, --config, "{config_dir}/track.yaml", --tracker, "{tracker}", --rcm, "{rcm}",
+                --out, "{out}", --exit-after-sequence]
+    ingest:
+      command: [usvt-ingest, --config, "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}",
+                --eos-readers, "2", --quiet]
+      restart: never

@@ -1,0 +1,284 @@
+// usvt-launch: starts the stage processes of a pipeline file, shows their health, restarts crashed stages and
+// stops them all cleanly on Ctrl-C / SIGTERM.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <map>
+#include <thread>
+
+#include "usvt/common/log.hpp"
+#include "usvt/dds/node.hpp"
+#include "usvt/dds/types.hpp"
+#include "usvt/launch/pipeline_file.hpp"
+#include "usvt/launch/supervisor.hpp"
+#include "usvt/runtime/health.hpp"
+
+namespace {
+
+using usvt::launch::StageStatus;
+
+std::string directory_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+std::string self_directory() {
+  char buffer[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
+  if (n <= 0) return ".";
+  return directory_of(std::string(buffer, static_cast<std::size_t>(n)));
+}
+
+struct LatestHealth {
+  std::string stage;
+  std::string state;
+  std::uint64_t processed = 0, dropped = 0, errors = 0;
+  double p50_ms = 0, p99_ms = 0;
+  std::string status;
+};
+
+const char* state_name(usvt_msg_StageState s) {
+  switch (s) {
+    case usvt_msg_STAGE_STARTING:
+      return "starting";
+    case usvt_msg_STAGE_RUNNING:
+      return "running";
+    case usvt_msg_STAGE_DEGRADED:
+      return "degraded";
+    case usvt_msg_STAGE_STOPPING:
+      return "stopping";
+  }
+  return "?";
+}
+
+void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_t, LatestHealth>& health) {
+  std::fprintf(stderr, "%-10s %8s %-11s %4s %-9s %10s %8s %7s %8s %8s  %s\n", "stage", "pid", "process",
+               "rst", "health", "processed", "dropped", "errors", "p50 ms", "p99 ms", "status");
+  for (const auto& s : supervisor.stages()) {
+    const auto it = s.pid > 0 ? health.find(s.pid) : health.end();
+    const LatestHealth h = it != health.end() ? it->second : LatestHealth{"", "-", 0, 0, 0, 0, 0, ""};
+    std::fprintf(stderr, "%-10s %8d %-11s %4u %-9s %10llu %8llu %7llu %8.2f %8.2f  %s\n", s.spec.name.c_str(),
+                 static_cast<int>(s.pid), usvt::launch::to_string(s.status), s.restarts, h.state.c_str(),
+                 static_cast<unsigned long long>(h.processed), static_cast<unsigned long long>(h.dropped),
+                 static_cast<unsigned long long>(h.errors), h.p50_ms, h.p99_ms,
+                 s.status == StageStatus::kRunning ? h.status.c_str() : s.last_exit_text.c_str());
+  }
+}
+
+void take_health(usvt::dds::Reader<usvt_msg_StageHealth>& reader, std::map<pid_t, LatestHealth>& health) {
+  std::vector<usvt::dds::Owned<usvt_msg_StageHealth>> samples;
+  while (true) {
+    samples.clear();
+    auto n = reader.take(samples, 64);
+    if (!n || *n == 0) return;
+    for (auto& s : samples) {
+      auto& h = health[static_cast<pid_t>(s->pid)];
+      h.stage = s->stage;
+      h.state = state_name(s->state);
+      h.processed = s->processed;
+      h.dropped = s->dropped;
+      h.errors = s->errors;
+      h.p50_ms = s->latency_p50_ms;
+      h.p99_ms = s->latency_p99_ms;
+      h.status = s->status;
+    }
+  }
+}
+
+struct FaultPlan {
+  std::string stage;
+  double at_s = 0;
+  bool done = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"usvt-launch: runs the pipeline's stage processes from a pipeline file"};
+  usvt::dds::NodeOptions options;
+  options.health_period_ms = 1000;
+  std::string pipeline_path, config_dir, log_dir, exit_when;
+  std::vector<std::string> vars, bin_dirs, faults;
+  double health_period_s = -1;
+  bool no_table = false;
+  app.add_option("pipeline", pipeline_path, "pipeline file (e.g. deploy/pipeline.yaml)")->required();
+  app.add_option("--dds-config", options.dds_config, "Cyclone XML for every stage (default: {dds_config})");
+  app.add_option("--domain", options.domain, "DDS domain id for every stage");
+  app.add_option("--log-level", options.log_level,
+                 "log level of the launcher and, via {log_level}, the stages")
+      ->capture_default_str();
+  app.add_option("--config-dir", config_dir, "stage configs (default: the pipeline file's config/ sibling)");
+  app.add_option("--var", vars, "NAME=VALUE for {NAME} in the pipeline file (repeatable)");
+  app.add_option("--bin-dir", bin_dirs, "look up stage executables here first (repeatable)");
+  app.add_option("--log-dir", log_dir, "write each stage's output to DIR/<stage>.log");
+  app.add_option("--exit-when", exit_when, "stop everything when this stage exits, with its exit code");
+  app.add_option("--kill", faults, "fault injection: STAGE@SECONDS sends SIGKILL to STAGE at that time");
+  app.add_option("--health-period", health_period_s, "seconds between health tables (0: none)");
+  app.add_flag("--no-table", no_table, "no health table on the terminal");
+  CLI11_PARSE(app, argc, argv);
+
+  // The launcher joins the stages' domain with their configuration (for their health samples).
+  const std::string deploy_dir = directory_of(pipeline_path);
+  if (options.dds_config.empty()) options.dds_config = deploy_dir + "/cyclonedds/loopback.xml";
+  usvt::dds::Node node("launch", options);
+  auto& logger = usvt::log::get();
+
+  usvt::launch::Variables variables{
+      {"config_dir", config_dir.empty() ? deploy_dir + "/config" : config_dir},
+      {"dds_config", options.dds_config},
+      {"domain", std::to_string(options.domain < 0 ? 0 : options.domain)},
+      {"log_level", options.log_level},
+      {"deploy_dir", deploy_dir},
+  };
+  for (const auto& v : vars) {
+    const auto eq = v.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      logger.error("--var '{}': expected NAME=VALUE", v);
+      return 2;
+    }
+    variables[v.substr(0, eq)] = v.substr(eq + 1);
+  }
+  std::vector<FaultPlan> plan;
+  for (const auto& f : faults) {
+    const auto at = f.find('@');
+    char* end = nullptr;
+    const double t = at == std::string::npos ? -1 : std::strtod(f.c_str() + at + 1, &end);
+    if (at == std::string::npos || t < 0 || end == nullptr || *end != '\0') {
+      logger.error("--kill '{}': expected STAGE@SECONDS", f);
+      return 2;
+    }
+    plan.push_back({f.substr(0, at), t, false});
+  }
+  auto spec = usvt::launch::load_pipeline_file(pipeline_path, variables);
+  if (!spec) {
+    logger.error("{}", spec.status().to_string());
+    return 2;
+  }
+  for (const auto& f : plan) {
+    bool known = false;
+    for (const auto& s : spec->stages)
+      known = known || s.name == f.stage;
+    if (!known) {
+      logger.error("--kill: no stage '{}' in {}", f.stage, pipeline_path);
+      return 2;
+    }
+  }
+  if (!exit_when.empty()) {
+    bool known = false;
+    for (const auto& s : spec->stages)
+      known = known || s.name == exit_when;
+    if (!known) {
+      logger.error("--exit-when: no stage '{}' in {}", exit_when, pipeline_path);
+      return 2;
+    }
+  }
+  if (health_period_s >= 0) spec->health_period_s = health_period_s;
+  if (no_table) spec->health_period_s = 0;
+
+  // Health of every stage: the launcher's own participant on the same domain.
+  if (!node.start().is_ok()) return 3;
+  auto topic = usvt::dds::Topic<usvt_msg_StageHealth>::create(node.participant(), usvt::dds::topics::kHealth);
+  if (!topic) {
+    logger.error("{}", topic.status().to_string());
+    return 3;
+  }
+  auto reader = usvt::dds::Reader<usvt_msg_StageHealth>::create(node.participant(), *topic,
+                                                                usvt::dds::QosProfile::kReliable, 64);
+  if (!reader) {
+    logger.error("{}", reader.status().to_string());
+    return 3;
+  }
+
+  std::vector<std::string> search = bin_dirs;
+  const std::string self = self_directory();
+  search.push_back(self);
+  // Build tree: <build>/services/tools/launch/usvt-launch next to <build>/services/<stage>/usvt-<stage>.
+  for (const auto& s : spec->stages) {
+    const std::string& exe = s.command.front();
+    if (exe.rfind("usvt-", 0) == 0) {
+      search.push_back(self + "/../../" + exe.substr(5));
+      search.push_back(self + "/../" + exe.substr(5));
+    }
+  }
+  usvt::launch::Supervisor supervisor(*spec, {search, log_dir});
+  if (auto s = supervisor.start(); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return 2;
+  }
+  for (const auto& s : supervisor.stages())
+    logger.info("started {} (pid {}): {}", s.spec.name, s.pid, s.executable);
+  node.service().ready("supervising " + std::to_string(supervisor.stages().size()) + " stages");
+
+  std::map<pid_t, LatestHealth> health;
+  const std::int64_t t0 = usvt::runtime::monotonic_ns();
+  std::int64_t last_table = t0;
+  int exit_code = 0;
+  std::uint64_t total_restarts = 0;
+  bool exit_stage_seen = false;
+  while (!node.service().stop_requested()) {
+    node.service().heartbeat();
+    (void)node.service().wait_for_stop(std::chrono::milliseconds(50));
+    const std::int64_t now = usvt::runtime::monotonic_ns();
+    for (auto& f : plan) {
+      if (f.done || now - t0 < static_cast<std::int64_t>(f.at_s * 1e9)) continue;
+      f.done = true;
+      const auto* stage = supervisor.find(f.stage);
+      logger.warn("fault injection: SIGKILL to {} (pid {}) at {:.2f} s", f.stage, stage ? stage->pid : -1,
+                  (now - t0) / 1e9);
+      if (auto s = supervisor.signal(f.stage, SIGKILL); !s.is_ok()) logger.warn("{}", s.to_string());
+    }
+    for (const auto& e : supervisor.poll(now)) {
+      using Kind = usvt::launch::SupervisorEvent::Kind;
+      if (e.kind == Kind::kExited) {
+        const auto* stage = supervisor.find(e.stage);
+        const bool expected = stage != nullptr && stage->last_exit_code == 0;
+        if (expected) {
+          logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
+        } else {
+          logger.warn("{} (pid {}) {}", e.stage, e.pid, e.text);
+          node.health().add_error();
+        }
+        if (e.stage == exit_when) {
+          exit_stage_seen = true;
+          exit_code = stage != nullptr ? stage->last_exit_code : 1;
+        }
+      } else if (e.kind == Kind::kStarted) {
+        logger.warn("{} started again (pid {}, {})", e.stage, e.pid, e.text);
+        node.health().set("restarts", ++total_restarts);
+      } else {
+        logger.warn("{}: {}", e.stage, e.text);
+      }
+    }
+    take_health(*reader, health);
+    if (exit_stage_seen) break;
+    if (supervisor.all_done()) {
+      exit_code = supervisor.failed() ? 1 : 0;
+      break;
+    }
+    if (spec->health_period_s > 0 &&
+        now - last_table > static_cast<std::int64_t>(spec->health_period_s * 1e9)) {
+      last_table = now;
+      print_table(supervisor, health);
+    }
+  }
+  node.service().status("stopping the stages");
+  for (const auto& e : supervisor.stop())
+    logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
+  take_health(*reader, health);  // the stages publish a last sample as they stop
+  std::fprintf(stderr, "usvt-launch: summary after %.1f s\n", (usvt::runtime::monotonic_ns() - t0) / 1e9);
+  for (const auto& s : supervisor.stages()) {
+    // Processed samples summed over the stage's processes (a restart starts a new count).
+    std::uint64_t processed = 0, dropped = 0, errors = 0;
+    for (const auto& [pid, h] : health) {
+      if (h.stage != s.spec.name) continue;
+      processed += h.processed;
+      dropped += h.dropped;
+      errors += h.errors;
+    }
+    std::fprintf(stderr, "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu\n",
+                 s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(),
+                 static_cast<unsigned long long>(processed), static_cast<unsigned long long>(dropped),
+                 static_cast<unsigned long long>(errors));
+  }
+  return exit_code;
+}
