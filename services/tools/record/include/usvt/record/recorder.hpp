@@ -1,0 +1,52 @@
+#pragma once
+// Records topics of a DDS domain into MCAP as raw CDR, for any type: topics and types are discovered from
+// the DCPSPublication built-in topic and the XTypes type information, no compiled types needed.
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "usvt/common/status.hpp"
+#include "usvt/mcap/writer.hpp"
+
+namespace usvt::record {
+
+struct RecorderOptions {
+  bool all = false;                 // every topic (built-in DCPS topics excepted)
+  std::vector<std::string> topics;  // exact topic names
+  std::string regex;                // ECMAScript regex on the topic name (whole name)
+  std::string output;               // MCAP file (numbered when splitting)
+  mcap::WriterOptions writer;
+  dds_domainid_t domain = DDS_DOMAIN_DEFAULT;
+  std::string dds_config;                     // file, file:// URI or XML; empty: $CYCLONEDDS_URI
+  std::int32_t queue_depth = 1000;            // reader keep-last depth per topic [samples]
+  dds_duration_t type_timeout = DDS_SECS(3);  // waiting for a discovered topic's type
+  std::string command_line;                   // stored in the recording's metadata
+};
+
+struct RecordedTopic {
+  std::string topic;
+  std::string type_name;
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;
+  std::uint64_t lost = 0;  // DDS sample-lost status of the reader
+  bool has_schema = false;
+};
+
+struct RecorderStats {
+  std::vector<RecordedTopic> topics;
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;
+  std::uint64_t chunks = 0;
+  std::vector<std::string> files;
+  double duration_s = 0.0;
+};
+
+// Records until `stop` becomes true (checked at least every 100 ms), then closes the file(s).
+// kInvalidArgument when no topic selection is given, kDdsError/kIoError on setup or write failures.
+Expected<RecorderStats> record(const RecorderOptions& options, const std::atomic<bool>& stop);
+
+}  // namespace usvt::record
