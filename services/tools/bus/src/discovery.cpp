@@ -69,6 +69,21 @@ std::shared_ptr<const dds_typeinfo_t> owned(dds_typeinfo_t* type_info) {
       type_info, [](const dds_typeinfo_t* p) { (void)dds_free_typeinfo(const_cast<dds_typeinfo_t*>(p)); });
 }
 
+// The type information points into the sample's QoS, which goes back with the loan: keep a copy of the QoS.
+std::shared_ptr<const dds_typeinfo_t> announced_type_info(dds_builtintopic_endpoint_t* sample) {
+  const dds_typeinfo_t* type_info = nullptr;
+  if (sample->qos == nullptr ||
+      dds_builtintopic_get_endpoint_type_info(sample, &type_info) != DDS_RETCODE_OK || type_info == nullptr)
+    return nullptr;
+  std::shared_ptr<dds_qos_t> copy(dds_create_qos(), [](dds_qos_t* qos) { dds_delete_qos(qos); });
+  if (dds_copy_qos(copy.get(), sample->qos) != DDS_RETCODE_OK) return nullptr;
+  dds_builtintopic_endpoint_t view = *sample;
+  view.qos = copy.get();
+  if (dds_builtintopic_get_endpoint_type_info(&view, &type_info) != DDS_RETCODE_OK || type_info == nullptr)
+    return nullptr;
+  return std::shared_ptr<const dds_typeinfo_t>(copy, type_info);  // shares ownership of the QoS copy
+}
+
 // Endpoints of this process carry no type information in their built-in samples; the local topic has it.
 std::shared_ptr<const dds_typeinfo_t> local_type_info(dds_entity_t participant,
                                                       const std::string& topic_name) {
@@ -207,10 +222,7 @@ Expected<std::size_t> Discovery::poll_endpoints(dds_entity_t reader, bool writer
         endpoint.type_name = sample->type_name != nullptr ? sample->type_name : "";
         endpoint.is_writer = writers;
         endpoint.qos = summarize(sample->qos);
-        const dds_typeinfo_t* type_info = nullptr;
-        if (dds_builtintopic_get_endpoint_type_info(sample, &type_info) == DDS_RETCODE_OK &&
-            type_info != nullptr)
-          endpoint.type_info = owned(const_cast<dds_typeinfo_t*>(type_info));
+        endpoint.type_info = announced_type_info(sample);
         if (!endpoint.type_info) endpoint.type_info = local_type_info(participant_, endpoint.topic);
         instance_guids_[info.instance_handle] = endpoint.guid;
         endpoints_[endpoint.guid] = std::move(endpoint);
