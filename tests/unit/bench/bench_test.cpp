@@ -167,6 +167,7 @@ TEST_CASE("the benchmark on the mini suite is deterministic across thread counts
   REQUIRE(first->variants.size() == 2);
   REQUIRE(first->detection.size() == 2);  // file and classic
   CHECK(first->detection[0].agnostic_ap50 > 0.0);
+  CHECK(first->variants[0].problems == 0);
 
   options.jobs = 2;
   options.out_dir = (dir / "out2").string();

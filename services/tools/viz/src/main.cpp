@@ -3,6 +3,7 @@
 // tracker side by side and a bird's-eye view of radar clusters and tracks; to PNG frames and/or a video.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -14,6 +15,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/viz/render.hpp"
 
@@ -21,8 +23,8 @@ namespace {
 
 using BoxesByFrame = std::map<std::uint32_t, std::vector<usvt::viz::VizBox>>;
 
-usvt::Expected<BoxesByFrame> load_tracks(const std::string& path) {
-  auto file = usvt::dataset::read_tracks(path);
+usvt::Expected<BoxesByFrame> load_tracks(const std::string& path, usvt::dataset::ParseReport& report) {
+  auto file = usvt::dataset::read_tracks(path, usvt::dataset::ClassNumbering::kAuto, &report);
   if (!file) return file.status();
   BoxesByFrame out;
   for (const auto& r : file->rows)
@@ -30,8 +32,8 @@ usvt::Expected<BoxesByFrame> load_tracks(const std::string& path) {
   return out;
 }
 
-usvt::Expected<BoxesByFrame> load_gt(const std::string& path) {
-  auto file = usvt::dataset::read_gt(path);
+usvt::Expected<BoxesByFrame> load_gt(const std::string& path, usvt::dataset::ParseReport& report) {
+  auto file = usvt::dataset::read_gt(path, usvt::dataset::ClassNumbering::kAuto, &report);
   if (!file) return file.status();
   BoxesByFrame out;
   for (const auto& r : file->rows) {
@@ -96,6 +98,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::pair<std::string, BoxesByFrame>> panels;
+  usvt::dataset::ParseReport parse_report;  // rows skipped in the gt/tracks files, counted as problems
   const auto add_panel = [&](const std::string& caption, usvt::Expected<BoxesByFrame> boxes) {
     if (!boxes) {
       logger.error("{}", boxes.status().to_string());
@@ -105,10 +108,12 @@ int main(int argc, char** argv) {
     return true;
   };
   if (tracks_path.empty() || gt_too) {
-    if (!add_panel("ground truth", load_gt(paths->gt))) return 2;
+    if (!add_panel("ground truth", load_gt(paths->gt, parse_report))) return 2;
   }
-  if (!tracks_path.empty() && !add_panel(label, load_tracks(tracks_path))) return 2;
-  if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path))) return 2;
+  if (!tracks_path.empty() && !add_panel(label, load_tracks(tracks_path, parse_report))) return 2;
+  if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path, parse_report))) return 2;
+
+  if (parse_report.bad_rows() > 0) logger.warn("skipped rows: {}", parse_report.summary());
 
   usvt::cluster::ClusterConfig cluster_config;
   if (bev) {
@@ -136,7 +141,8 @@ int main(int argc, char** argv) {
   usvt::viz::VideoSink sink;
   bool sink_open = false;
   const usvt::viz::RenderStyle style;
-  int written = 0, failures = 0;
+  int written = 0;
+  auto failures = static_cast<int>(parse_report.bad_rows());
   for (std::uint32_t f = from; f <= to; f += step) {
     const std::string image_path = paths->image_in(*info, f);
     cv::Mat full = cv::imread(image_path, cv::IMREAD_COLOR);

@@ -215,6 +215,7 @@ Expected<VariantResult> run_variant_on(const std::vector<BenchSequence>& sequenc
     result.track_rows += o.stats.track_rows;
     result.clusters += o.stats.clusters;
     result.detections += o.stats.detections;
+    result.problems += o.stats.replay_errors + o.stats.detector_failures;
     result.seconds += o.stats.seconds;
   }
   return result;
@@ -313,6 +314,7 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
       vr.track_rows += o.stats.track_rows;
       vr.clusters += o.stats.clusters;
       vr.detections += o.stats.detections;
+      vr.problems += o.stats.replay_errors + o.stats.detector_failures;
       vr.seconds += o.stats.seconds;
     }
     result.variants.push_back(std::move(vr));

@@ -202,10 +202,12 @@ std::string format_results_markdown(const BenchResult& result, const std::string
     out << "\n";
   }
 
-  out << "## Counts\n\n| variant | track rows | detections | clusters |\n|---|---:|---:|---:|\n";
+  out << "## Counts\n\nProblems: replay errors (missing or bad files and rows) and detector failures the "
+         "pipeline counted.\n\n| variant | track rows | detections | clusters | problems |\n"
+         "|---|---:|---:|---:|---:|\n";
   for (const auto& v : result.variants) {
     out << "| " << v.variant.name << " | " << v.track_rows << " | " << v.detections << " | " << v.clusters
-        << " |\n";
+        << " | " << v.problems << " |\n";
   }
   return out.str();
 }

@@ -59,7 +59,8 @@ struct VariantResult {
   std::uint64_t track_rows = 0;
   std::uint64_t clusters = 0;
   std::uint64_t detections = 0;
-  double seconds = 0.0;  // sum of the sequence runs (not part of the results page)
+  std::uint64_t problems = 0;  // replay errors and detector failures reported by the pipeline
+  double seconds = 0.0;        // sum of the sequence runs (not part of the results page)
 };
 
 struct BenchResult {
