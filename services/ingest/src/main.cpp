@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   std::string dataset, sequence;
   double rate = 0.0, start_offset = -1.0, duration = -1.0, wait_timeout_s = 30.0;
   bool loop = false, quiet = false;
+  std::int64_t wall_epoch_ns = 0;
   unsigned camera_readers = 2, radar_readers = 1, nav_readers = 1, eos_readers = 1, info_readers = 1;
   app.add_option("--dataset", dataset, "dataset root (overrides ingest.replay.dataset_root)");
   app.add_option("--seq", sequence, "sequence name (overrides ingest.replay.sequence)");
@@ -88,6 +89,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--wait-timeout", wait_timeout_s, "how long to wait for readers [s]")->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line on the terminal");
+  app.add_option("--wall-epoch-ns", wall_epoch_ns,
+                 "real time: the replay starts at this wall time [ns since 1970]; started later (e.g. restarted), "
+                 "it skips what it missed, as a live sensor would");
   CLI11_PARSE(app, argc, argv);
   usvt::dds::Node node("ingest", options);
   auto& logger = usvt::log::get();
@@ -115,6 +119,10 @@ int main(int argc, char** argv) {
                  options.config);
     return 2;
   }
+  if (wall_epoch_ns > 0 && lockstep) {
+    logger.error("--wall-epoch-ns needs real-time pacing");
+    return 2;
+  }
   if (loop) {
     if (lockstep) {
       logger.error("--loop needs real-time pacing");
@@ -132,7 +140,7 @@ int main(int argc, char** argv) {
     logger.error("{}", source.status().to_string());
     return 2;
   }
-  const auto& plan = (*source)->plan();
+  const auto plan = (*source)->plan();  // a copy: a late start reopens the source
   if (!node.start().is_ok()) return 3;
   auto writers = make_writers(node);
   if (!writers) {
@@ -184,6 +192,25 @@ int main(int argc, char** argv) {
       logger.error("{}: sequence info not acknowledged by its readers: {}", writers->info.topic_name(),
                    dds_strretcode(rc));
       return 4;
+    }
+  }
+  if (wall_epoch_ns > 0) {
+    const std::int64_t now = usvt::runtime::wall_time_ns();
+    if (now < wall_epoch_ns) {
+      if (service.wait_for_stop(std::chrono::milliseconds((wall_epoch_ns - now) / 1000000))) return 0;
+    } else {
+      const double missed_s = static_cast<double>(now - wall_epoch_ns) * 1e-9 * replay_config.clock.rate;
+      auto options_now = replay_config.options;
+      options_now.start_offset_s += missed_s;
+      auto reopened = usvt::ingest::ReplaySource::open(replay_config.dataset_root, replay_config.sequence,
+                                                       options_now);
+      if (!reopened) {
+        logger.error("{}", reopened.status().to_string());
+        return 2;
+      }
+      source = std::move(reopened);
+      logger.warn("started {:.2f} s after the replay's wall-clock start: skipping what was missed", missed_s);
+      node.health().set("skipped_ms_at_start", static_cast<std::uint64_t>(missed_s * 1000));
     }
   }
   service.ready("replaying " + plan.info.name + (lockstep ? " (lockstep)" : ""));

@@ -129,6 +129,9 @@ int main(int argc, char** argv) {
       {"domain", std::to_string(options.domain < 0 ? 0 : options.domain)},
       {"log_level", options.log_level},
       {"deploy_dir", deploy_dir},
+      // A real-time replay started with --wall-epoch-ns {replay_epoch_ns} begins 2 s after the launch and a
+      // restarted ingest skips what it missed.
+      {"replay_epoch_ns", std::to_string(usvt::runtime::wall_time_ns() + 2'000'000'000LL)},
   };
   for (const auto& v : vars) {
     const auto eq = v.find('=');
@@ -214,7 +217,6 @@ int main(int argc, char** argv) {
   std::int64_t last_table = t0;
   int exit_code = 0;
   std::uint64_t total_restarts = 0;
-  bool exit_stage_seen = false;
   while (!node.service().stop_requested()) {
     node.service().heartbeat();
     (void)node.service().wait_for_stop(std::chrono::milliseconds(50));
@@ -238,10 +240,6 @@ int main(int argc, char** argv) {
           logger.warn("{} (pid {}) {}", e.stage, e.pid, e.text);
           node.health().add_error();
         }
-        if (e.stage == exit_when) {
-          exit_stage_seen = true;
-          exit_code = stage != nullptr ? stage->last_exit_code : 1;
-        }
       } else if (e.kind == Kind::kStarted) {
         logger.warn("{} started again (pid {}, {})", e.stage, e.pid, e.text);
         node.health().set("restarts", ++total_restarts);
@@ -250,7 +248,14 @@ int main(int argc, char** argv) {
       }
     }
     take_health(*reader, health);
-    if (exit_stage_seen) break;
+    if (!exit_when.empty()) {
+      // The stage's job is over once it exited for good (not while a restart is pending).
+      const auto* stage = supervisor.find(exit_when);
+      if (stage->status == StageStatus::kExited || stage->status == StageStatus::kGaveUp) {
+        exit_code = stage->last_exit_code;
+        break;
+      }
+    }
     if (supervisor.all_done()) {
       exit_code = supervisor.failed() ? 1 : 0;
       break;
