@@ -5,6 +5,9 @@ track:
   tracker: bytetrack          # bytetrack | ocsort | botsort | hybridsort
   preset: usvtrack            # usvtrack (paper thresholds) | reference (each tracker's own defaults)
   per_class: true             # one tracker per class, classes never mixed
+  max_lost_tracks: 10000      # memory bounds: lost tracks (ByteTrack family), tracks (SORT family),
+  max_tracks: 10000           # per-class sub-trackers; large enough never to change a normal output
+  max_classes: 64
   time_base: seconds          # seconds: clock from sensor stamps, lifetimes *_s | frames: reference counting
 
   bytetrack:

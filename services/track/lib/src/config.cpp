@@ -175,6 +175,9 @@ Status validate(const TrackerConfig& c) {
         "hybridsort.tcm_first_weight", "must be >= 0");
   check(p, std::isfinite(c.hybridsort.tcm_byte_weight) && c.hybridsort.tcm_byte_weight >= 0.0,
         "hybridsort.tcm_byte_weight", "must be >= 0");
+  check(p, c.max_lost_tracks >= 1, "max_lost_tracks", "must be >= 1");
+  check(p, c.max_tracks >= 1, "max_tracks", "must be >= 1");
+  check(p, c.max_classes >= 1, "max_classes", "must be >= 1");
   const RcmConfig& r = c.rcm;
   check(p, unit_interval(r.theta_rcm), "rcm.theta_rcm", "must be in [0, 1]");
   check(p, unit_interval(r.theta_iou), "rcm.theta_iou", "must be in [0, 1]");
@@ -227,6 +230,9 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   } else {
     r.reject(prefix + ".time_base", "unknown time base '" + base_name + "' (frames, seconds)");
   }
+  c.max_lost_tracks = r.optional<int>(prefix + ".max_lost_tracks", c.max_lost_tracks);
+  c.max_tracks = r.optional<int>(prefix + ".max_tracks", c.max_tracks);
+  c.max_classes = r.optional<int>(prefix + ".max_classes", c.max_classes);
   read_byte(r, c.bytetrack, prefix + ".bytetrack");
   read_byte(r, c.botsort.base, prefix + ".botsort");
   c.botsort.camera_motion_compensation =

@@ -179,7 +179,8 @@ inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double ra
 
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
-inline constexpr std::uint32_t kSnapshotVersion = 1;
+inline constexpr std::uint32_t kSnapshotVersion =
+    2;  // 2: TrackerStats grew (capped_frames, dropped_class_detections)
 
 void write_votes(ByteWriter& w, const ClassVotes& votes);
 bool read_votes(ByteReader& r, ClassVotes& votes);

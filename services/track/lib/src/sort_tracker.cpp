@@ -93,6 +93,7 @@ class SortTracker final : public Tracker {
         class_filter_(class_filter),
         seconds_(config.time_base == TimeBase::kSeconds),
         clock_(seconds_, params_.frame_rate_hz) {
+    max_tracks_ = static_cast<std::size_t>(std::max(1, config.max_tracks));
     max_age_ = lifetime_steps(seconds_, params_.max_age_frames, params_.max_age_s, params_.frame_rate_hz);
     rcm_.radar_state_max_age_frames = lifetime_steps(seconds_, rcm_.radar_state_max_age_frames,
                                                      rcm_.radar_state_max_age_s, params_.frame_rate_hz);
@@ -175,6 +176,7 @@ class SortTracker final : public Tracker {
   bool seconds_;
   FrameClock clock_;
   int max_age_ = 30;  // in clock steps
+  std::size_t max_tracks_ = 10000;
   std::vector<Track> trackers_;
   TrackerStats stats_;
   geometry::LinearSumAssignmentSolver solver_;
@@ -656,6 +658,30 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     trk.kf.update_missing();
     trk.has_confidence_pre = false;
     trk.radar_supported = false;
+  }
+
+  if (trackers_.size() + unmatched_dets.size() > max_tracks_) {
+    // Bounded: the longest-unmatched tracks go first (stable, so equal ages keep the reference order).
+    const std::size_t keep = max_tracks_ > unmatched_dets.size() ? max_tracks_ - unmatched_dets.size() : 0;
+    if (trackers_.size() > keep) {
+      std::vector<std::size_t> order(trackers_.size());
+      for (std::size_t k = 0; k < order.size(); ++k)
+        order[k] = k;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+        return trackers_[x].time_since_update < trackers_[y].time_since_update;
+      });
+      std::vector<char> keep_flag(trackers_.size(), 0);
+      for (std::size_t k = 0; k < keep; ++k)
+        keep_flag[order[k]] = 1;
+      std::size_t kept = 0;
+      for (std::size_t k = 0; k < trackers_.size(); ++k) {
+        if (!keep_flag[k]) continue;
+        if (kept != k) trackers_[kept] = std::move(trackers_[k]);
+        ++kept;
+      }
+      trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
+      ++stats_.capped_frames;
+    }
   }
 
   for (int d : unmatched_dets) {

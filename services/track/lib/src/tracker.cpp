@@ -19,7 +19,7 @@ class PerClassTracker final : public Tracker {
     ++stats_.frames;
     // Classes seen now get a sub-tracker; every existing sub-tracker is updated every frame.
     for (const Detection& d : input.detections)
-      sub_for(d.class_id < 0 ? -1 : d.class_id);
+      if (!sub_for(d.class_id < 0 ? -1 : d.class_id)) ++dropped_class_detections_;
     std::vector<TrackOutput> out;
     for (auto& [cls, sub] : subs_) {
       std::vector<TrackOutput> part = sub->update(input);
@@ -91,8 +91,12 @@ class PerClassTracker final : public Tracker {
       return make_two_stage_tracker(config_, std::move(ids), cls);
     return make_sort_tracker(config_, std::move(ids), cls);
   }
-  void sub_for(int cls) {
-    if (subs_.count(cls) == 0U) subs_.emplace(cls, make_sub(cls, ids_));
+  // False when the class has no sub-tracker and max_classes are in use (its detections are dropped).
+  bool sub_for(int cls) {
+    if (subs_.count(cls) != 0U) return true;
+    if (subs_.size() >= static_cast<std::size_t>(std::max(1, config_.max_classes))) return false;
+    subs_.emplace(cls, make_sub(cls, ids_));
+    return true;
   }
   void aggregate_stats() {
     const std::uint64_t frames = stats_.frames;
@@ -105,13 +109,16 @@ class PerClassTracker final : public Tracker {
       stats_.radar_keepalive_frames += s.radar_keepalive_frames;
       stats_.invalid_detections = std::max(stats_.invalid_detections, s.invalid_detections);
       stats_.out_of_order_frames = std::max(stats_.out_of_order_frames, s.out_of_order_frames);
+      stats_.capped_frames += s.capped_frames;
     }
+    stats_.dropped_class_detections = dropped_class_detections_;
   }
 
   TrackerConfig config_;
   std::shared_ptr<IdCounter> ids_;
   std::map<int, std::unique_ptr<Tracker>> subs_;
   TrackerStats stats_;
+  std::uint64_t dropped_class_detections_ = 0;
 };
 
 }  // namespace

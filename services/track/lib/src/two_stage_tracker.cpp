@@ -96,6 +96,7 @@ class TwoStageTracker final : public Tracker {
         clock_(config.time_base == TimeBase::kSeconds, config.kind == TrackerKind::kBotSort
                                                            ? config.botsort.base.frame_rate_hz
                                                            : config.bytetrack.frame_rate_hz) {
+    max_lost_tracks_ = static_cast<std::size_t>(std::max(1, config.max_lost_tracks));
     const bool seconds = config.time_base == TimeBase::kSeconds;
     max_time_lost_ = seconds ? lifetime_steps(true, 0, params_.track_buffer_s, params_.frame_rate_hz)
                              : static_cast<int>(params_.frame_rate_hz / 30.0 * params_.track_buffer_frames);
@@ -141,6 +142,7 @@ class TwoStageTracker final : public Tracker {
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
   int max_time_lost_ = 30;
+  std::size_t max_lost_tracks_ = 10000;
 
   std::uint32_t frame_id_ = 0;
   bool seconds_;
@@ -421,6 +423,15 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   lost_ = sub(lost_, removed_ids_);
   for (const auto& t : removed_now)
     removed_ids_.insert(t->id);
+  if (lost_.size() > max_lost_tracks_) {
+    // Bounded: the tracks lost longest go first (the list is in the order tracks were lost).
+    std::stable_sort(lost_.begin(), lost_.end(),
+                     [](const TrackPtr& x, const TrackPtr& y) { return x->frame_id > y->frame_id; });
+    for (std::size_t k = max_lost_tracks_; k < lost_.size(); ++k)
+      lost_[k]->state = StState::kRemoved;
+    lost_.resize(max_lost_tracks_);
+    ++stats_.capped_frames;
+  }
 
   // Duplicates between tracked and lost: the younger one goes.
   {

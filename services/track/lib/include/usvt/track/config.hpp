@@ -109,6 +109,10 @@ struct TrackerConfig {
   TrackerKind kind = TrackerKind::kByteTrack;
   bool per_class = false;  // one tracker per class, classes never mixed
   TimeBase time_base = TimeBase::kFrames;
+  // Memory bounds for days of running (large enough never to change a reference-mode output).
+  int max_lost_tracks = 10000;  // ByteTrack family: beyond it the longest-lost tracks are removed
+  int max_tracks = 10000;       // SORT family: beyond it the longest-unmatched tracks are removed
+  int max_classes = 64;         // per-class mode: sub-trackers; detections of further classes are dropped
   ByteTrackConfig bytetrack;
   BotSortConfig botsort;
   OcSortConfig ocsort;
