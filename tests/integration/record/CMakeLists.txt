@@ -1,3 +1,16 @@
 # Integration tests for usvt-record / usvt-play (domains 34-36).
 add_executable(usvt_test_record_publisher record_publisher.cpp)
 target_link_libraries(usvt_test_record_publisher PRIVATE usvt::dds usvt_test_support usvt::warnings)
+
+usvt_add_test(usvt_integration_record_tests
+  SOURCES record_test.cpp
+  LIBS usvt::mcap usvt::dds usvt_test_support
+  LABELS integration)
+add_dependencies(usvt_integration_record_tests usvt-record usvt-play usvt_test_record_publisher)
+
+# Interop with npm's @mcap/core and @foxglove/omgidl-serialization; skipped (77) without node/npm.
+add_test(NAME usvt_integration_record_interop
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh" $<TARGET_FILE:usvt-record>
+                 $<TARGET_FILE:usvt_test_record_publisher> "${CMAKE_CURRENT_SOURCE_DIR}/js"
+                 "${CMAKE_CURRENT_BINARY_DIR}/interop" "${USVT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml" 37)
+set_tests_properties(usvt_integration_record_interop PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
