@@ -152,6 +152,19 @@ std::vector<Variant> default_variants() {
     r.radar_keepalive = true;
   });
   ablation("noradar", "RCM without radar input (control)", {}, false);
+  // The SORT family's camera-only BYTE stage admits IoU >= iou_thresh (0.3 / 0.25), RCM only IoU >= 1 -
+  // theta_iou (0.5): these rows give RCM the BYTE stage's own IoU gate (assignment limit raised to the
+  // largest ungated cost).
+  const auto sort_gate = [&](TrackerKind kind, const std::string& id, const std::string& label,
+                             double iou_min) {
+    v.push_back({id + "+rcm/byte-iou", label, kind, true, true, true, id, [iou_min](track::RcmConfig& r) {
+                   r.theta_iou = 1.0 - iou_min;
+                   r.assignment_thresh = r.alpha * r.theta_rcm + (1.0 - r.alpha) * r.theta_iou;
+                 }});
+  };
+  sort_gate(TrackerKind::kOcSort, "ocsort", "OC-SORT + RCM, theta_iou 0.7 (BYTE's IoU 0.3)", 0.3);
+  sort_gate(TrackerKind::kHybridSort, "hybridsort", "Hybrid-SORT + RCM, theta_iou 0.75 (BYTE's IoU 0.25)",
+            0.25);
   return v;
 }
 

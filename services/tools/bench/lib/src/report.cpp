@@ -152,14 +152,18 @@ std::string format_results_markdown(const BenchResult& result, const std::string
 
   const auto ablation_all = tracking_rows(result, true, nullptr);
   if (ablation_all.size() > 2) {
-    out << "## RCM ablations (ByteTrack, all test sequences)\n\nDeltas against ByteTrack without RCM. The "
+    out << "## RCM ablations (ByteTrack unless named, all test sequences)\n\nDeltas against the same tracker "
+           "without RCM. The "
            "switches are docs/rcm.md's: the distance used when a side has no radar evidence, the floor of "
            "the cluster velocity std, the track radar-velocity process noise, radial-only evidence from "
            "ill-conditioned clusters off, D_radar without the chi-square scaling, the stage-1 radar gate and "
            "the "
-           "radar keep-alive (both beyond the paper), and a control run with RCM on but no radar input.\n\n"
+           "radar keep-alive (both beyond the paper), a control run with RCM on but no radar input, and "
+           "OC-SORT "
+           "and Hybrid-SORT with RCM's IoU gate opened to their BYTE stage's own IoU threshold.\n\n"
         << format_tracking_table(ablation_all) << "\n";
-    out << "HOTA of the ablations per condition group (delta against ByteTrack without RCM):\n\n| variant |";
+    out << "HOTA of the ablations per condition group (delta against the tracker without RCM):\n\n| variant "
+           "|";
     std::vector<std::pair<std::string, std::vector<TrackingRow>>> per_group;
     for (const auto g : all_condition_groups()) {
       if (sequences_in(result, g).empty()) continue;
