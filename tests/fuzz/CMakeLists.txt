@@ -6,13 +6,14 @@ if(USVT_BUILD_FUZZERS)
     message(WARNING "USVT_BUILD_FUZZERS needs clang (libFuzzer); fuzz targets skipped with ${CMAKE_CXX_COMPILER_ID}")
   else()
     add_custom_target(usvt_fuzzers)
-    # usvt_add_fuzzer(<name> <source>): one libFuzzer executable linked with the instrumented usvt::dataset.
+    # usvt_add_fuzzer(<name> <source> [extra libs...]): one libFuzzer executable linked with the instrumented
+    # usvt::dataset and any extra libraries.
     function(usvt_add_fuzzer name source)
       add_executable(${name} ${source})
       target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
                              -fno-sanitize-recover=undefined)
       target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-      target_link_libraries(${name} PRIVATE usvt::dataset usvt::warnings)
+      target_link_libraries(${name} PRIVATE usvt::dataset usvt::warnings ${ARGN})
       add_dependencies(usvt_fuzzers ${name})
     endfunction()
     usvt_add_fuzzer(usvt_fuzz_radar_csv radar_csv_fuzz.cpp)
@@ -20,5 +21,6 @@ if(USVT_BUILD_FUZZERS)
     usvt_add_fuzzer(usvt_fuzz_seqinfo seqinfo_fuzz.cpp)
     usvt_add_fuzzer(usvt_fuzz_calibration calibration_fuzz.cpp)
     usvt_add_fuzzer(usvt_fuzz_nav_csv nav_csv_fuzz.cpp)
+    usvt_add_fuzzer(usvt_fuzz_mcap_reader mcap_reader_fuzz.cpp usvt::mcap)
   endif()
 endif()
