@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace usvt::bus {
@@ -10,6 +11,19 @@ namespace {
 constexpr std::uint16_t kPidExtended = 0x3f01;
 constexpr std::uint16_t kPidListEnd = 0x3f02;
 constexpr std::uint16_t kPidMask = 0x3fff;
+
+// The double nearest to the shortest decimal that reads back as `v`: 65.79f prints as 65.79, not as
+// 65.79000091552734.
+double shortest_decimal(float v) {
+  if (!std::isfinite(v)) return static_cast<double>(v);
+  char text[32];
+  for (int precision = 1; precision <= 9; ++precision) {
+    std::snprintf(text, sizeof(text), "%.*g", precision, static_cast<double>(v));
+    const double candidate = std::strtod(text, nullptr);
+    if (static_cast<float>(candidate) == v) return candidate;
+  }
+  return static_cast<double>(v);
+}
 
 class Decoder {
  public:
@@ -120,7 +134,7 @@ class Decoder {
         float v = 0;
         USVT_RETURN_IF_ERROR(read(v));
         out.kind = Value::Kind::kDouble;
-        out.double_value = static_cast<double>(v);
+        out.double_value = shortest_decimal(v);
         return Status::ok();
       }
       case TypeKind::kFloat64: {

@@ -45,11 +45,18 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
     dds_topic_descriptor_t* descriptor = nullptr;
     const dds_return_t rc = dds_create_topic_descriptor(
         DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(), options.type_timeout, &descriptor);
-    if (rc != DDS_RETCODE_OK) return usvt::dds::dds_error(rc, "type of " + where);
-    topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
-    dds_delete_topic_descriptor(descriptor);
-    if (topic < 0) return usvt::dds::dds_error(topic, "dds_create_topic for " + where);
+    if (rc == DDS_RETCODE_OK) {
+      topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
+      (void)dds_delete_topic_descriptor(descriptor);
+    } else {
+      topic = rc;
+    }
   }
+  if (topic <= 0 && options.compiled_type) {
+    if (const dds_topic_descriptor_t* compiled = options.compiled_type(endpoint.type_name))
+      topic = dds_create_topic(participant, compiled, endpoint.topic.c_str(), nullptr, nullptr);
+  }
+  if (topic <= 0) return usvt::dds::dds_error(topic, "topic for the type of " + where);
   reader.topic_ = usvt::dds::Entity(topic);
 
   auto type = resolve_type(participant, endpoint.type_info.get(), options.type_timeout);

@@ -25,6 +25,7 @@
 #include "usvt/bus/types.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/participant.hpp"
+#include "usvt/dds/types.hpp"
 
 namespace {
 
@@ -149,10 +150,25 @@ int run_ps(dds_entity_t participant, const Options& options) {
   return 0;
 }
 
+// The usvt message types this binary has compiled in: a fallback when Cyclone cannot build a topic from a
+// discovered type. Samples are decoded with the discovered type either way.
+const dds_topic_descriptor_t* compiled_type(const std::string& type_name) {
+  static const dds_topic_descriptor_t* const known[] = {
+      &usvt_msg_CameraImage_desc,     &usvt_msg_RadarScan_desc,     &usvt_msg_GpsFix_desc,
+      &usvt_msg_ImuSample_desc,       &usvt_msg_Calibration_desc,   &usvt_msg_SyncedFrame_desc,
+      &usvt_msg_Detections2D_desc,    &usvt_msg_RadarClusters_desc, &usvt_msg_TrackList_desc,
+      &usvt_msg_TrackerSnapshot_desc, &usvt_msg_StageHealth_desc,   &usvt_msg_EndOfSequence_desc,
+      &usvt_msg_ReplayControl_desc,   &usvt_msg_SequenceInfo_desc};
+  for (const dds_topic_descriptor_t* descriptor : known)
+    if (type_name == descriptor->m_typename) return descriptor;
+  return nullptr;
+}
+
 usvt::Expected<usvt::bus::RawReader> open_reader(dds_entity_t participant, const Options& options) {
   usvt::bus::RawReaderOptions reader_options;
   reader_options.discovery_timeout = ms(options.timeout_ms);
   reader_options.type_timeout = ms(options.timeout_ms);
+  reader_options.compiled_type = compiled_type;
   return usvt::bus::RawReader::create(participant, options.topic, reader_options);
 }
 

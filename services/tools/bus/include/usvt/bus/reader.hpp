@@ -5,6 +5,7 @@
 #include <dds/dds.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,10 @@ struct RawReaderOptions {
   std::int32_t depth = 64;                         // keep-last history depth
   dds_duration_t discovery_timeout = DDS_SECS(5);  // for the topic to appear
   dds_duration_t type_timeout = DDS_SECS(5);       // for type objects to arrive
+  // Compiled topic descriptor for a type name ("usvt::msg::StageHealth"), or null. Tried when Cyclone cannot
+  // build a topic from the discovered type (Cyclone 0.10.2 refuses some keyed types); samples are still
+  // decoded with the discovered type tree.
+  std::function<const dds_topic_descriptor_t*(const std::string& type_name)> compiled_type;
 };
 
 class RawReader {
