@@ -267,6 +267,9 @@ TEST_CASE("long sequences are summarised unless asked for in full", "[bus][cdr]"
   CHECK(json_of(*value, "counters") ==
         "{\"length\":40,\"head\":[{\"name\":\"c0\",\"value\":0},{\"name\":\"c1\",\"value\":1}]}");
   CHECK(json_of(*value, "topics") == "[]");  // decoding went on after the skipped elements
+  CHECK(json_of(*value, "counters.length") == "40");
+  CHECK(json_of(*value, "counters.1.name") == "\"c1\"");  // indexes the summary's head
+  CHECK(value->find("counters.5") == nullptr);            // not kept
 
   usvt::bus::DecodeOptions full;
   full.max_elements = 0;

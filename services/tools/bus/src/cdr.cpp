@@ -535,10 +535,14 @@ const Value* Value::find(const std::string& dotted_path) const {
         dotted_path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) return nullptr;
     const Value* next = nullptr;
+    const bool numeric = part.find_first_not_of("0123456789") == std::string::npos;
+    if (numeric && current->kind == Kind::kObject && current->fields.size() == 2 &&
+        current->fields[1].first == "head")
+      current = &current->fields[1].second;  // a summarised sequence: index its head
     if (current->kind == Kind::kObject) {
       for (const auto& field : current->fields)
         if (field.first == part) next = &field.second;
-    } else if (current->kind == Kind::kArray && part.find_first_not_of("0123456789") == std::string::npos) {
+    } else if (current->kind == Kind::kArray && numeric) {
       const std::size_t index = std::stoul(part);
       if (index < current->items.size()) next = &current->items[index];
     }
