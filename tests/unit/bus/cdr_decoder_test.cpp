@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bus_test_types.h"
 #include "calibration.h"
 #include "detection.h"
 #include "health.h"
@@ -315,5 +316,59 @@ TEST_CASE("truncated and malformed samples are errors naming the offset and memb
     auto value = usvt::bus::decode_cdr(bytes.data(), bytes.size(), *type);
     REQUIRE_FALSE(value);
     CHECK_THAT(value.status().message(), Catch::Contains("camera_id"));
+  }
+}
+
+TEST_CASE("mutable structs decode from their member headers, absent optionals as null", "[bus][cdr]") {
+  const auto participant = make_participant();
+  const auto type = local_type(participant, bustest_Tunable_desc, "bus_test/tunable");
+  REQUIRE(type->extensibility == usvt::bus::Extensibility::kMutable);
+  double gain = 0.5;
+  std::uint16_t values[3] = {1, 2, 65535};
+  char name[] = "tune";
+  bustest_Tunable sample{};
+  sample.count = 5;
+  sample.name = name;
+  sample.values = {3, 3, values, false};
+  sample.big = (1ULL << 40) + 1;
+  for (const Encoding& encoding : kXcdr2) {
+    INFO(encoding.name);
+    sample.gain = &gain;
+    auto bytes = serialize(&sample, bustest_Tunable_desc, encoding, true);
+    auto value = usvt::bus::decode_cdr(bytes.data(), bytes.size(), *type);
+    INFO(value.status().to_string());
+    REQUIRE(value);
+    CHECK(usvt::bus::to_json(*value) ==
+          "{\"count\":5,\"gain\":0.5,\"name\":\"tune\",\"values\":[1,2,65535],\"big\":1099511627777}");
+    sample.gain = nullptr;
+    bytes = serialize(&sample, bustest_Tunable_desc, encoding, true);
+    value = usvt::bus::decode_cdr(bytes.data(), bytes.size(), *type);
+    REQUIRE(value);
+    CHECK(usvt::bus::to_json(*value) ==
+          "{\"count\":5,\"gain\":null,\"name\":\"tune\",\"values\":[1,2,65535],\"big\":1099511627777}");
+  }
+}
+
+TEST_CASE("optional members of appendable structs decode present and absent", "[bus][cdr]") {
+  const auto participant = make_participant();
+  const auto type = local_type(participant, bustest_WithOptional_desc, "bus_test/optional");
+  REQUIRE(type->members.at(1).optional);
+  std::int32_t y = 9;
+  bustest_WithOptional sample{};
+  sample.x = -7;
+  std::strcpy(sample.z, "zed");
+  for (const Encoding& encoding : kXcdr2) {
+    INFO(encoding.name);
+    sample.y = &y;
+    auto bytes = serialize(&sample, bustest_WithOptional_desc, encoding, true);
+    auto value = usvt::bus::decode_cdr(bytes.data(), bytes.size(), *type);
+    INFO(value.status().to_string());
+    REQUIRE(value);
+    CHECK(usvt::bus::to_json(*value) == "{\"x\":-7,\"y\":9,\"z\":\"zed\"}");
+    sample.y = nullptr;
+    bytes = serialize(&sample, bustest_WithOptional_desc, encoding, true);
+    value = usvt::bus::decode_cdr(bytes.data(), bytes.size(), *type);
+    REQUIRE(value);
+    CHECK(usvt::bus::to_json(*value) == "{\"x\":-7,\"y\":null,\"z\":\"zed\"}");
   }
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "bus_test_types.h"
 #include "detection.h"
 #include "health.h"
 #include "test_support.hpp"
@@ -78,6 +79,17 @@ TEST_CASE("detections IDL has arrays, nested structs and compiles with idlc", "[
   CHECK_THAT(idl, Catch::Contains("      usvt::msg::Box2D box;\n      int16 class_id;\n"));
   CHECK_THAT(idl, Catch::Contains("      sequence<usvt::msg::Detection2D> detections;\n"));
   const int rc = idlc_status(idl, "detections");
+  if (rc == -1) WARN("idlc not found: IDL not compiled");
+  CHECK(rc <= 0);
+}
+
+TEST_CASE("mutable and optional members appear in the IDL and compile", "[bus][idl]") {
+  const std::string idl = idl_of(bustest_Tunable_desc, "bus_idl/tunable");
+  INFO(idl);
+  CHECK(idl ==
+        "module bustest {\n  @mutable struct Tunable {\n    uint32 count;\n    @optional double gain;\n"
+        "    string name;\n    sequence<uint16> values;\n    uint64 big;\n  };\n};\n");
+  const int rc = idlc_status(idl, "tunable");
   if (rc == -1) WARN("idlc not found: IDL not compiled");
   CHECK(rc <= 0);
 }
