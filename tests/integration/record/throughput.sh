@@ -2,19 +2,19 @@
 # Recorder throughput at the pipeline's rates: the test publisher at 30 ticks/s sends a 200 KB camera image
 # per tick (30 Hz), a 1000-point radar scan, a track list every 2nd tick (15 Hz) and health every 10th (3 Hz);
 # usvt-record records everything. Prints published vs recorded counts, samples/s and MB/s of the recorder.
-# Usage: throughput.sh BUILD_DIR SECONDS DOMAIN [WORK_DIR]
+# Usage: throughput.sh BUILD_DIR SECONDS DOMAIN [WORK_DIR] [TICKS_PER_S (30; higher to stress the recorder)]
 set -eu
-build=$1 seconds=$2 domain=$3 work=${4:-/tmp/usvt-record-throughput}
+build=$1 seconds=$2 domain=$3 work=${4:-/tmp/usvt-record-throughput} rate=${5:-30}
 config="$(cd "$(dirname "$0")/../../.." && pwd)/deploy/cyclonedds/loopback.xml"
 mkdir -p "$work"
 file="$work/throughput.mcap"
 rm -f "$file"
-ticks=$((seconds * 30))
+ticks=$((seconds * rate))
 "$build/services/tools/record/usvt-record" --all --out "$file" --domain "$domain" --dds-config "$config" \
   --log-level warn > "$work/record.out" &
 recorder=$!
 start=$(date +%s.%N)
-"$build/tests/integration/record/usvt_test_record_publisher" "$domain" "$config" "$ticks" 30 1000 200000
+"$build/tests/integration/record/usvt_test_record_publisher" "$domain" "$config" "$ticks" "$rate" 1000 200000
 end=$(date +%s.%N)
 kill -INT "$recorder"
 wait "$recorder"
