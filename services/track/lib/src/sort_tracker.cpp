@@ -729,8 +729,15 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       o.hits = static_cast<std::uint32_t>(trk.hits);
       out.push_back(o);
     }
-    if (trk.time_since_update > max_age_) trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(i));
   }
+  // Trackers past max_age go, in one stable pass (erasing one by one moved the whole tail each time).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < trackers_.size(); ++i) {
+    if (trackers_[i].time_since_update > max_age_) continue;
+    if (kept != i) trackers_[kept] = std::move(trackers_[i]);
+    ++kept;
+  }
+  trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
   return out;
 }
 
