@@ -200,7 +200,9 @@ TEST_CASE("truncation at every byte offset never crashes and recover keeps every
                   .is_ok());
     }
     const std::uint64_t expected = in_complete;
-    const auto recovered = usvt::mcap::recover(cut, fixed);
+    usvt::mcap::WriterOptions no_sync;
+    no_sync.fsync_chunks = false;  // thousands of files: durability is not under test here
+    const auto recovered = usvt::mcap::recover(cut, fixed, no_sync);
     REQUIRE(recovered);
     CHECK(recovered->messages == expected);
     auto again = usvt::mcap::Reader::open(fixed);
