@@ -273,8 +273,10 @@ std::vector<EndpointInfo> Discovery::endpoints_of(const std::string& topic) cons
   return found;
 }
 
-Expected<EndpointInfo> Discovery::wait_for_topic(const std::string& topic, dds_duration_t timeout) {
-  const dds_time_t deadline = dds_time() + timeout;
+Expected<EndpointInfo> Discovery::wait_for_topic(const std::string& topic, dds_duration_t timeout,
+                                                 dds_duration_t writer_grace) {
+  dds_time_t deadline = dds_time() + timeout;
+  bool reader_seen = false;
   auto initial = poll();
   if (!initial) return initial.status();
   while (true) {
@@ -286,6 +288,10 @@ Expected<EndpointInfo> Discovery::wait_for_topic(const std::string& topic, dds_d
     }
     if (best != nullptr && best->is_writer) return *best;
     const dds_time_t now = dds_time();
+    if (best != nullptr && !reader_seen) {
+      reader_seen = true;
+      deadline = std::min(deadline, now + writer_grace);
+    }
     if (now >= deadline) {
       if (best != nullptr) return *best;  // only readers: still enough to know the type
       return error(StatusCode::kTimeout, "topic '" + topic + "' not found on domain " +

@@ -71,8 +71,10 @@ class Discovery {
   // Polls until `window` has passed (discovery of an already running system takes a few hundred ms).
   [[nodiscard]] Status collect(dds_duration_t window);
   // Waits until an endpoint of `topic` with type information is known; kTimeout naming topic and domain.
-  // Prefers writers (their QoS tells how to read).
-  [[nodiscard]] Expected<EndpointInfo> wait_for_topic(const std::string& topic, dds_duration_t timeout);
+  // Prefers writers (their QoS tells how to read): once only readers are known, waits at most `writer_grace`
+  // longer for a writer, then returns a reader.
+  [[nodiscard]] Expected<EndpointInfo> wait_for_topic(const std::string& topic, dds_duration_t timeout,
+                                                      dds_duration_t writer_grace = DDS_MSECS(500));
 
   [[nodiscard]] const std::map<std::string, ParticipantInfo>& participants() const { return participants_; }
   [[nodiscard]] const std::map<std::string, EndpointInfo>& endpoints() const { return endpoints_; }
