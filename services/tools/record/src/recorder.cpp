@@ -11,6 +11,7 @@
 #include <regex>
 #include <set>
 
+#include "usvt/bus/types.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/participant.hpp"
 #include "usvt/record/compiled_types.hpp"
@@ -160,7 +161,17 @@ Expected<RecorderStats> record(const RecorderOptions& options, const std::atomic
       schema_id = *id;
       schema_ids[type_name] = schema_id;
     } else {
-      log.warn("topic '{}': no IDL text for type {}; recorded without a schema", name, type_name);
+      // Not a usvt type: IDL text from the discovered type objects (usvt::bus).
+      const auto type = bus::resolve_local_type(tr->topic.handle(), options.type_timeout);
+      if (type) {
+        const auto id = writer->add_schema({0, type_name, "omgidl", bus::idl_text(**type)});
+        if (!id) return id.status();
+        schema_id = *id;
+        schema_ids[type_name] = schema_id;
+      } else {
+        log.warn("topic '{}': no IDL text for type {} ({}); recorded without a schema", name, type_name,
+                 type.status().to_string());
+      }
     }
     mcap::Channel channel;
     channel.schema_id = schema_id;
