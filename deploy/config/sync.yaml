@@ -12,6 +12,7 @@ sync:
     radar_time_offset_ms: 0.0     # added to radar stamps to put them on the camera clock
     live_max_wait_ms: 500         # live mode: longest hold of a frame for a late scan
     live_wait_for_pose: false     # live mode: also hold frames until GPS and IMU bracket them
+    live_pairing: causal          # live mode: nearest (wait for a possibly nearer scan) | causal (no wait)
     jump_threshold_ms: 1000       # a stamp step larger than this is a jump (counted; backward = new epoch)
   pose:
     max_extrapolation_ms: 500

@@ -203,6 +203,34 @@ TEST_CASE("lockstep waits for the radar however long, live releases at the deadl
   }
 }
 
+TEST_CASE("live causal pairing releases a frame with a scan in tolerance at once, nearest waits",
+          "[sync][live]") {
+  SyncConfig config = pairing_config(0);
+  config.live_max_wait_ns = 500 * kMs;
+  Synchronizer nearest(config);
+  config.live_causal_radar = true;
+  Synchronizer causal(config);
+  for (Synchronizer* s : {&nearest, &causal}) {
+    s->set_expected_streams(true, false, false);
+    s->push_radar(test::radar_scan(1, 990 * kMs));  // 10 ms before the frame, within tolerance
+    s->push_camera(test::camera_frame(1, 1000 * kMs));
+    s->push_camera(test::camera_frame(2, 1100 * kMs));  // no scan within tolerance yet
+  }
+  CHECK(nearest.poll(1001 * kMs, false).empty());  // a nearer scan could still come
+  const auto now = causal.poll(1001 * kMs, false);
+  REQUIRE(now.size() == 1);
+  CHECK(now[0].frame == 1);
+  CHECK(now[0].radar_frame == 1);
+  CHECK((now[0].flags & kSyncLateRadar) == 0);
+  CHECK(causal.counters().live_timeouts == 0);
+  // Frame 2 has nothing within tolerance: causal pairing waits for one, then goes at once with it.
+  CHECK(causal.poll(1101 * kMs, false).empty());
+  causal.push_radar(test::radar_scan(2, 1120 * kMs));
+  const auto second = causal.poll(1121 * kMs, false);
+  REQUIRE(second.size() == 1);
+  CHECK(second[0].radar_frame == 2);
+}
+
 TEST_CASE("live mode measures the wait from receive_ns when given", "[sync][live]") {
   Synchronizer sync(pairing_config(0));
   sync.set_expected_streams(true, false, false);

@@ -51,6 +51,17 @@ SyncConfig read_sync_config(config::ConfigReader& reader, const std::string& pre
   c.radar_time_offset_ns = ms("pairing.radar_time_offset_ms", defaults.radar_time_offset_ns);
   c.live_max_wait_ns = ms("pairing.live_max_wait_ms", defaults.live_max_wait_ns);
   c.live_wait_for_pose = reader.optional<bool>(p + "pairing.live_wait_for_pose", defaults.live_wait_for_pose);
+  {
+    const std::string pairing = reader.optional<std::string>(
+        p + "pairing.live_pairing", defaults.live_causal_radar ? "causal" : "nearest");
+    if (pairing == "causal") {
+      c.live_causal_radar = true;
+    } else if (pairing == "nearest") {
+      c.live_causal_radar = false;
+    } else {
+      reader.reject(p + "pairing.live_pairing", "'" + pairing + "' is not one of nearest, causal");
+    }
+  }
   c.jump_threshold_ns = ms("pairing.jump_threshold_ms", defaults.jump_threshold_ns);
 
   c.max_extrapolation_ns = ms("pose.max_extrapolation_ms", defaults.max_extrapolation_ns);

@@ -223,6 +223,16 @@ bool Synchronizer::radar_final(std::int64_t frame_ns) const {
   return st.has_newest && st.newest_ns + radar_time_offset_ns() >= frame_ns + config_.tolerance_ns;
 }
 
+bool Synchronizer::radar_within_tolerance(std::int64_t frame_ns) const {
+  const std::int64_t offset = radar_time_offset_ns();
+  for (const auto& entry : radar_) {
+    const std::int64_t on_camera_clock = entry.scan.stamp_ns + offset;
+    if (on_camera_clock > frame_ns + config_.tolerance_ns) break;
+    if (on_camera_clock >= frame_ns - config_.tolerance_ns) return true;
+  }
+  return false;
+}
+
 bool Synchronizer::pose_stream_final(Stream stream, std::int64_t frame_ns) const {
   const StreamState& st = states_[static_cast<int>(stream)];
   if (!st.expected || st.ended) return true;
@@ -242,11 +252,12 @@ std::vector<SyncedFrame> Synchronizer::poll(std::int64_t now_ns, bool lockstep) 
     if (lockstep) {
       release = radar_done && pose_done;
     } else {
-      const bool exact = radar_done && (pose_done || !config_.live_wait_for_pose);
+      const bool radar_ok = radar_done || (config_.live_causal_radar && radar_within_tolerance(t));
+      const bool exact = radar_ok && (pose_done || !config_.live_wait_for_pose);
       const std::int64_t deadline = (meta.receive_ns != 0 ? meta.receive_ns : t) + config_.live_max_wait_ns;
       release = exact || now_ns >= deadline;
       if (!exact && release) ++counters_.live_timeouts;
-      if (!radar_done && release) flags |= kSyncLateRadar;
+      if (!radar_ok && release) flags |= kSyncLateRadar;
     }
     if (!release) break;
     out.push_back(build(meta, flags));

@@ -19,12 +19,15 @@ const char* to_string(VelocitySource source);
 
 struct SyncConfig {
   // Pairing
-  std::int64_t radar_period_ns = 66'666'667;       // nominal radar period (15 Hz)
-  std::int64_t tolerance_ns = 33'333'333;          // |camera - radar| allowed, default half a radar period
-  bool use_calibration_time_offset = true;         // offset from Calibration::radar_time_offset_ns ...
-  std::int64_t radar_time_offset_ns = 0;           // ... or this one; added to radar stamps
-  std::int64_t live_max_wait_ns = 500'000'000;     // live mode: longest hold of a frame for late inputs
-  bool live_wait_for_pose = false;                 // live mode: also hold frames until GPS/IMU bracket them
+  std::int64_t radar_period_ns = 66'666'667;    // nominal radar period (15 Hz)
+  std::int64_t tolerance_ns = 33'333'333;       // |camera - radar| allowed, default half a radar period
+  bool use_calibration_time_offset = true;      // offset from Calibration::radar_time_offset_ns ...
+  std::int64_t radar_time_offset_ns = 0;        // ... or this one; added to radar stamps
+  std::int64_t live_max_wait_ns = 500'000'000;  // live mode: longest hold of a frame for late inputs
+  bool live_wait_for_pose = false;              // live mode: also hold frames until GPS/IMU bracket them
+  // Live mode: pair with the best scan already received within tolerance instead of waiting to see whether a
+  // later one is nearer (that wait is up to a radar period plus the tolerance).
+  bool live_causal_radar = false;
   std::int64_t jump_threshold_ns = 1'000'000'000;  // a stamp step beyond this (either way) is a jump
 
   // Ego pose

@@ -17,7 +17,8 @@
 //  at
 //    poll(now): then it goes with the best scan so far (flag kSyncLateRadar when the radar decision was not
 //    final) and an interpolated or extrapolated pose. GPS/IMU hold frames in live mode only with
-//    live_wait_for_pose.
+//    live_wait_for_pose. With live_causal_radar, a frame that already has a scan within tolerance goes at
+//    once with the nearest scan received so far (no wait for a possibly nearer later scan).
 //
 // Stream hygiene, per stream (each kind counted, the 1st, 10th, 100th... occurrence logged):
 //  - duplicate stamp: dropped;
@@ -131,6 +132,7 @@ class Synchronizer {
   [[nodiscard]] const SyncConfig& config() const { return config_; }
 
  private:
+  [[nodiscard]] bool radar_within_tolerance(std::int64_t frame_ns) const;
   struct StreamState {
     bool expected = true;
     bool ended = false;
