@@ -7,6 +7,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
 #include "usvt/dds/node.hpp"
+#include "usvt/dds/stage_config.hpp"
 
 namespace usvt::cluster {
 
@@ -38,17 +39,12 @@ int run_dds_node(int argc, char** argv) {
   dds::Node node("cluster", options);
   auto& logger = log::get();
 
-  auto reader_config = config::ConfigReader::from_file(options.config);
-  if (!reader_config) {
-    logger.error("{}", reader_config.status().to_string());
+  auto config = dds::load_stage_config(
+      options.config, [](config::ConfigReader& r) { return load_cluster_config(r, "cluster"); });
+  if (!config) {
+    logger.error("{}", config.status().to_string());
     return 2;
   }
-  auto config = load_cluster_config(*reader_config, "cluster");
-  if (const auto s = reader_config->finish(); !config || !s.is_ok()) {
-    logger.error("{}", (!s.is_ok() ? s : config.status()).to_string());
-    return 2;
-  }
-  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
   if (!node.start().is_ok()) return 3;
 
   const auto& p = node.participant();

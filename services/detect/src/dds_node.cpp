@@ -8,6 +8,7 @@
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dds/convert.hpp"
 #include "usvt/dds/node.hpp"
+#include "usvt/dds/stage_config.hpp"
 #include "usvt/detect/detector.hpp"
 
 namespace usvt::detect {
@@ -27,17 +28,12 @@ int run_dds_node(int argc, char** argv) {
   dds::Node node("detect", options);
   auto& logger = log::get();
 
-  auto reader_config = config::ConfigReader::from_file(options.config);
-  if (!reader_config) {
-    logger.error("{}", reader_config.status().to_string());
+  auto config = dds::load_stage_config(
+      options.config, [](config::ConfigReader& r) { return load_detect_config(r, "detect"); });
+  if (!config) {
+    logger.error("{}", config.status().to_string());
     return 2;
   }
-  auto config = load_detect_config(*reader_config, "detect");
-  if (const auto s = reader_config->finish(); !config || !s.is_ok()) {
-    logger.error("{}", (!s.is_ok() ? s : config.status()).to_string());
-    return 2;
-  }
-  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
   if (backend_override == "classic")
     config->backend = Backend::kClassic;
   else if (backend_override == "onnx")

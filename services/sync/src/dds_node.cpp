@@ -10,7 +10,9 @@
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/seqinfo.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
+#include "usvt/dds/stage_config.hpp"
 #include "usvt/sync/calibration_source.hpp"
 #include "usvt/sync/synchronizer.hpp"
 
@@ -21,35 +23,8 @@ namespace {
 using dds::Owned;
 using dds::QosProfile;
 
-template <typename T>
-struct Input {
-  dds::Topic<T> topic;
-  dds::Reader<T> reader;
-};
-
-template <typename T>
-Expected<Input<T>> make_input(const dds::Participant& p, const char* name, QosProfile qos, int depth = 16) {
-  auto topic = dds::Topic<T>::create(p, name);
-  if (!topic) return topic.status();
-  auto reader = dds::Reader<T>::create(p, *topic, qos, depth);
-  if (!reader) return reader.status();
-  return Input<T>{std::move(*topic), std::move(*reader)};
-}
-
-template <typename T>
-std::vector<Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
-  std::vector<Owned<T>> samples;
-  for (;;) {
-    auto n = input.reader.take(samples, 16);
-    if (!n) {
-      log::get().error("{}", n.status().to_string());
-      health.add_error();
-      break;
-    }
-    if (*n == 0) break;
-  }
-  return samples;
-}
+using dds::make_input;
+using dds::take_all;
 
 struct CalibrationSettings {
   std::string file;
@@ -72,21 +47,19 @@ int run_dds_node(int argc, char** argv) {
   dds::Node node("sync", options);
   auto& logger = log::get();
 
-  auto reader_config = config::ConfigReader::from_file(options.config);
-  if (!reader_config) {
-    logger.error("{}", reader_config.status().to_string());
+  auto loaded = dds::load_stage_config(options.config, [](config::ConfigReader& r) {
+    CalibrationSettings calib;
+    calib.file = r.optional<std::string>("sync.calibration.file", "");
+    calib.width = r.optional<unsigned>("sync.calibration.image_width", 0U);
+    calib.height = r.optional<unsigned>("sync.calibration.image_height", 0U);
+    return std::make_pair(read_sync_config(r, "sync"), calib);
+  });
+  if (!loaded) {
+    logger.error("{}", loaded.status().to_string());
     return 2;
   }
-  const SyncConfig config = read_sync_config(*reader_config, "sync");
-  CalibrationSettings calib_settings;
-  calib_settings.file = reader_config->optional<std::string>("sync.calibration.file", "");
-  calib_settings.width = reader_config->optional<unsigned>("sync.calibration.image_width", 0U);
-  calib_settings.height = reader_config->optional<unsigned>("sync.calibration.image_height", 0U);
-  if (const auto s = reader_config->finish(); !s.is_ok()) {
-    logger.error("{}", s.to_string());
-    return 2;
-  }
-  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
+  const SyncConfig config = loaded->first;
+  const CalibrationSettings calib_settings = loaded->second;
   std::optional<dataset::Dataset> dataset;
   if (!dataset_root.empty()) {
     auto opened = dataset::Dataset::open(dataset_root);

@@ -16,43 +16,17 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
+#include "usvt/dds/stage_config.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace usvt::track {
 
 namespace {
 
-template <typename T>
-struct Input {
-  dds::Topic<T> topic;
-  dds::Reader<T> reader;
-};
-
-template <typename T>
-Expected<Input<T>> make_input(const dds::Participant& p, const char* name, dds::QosProfile qos,
-                              int depth = 16) {
-  auto topic = dds::Topic<T>::create(p, name);
-  if (!topic) return topic.status();
-  auto reader = dds::Reader<T>::create(p, *topic, qos, depth);
-  if (!reader) return reader.status();
-  return Input<T>{std::move(*topic), std::move(*reader)};
-}
-
-template <typename T>
-std::vector<dds::Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
-  std::vector<dds::Owned<T>> samples;
-  for (;;) {
-    auto n = input.reader.take(samples, 16);
-    if (!n) {
-      log::get().error("{}", n.status().to_string());
-      health.add_error();
-      break;
-    }
-    if (*n == 0) break;
-  }
-  return samples;
-}
+using dds::make_input;
+using dds::take_all;
 
 struct PendingFrame {
   FrameDetections detections;
@@ -88,16 +62,13 @@ int run_dds_node(int argc, char** argv) {
   dds::Node node("track", options);
   auto& logger = log::get();
 
-  auto reader_config = config::ConfigReader::from_file(options.config);
-  if (!reader_config) {
-    logger.error("{}", reader_config.status().to_string());
+  auto loaded = dds::load_stage_config(
+      options.config, [](config::ConfigReader& r) { return load_tracker_config(r, "track"); });
+  if (!loaded) {
+    logger.error("{}", loaded.status().to_string());
     return 2;
   }
-  TrackerConfig config = load_tracker_config(*reader_config, "track");
-  if (const auto s = reader_config->finish(); !s.is_ok()) {
-    logger.error("{}", s.to_string());
-    return 2;
-  }
+  TrackerConfig config = std::move(*loaded);
   if (!tracker_name.empty()) {
     const auto kind = tracker_kind_from_string(tracker_name);
     if (!kind) {
@@ -110,7 +81,6 @@ int run_dds_node(int argc, char** argv) {
     config.rcm.enabled = true;
   else if (rcm == "off")
     config.rcm.enabled = false;
-  logger.info("effective configuration:\n{}", reader_config->effective_yaml());
   auto tracker = make_tracker(config);
   if (!tracker) {
     logger.error("{}", tracker.status().to_string());

@@ -1,0 +1,48 @@
+#pragma once
+// A stage's input: a topic and its reader, created together; take_all() drains it, counting failures in the
+// stage's health.
+//
+//   auto radar = usvt::dds::make_input<usvt_msg_RadarScan>(participant, topics::kRadarScan, qos);
+//   for (auto& sample : usvt::dds::take_all(*radar, node.health())) { ... }
+
+#include <vector>
+
+#include "usvt/common/log.hpp"
+#include "usvt/dds/endpoint.hpp"
+#include "usvt/runtime/health.hpp"
+
+namespace usvt::dds {
+
+template <typename T>
+struct Input {
+  Topic<T> topic;
+  Reader<T> reader;
+};
+
+template <typename T>
+Expected<Input<T>> make_input(const Participant& participant, const char* name, QosProfile qos,
+                              int depth = 16) {
+  auto topic = Topic<T>::create(participant, name);
+  if (!topic) return topic.status();
+  auto reader = Reader<T>::create(participant, *topic, qos, depth);
+  if (!reader) return reader.status();
+  return Input<T>{std::move(*topic), std::move(*reader)};
+}
+
+// Takes every sample there is; a failing take is logged with its topic and counted as an error.
+template <typename T>
+std::vector<Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
+  std::vector<Owned<T>> samples;
+  for (;;) {
+    auto n = input.reader.take(samples, 16);
+    if (!n) {
+      log::get().error("{}", n.status().to_string());
+      health.add_error();
+      break;
+    }
+    if (*n == 0) break;
+  }
+  return samples;
+}
+
+}  // namespace usvt::dds
