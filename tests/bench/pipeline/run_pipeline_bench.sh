@@ -3,11 +3,19 @@
 # runner on the same sequence), and end-to-end latency at real time 30 Hz with the file detector (ingest publish ->
 # tracks publish, from the tracker's health), zero drops. Medians of RUNS runs.
 # Usage: tests/bench/pipeline/run_pipeline_bench.sh BUILD_DIR [RUNS] [FRAMES] [WIDTHxHEIGHT] [DOMAIN]
+# NO_MOTION=1 switches off the detector's camera-motion estimate (the only image decode with the file detector).
 set -euo pipefail
 build=${1:?build dir}; runs=${2:-3}; frames=${3:-300}; size=${4:-1920x1080}; domain=${5:-44}
 src=$(cd "$(dirname "$0")/../../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+config="$src/deploy/config"
+if [ -n "${NO_MOTION:-}" ]; then
+  cp -r "$src/deploy/config" "$work/config"
+  sed -i 's/^    enabled: true               # publish FrameDetections.motion/    enabled: false              # publish FrameDetections.motion/' "$work/config/detect.yaml"
+  grep -q "enabled: false" "$work/config/detect.yaml" || { echo "could not switch motion off"; exit 1; }
+  config="$work/config"
+fi
 "$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames "$frames" --width "${size%x*}" \
   --height "${size#*x}" --seed 7 --out "$work/data" --quiet >/dev/null
 seq_name=$(ls "$work/data/images/"*/ | head -1)
@@ -19,19 +27,19 @@ inproc=() lockstep=() p50=() p99=() drops=()
 for r in $(seq 1 "$runs"); do
   t0=$(now)
   "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
-    --config-dir "$src/deploy/config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
+    --config-dir "$config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
   t1=$(now)
   inproc+=("$(echo "$frames / ($t1 - $t0)" | bc -l)")
 
   t0=$(now)
-  "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline-lockstep.yaml" --domain "$domain" \
+  "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline-lockstep.yaml" --config-dir "$config" --domain "$domain" \
     --exit-when track --log-level warn --var dataset="$work/data" --var seq="$seq_name" \
     --var out="$work/lockstep.txt" 2>"$work/lockstep.log"
   t1=$(now)
   cmp -s "$work/lockstep.txt" "$work/inproc/$seq_name.txt" || { echo "lockstep tracks differ from usvt-run"; exit 1; }
   lockstep+=("$(echo "$frames / ($t1 - $t0)" | bc -l)")
 
-  "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --domain "$domain" --exit-when ingest \
+  "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --config-dir "$config" --domain "$domain" --exit-when ingest \
     --log-level warn --no-table --var dataset="$work/data" --var seq="$seq_name" --var out="$work/rt.txt" \
     2>"$work/rt.log" || true
   line=$(grep -E "^  track " "$work/rt.log" || true)
@@ -41,7 +49,8 @@ for r in $(seq 1 "$runs"); do
 done
 m_in=$(printf '%s\n' "${inproc[@]}" | median)
 m_ls=$(printf '%s\n' "${lockstep[@]}" | median)
-printf 'sequence: %s frames at %s, JPEG %s kB/frame, %s runs, median of each\n' "$frames" "$size" "$jpeg_kb" "$runs"
+printf 'sequence: %s frames at %s, JPEG %s kB/frame, %s runs, median of each, motion estimate %s\n' "$frames" \
+  "$size" "$jpeg_kb" "$runs" "$([ -n "${NO_MOTION:-}" ] && echo off || echo on)"
 printf 'in-process usvt-run:          %8.1f frames/s (baseline)\n' "$m_in"
 printf 'five processes, lockstep:     %8.1f frames/s = %.1fx real time (30 Hz), %.2fx the in-process run; tracks identical\n' \
   "$m_ls" "$(echo "$m_ls / 30" | bc -l)" "$(echo "$m_ls / $m_in" | bc -l)"
