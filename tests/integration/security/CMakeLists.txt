@@ -1,0 +1,12 @@
+# DDS Security: identities from deploy/security/make-pki, real processes over loopback Cyclone DDS.
+add_executable(usvt_test_secure_peer secure_peer.cpp)
+target_link_libraries(usvt_test_secure_peer PRIVATE usvt::dds usvt::common usvt::warnings)
+
+foreach(case IN ITEMS "37;authorized" "38;unauthenticated" "39;forbidden")
+  list(GET case 0 domain)
+  list(GET case 1 name)
+  add_test(NAME security_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh $<TARGET_FILE:usvt_test_secure_peer>
+                   ${USVT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work-${name} ${domain} ${name})
+  set_tests_properties(security_${name} PROPERTIES LABELS integration TIMEOUT 90 SKIP_RETURN_CODE 77)
+endforeach()

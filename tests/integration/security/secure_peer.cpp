@@ -1,0 +1,143 @@
+// Test peer for the DDS Security tests: one participant with the given Cyclone configuration (an identity's
+// cyclonedds.xml, or a plain one), acting on usvt/track/tracks.
+// Usage:
+//   usvt_test_secure_peer publish DOMAIN CONFIG READERS LINGER_MS
+//     waits for READERS matched readers, writes one TrackList, waits for the acks, then checks for LINGER_MS
+//     that no further reader matches (exit 0), exit 10 if one does.
+//   usvt_test_secure_peer expect DOMAIN CONFIG TIMEOUT_MS
+//     exit 0 once the TrackList written by `publish` arrives within TIMEOUT_MS.
+//   usvt_test_secure_peer refuse DOMAIN CONFIG WINDOW_MS
+//     exit 0 if within WINDOW_MS no writer matches and no sample arrives, 10 otherwise.
+//   usvt_test_secure_peer forbid-write DOMAIN CONFIG WINDOW_MS
+//     exit 0 if creating the topic or writer is refused by security, or if a created writer matches no reader
+//     within WINDOW_MS; 10 if it matches one.
+// Other exit codes: 2 usage, 3.. setup failure (printed to stderr).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "usvt/common/log.hpp"
+#include "usvt/dds/types.hpp"
+
+namespace {
+
+constexpr std::uint64_t kTrackId = 4711;
+constexpr const char* kTrackerName = "secure-test";
+
+using Clock = std::chrono::steady_clock;
+
+int fail(int code, const std::string& what) {
+  std::fprintf(stderr, "secure_peer: %s\n", what.c_str());
+  return code;
+}
+
+int publish(const usvt::dds::Participant& participant, std::uint32_t readers,
+            std::chrono::milliseconds linger) {
+  auto topic = usvt::dds::Topic<usvt_msg_TrackList>::create(participant, usvt::dds::topics::kTracks);
+  if (!topic) return fail(4, "topic: " + topic.status().message());
+  auto writer =
+      usvt::dds::Writer<usvt_msg_TrackList>::create(participant, *topic, usvt::dds::QosProfile::kReliable);
+  if (!writer) return fail(5, "writer: " + writer.status().message());
+  if (!writer->wait_for_readers(readers, std::chrono::seconds(20)).is_ok())
+    return fail(6, "readers did not match");
+  usvt_msg_Track track{};
+  track.id = kTrackId;
+  track.class_id = 3;
+  track.hits = 12;
+  usvt_msg_TrackList list{};
+  std::snprintf(list.tracker, sizeof(list.tracker), "%s", kTrackerName);
+  list.header.frame = 1;
+  list.tracks._buffer = &track;
+  list.tracks._length = 1;
+  list.tracks._maximum = 1;
+  if (!writer->write(list).is_ok()) return fail(7, "write failed");
+  if (dds_wait_for_acks(writer->handle(), DDS_SECS(20)) != DDS_RETCODE_OK) return fail(8, "no acks");
+  // A further match within the window means a participant that should have been refused got in.
+  if (writer->wait_for_readers(readers + 1, linger).is_ok()) return fail(10, "an extra reader matched");
+  return 0;
+}
+
+// Waits up to `timeout` for a TrackList; true when one with the test's content arrived.
+bool receive(usvt::dds::Reader<usvt_msg_TrackList>& reader, const usvt::dds::Participant& participant,
+             std::chrono::milliseconds timeout) {
+  auto waitset = usvt::dds::WaitSet::create(participant);
+  if (!waitset) return false;
+  if (!waitset->attach_reader(reader.handle(), 1).is_ok()) return false;
+  const auto deadline = Clock::now() + timeout;
+  std::vector<usvt::dds::Owned<usvt_msg_TrackList>> samples;
+  while (Clock::now() < deadline) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    if (!waitset->wait(left)) return false;
+    if (!reader.take(samples)) return false;
+    for (const auto& sample : samples) {
+      const usvt_msg_TrackList& list = sample.get();
+      if (std::strcmp(list.tracker, kTrackerName) == 0 && list.tracks._length == 1 &&
+          list.tracks._buffer[0].id == kTrackId)
+        return true;
+    }
+    samples.clear();
+  }
+  return false;
+}
+
+int subscribe(const usvt::dds::Participant& participant, bool expect, std::chrono::milliseconds window) {
+  auto topic = usvt::dds::Topic<usvt_msg_TrackList>::create(participant, usvt::dds::topics::kTracks);
+  if (!topic) return fail(4, "topic: " + topic.status().message());
+  auto reader =
+      usvt::dds::Reader<usvt_msg_TrackList>::create(participant, *topic, usvt::dds::QosProfile::kReliable);
+  if (!reader) return fail(5, "reader: " + reader.status().message());
+  const bool received = receive(*reader, participant, window);
+  if (expect) return received ? 0 : fail(10, "no TrackList within the timeout");
+  auto matched = reader->matched_writers();
+  if (!matched) return fail(6, "matched status: " + matched.status().message());
+  if (received || *matched > 0)
+    return fail(10, "refused reader got " + std::string(received ? "a sample" : "no sample") + " and " +
+                        std::to_string(*matched) + " matched writer(s)");
+  std::fprintf(stderr, "secure_peer: no match and no sample within %lld ms\n",
+               static_cast<long long>(window.count()));
+  return 0;
+}
+
+int forbid_write(const usvt::dds::Participant& participant, std::chrono::milliseconds window) {
+  // Raw C API: the return code itself is the evidence.
+  const dds_entity_t topic = dds_create_topic(participant.handle(), &usvt_msg_TrackList_desc,
+                                              usvt::dds::topics::kTracks, nullptr, nullptr);
+  if (topic == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    std::fprintf(stderr, "secure_peer: topic creation refused: %s\n", dds_strretcode(topic));
+    return 0;
+  }
+  if (topic < 0) return fail(4, std::string("topic: ") + dds_strretcode(topic));
+  const dds_entity_t writer = dds_create_writer(participant.handle(), topic, nullptr, nullptr);
+  if (writer == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    std::fprintf(stderr, "secure_peer: writer creation refused: %s\n", dds_strretcode(writer));
+    return 0;
+  }
+  if (writer < 0) return fail(5, std::string("writer: ") + dds_strretcode(writer));
+  if (usvt::dds::wait_for_matched(writer, true, 1, window).is_ok())
+    return fail(10, "forbidden writer matched");
+  std::fprintf(stderr, "secure_peer: writer created but matched no reader within %lld ms\n",
+               static_cast<long long>(window.count()));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 5) return fail(2, "usage: see the comment at the top of secure_peer.cpp");
+  usvt::log::init("secure_peer");
+  const std::string mode = argv[1];
+  const auto domain = static_cast<dds_domainid_t>(std::atoi(argv[2]));
+  auto participant = usvt::dds::Participant::create({domain, argv[3]});
+  if (!participant) return fail(3, "participant: " + participant.status().message());
+  const std::chrono::milliseconds ms(std::atoll(argv[4]));
+  if (mode == "publish" && argc == 6)
+    return publish(*participant, static_cast<std::uint32_t>(std::atoi(argv[4])),
+                   std::chrono::milliseconds(std::atoll(argv[5])));
+  if (mode == "expect") return subscribe(*participant, true, ms);
+  if (mode == "refuse") return subscribe(*participant, false, ms);
+  if (mode == "forbid-write") return forbid_write(*participant, ms);
+  return fail(2, "unknown mode or argument count for '" + mode + "'");
+}
