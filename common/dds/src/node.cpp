@@ -1,5 +1,7 @@
 #include "usvt/dds/node.hpp"
 
+#include "usvt/dds/socket_buffers.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include "usvt/common/log.hpp"
@@ -26,6 +28,17 @@ Node::Node(const std::string& stage, const NodeOptions& options) : service_(stag
 }
 
 Status Node::start() {
+  // Before the participant exists: Cyclone may refuse a "min" it cannot get, and this says why.
+  const std::string config_name = options_.dds_config.empty() ? "$CYCLONEDDS_URI" : options_.dds_config;
+  const auto rmem = read_proc_uint("/proc/sys/net/core/rmem_max");
+  const auto wmem = read_proc_uint("/proc/sys/net/core/wmem_max");
+  if (rmem && wmem) {
+    const auto warnings = socket_buffer_warnings(
+        parse_socket_buffer_request(cyclone_config_text(options_.dds_config)), *rmem, *wmem, config_name);
+    for (const auto& w : warnings)
+      log::get().warn("{}", w);
+    if (!warnings.empty()) service_.health().set("socket_buffer_warnings", warnings.size());
+  }
   ParticipantOptions p;
   p.domain_id = options_.domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(options_.domain);
   p.config = options_.dds_config;
