@@ -8,10 +8,15 @@
 //     exit 0 once the TrackList written by `publish` arrives within TIMEOUT_MS.
 //   usvt_test_secure_peer refuse DOMAIN CONFIG WINDOW_MS
 //     exit 0 if within WINDOW_MS no writer matches and no sample arrives, 10 otherwise.
+//   usvt_test_secure_peer stream DOMAIN CONFIG COUNT / latency DOMAIN CONFIG COUNT
+//     one-hop cost measurement on one host: `stream` writes COUNT TrackLists of 50 tracks stamped with the
+//     monotonic clock, one at a time (each acknowledged before the next); `latency` prints the median and
+//     90th percentile of receive time minus stamp in microseconds.
 //   usvt_test_secure_peer forbid-write DOMAIN CONFIG WINDOW_MS
 //     exit 0 if creating the topic or writer is refused by security, or if a created writer matches no reader
 //     within WINDOW_MS; 10 if it matches one.
 // Other exit codes: 2 usage, 3.. setup failure (printed to stderr).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -123,6 +128,61 @@ int forbid_write(const usvt::dds::Participant& participant, std::chrono::millise
   return 0;
 }
 
+constexpr std::size_t kStreamTracks = 50;
+
+std::int64_t monotonic_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+int stream(const usvt::dds::Participant& participant, int count) {
+  auto topic = usvt::dds::Topic<usvt_msg_TrackList>::create(participant, usvt::dds::topics::kTracks);
+  if (!topic) return fail(4, "topic: " + topic.status().message());
+  auto writer =
+      usvt::dds::Writer<usvt_msg_TrackList>::create(participant, *topic, usvt::dds::QosProfile::kReliable);
+  if (!writer) return fail(5, "writer: " + writer.status().message());
+  if (!writer->wait_for_readers(1, std::chrono::seconds(20)).is_ok()) return fail(6, "reader did not match");
+  std::vector<usvt_msg_Track> tracks(kStreamTracks);
+  for (std::size_t i = 0; i < tracks.size(); ++i)
+    tracks[i].id = i + 1;
+  usvt_msg_TrackList list{};
+  list.tracks._buffer = tracks.data();
+  list.tracks._length = static_cast<std::uint32_t>(tracks.size());
+  list.tracks._maximum = list.tracks._length;
+  for (int i = 0; i < count; ++i) {
+    list.header.seq = static_cast<std::uint64_t>(i);
+    list.header.stamp_ns = monotonic_ns();
+    if (!writer->write(list).is_ok()) return fail(7, "write failed");
+    if (dds_wait_for_acks(writer->handle(), DDS_SECS(5)) != DDS_RETCODE_OK) return fail(8, "no acks");
+  }
+  return 0;
+}
+
+int latency(const usvt::dds::Participant& participant, std::size_t count) {
+  auto topic = usvt::dds::Topic<usvt_msg_TrackList>::create(participant, usvt::dds::topics::kTracks);
+  if (!topic) return fail(4, "topic: " + topic.status().message());
+  auto reader =
+      usvt::dds::Reader<usvt_msg_TrackList>::create(participant, *topic, usvt::dds::QosProfile::kReliable);
+  if (!reader) return fail(5, "reader: " + reader.status().message());
+  auto waitset = usvt::dds::WaitSet::create(participant);
+  if (!waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) return fail(6, "waitset");
+  std::vector<double> micros;
+  std::vector<usvt::dds::Owned<usvt_msg_TrackList>> samples;
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  while (micros.size() < count && Clock::now() < deadline) {
+    if (!waitset->wait(std::chrono::seconds(1))) return fail(7, "wait failed");
+    if (!reader->take(samples)) return fail(8, "take failed");
+    const std::int64_t now = monotonic_ns();
+    for (const auto& sample : samples)
+      micros.push_back(static_cast<double>(now - sample.get().header.stamp_ns) / 1e3);
+    samples.clear();
+  }
+  if (micros.size() < count) return fail(10, "only " + std::to_string(micros.size()) + " samples arrived");
+  std::sort(micros.begin(), micros.end());
+  std::printf("samples %zu median_us %.1f p90_us %.1f\n", micros.size(), micros[micros.size() / 2],
+              micros[micros.size() * 9 / 10]);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,6 +198,8 @@ int main(int argc, char** argv) {
                    std::chrono::milliseconds(std::atoll(argv[5])));
   if (mode == "expect") return subscribe(*participant, true, ms);
   if (mode == "refuse") return subscribe(*participant, false, ms);
+  if (mode == "stream") return stream(*participant, std::atoi(argv[4]));
+  if (mode == "latency") return latency(*participant, static_cast<std::size_t>(std::atoll(argv[4])));
   if (mode == "forbid-write") return forbid_write(*participant, ms);
   return fail(2, "unknown mode or argument count for '" + mode + "'");
 }
