@@ -1,4 +1,4 @@
-# Integration tests for usvt-record / usvt-play (domains 34-36).
+# Integration tests for usvt-record / usvt-play (domains 34-36; MCAP interop 33).
 add_executable(usvt_test_record_publisher record_publisher.cpp)
 target_link_libraries(usvt_test_record_publisher PRIVATE usvt::dds usvt_test_support usvt::warnings)
 
@@ -12,5 +12,5 @@ add_dependencies(usvt_integration_record_tests usvt-record usvt-play usvt_test_r
 add_test(NAME usvt_integration_record_interop
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh" $<TARGET_FILE:usvt-record>
                  $<TARGET_FILE:usvt_test_record_publisher> "${CMAKE_CURRENT_SOURCE_DIR}/js"
-                 "${CMAKE_CURRENT_BINARY_DIR}/interop" "${USVT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml" 37)
+                 "${CMAKE_CURRENT_BINARY_DIR}/interop" "${USVT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml" 33)
 set_tests_properties(usvt_integration_record_interop PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
