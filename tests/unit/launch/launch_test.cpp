@@ -73,7 +73,7 @@ TEST_CASE("pipeline file: every problem is named with its key", "[launch]") {
 )";
   auto spec = parse_pipeline(yaml, "p.yaml", {});
   REQUIRE_FALSE(spec);
-  const std::string& m = spec.status().message();
+  const std::string m = spec.status().message();
   CHECK_THAT(m, Catch::Contains("unknown variable {nope}"));
   CHECK_THAT(m, Catch::Contains("launch.stages.a.command[1]"));
   CHECK_THAT(m, Catch::Contains("'sometimes' is not one of never, on-failure, always"));
