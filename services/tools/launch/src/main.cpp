@@ -274,16 +274,21 @@ int main(int argc, char** argv) {
   for (const auto& s : supervisor.stages()) {
     // Processed samples summed over the stage's processes (a restart starts a new count).
     std::uint64_t processed = 0, dropped = 0, errors = 0;
+    double p50 = 0, p99 = 0;
     for (const auto& [pid, h] : health) {
       if (h.stage != s.spec.name) continue;
       processed += h.processed;
       dropped += h.dropped;
       errors += h.errors;
+      p50 = h.p50_ms;  // latency of the stage's last process
+      p99 = h.p99_ms;
     }
-    std::fprintf(stderr, "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu\n",
-                 s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(),
-                 static_cast<unsigned long long>(processed), static_cast<unsigned long long>(dropped),
-                 static_cast<unsigned long long>(errors));
+    std::fprintf(
+        stderr,
+        "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu, latency p50 %.2f ms "
+        "p99 %.2f ms\n",
+        s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(), static_cast<unsigned long long>(processed),
+        static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99);
   }
   return exit_code;
 }
