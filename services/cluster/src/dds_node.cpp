@@ -6,6 +6,7 @@
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
 
@@ -50,14 +51,17 @@ int run_dds_node(int argc, char** argv) {
   const auto& p = node.participant();
   auto in_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
   auto out_topic = dds::Topic<usvt_msg_RadarClusters>::create(p, dds::topics::kClusters);
-  if (!in_topic || !out_topic) return 3;
+  if (!in_topic || !out_topic) {
+    logger.error("creating DDS topics: {}", dds::first_error(in_topic, out_topic).to_string());
+    return 3;
+  }
   auto reader =
       dds::Reader<usvt_msg_SyncedFrame>::create(p, *in_topic, node.data_qos(dds::QosProfile::kReliable));
   auto writer =
       dds::Writer<usvt_msg_RadarClusters>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
   auto waitset = dds::WaitSet::create(p);
   if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
-    logger.error("creating DDS endpoints failed");
+    logger.error("creating DDS endpoints failed: {}", dds::first_error(reader, writer, waitset).to_string());
     return 3;
   }
   auto registration_1 = node.service().on_stop([&] { waitset->wake(); });

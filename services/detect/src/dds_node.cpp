@@ -7,6 +7,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
 #include "usvt/detect/detector.hpp"
@@ -71,14 +72,17 @@ int run_dds_node(int argc, char** argv) {
   const auto& p = node.participant();
   auto in_topic = dds::Topic<usvt_msg_CameraImage>::create(p, dds::topics::kCameraImage);
   auto out_topic = dds::Topic<usvt_msg_Detections2D>::create(p, dds::topics::kDetections);
-  if (!in_topic || !out_topic) return 3;
+  if (!in_topic || !out_topic) {
+    logger.error("creating DDS topics: {}", dds::first_error(in_topic, out_topic).to_string());
+    return 3;
+  }
   auto reader =
       dds::Reader<usvt_msg_CameraImage>::create(p, *in_topic, node.data_qos(dds::QosProfile::kSensor), 4);
   auto writer =
       dds::Writer<usvt_msg_Detections2D>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
   auto waitset = dds::WaitSet::create(p);
   if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
-    logger.error("creating DDS endpoints failed");
+    logger.error("creating DDS endpoints failed: {}", dds::first_error(reader, writer, waitset).to_string());
     return 3;
   }
   auto registration_1 = node.service().on_stop([&] { waitset->wake(); });

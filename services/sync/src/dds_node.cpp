@@ -102,7 +102,8 @@ int run_dds_node(int argc, char** argv) {
   auto out_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
   auto calib_topic = dds::Topic<usvt_msg_Calibration>::create(p, dds::topics::kCalibration);
   if (!camera || !radar || !gps || !imu || !info || !eos || !out_topic || !calib_topic) {
-    logger.error("creating DDS endpoints failed");
+    logger.error("creating DDS endpoints failed: {}",
+                 dds::first_error(camera, radar, gps, imu, info, eos, out_topic, calib_topic).to_string());
     return 3;
   }
   auto writer =
@@ -110,7 +111,8 @@ int run_dds_node(int argc, char** argv) {
   auto calib_writer = dds::Writer<usvt_msg_Calibration>::create(p, *calib_topic, QosProfile::kLatched);
   auto waitset = dds::WaitSet::create(p);
   if (!writer || !calib_writer || !waitset) {
-    logger.error("creating DDS endpoints failed");
+    logger.error("creating DDS endpoints failed: {}",
+                 dds::first_error(writer, calib_writer, waitset).to_string());
     return 3;
   }
   dds_attach_t id = 0;

@@ -108,12 +108,19 @@ int run_dds_node(int argc, char** argv) {
   auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, data_qos);
   auto tracks_topic = dds::Topic<usvt_msg_TrackList>::create(p, dds::topics::kTracks);
   auto state_topic = dds::Topic<usvt_msg_TrackerSnapshot>::create(p, dds::topics::kTrackerSnapshot);
-  if (!detections || !clusters || !eos || !tracks_topic || !state_topic) return 3;
+  if (!detections || !clusters || !eos || !tracks_topic || !state_topic) {
+    logger.error("creating DDS endpoints: {}",
+                 dds::first_error(detections, clusters, eos, tracks_topic, state_topic).to_string());
+    return 3;
+  }
   auto writer = dds::Writer<usvt_msg_TrackList>::create(p, *tracks_topic, data_qos);
   auto state_writer =
       dds::Writer<usvt_msg_TrackerSnapshot>::create(p, *state_topic, dds::QosProfile::kLatched);
   auto waitset = dds::WaitSet::create(p);
-  if (!writer || !state_writer || !waitset) return 3;
+  if (!writer || !state_writer || !waitset) {
+    logger.error("creating DDS endpoints: {}", dds::first_error(writer, state_writer, waitset).to_string());
+    return 3;
+  }
   dds_attach_t id = 0;
   for (dds_entity_t r : {detections->reader.handle(), clusters->reader.handle(), eos->reader.handle()}) {
     if (!waitset->attach_reader(r, ++id).is_ok()) return 3;

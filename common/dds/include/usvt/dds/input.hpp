@@ -45,4 +45,15 @@ std::vector<Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
   return samples;
 }
 
+// The first failure among endpoint results (Expected<...> values), for one log line naming what failed.
+template <typename... Results>
+Status first_error(const Results&... results) {
+  Status found = Status::ok();
+  const auto pick = [&found](const auto& r) {
+    if (found.is_ok() && !r) found = r.status();
+  };
+  (pick(results), ...);
+  return found;
+}
+
 }  // namespace usvt::dds
