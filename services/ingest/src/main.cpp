@@ -89,9 +89,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--wait-timeout", wait_timeout_s, "how long to wait for readers [s]")->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line on the terminal");
-  app.add_option("--wall-epoch-ns", wall_epoch_ns,
-                 "real time: the replay starts at this wall time [ns since 1970]; started later (e.g. restarted), "
-                 "it skips what it missed, as a live sensor would");
+  app.add_option(
+      "--wall-epoch-ns", wall_epoch_ns,
+      "real time: the replay starts at this wall time [ns since 1970]; started later (e.g. restarted), "
+      "it skips what it missed, as a live sensor would");
   CLI11_PARSE(app, argc, argv);
   usvt::dds::Node node("ingest", options);
   auto& logger = usvt::log::get();
@@ -188,7 +189,8 @@ int main(int argc, char** argv) {
   // live samples of the other topics. In lockstep, its readers must hold it before any sample goes out.
   if (lockstep) {
     if (!wait(writers->info, info_readers, true)) return service.stop_requested() ? 0 : 4;
-    if (const dds_return_t rc = dds_wait_for_acks(writers->info.handle(), DDS_SECS(10)); rc != DDS_RETCODE_OK) {
+    if (const dds_return_t rc = dds_wait_for_acks(writers->info.handle(), DDS_SECS(10));
+        rc != DDS_RETCODE_OK) {
       logger.error("{}: sequence info not acknowledged by its readers: {}", writers->info.topic_name(),
                    dds_strretcode(rc));
       return 4;
@@ -202,8 +204,8 @@ int main(int argc, char** argv) {
       const double missed_s = static_cast<double>(now - wall_epoch_ns) * 1e-9 * replay_config.clock.rate;
       auto options_now = replay_config.options;
       options_now.start_offset_s += missed_s;
-      auto reopened = usvt::ingest::ReplaySource::open(replay_config.dataset_root, replay_config.sequence,
-                                                       options_now);
+      auto reopened =
+          usvt::ingest::ReplaySource::open(replay_config.dataset_root, replay_config.sequence, options_now);
       if (!reopened) {
         logger.error("{}", reopened.status().to_string());
         return 2;
