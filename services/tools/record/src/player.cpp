@@ -1,4 +1,5 @@
 #include "usvt/record/player.hpp"
+#include "usvt/record/topic_filter.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -50,19 +51,10 @@ Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>
         "rebuilds the index.",
         options.input);
   }
-  std::regex pattern;
-  if (!options.regex.empty()) {
-    try {
-      pattern = std::regex(options.regex, std::regex::ECMAScript);
-    } catch (const std::regex_error& e) {
-      return error(StatusCode::kInvalidArgument, "--regex '" + options.regex + "': " + e.what());
-    }
-  }
-  const std::set<std::string> wanted(options.topics.begin(), options.topics.end());
-  auto selected = [&](const std::string& topic) {
-    if (wanted.empty() && options.regex.empty()) return true;
-    return wanted.count(topic) != 0 || (!options.regex.empty() && std::regex_match(topic, pattern));
-  };
+  const auto filter =
+      TopicFilter::create(options.topics.empty() && options.regex.empty(), options.topics, options.regex);
+  if (!filter) return filter.status();
+  auto selected = [&](const std::string& topic) { return filter->matches(topic); };
 
   // Channels to play (a sequential pass fills them in for a file without summary).
   std::map<std::string, std::string> type_of_topic;  // topic -> type name

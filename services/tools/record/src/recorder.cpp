@@ -1,4 +1,5 @@
 #include "usvt/record/recorder.hpp"
+#include "usvt/record/topic_filter.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
 #include <unistd.h>
@@ -55,20 +56,9 @@ Expected<RecorderStats> record(const RecorderOptions& options, const std::atomic
   if (!options.all && options.topics.empty() && options.regex.empty()) {
     return error(StatusCode::kInvalidArgument, "choose topics: --all, --topics a,b or --regex RE");
   }
-  std::regex pattern;
-  if (!options.regex.empty()) {
-    try {
-      pattern = std::regex(options.regex, std::regex::ECMAScript);
-    } catch (const std::regex_error& e) {
-      return error(StatusCode::kInvalidArgument, "--regex '" + options.regex + "': " + e.what());
-    }
-  }
-  const std::set<std::string> wanted(options.topics.begin(), options.topics.end());
-  auto selected = [&](const std::string& topic) {
-    if (is_builtin(topic)) return false;
-    if (options.all || wanted.count(topic) != 0) return true;
-    return !options.regex.empty() && std::regex_match(topic, pattern);
-  };
+  const auto filter = TopicFilter::create(options.all, options.topics, options.regex);
+  if (!filter) return filter.status();
+  auto selected = [&](const std::string& topic) { return !is_builtin(topic) && filter->matches(topic); };
 
   auto participant = dds::Participant::create({options.domain, options.dds_config});
   if (!participant) return participant.status();
