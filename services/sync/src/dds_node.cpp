@@ -26,6 +26,17 @@ using dds::QosProfile;
 using dds::make_input;
 using dds::take_all;
 
+// SyncedFrame.flags is copied bit for bit between the library and the wire: every SyncFlag must equal its
+// SYNC_* constant in idl/sync.idl.
+static_assert(kSyncRadarLess == usvt_msg_SYNC_RADAR_LESS, "SYNC_RADAR_LESS");
+static_assert(kSyncPoseExtrapolated == usvt_msg_SYNC_POSE_EXTRAPOLATED, "SYNC_POSE_EXTRAPOLATED");
+static_assert(kSyncNoPose == usvt_msg_SYNC_NO_POSE, "SYNC_NO_POSE");
+static_assert(kSyncLateRadar == usvt_msg_SYNC_LATE_RADAR, "SYNC_LATE_RADAR");
+static_assert(kSyncNoCalibration == usvt_msg_SYNC_NO_CALIBRATION, "SYNC_NO_CALIBRATION");
+static_assert(kSyncCompVelocityComputed == usvt_msg_SYNC_COMP_VELOCITY_COMPUTED,
+              "SYNC_COMP_VELOCITY_COMPUTED");
+static_assert(kSyncForcedRelease == usvt_msg_SYNC_FORCED_RELEASE, "SYNC_FORCED_RELEASE");
+
 struct CalibrationSettings {
   std::string file;
   std::uint32_t width = 0, height = 0;
