@@ -13,6 +13,7 @@ add_dependencies(usvt_integration_dds_tests usvt_test_radar_publisher usvt_test_
 add_subdirectory(spy)
 add_subdirectory(record)
 add_subdirectory(launch)
+add_subdirectory(sync)
 
 # Five stage processes in lockstep over DDS give tracks byte-identical to the in-process runner.
 foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on")
@@ -25,3 +26,12 @@ foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on")
   set_tests_properties(pipeline_replay_identical_${tracker}_rcm_${rcm} PROPERTIES LABELS integration TIMEOUT 120)
 endforeach()
 add_subdirectory(security)
+
+# usvt-ingest live: sensor sender + a video file -> usvt-ingest (live) -> a subscriber process (domain 45).
+add_executable(usvt_test_ingest_live_subscriber ingest/live_subscriber.cpp)
+target_link_libraries(usvt_test_ingest_live_subscriber PRIVATE usvt::dds usvt::warnings)
+usvt_add_test(usvt_integration_ingest_live_tests
+  SOURCES ingest/live_ingest_test.cpp
+  LIBS usvt::ingest usvt::dataset usvt_test_support opencv_core opencv_imgcodecs opencv_videoio
+  LABELS integration)
+add_dependencies(usvt_integration_ingest_live_tests usvt_test_ingest_live_subscriber usvt-ingest usvt-sensor-send)

@@ -1,71 +1,57 @@
 // usvt-ingest: replays a dataset sequence (USVTrack layout) onto the camera, radar, GPS and IMU topics, in
-// timestamp order across sensors, paced in real time or in lockstep (back-pressure), then an end-of-sequence.
+// timestamp order across sensors, paced in real time or in lockstep (back-pressure), then an end-of-sequence;
+// or, in live mode, publishes live sensors (camera, UDP radar/IMU datagrams, NMEA GPS) as they arrive.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 
+#include "live_node.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/ingest/config.hpp"
+#include "writers.hpp"
 
 namespace {
 
-using usvt::dds::Topic;
-using usvt::dds::Writer;
-
-struct Writers {
-  Topic<usvt_msg_CameraImage> camera_topic;
-  Topic<usvt_msg_RadarScan> radar_topic;
-  Topic<usvt_msg_GpsFix> gps_topic;
-  Topic<usvt_msg_ImuSample> imu_topic;
-  Topic<usvt_msg_SequenceInfo> info_topic;
-  Topic<usvt_msg_EndOfSequence> eos_topic;
-  Writer<usvt_msg_CameraImage> camera;
-  Writer<usvt_msg_RadarScan> radar;
-  Writer<usvt_msg_GpsFix> gps;
-  Writer<usvt_msg_ImuSample> imu;
-  Writer<usvt_msg_SequenceInfo> info;
-  Writer<usvt_msg_EndOfSequence> eos;
+struct LiveOverrides {
+  std::string mode;
+  std::string camera_source;
+  int radar_port = 0, imu_port = 0, gps_port = 0, gps_baud = 0;
+  std::string gps_device;
 };
 
-template <typename T>
-usvt::Expected<std::pair<Topic<T>, Writer<T>>> make(const usvt::dds::Participant& p, const char* name,
-                                                    usvt::dds::QosProfile qos) {
-  auto topic = Topic<T>::create(p, name);
-  if (!topic) return topic.status();
-  auto writer = Writer<T>::create(p, *topic, qos, 16);
-  if (!writer) return writer.status();
-  return std::make_pair(std::move(*topic), std::move(*writer));
-}
-
-usvt::Expected<Writers> make_writers(const usvt::dds::Node& node) {
-  const auto& p = node.participant();
-  const auto sensor = node.data_qos(usvt::dds::QosProfile::kSensor);
-  auto camera = make<usvt_msg_CameraImage>(p, usvt::dds::topics::kCameraImage, sensor);
-  auto radar = make<usvt_msg_RadarScan>(p, usvt::dds::topics::kRadarScan, sensor);
-  auto gps = make<usvt_msg_GpsFix>(p, usvt::dds::topics::kGpsFix, sensor);
-  auto imu = make<usvt_msg_ImuSample>(p, usvt::dds::topics::kImuSample, sensor);
-  auto info =
-      make<usvt_msg_SequenceInfo>(p, usvt::dds::topics::kSequenceInfo, usvt::dds::QosProfile::kLatched);
-  auto eos = make<usvt_msg_EndOfSequence>(p, usvt::dds::topics::kEndOfSequence,
-                                          node.data_qos(usvt::dds::QosProfile::kReliable));
-  if (!camera) return camera.status();
-  if (!radar) return radar.status();
-  if (!gps) return gps.status();
-  if (!imu) return imu.status();
-  if (!info) return info.status();
-  if (!eos) return eos.status();
-  return Writers{std::move(camera->first),  std::move(radar->first),  std::move(gps->first),
-                 std::move(imu->first),     std::move(info->first),   std::move(eos->first),
-                 std::move(camera->second), std::move(radar->second), std::move(gps->second),
-                 std::move(imu->second),    std::move(info->second),  std::move(eos->second)};
+// Command-line live settings over the file's; a source named on the command line is enabled.
+void apply(const LiveOverrides& o, usvt::ingest::LiveConfig& live) {
+  if (!o.camera_source.empty()) {
+    live.camera_enabled = true;
+    live.camera.source = o.camera_source;
+  }
+  if (o.radar_port > 0) {
+    live.radar_enabled = true;
+    live.radar.listen.port = static_cast<std::uint16_t>(o.radar_port);
+  }
+  if (o.imu_port > 0) {
+    live.imu_enabled = true;
+    live.imu.listen.port = static_cast<std::uint16_t>(o.imu_port);
+  }
+  if (o.gps_port > 0) {
+    live.gps_enabled = true;
+    live.gps.transport = usvt::ingest::GpsTransport::kUdp;
+    live.gps.listen.port = static_cast<std::uint16_t>(o.gps_port);
+  }
+  if (!o.gps_device.empty()) {
+    live.gps_enabled = true;
+    live.gps.transport = usvt::ingest::GpsTransport::kSerial;
+    live.gps.device = o.gps_device;
+  }
+  if (o.gps_baud > 0) live.gps.baud = o.gps_baud;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"usvt-ingest: dataset replay onto DDS"};
+  CLI::App app{"usvt-ingest: dataset replay or live sensors onto DDS"};
   usvt::dds::NodeOptions options;
   usvt::dds::add_node_options(app, options);
   std::string dataset, sequence;
@@ -93,6 +79,20 @@ int main(int argc, char** argv) {
       "--wall-epoch-ns", wall_epoch_ns,
       "real time: the replay starts at this wall time [ns since 1970]; started later (e.g. restarted), "
       "it skips what it missed, as a live sensor would");
+  LiveOverrides live;
+  app.add_option("--mode", live.mode, "replay | live (overrides ingest.mode)")
+      ->check(CLI::IsMember({"replay", "live"}));
+  app.add_option(
+      "--camera-source", live.camera_source,
+      "live: V4L2 index or /dev/videoN, GStreamer pipeline, rtsp:// URL or video file (enables it)");
+  app.add_option("--radar-port", live.radar_port, "live: UDP port of radar datagrams (enables radar)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--imu-port", live.imu_port, "live: UDP port of IMU datagrams (enables IMU)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--gps-port", live.gps_port, "live: UDP port of NMEA sentences (enables GPS over UDP)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--gps-device", live.gps_device, "live: serial device of the NMEA receiver (enables GPS)");
+  app.add_option("--gps-baud", live.gps_baud, "live: serial baud rate")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   usvt::dds::Node node("ingest", options);
   auto& logger = usvt::log::get();
@@ -102,12 +102,32 @@ int main(int argc, char** argv) {
     logger.error("{}", config.status().to_string());
     return 2;
   }
-  auto& replay_config = config->replay;
-  if (config->mode != usvt::ingest::IngestMode::kReplay) {
-    logger.error("{}: ingest.mode live is not wired into the DDS process yet; use mode: replay",
-                 options.config);
-    return 2;
+  if (!live.mode.empty()) {
+    config->mode = live.mode == "live" ? usvt::ingest::IngestMode::kLive : usvt::ingest::IngestMode::kReplay;
   }
+  if (config->mode == usvt::ingest::IngestMode::kLive) {
+    apply(live, config->live);
+    const auto& l = config->live;
+    if (!l.camera_enabled && !l.radar_enabled && !l.imu_enabled && !l.gps_enabled) {
+      logger.error("{}: live mode with no source enabled (ingest.live.*.enabled or --camera-source, ...)",
+                   options.config);
+      return 2;
+    }
+    auto sources = usvt::ingest::open_live_sources(config->live);
+    if (!sources) {
+      logger.error("{}", sources.status().to_string());
+      return 2;
+    }
+    if (!node.start().is_ok()) return 3;
+    // A live sensor does not wait for consumers, unless reader counts are given on the command line.
+    usvt::ingest_node::LiveReaderWaits waits;
+    waits.camera = app.count("--camera-readers") > 0 ? camera_readers : 0;
+    waits.radar = app.count("--radar-readers") > 0 ? radar_readers : 0;
+    waits.nav = app.count("--nav-readers") > 0 ? nav_readers : 0;
+    waits.timeout = std::chrono::milliseconds(static_cast<long>(wait_timeout_s * 1000));
+    return usvt::ingest_node::run_live(node, config->live, std::move(*sources), waits, quiet);
+  }
+  auto& replay_config = config->replay;
   if (!dataset.empty()) replay_config.dataset_root = dataset;
   if (!sequence.empty()) replay_config.sequence = sequence;
   if (rate > 0.0) replay_config.clock.rate = rate;
@@ -143,7 +163,7 @@ int main(int argc, char** argv) {
   }
   const auto plan = (*source)->plan();  // a copy: a late start reopens the source
   if (!node.start().is_ok()) return 3;
-  auto writers = make_writers(node);
+  auto writers = usvt::ingest_node::make_writers(node);
   if (!writers) {
     logger.error("{}", writers.status().to_string());
     return 3;
