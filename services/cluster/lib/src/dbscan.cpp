@@ -20,17 +20,13 @@ constexpr std::size_t kSklearnBruteMaxRows = 11;
 constexpr int kBorderlineUlps = 16;
 // Cell coordinates must fit 21 bits per axis in the packed key.
 constexpr std::int64_t kMaxCellsPerAxis = (std::int64_t{1} << 21) - 4;
-constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
-
-// Squared Euclidean distance summed in feature order, as sklearn's euclidean_rdist.
-inline double squared_distance(const double* a, const double* b, std::size_t dims) {
-  double sum = 0.0;
-  for (std::size_t k = 0; k < dims; ++k) {
-    const double d = a[k] - b[k];
-    sum += d * d;
-  }
-  return sum;
-}
+// |coordinate| / cell stays below this, so the rounding of the quotient (< 2^-27 each) cannot push a pair
+// within eps two cells apart.
+constexpr double kMaxCellOffset = static_cast<double>(std::int64_t{1} << 26);
+// Pairs within eps kept between the passes (8 bytes each): at most this many per point and in total; the
+// cells beyond the budget are scanned again instead.
+constexpr std::size_t kMaxStoredPairsPerPoint = 16;
+constexpr std::size_t kMaxStoredPairs = std::size_t{1} << 22;
 
 bool valid_input(const FeatureMatrix& features, const DbscanParams& params) {
   if (!(params.eps > 0.0) || !std::isfinite(params.eps) || params.min_samples < 1) return false;
@@ -154,8 +150,71 @@ class UnionFind {
 
 struct Cell {
   std::uint64_t key;
-  std::uint32_t begin;  // range in the cell-sorted point order
-  std::uint32_t end;
+  std::uint32_t begin;  // first point of the cell in cell-sorted order; the next cell's begin ends it
+};
+
+// A pair of points (cell-sorted indices, first < second) at squared distance <= eps^2.
+struct Pair {
+  std::uint32_t first;
+  std::uint32_t second;
+};
+
+// The points of the cells that follow a cell in key order among its 3x3x3 neighbours, as at most 5 ranges
+// of the cell-sorted order: the cell itself with the next z cell, then the z runs (cz-1..cz+1) of the columns
+// (cx, cy+1), (cx+1, cy-1), (cx+1, cy), (cx+1, cy+1). Every pair of cells within reach is visited once, from
+// its lower cell. Queried for ascending cells, it finds the columns by walking one cursor per column offset,
+// since the wanted keys grow with the cell's key (no hash, no search).
+class ForwardNeighbours {
+ public:
+  struct Ranges {
+    std::uint32_t begin[5];
+    std::uint32_t end[5];
+    int count;
+  };
+
+  ForwardNeighbours(const std::vector<Cell>& cells, unsigned y_bits, unsigned z_bits) : cells_(cells) {
+    const std::uint64_t y_step = std::uint64_t{1} << z_bits;
+    const std::uint64_t x_step = std::uint64_t{1} << (y_bits + z_bits);
+    offsets_[0] = y_step;
+    offsets_[1] = x_step - y_step;
+    offsets_[2] = x_step;
+    offsets_[3] = x_step + y_step;
+  }
+
+  // `cells_` ends with a sentinel {max key, n}; c < cells_.size() - 1, ascending between calls.
+  void get(std::size_t c, Ranges& ranges) {
+    const std::uint64_t key = cells_[c].key;
+    const std::size_t own_end = cells_[c + 1].key == key + 1 ? c + 2 : c + 1;
+    ranges.begin[0] = cells_[c].begin;
+    ranges.end[0] = cells_[own_end].begin;
+    int count = 1;
+    for (int j = 0; j < 4; ++j) {
+      const std::uint64_t low = key + offsets_[j] - 1;
+      const std::uint64_t high = key + offsets_[j] + 1;
+      std::size_t first = cursor_[j];
+      while (cells_[first].key < low)
+        ++first;
+      cursor_[j] = first;
+      std::size_t last = first;
+      while (cells_[last].key <= high)
+        ++last;
+      if (last == first) continue;
+      const std::uint32_t begin = cells_[first].begin;
+      if (begin == ranges.end[count - 1]) {
+        ranges.end[count - 1] = cells_[last].begin;  // adjacent runs merge
+      } else {
+        ranges.begin[count] = begin;
+        ranges.end[count] = cells_[last].begin;
+        ++count;
+      }
+    }
+    ranges.count = count;
+  }
+
+ private:
+  const std::vector<Cell>& cells_;
+  std::uint64_t offsets_[4] = {0, 0, 0, 0};
+  std::size_t cursor_[4] = {0, 0, 0, 0};
 };
 
 unsigned bit_width(std::uint64_t v) {
@@ -203,29 +262,28 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   const std::size_t dims = kDims != 0 ? kDims : f.dims;
   const std::size_t grid_dims = std::min<std::size_t>(dims, 3);
   // A cell slightly larger than eps keeps every pair within eps in adjacent cells despite rounding in x /
-  // cell.
-  const double cell_size = params.eps * (1.0 + 1e-9);
+  // cell (coordinates are limited to kMaxCellOffset cells from 0, where that rounding stays below 1e-8).
+  const double cell_size = params.eps * (1.0 + 1e-7);
 
-  std::int64_t lo[3] = {0, 0, 0};  // unused axes stay at cell 1
+  // Cell coordinate per axis: floor(v / cell) - lo + 1, so that every cell has a -1 neighbour; unused axes
+  // stay at cell 1.
+  std::int64_t lo[3] = {0, 0, 0};
   std::int64_t hi[3] = {1, 1, 1};
-  std::vector<std::int64_t> coords(n * 3, 1);
   for (std::size_t k = 0; k < grid_dims; ++k) {
     double min_v = f.row(0)[k];
     double max_v = min_v;
     for (std::size_t i = 1; i < n; ++i) {
-      min_v = std::min(min_v, f.row(i)[k]);
-      max_v = std::max(max_v, f.row(i)[k]);
+      const double v = f.values[i * dims + k];
+      min_v = std::min(min_v, v);
+      max_v = std::max(max_v, v);
     }
     const double span_cells = (max_v - min_v) / cell_size;
     if (!(span_cells < static_cast<double>(kMaxCellsPerAxis)) ||
-        std::fabs(min_v) / cell_size > static_cast<double>(kMaxCellsPerAxis) * 64.0) {
+        std::max(std::fabs(min_v), std::fabs(max_v)) / cell_size > kMaxCellOffset) {
       return false;
     }
     lo[k] = static_cast<std::int64_t>(std::floor(min_v / cell_size));
-    for (std::size_t i = 0; i < n; ++i) {
-      coords[i * 3 + k] = static_cast<std::int64_t>(std::floor(f.row(i)[k] / cell_size)) - lo[k] + 1;
-      hi[k] = std::max(hi[k], coords[i * 3 + k]);
-    }
+    hi[k] = static_cast<std::int64_t>(std::floor(max_v / cell_size)) - lo[k] + 1;
     if (hi[k] + 2 >= kMaxCellsPerAxis) return false;
   }
 
@@ -233,86 +291,47 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   const unsigned z_bits = bit_width(static_cast<std::uint64_t>(hi[2] + 2));
   const unsigned y_bits = bit_width(static_cast<std::uint64_t>(hi[1] + 2));
   const unsigned x_bits = bit_width(static_cast<std::uint64_t>(hi[0] + 2));
-  const std::uint64_t z_mask = (std::uint64_t{1} << z_bits) - 1;
-  const std::uint64_t y_mask = (std::uint64_t{1} << y_bits) - 1;
+  const unsigned shift[3] = {y_bits + z_bits, z_bits, 0};
   std::vector<std::uint64_t> keys(n);
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) {
-    keys[i] = (static_cast<std::uint64_t>(coords[i * 3]) << (y_bits + z_bits)) |
-              (static_cast<std::uint64_t>(coords[i * 3 + 1]) << z_bits) |
-              static_cast<std::uint64_t>(coords[i * 3 + 2]);
+    std::uint64_t key = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::int64_t cell =
+          k < grid_dims
+              ? static_cast<std::int64_t>(std::floor(f.values[i * dims + k] / cell_size)) - lo[k] + 1
+              : 1;
+      key |= static_cast<std::uint64_t>(cell) << shift[k];
+    }
+    keys[i] = key;
     order[i] = static_cast<std::uint32_t>(i);
   }
-  std::vector<std::int64_t>().swap(coords);
   radix_sort(keys, order, x_bits + y_bits + z_bits);
-  // Features copied in cell order, and the cells as runs of equal keys.
+
+  // Features in cell order, one array per feature (the distance loops read them contiguously), and the cells
+  // as runs of equal keys, closed by a sentinel.
   std::vector<double> sorted(n * dims);
   std::vector<Cell> cells;
   for (std::size_t s = 0; s < n; ++s) {
-    std::copy(f.row(order[s]), f.row(order[s]) + dims,
-              sorted.begin() + static_cast<std::ptrdiff_t>(s * dims));
-    if (cells.empty() || cells.back().key != keys[s]) {
-      cells.push_back({keys[s], static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s)});
-    }
-    cells.back().end = static_cast<std::uint32_t>(s + 1);
+    const double* row = f.row(order[s]);
+    for (std::size_t k = 0; k < dims; ++k)
+      sorted[k * n + s] = row[k];
+    if (cells.empty() || cells.back().key != keys[s])
+      cells.push_back({keys[s], static_cast<std::uint32_t>(s)});
   }
+  cells.push_back({std::numeric_limits<std::uint64_t>::max(), static_cast<std::uint32_t>(n)});
+  const std::size_t cell_count = cells.size() - 1;
   std::vector<std::uint64_t>().swap(keys);
-
-  // Columns: runs of cells sharing (cx, cy), found through an open-addressing hash of the column key.
-  struct Column {
-    std::uint64_t key;  // cx | cy
-    std::uint32_t first_cell;
-    std::uint32_t end_cell;
-  };
-  std::vector<Column> columns;
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const std::uint64_t column_key = cells[c].key >> z_bits;
-    if (columns.empty() || columns.back().key != column_key) {
-      columns.push_back({column_key, static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(c)});
+  const double* feature[4] = {sorted.data(), sorted.data() + n, sorted.data() + (dims > 2 ? 2 * n : 0),
+                              sorted.data() + (dims > 3 ? 3 * n : 0)};
+  // Squared distance summed in feature order (as sklearn's euclidean_rdist) from a point held in `p`.
+  auto squared_distance_to = [&feature, dims](const double* p, std::uint32_t t) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < dims; ++k) {
+      const double d = p[k] - feature[k][t];
+      sum += d * d;
     }
-    columns.back().end_cell = static_cast<std::uint32_t>(c + 1);
-  }
-  std::size_t table_size = 16;
-  while (table_size < 2 * columns.size())
-    table_size *= 2;
-  const std::size_t table_mask = table_size - 1;
-  std::vector<std::uint32_t> table(table_size, kUnset);
-  auto slot_of = [table_mask](std::uint64_t key) {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 20U) & table_mask;
-  };
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    std::size_t slot = slot_of(columns[c].key);
-    while (table[slot] != kUnset)
-      slot = (slot + 1) & table_mask;
-    table[slot] = static_cast<std::uint32_t>(c);
-  }
-  auto find_column = [&](std::uint64_t key) -> const Column* {
-    for (std::size_t slot = slot_of(key);; slot = (slot + 1) & table_mask) {
-      if (table[slot] == kUnset) return nullptr;
-      if (columns[table[slot]].key == key) return &columns[table[slot]];
-    }
-  };
-  auto column_ranges = [&](const Cell& cell, std::pair<std::uint32_t, std::uint32_t>* ranges) {
-    const std::uint64_t cx = cell.key >> (y_bits + z_bits);
-    const std::uint64_t cy = (cell.key >> z_bits) & y_mask;
-    const std::uint64_t cz = cell.key & z_mask;
-    int count = 0;
-    for (std::uint64_t nx = cx - 1; nx <= cx + 1; ++nx) {
-      for (std::uint64_t ny = cy - 1; ny <= cy + 1; ++ny) {
-        const Column* column = find_column((nx << y_bits) | ny);
-        if (column == nullptr) continue;
-        // z cells cz-1..cz+1 of this column are contiguous in key order
-        const std::uint64_t base = column->key << z_bits;
-        const auto first = cells.begin() + column->first_cell;
-        const auto last = cells.begin() + column->end_cell;
-        const auto a = std::lower_bound(first, last, base | (cz - 1),
-                                        [](const Cell& c, std::uint64_t k) { return c.key < k; });
-        const auto b = std::upper_bound(a, last, base | (cz + 1),
-                                        [](std::uint64_t k, const Cell& c) { return k < c.key; });
-        if (a != b) ranges[count++] = {a->begin, std::prev(b)->end};
-      }
-    }
-    return count;
+    return sum;
   };
 
   const double radius_sq = params.eps * params.eps;
@@ -322,108 +341,134 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
     border_lo = std::nextafter(border_lo, 0.0);
     border_hi = std::nextafter(border_hi, std::numeric_limits<double>::infinity());
   }
+  if (!(border_lo > 0.0)) return false;  // the distance 0 of a point to itself would be borderline
 
-  // Pass 1: neighbourhood sizes (and the borderline check on every pair within reach).
-  std::vector<std::uint8_t> core_sorted(n, 0);
-  // Neighbour ranges are looked up once per cell and kept for the later passes when that stays small
-  // (at most kCachedCells cells, 72 bytes each at worst); beyond that each pass looks them up again.
-  constexpr std::size_t kCachedCells = std::size_t{1} << 18U;
-  const bool cache_ranges = cells.size() <= kCachedCells;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> cached;
-  std::vector<std::uint32_t> cached_begin;
-  if (cache_ranges) {
-    cached.reserve(cells.size() * 4);
-    cached_begin.reserve(cells.size() + 1);
-  }
-  std::pair<std::uint32_t, std::uint32_t> local[9];
-  // Returns the neighbour ranges of cells[c] and their count.
-  auto ranges_of = [&](std::size_t c,
-                       bool first_pass) -> std::pair<const std::pair<std::uint32_t, std::uint32_t>*, int> {
-    if (cache_ranges && !first_pass) {
-      return {cached.data() + cached_begin[c], static_cast<int>(cached_begin[c + 1] - cached_begin[c])};
-    }
-    const int count = column_ranges(cells[c], local);
-    if (cache_ranges) {
-      cached_begin.push_back(static_cast<std::uint32_t>(cached.size()));
-      cached.insert(cached.end(), local, local + count);
-      if (c + 1 == cells.size()) cached_begin.push_back(static_cast<std::uint32_t>(cached.size()));
-    }
-    return {local, count};
-  };
-
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const Cell& cell = cells[c];
-    const auto [ranges, range_count] = ranges_of(c, true);
-    for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
-      const double* ps = &sorted[s * dims];
-      std::size_t count = 0;
-      bool borderline = false;
-      for (int r = 0; r < range_count; ++r) {
-        for (std::uint32_t t = ranges[r].first; t < ranges[r].second; ++t) {
-          const double d2 = squared_distance(ps, &sorted[t * dims], dims);
-          // branch-free: the outcome is close to random across candidates
-          count += static_cast<std::size_t>(d2 <= border_hi);
-          borderline |= (d2 >= border_lo) & (d2 <= border_hi);
+  // One distance pass over every pair within reach: neighbourhood sizes, the borderline check, and the pairs
+  // within eps, kept while they fit the budget (cells from `stored_cells` on are scanned again later).
+  const std::size_t pair_budget = std::min(kMaxStoredPairsPerPoint * n, kMaxStoredPairs);
+  std::vector<Pair> pairs(std::min(pair_budget, 4 * n + 64));
+  std::size_t pair_count = 0;
+  std::size_t stored_cells = cell_count;
+  std::vector<std::uint32_t> sizes(n, 1);  // a point is in its own neighbourhood
+  ForwardNeighbours::Ranges ranges{};
+  {
+    ForwardNeighbours forward(cells, y_bits, z_bits);
+    bool storing = true;
+    for (std::size_t c = 0; c < cell_count; ++c) {
+      forward.get(c, ranges);
+      const std::uint32_t cell_begin = cells[c].begin;
+      const std::uint32_t cell_end = cells[c + 1].begin;
+      if (storing) {
+        std::size_t reach = 0;
+        for (int r = 0; r < ranges.count; ++r)
+          reach += ranges.end[r] - ranges.begin[r];
+        const std::size_t most = pair_count + (cell_end - cell_begin) * reach;
+        if (most > pairs.size()) {
+          if (most <= pair_budget) {
+            pairs.resize(std::min(pair_budget, std::max(most, 2 * pairs.size())));
+          } else {
+            storing = false;
+            stored_cells = c;
+          }
         }
+      }
+      bool borderline = false;
+      for (std::uint32_t s = cell_begin; s < cell_end; ++s) {
+        double p[4];
+        for (std::size_t k = 0; k < dims; ++k)
+          p[k] = feature[k][s];
+        std::uint32_t found = 0;
+        for (int r = 0; r < ranges.count; ++r) {
+          const std::uint32_t first = r == 0 ? s + 1 : ranges.begin[r];
+          // branch-free: the outcome is close to random across candidates
+          for (std::uint32_t t = first; t < ranges.end[r]; ++t) {
+            const double d2 = squared_distance_to(p, t);
+            const bool within = d2 <= border_hi;
+            borderline |= within & (d2 >= border_lo);
+            found += within;
+            sizes[t] += within;
+            if (storing) {
+              pairs[pair_count] = {s, t};
+              pair_count += within;
+            }
+          }
+        }
+        sizes[s] += found;
       }
       if (borderline) return false;
-      core_sorted[s] = count >= params.min_samples ? 1 : 0;
     }
   }
+  pairs.resize(pair_count);
 
-  // Pass 2: connected components of core points.
-  UnionFind components(n);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const Cell& cell = cells[c];
-    const auto [ranges, range_count] = ranges_of(c, false);
-    for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
-      if (core_sorted[s] == 0) continue;
-      const double* ps = &sorted[s * dims];
-      for (int r = 0; r < range_count; ++r) {
-        for (std::uint32_t t = std::max(ranges[r].first, s + 1); t < ranges[r].second; ++t) {
-          if (core_sorted[t] != 0 && squared_distance(ps, &sorted[t * dims], dims) <= radius_sq) {
-            components.unite(s, t);
+  std::vector<std::uint8_t> core_sorted(n);
+  for (std::size_t s = 0; s < n; ++s)
+    core_sorted[s] = sizes[s] >= params.min_samples ? 1 : 0;
+  std::vector<std::uint32_t>().swap(sizes);
+
+  // Pairs within eps of the cells not stored, for which `wanted` (checked first) holds.
+  auto rescan = [&](auto&& wanted, auto&& on_pair) {
+    if (stored_cells == cell_count) return;
+    ForwardNeighbours forward(cells, y_bits, z_bits);
+    for (std::size_t c = 0; c < cell_count; ++c) {
+      forward.get(c, ranges);
+      if (c < stored_cells) continue;
+      for (std::uint32_t s = cells[c].begin; s < cells[c + 1].begin; ++s) {
+        double p[4];
+        for (std::size_t k = 0; k < dims; ++k)
+          p[k] = feature[k][s];
+        for (int r = 0; r < ranges.count; ++r) {
+          for (std::uint32_t t = r == 0 ? s + 1 : ranges.begin[r]; t < ranges.end[r]; ++t) {
+            if (wanted(s, t) && squared_distance_to(p, t) <= radius_sq) on_pair(s, t);
           }
         }
       }
     }
+  };
+
+  // Connected components of core points.
+  UnionFind components(n);
+  auto both_core = [&core_sorted](std::uint32_t s, std::uint32_t t) {
+    return (core_sorted[s] & core_sorted[t]) != 0;
+  };
+  auto unite = [&components](std::uint32_t s, std::uint32_t t) { components.unite(s, t); };
+  for (const Pair& pair : pairs) {
+    if (both_core(pair.first, pair.second)) unite(pair.first, pair.second);
   }
+  rescan(both_core, unite);
 
   // Number clusters by their lowest-index core point.
-  std::vector<std::uint32_t> position(n);
-  for (std::uint32_t s = 0; s < n; ++s)
-    position[order[s]] = s;
-  std::vector<int> root_label(n, -1);
   std::vector<int> label_sorted(n, -1);
   int next_label = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t s = position[i];
-    if (core_sorted[s] == 0) continue;
-    const std::uint32_t root = components.find(s);
-    if (root_label[root] == -1) root_label[root] = next_label++;
-    label_sorted[s] = root_label[root];
-  }
-  std::vector<int>().swap(root_label);
-
-  // Pass 3: a non-core point joins the lowest-numbered cluster with a core point within eps.
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const Cell& cell = cells[c];
-    const auto [ranges, range_count] = ranges_of(c, false);
-    for (std::uint32_t s = cell.begin; s < cell.end; ++s) {
-      if (core_sorted[s] != 0) continue;
-      const double* ps = &sorted[s * dims];
-      int best = std::numeric_limits<int>::max();
-      for (int r = 0; r < range_count; ++r) {
-        for (std::uint32_t t = ranges[r].first; t < ranges[r].second; ++t) {
-          if (core_sorted[t] != 0 && label_sorted[t] < best &&
-              squared_distance(ps, &sorted[t * dims], dims) <= radius_sq) {
-            best = label_sorted[t];
-          }
-        }
-      }
-      if (best != std::numeric_limits<int>::max()) label_sorted[s] = best;
+  {
+    std::vector<std::uint32_t> position(n);
+    for (std::uint32_t s = 0; s < n; ++s)
+      position[order[s]] = s;
+    std::vector<int> root_label(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t s = position[i];
+      if (core_sorted[s] == 0) continue;
+      const std::uint32_t root = components.find(s);
+      if (root_label[root] == -1) root_label[root] = next_label++;
+      label_sorted[s] = root_label[root];
     }
   }
+
+  // A non-core point joins the lowest-numbered cluster with a core point within eps (-1 compares as the
+  // largest unsigned value).
+  auto one_core = [&core_sorted](std::uint32_t s, std::uint32_t t) {
+    return core_sorted[s] != core_sorted[t];
+  };
+  auto join = [&core_sorted, &label_sorted](std::uint32_t s, std::uint32_t t) {
+    const std::uint32_t border = core_sorted[s] != 0 ? t : s;
+    const std::uint32_t core = border == s ? t : s;
+    if (static_cast<unsigned>(label_sorted[core]) < static_cast<unsigned>(label_sorted[border])) {
+      label_sorted[border] = label_sorted[core];
+    }
+  };
+  for (const Pair& pair : pairs) {
+    if (one_core(pair.first, pair.second)) join(pair.first, pair.second);
+  }
+  rescan(one_core, join);
 
   result = noise_result(n);
   result.search = NeighbourSearch::kGrid;
