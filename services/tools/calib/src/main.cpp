@@ -1,10 +1,14 @@
 // usvt-calib: estimates the radar-to-camera extrinsic and the radar-camera time offset of a sequence from
-// radar instance centroids and ground-truth boxes, and reports the reprojection error.
-//   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml]
+// radar instances and ground-truth boxes, and reports the reprojection error. Stage 1: PnP of instance
+// centroids against box centres over a grid of offsets (a start); stage 2 (unless --method pnp): the joint
+// waterline refinement (usvt/calib/waterline_refinement.hpp).
+//   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml] [--method pnp|waterline]
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -38,6 +42,21 @@ int main(int argc, char** argv) {
   double truth_offset_ms = std::numeric_limits<double>::quiet_NaN();
   app.add_option("--truth-offset-ms", truth_offset_ms,
                  "true time offset when --truth's file does not hold it [ms]");
+  std::string method = "waterline";
+  app.add_option("--method", method, "pnp (stage 1 only) or waterline (stage 1, then the joint refinement)")
+      ->check(CLI::IsMember({"pnp", "waterline"}));
+  usvt::calib::RefinementConfig refine_config;
+  app.add_option("--huber-sigmas", refine_config.huber_sigmas,
+                 "waterline refinement: Huber threshold [robust sigmas of the residuals]");
+  app.add_option("--outlier-sigmas", refine_config.outlier_sigmas,
+                 "waterline refinement: rejection at this many robust sigmas");
+  app.add_option("--max-iterations", refine_config.max_iterations,
+                 "waterline refinement: LM iterations per round");
+  app.add_option("--rounds", refine_config.rounds, "waterline refinement: solve/reject rounds");
+  double profile_half_width_ms = 0.0, profile_step_ms = 2.0;
+  app.add_option("--profile-offset-ms", profile_half_width_ms,
+                 "waterline: also print the cost with the offset held at the result +- this [ms]");
+  app.add_option("--profile-step-ms", profile_step_ms, "step of --profile-offset-ms [ms]");
   bool print_curve = false;
   app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
@@ -61,6 +80,36 @@ int main(int argc, char** argv) {
     usvt::log::get().error("{}", est.status().to_string());
     return 1;
   }
+  std::array<double, 16> radar_to_camera = est->radar_to_camera;
+  std::int64_t time_offset_ns = est->time_offset_ns;
+  std::optional<usvt::calib::Refinement> refined;
+  if (method == "waterline") {
+    std::printf("stage 1 (PnP, centroid - box centre): offset %.3f ms, rms %.3f px over %zu inliers of %zu\n",
+                static_cast<double>(est->time_offset_ns) * 1e-6, est->rms_reprojection_px, est->inliers,
+                est->correspondences);
+    auto r = usvt::calib::refine_waterline(obs->footprints, obs->boxes, obs->calibration,
+                                           est->radar_to_camera, est->time_offset_ns, refine_config);
+    if (!r) {
+      usvt::log::get().error("{}", r.status().to_string());
+      return 1;
+    }
+    refined = *r;
+    if (profile_half_width_ms > 0.0 && profile_step_ms > 0.0) {
+      usvt::calib::RefinementConfig fixed = refine_config;
+      fixed.max_offset_step_ns = 0;
+      for (double d = -profile_half_width_ms; d <= profile_half_width_ms + 1e-9; d += profile_step_ms) {
+        const auto at = r->time_offset_ns + static_cast<std::int64_t>(std::llround(d * 1e6));
+        auto p = usvt::calib::refine_waterline(obs->footprints, obs->boxes, obs->calibration,
+                                               r->radar_to_camera, at, fixed);
+        if (p) {
+          std::printf("  offset %9.3f ms  cost %.5f  rms u %.3f v %.3f px  inliers %zu\n",
+                      static_cast<double>(at) * 1e-6, p->cost, p->rms_u_px, p->rms_v_px, p->inliers);
+        }
+      }
+    }
+    radar_to_camera = r->radar_to_camera;
+    time_offset_ns = r->time_offset_ns;
+  }
   if (print_curve) {
     for (const auto& e : est->offset_curve) {
       std::printf("  offset %8.3f ms  cost %10.4f px^2  pairs %zu\n", static_cast<double>(e.offset_ns) * 1e-6,
@@ -68,16 +117,23 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("time offset: %.3f ms (radar stamp + offset = camera stamp)\n",
-              static_cast<double>(est->time_offset_ns) * 1e-6);
+              static_cast<double>(time_offset_ns) * 1e-6);
   std::printf("radar_to_camera:\n");
   for (int r = 0; r < 4; ++r) {
-    std::printf("  %10.6f %10.6f %10.6f %10.6f\n", est->radar_to_camera[static_cast<std::size_t>(r * 4)],
-                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 1)],
-                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 2)],
-                est->radar_to_camera[static_cast<std::size_t>(r * 4 + 3)]);
+    std::printf("  %10.6f %10.6f %10.6f %10.6f\n", radar_to_camera[static_cast<std::size_t>(r * 4)],
+                radar_to_camera[static_cast<std::size_t>(r * 4 + 1)],
+                radar_to_camera[static_cast<std::size_t>(r * 4 + 2)],
+                radar_to_camera[static_cast<std::size_t>(r * 4 + 3)]);
   }
-  std::printf("reprojection: rms %.3f px over %zu inliers of %zu pairs, median %.3f px over all\n",
-              est->rms_reprojection_px, est->inliers, est->correspondences, est->median_reprojection_px);
+  if (refined) {
+    std::printf(
+        "reprojection: rms %.3f px (box centre column), %.3f px (box bottom row) over %zu inliers of "
+        "%zu boxes, %d iterations\n",
+        refined->rms_u_px, refined->rms_v_px, refined->inliers, refined->boxes, refined->iterations);
+  } else {
+    std::printf("reprojection: rms %.3f px over %zu inliers of %zu pairs, median %.3f px over all\n",
+                est->rms_reprojection_px, est->inliers, est->correspondences, est->median_reprojection_px);
+  }
 
   if (!truth_path.empty()) {
     auto truth = truth_path.size() > 4 && truth_path.substr(truth_path.size() - 4) == ".txt"
@@ -90,16 +146,27 @@ int main(int argc, char** argv) {
     const double true_offset_ns = std::isnan(truth_offset_ms)
                                       ? static_cast<double>(truth->radar_time_offset_ns)
                                       : truth_offset_ms * 1e6;
+    if (refined) {
+      const auto [angle1_deg, distance1_m] =
+          usvt::calib::extrinsic_difference(est->radar_to_camera, truth->radar_to_camera);
+      std::printf("stage 1 against %s: rotation %.4f deg, translation %.4f m, offset error %.3f ms\n",
+                  truth_path.c_str(), angle1_deg, distance1_m,
+                  (static_cast<double>(est->time_offset_ns) - true_offset_ns) * 1e-6);
+    }
     const auto [angle_deg, distance_m] =
-        usvt::calib::extrinsic_difference(est->radar_to_camera, truth->radar_to_camera);
+        usvt::calib::extrinsic_difference(radar_to_camera, truth->radar_to_camera);
     std::printf("against %s: rotation %.4f deg, translation %.4f m, offset error %.3f ms\n",
                 truth_path.c_str(), angle_deg, distance_m,
-                (static_cast<double>(est->time_offset_ns) - true_offset_ns) * 1e-6);
+                (static_cast<double>(time_offset_ns) - true_offset_ns) * 1e-6);
+    std::printf("translation error (camera x right, y down, z forward): %.4f %.4f %.4f m\n",
+                radar_to_camera[3] - truth->radar_to_camera[3],
+                radar_to_camera[7] - truth->radar_to_camera[7],
+                radar_to_camera[11] - truth->radar_to_camera[11]);
   }
   if (!out_path.empty()) {
     usvt::Calibration out = obs->calibration;
-    out.radar_to_camera = est->radar_to_camera;
-    out.radar_time_offset_ns = est->time_offset_ns;
+    out.radar_to_camera = radar_to_camera;
+    out.radar_time_offset_ns = time_offset_ns;
     const usvt::Status s = usvt::dataset::write_calibration_yaml(out_path, out);
     if (!s.is_ok()) {
       usvt::log::get().error("{}", s.to_string());

@@ -1,6 +1,7 @@
 #include "usvt/calib/sequence_observations.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "usvt/common/log.hpp"
@@ -49,6 +50,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     obs.instance = row.id;
     obs.center_px = {b.center_x(), options.anchor == Anchor::kWaterline ? b.bottom() : b.center_y()};
     out.image.push_back(obs);
+    out.boxes.push_back({obs.stamp_ns, row.id, b});
   }
 
   for (const std::uint32_t frame : dataset::radar_frames(*paths)) {
@@ -62,6 +64,18 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     if (stamp == 0 && frame >= 1 && frame <= stamps->size()) stamp = (*stamps)[frame - 1];
     std::map<int, std::pair<Eigen::Vector3d, int>> sums;
     std::map<int, std::vector<double>> heights;
+    std::map<int, std::vector<Eigen::Vector3d>> instance_points;
+    std::vector<Eigen::Vector3d> plane_points;
+    std::vector<double> plane_heights;
+    for (const RadarPoint& p : scan->points) {
+      const Eigen::Vector3d xyz(p.x_m, p.y_m, p.z_m);
+      if ((p.flags & kPointHasCompHeight) == 0 || !xyz.allFinite() || !std::isfinite(p.comp_height_m))
+        continue;
+      plane_points.push_back(xyz);
+      plane_heights.push_back(p.comp_height_m);
+    }
+    const auto plane = fit_water_plane(plane_points, plane_heights);
+    if (!plane) ++out.scans_without_water_plane;
     for (const RadarPoint& p : scan->points) {
       if ((p.flags & kPointHasInstance) == 0 || p.instance < 0) {
         ++out.points_without_instance;
@@ -71,6 +85,11 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       sum += Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
       ++count;
       heights[p.instance].push_back(p.z_m);
+      if (plane) instance_points[p.instance].push_back(drop_to_water(*plane, {p.x_m, p.y_m, p.z_m}));
+    }
+    for (auto& [instance, points] : instance_points) {
+      if (points.size() < static_cast<std::size_t>(std::max(options.min_points, 1))) continue;
+      out.footprints.push_back({stamp, instance, std::move(points)});
     }
     for (const auto& [instance, sum_count] : sums) {
       if (sum_count.second < options.min_points) continue;

@@ -1,12 +1,14 @@
 #pragma once
 // Radar and image observations of one dataset sequence for the calibration estimate: per radar scan the
-// centroid of each instance's points (points need an instance id, as the simulator and the dataset's labelled
-// radar files give), and per camera frame the centre of each ground-truth box whose id is that instance.
+// centroid and the water-plane footprint of each instance's points (points need an instance id, as the
+// simulator and the dataset's labelled radar files give), and per camera frame the centre of each
+// ground-truth box whose id is that instance.
 
 #include <string>
 #include <vector>
 
 #include "usvt/calib/estimate.hpp"
+#include "usvt/calib/waterline_refinement.hpp"
 #include "usvt/common/status.hpp"
 #include "usvt/types/calibration.hpp"
 
@@ -29,7 +31,12 @@ struct ObservationOptions {
 struct SequenceObservations {
   std::vector<RadarObservation> radar;
   std::vector<ImageObservation> image;
-  Calibration calibration;  // the sequence's file: intrinsics used, extrinsic the reference
+  // For refine_waterline: each instance's points on the water plane per scan, and the whole boxes (the same
+  // rows as `image`).
+  std::vector<RadarFootprint> footprints;
+  std::vector<BoxObservation> boxes;
+  std::size_t scans_without_water_plane = 0;  // too few points with comp_height: no footprints
+  Calibration calibration;                    // the sequence's file: intrinsics used, extrinsic the reference
   std::size_t radar_scans = 0;
   std::size_t points_without_instance = 0;
 };

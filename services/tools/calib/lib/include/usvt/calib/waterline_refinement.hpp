@@ -1,0 +1,101 @@
+#pragma once
+// Joint refinement of the radar-to-camera extrinsic and the radar-camera time offset with a model of what a
+// box and a radar cluster have in common.
+//
+// A radar cluster is not the centre of its box: the radar sees the faces turned towards it, mostly low on the
+// hull, while the box bounds the whole silhouette up to the mast. Pairing cluster centroids with box centres
+// biases the extrinsic by the (unknown, per-target) height and depth difference between the two, and a height
+// bias of h metres is indistinguishable from a camera translation of h metres. This refinement pairs only
+// quantities that stand for the same physical points:
+//   - Each radar point is dropped onto the water plane (from its comp_height, the height above water the
+//   radar
+//     reports): the footprint of the visible faces.
+//   - Box bottom (v) = the lowest image row of that footprint (the nearest waterline point; the water line
+//   does
+//     not depend on the target's height, and the waterline row depends on range only as f h / Z^2).
+//   - Box centre (u) = the midpoint of the footprint's leftmost and rightmost columns (the visible faces span
+//   the
+//     silhouette of a convex hull; outward noise and inward sampling bias cancel between the two sides).
+// The prediction at a box's time is interpolated linearly between the bracketing scans (box stamp - offset on
+// the radar clock). The 7 parameters (rotation, translation, offset) are solved by Levenberg-Marquardt with a
+// Huber loss; the offset is also profiled on a grid (the joint solve can stall in a shallow local minimum of
+// the offset); boxes beyond a robust multiple of the residual spread are dropped and the solve repeated.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "usvt/common/status.hpp"
+#include "usvt/types/calibration.hpp"
+#include "usvt/types/geometry.hpp"
+
+namespace usvt::calib {
+
+// One instance's radar points of one scan, on the water plane (radar frame, radar clock).
+struct RadarFootprint {
+  std::int64_t stamp_ns = 0;
+  int instance = -1;
+  std::vector<Eigen::Vector3d> points_m;
+};
+
+// One box of one instance in one camera frame (camera clock).
+struct BoxObservation {
+  std::int64_t stamp_ns = 0;
+  int instance = -1;
+  BoxTlwh box;
+};
+
+// Residuals are scaled per axis (column, row) by their robust spread sigma = 1.4826 MAD, re-estimated after
+// each round; the Huber threshold and the rejection are in units of that sigma.
+struct RefinementConfig {
+  double huber_sigmas = 1.5;                            // residuals beyond are weighted down (Huber)
+  double outlier_sigmas = 4.0;                          // rejection: |r| > this x sigma of its axis
+  double min_outlier_px = 1.0;                          // never reject below this
+  int rounds = 3;                                       // solve and reject, repeated
+  int max_iterations = 40;                              // LM iterations per solve
+  std::int64_t max_interpolation_gap_ns = 150'000'000;  // scans further apart are not bridged
+  std::int64_t max_offset_step_ns = 100'000'000;        // the offset may move at most this far from the start
+  // Profile search of the offset around the start (0: none): grid of this half-width and step, then a grid of
+  // a quarter step around the best; each point solves the extrinsic with the offset held.
+  std::int64_t offset_search_ns = 80'000'000;
+  std::int64_t offset_search_step_ns = 8'000'000;
+  std::size_t min_points = 4;  // footprint points per instance and scan
+  std::size_t min_boxes = 30;
+  double min_depth_m = 2.0;  // footprints with a point nearer the camera than this are skipped
+};
+
+struct Refinement {
+  std::array<double, 16> radar_to_camera{};  // row-major 4x4
+  std::int64_t time_offset_ns = 0;           // Calibration::radar_time_offset_ns convention
+  std::size_t boxes = 0;                     // boxes with a prediction at the final offset
+  std::size_t inliers = 0;
+  double rms_u_px = 0.0;  // over the inliers: box centre column
+  double rms_v_px = 0.0;  // over the inliers: box bottom row
+  double cost = 0.0;      // robust (Huber) cost per inlier box at the end
+  int iterations = 0;
+};
+
+// Footprint of radar points: each point moved along the water-plane normal onto the plane. The plane is
+// fitted (least squares) to the points' (x, y, z) and comp_height; kNotFound when fewer than 4 points have a
+// comp_height or the fit is degenerate.
+struct WaterPlane {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // unit normal in the radar frame
+  double radar_height_m = 0.0;                    // radar origin above the water
+};
+[[nodiscard]] Expected<WaterPlane> fit_water_plane(const std::vector<Eigen::Vector3d>& points_m,
+                                                   const std::vector<double>& heights_m);
+Eigen::Vector3d drop_to_water(const WaterPlane& plane, const Eigen::Vector3d& point_m);
+
+// `intrinsics` supplies K, distortion and image size; `initial` holds the starting extrinsic and offset (e.g.
+// estimate()'s result). kInvalidArgument for bad config or intrinsics, kNotFound when fewer than min_boxes
+// boxes have a prediction.
+[[nodiscard]] Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footprints,
+                                                    const std::vector<BoxObservation>& boxes,
+                                                    const Calibration& intrinsics,
+                                                    const std::array<double, 16>& initial_radar_to_camera,
+                                                    std::int64_t initial_offset_ns,
+                                                    const RefinementConfig& config);
+
+}  // namespace usvt::calib
