@@ -134,31 +134,66 @@ class SortTracker final : public Tracker {
   }
   // Pairs (det, trk) of linear_sum_assignment(cost) for a dense det x trk matrix; empty on a rejected matrix.
   std::vector<std::pair<int, int>> assign_dense(const std::vector<double>& cost, int rows, int cols);
-  // linear_sum_assignment(-score) of a rows x cols matrix: dense up to dense_assignment_max_cells, above it
-  // the positive entries per connected component (pairs with score <= 0 cannot pass the IoU filter).
-  std::vector<std::pair<int, int>> assign_max(const std::vector<double>& score, int rows, int cols);
-  // Row-major overlap matrix; above the dense limit only overlapping pairs are computed (the others are 0).
-  [[nodiscard]] std::vector<double> overlap_matrix(const std::vector<geometry::BoxTlbr>& a,
-                                                   const std::vector<geometry::BoxTlbr>& b) const {
-    std::vector<double> m(a.size() * b.size(), 0.0);
-    const int nc = static_cast<int>(b.size());
-    if (static_cast<long long>(a.size()) * static_cast<long long>(b.size()) <=
-        params_.dense_assignment_max_cells) {
+  // Overlap scores of a rows x cols problem: every cell up to dense_assignment_max_cells (as the reference),
+  // above it only the overlapping pairs (the other cells are 0 and never pass the IoU filter).
+  struct ScoreTable {
+    int rows = 0;
+    int cols = 0;
+    bool dense = true;
+    std::vector<double> cells;       // dense: row-major
+    std::vector<CostEntry> entries;  // sparse: sorted by (row, col), cost = score
+    [[nodiscard]] double at(int r, int c) const {
+      if (dense) return cells[static_cast<std::size_t>(r * cols + c)];
+      const auto it = std::lower_bound(entries.begin(), entries.end(), std::make_pair(r, c),
+                                       [](const CostEntry& e, const std::pair<int, int>& key) {
+                                         return std::make_pair(e.row, e.col) < key;
+                                       });
+      return it != entries.end() && it->row == r && it->col == c ? it->cost : 0.0;
+    }
+    // fn(row, col, score&) on every cell (dense) or stored pair (sparse).
+    template <typename Fn>
+    void for_each(Fn&& fn) {
+      if (dense) {
+        for (int r = 0; r < rows; ++r)
+          for (int c = 0; c < cols; ++c)
+            fn(r, c, cells[static_cast<std::size_t>(r * cols + c)]);
+      } else {
+        for (CostEntry& e : entries)
+          fn(e.row, e.col, e.cost);
+      }
+    }
+    // numpy's max(score) > thresh: false when a score is NaN.
+    [[nodiscard]] bool any_nan_or_max_above(double thresh) const;
+  };
+  [[nodiscard]] ScoreTable overlap_table(const std::vector<geometry::BoxTlbr>& a,
+                                         const std::vector<geometry::BoxTlbr>& b) const {
+    ScoreTable t;
+    t.rows = static_cast<int>(a.size());
+    t.cols = static_cast<int>(b.size());
+    t.dense = static_cast<long long>(a.size()) * static_cast<long long>(b.size()) <=
+              params_.dense_assignment_max_cells;
+    if (t.dense) {
+      t.cells.resize(a.size() * b.size());
       for (std::size_t i = 0; i < a.size(); ++i)
         for (std::size_t j = 0; j < b.size(); ++j)
-          m[i * b.size() + j] = overlap(a[i], b[j]);
+          t.cells[i * b.size() + j] = overlap(a[i], b[j]);
     } else {
       for (const auto& [i, j] : overlapping_pairs(a, b, 0.0))
-        m[static_cast<std::size_t>(i * nc + j)] =
-            overlap(a[static_cast<std::size_t>(i)], b[static_cast<std::size_t>(j)]);
+        t.entries.push_back({i, j, overlap(a[static_cast<std::size_t>(i)], b[static_cast<std::size_t>(j)])});
     }
-    return m;
+    return t;
   }
+  // linear_sum_assignment(-score): dense for a dense table, else the positive entries per connected component
+  // (pairs with score <= 0 cannot pass the IoU filter).
+  std::vector<std::pair<int, int>> assign_max(const ScoreTable& score);
   // Large frames: the full assignment solved separately on each connected component of overlapping pairs
   // (an approximation of the dense solve: non-overlapping pairs never survive the IoU filter).
+  // `pairs` are the overlapping (det, trk) pairs, sorted, with their costs; the other cells of a component
+  // are costed with pair_cost.
   template <typename CostFn>
-  std::vector<std::pair<int, int>> assign_by_components(const std::vector<geometry::BoxTlbr>& det_boxes,
-                                                        const std::vector<geometry::BoxTlbr>& trk_boxes,
+  std::vector<std::pair<int, int>> assign_by_components(int n_det, int n_trk,
+                                                        const std::vector<std::pair<int, int>>& pairs,
+                                                        const std::vector<double>& pair_costs,
                                                         CostFn& pair_cost);
   const RadarEvidence* evidence_of(const Det& d) const {
     if (evidence_.empty()) return nullptr;
@@ -277,11 +312,8 @@ std::vector<std::pair<int, int>> SortTracker<M>::assign_dense(const std::vector<
 template <int M>
 template <typename CostFn>
 std::vector<std::pair<int, int>> SortTracker<M>::assign_by_components(
-    const std::vector<geometry::BoxTlbr>& det_boxes, const std::vector<geometry::BoxTlbr>& trk_boxes,
-    CostFn& pair_cost) {
-  const int n_det = static_cast<int>(det_boxes.size());
-  const int n_trk = static_cast<int>(trk_boxes.size());
-  const auto pairs = overlapping_pairs(det_boxes, trk_boxes, 0.0);
+    int n_det, int n_trk, const std::vector<std::pair<int, int>>& pairs,
+    const std::vector<double>& pair_costs, CostFn& pair_cost) {
   std::vector<int> parent(static_cast<std::size_t>(n_det + n_trk));
   for (std::size_t k = 0; k < parent.size(); ++k)
     parent[k] = static_cast<int>(k);
@@ -295,55 +327,74 @@ std::vector<std::pair<int, int>> SortTracker<M>::assign_by_components(
     const int a = root(d), b = root(n_det + t);
     if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
   }
-  std::map<int, std::pair<std::vector<int>, std::vector<int>>> groups;
+  // Components in ascending order of their root (the smallest det index in them).
+  std::vector<char> has_pairs(static_cast<std::size_t>(n_det + n_trk), 0);
   for (const auto& [d, t] : pairs) {
     (void)t;
-    groups[root(d)];
+    has_pairs[static_cast<std::size_t>(root(d))] = 1;
   }
+  std::vector<int> group_of(static_cast<std::size_t>(n_det + n_trk), -1);  // by root
+  int groups = 0;
+  for (int n = 0; n < n_det + n_trk; ++n)
+    if (has_pairs[static_cast<std::size_t>(n)]) group_of[static_cast<std::size_t>(n)] = groups++;
+  std::vector<std::vector<int>> ds(static_cast<std::size_t>(groups)), ts(static_cast<std::size_t>(groups));
+  std::vector<int> local(static_cast<std::size_t>(n_det + n_trk), -1);
   for (int d = 0; d < n_det; ++d) {
-    auto it = groups.find(root(d));
-    if (it != groups.end()) it->second.first.push_back(d);
+    const int g = group_of[static_cast<std::size_t>(root(d))];
+    if (g < 0) continue;
+    local[static_cast<std::size_t>(d)] = static_cast<int>(ds[static_cast<std::size_t>(g)].size());
+    ds[static_cast<std::size_t>(g)].push_back(d);
   }
   for (int t = 0; t < n_trk; ++t) {
-    auto it = groups.find(root(n_det + t));
-    if (it != groups.end()) it->second.second.push_back(t);
+    const int g = group_of[static_cast<std::size_t>(root(n_det + t))];
+    if (g < 0) continue;
+    local[static_cast<std::size_t>(n_det + t)] = static_cast<int>(ts[static_cast<std::size_t>(g)].size());
+    ts[static_cast<std::size_t>(g)].push_back(t);
   }
+  std::vector<std::vector<std::size_t>> pairs_of(static_cast<std::size_t>(groups));
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    pairs_of[static_cast<std::size_t>(group_of[static_cast<std::size_t>(root(pairs[k].first))])].push_back(k);
   std::vector<std::pair<int, int>> matched;
   std::vector<double> cost;
-  for (const auto& [r, members] : groups) {
-    (void)r;
-    const auto& [ds, ts] = members;
-    const int nr = static_cast<int>(ds.size()), nc = static_cast<int>(ts.size());
-    cost.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc));
+  std::vector<char> known;
+  for (std::size_t g = 0; g < static_cast<std::size_t>(groups); ++g) {
+    const int nr = static_cast<int>(ds[g].size()), nc = static_cast<int>(ts[g].size());
+    const std::size_t cells = static_cast<std::size_t>(nr) * static_cast<std::size_t>(nc);
+    cost.resize(cells);
+    known.assign(cells, 0);
+    for (std::size_t k : pairs_of[g]) {
+      const auto [d, t] = pairs[k];
+      const std::size_t cell = static_cast<std::size_t>(local[static_cast<std::size_t>(d)] * nc +
+                                                        local[static_cast<std::size_t>(n_det + t)]);
+      cost[cell] = pair_costs[k];
+      known[cell] = 1;
+    }
     for (int a = 0; a < nr; ++a)
       for (int b = 0; b < nc; ++b) {
+        const std::size_t cell = static_cast<std::size_t>(a * nc + b);
+        if (known[cell]) continue;
         double iou_v = 0.0;
-        cost[static_cast<std::size_t>(a * nc + b)] =
-            pair_cost(ds[static_cast<std::size_t>(a)], ts[static_cast<std::size_t>(b)], iou_v);
+        cost[cell] = pair_cost(ds[g][static_cast<std::size_t>(a)], ts[g][static_cast<std::size_t>(b)], iou_v);
       }
     for (const auto& [a, b] : assign_dense(cost, nr, nc))
-      matched.emplace_back(ds[static_cast<std::size_t>(a)], ts[static_cast<std::size_t>(b)]);
+      matched.emplace_back(ds[g][static_cast<std::size_t>(a)], ts[g][static_cast<std::size_t>(b)]);
   }
   std::sort(matched.begin(), matched.end());
   return matched;
 }
 
 template <int M>
-std::vector<std::pair<int, int>> SortTracker<M>::assign_max(const std::vector<double>& score, int rows,
-                                                            int cols) {
-  if (static_cast<long long>(rows) * cols <= params_.dense_assignment_max_cells) {
-    std::vector<double> neg(score.size());
-    for (std::size_t k = 0; k < score.size(); ++k)
-      neg[k] = -score[k];
-    return assign_dense(neg, rows, cols);
+std::vector<std::pair<int, int>> SortTracker<M>::assign_max(const ScoreTable& score) {
+  if (score.dense) {
+    std::vector<double> neg(score.cells.size());
+    for (std::size_t k = 0; k < score.cells.size(); ++k)
+      neg[k] = -score.cells[k];
+    return assign_dense(neg, score.rows, score.cols);
   }
   std::vector<CostEntry> entries;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const double v = score[static_cast<std::size_t>(r * cols + c)];
-      if (v > 0.0) entries.push_back({r, c, -v});
-    }
-  return limited_.solve(rows, cols, entries, 0.0).matches;
+  for (const CostEntry& e : score.entries)
+    if (e.cost > 0.0) entries.push_back({e.row, e.col, -e.cost});
+  return limited_.solve(score.rows, score.cols, entries, 0.0).matches;
 }
 
 // np.setdiff1d(a, b): sorted unique values of a not in b.
@@ -362,6 +413,20 @@ bool any_nan_or_max_above(const std::vector<double>& m, double thresh) {
   for (double v : m) {
     if (std::isnan(v)) return false;  // numpy's max is NaN, and NaN > thresh is false
     best = std::max(best, v);
+  }
+  return best > thresh;
+}
+
+template <int M>
+bool SortTracker<M>::ScoreTable::any_nan_or_max_above(double thresh) const {
+  if (dense) return usvt::track::detail::any_nan_or_max_above(cells, thresh);
+  // The cells not stored are 0.
+  double best = static_cast<long long>(entries.size()) < static_cast<long long>(rows) * cols
+                    ? 0.0
+                    : -std::numeric_limits<double>::infinity();
+  for (const CostEntry& e : entries) {
+    if (std::isnan(e.cost)) return false;
+    best = std::max(best, e.cost);
   }
   return best > thresh;
 }
@@ -504,6 +569,8 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       const bool dense = static_cast<long long>(n_det) * n_trk <= params_.dense_assignment_max_cells;
       std::vector<double> cost;
       std::vector<geometry::BoxTlbr> det_boxes;
+      std::vector<std::pair<int, int>> candidate_pairs;  // sparse: overlapping pairs and their costs
+      std::vector<double> candidate_costs;
       if (dense) {
         cost.resize(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
         for (int d = 0; d < n_det; ++d)
@@ -516,9 +583,12 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
         det_boxes.resize(static_cast<std::size_t>(n_det));
         for (int d = 0; d < n_det; ++d)
           det_boxes[static_cast<std::size_t>(d)] = corners(dets[static_cast<std::size_t>(d)].obs);
-        for (const auto& [d, t] : overlapping_pairs(det_boxes, trks, 0.0)) {
+        candidate_pairs = overlapping_pairs(det_boxes, trks, 0.0);
+        candidate_costs.resize(candidate_pairs.size());
+        for (std::size_t k = 0; k < candidate_pairs.size(); ++k) {
+          const auto [d, t] = candidate_pairs[k];
           double iou_v = 0.0;
-          (void)pair_cost(d, t, iou_v);
+          candidate_costs[k] = pair_cost(d, t, iou_v);
           if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
         }
       }
@@ -535,7 +605,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       } else if (dense) {
         matched = assign_dense(cost, n_det, n_trk);
       } else {
-        matched = assign_by_components(det_boxes, trks, pair_cost);
+        matched = assign_by_components(n_det, n_trk, candidate_pairs, candidate_costs, pair_cost);
       }
     }
     if (matched.empty()) {
@@ -582,21 +652,19 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     for (int k = 0; k < nc; ++k)
       cols_box[static_cast<std::size_t>(k)] =
           trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
-    std::vector<double> iou_left = overlap_matrix(rows_box, cols_box);
+    ScoreTable iou_left = overlap_table(rows_box, cols_box);
     std::vector<int> removed;
     if (rcm_.enabled) {
       std::vector<CostEntry> entries;
-      for (int d = 0; d < nr; ++d)
-        for (int k = 0; k < nc; ++k) {
-          const double iou_v = iou_left[static_cast<std::size_t>(d * nc + k)];
-          if (!(iou_v > 0.0)) continue;
-          const Det& det = dets_second[static_cast<std::size_t>(d)];
-          const RadarEvidence* ev = evidence_of(det);
-          const Track& trk = trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
-          const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
-                                             : rcm_.missing_radar_distance;
-          entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
-        }
+      iou_left.for_each([&](int d, int k, double& iou_v) {
+        if (!(iou_v > 0.0)) return;
+        const Det& det = dets_second[static_cast<std::size_t>(d)];
+        const RadarEvidence* ev = evidence_of(det);
+        const Track& trk = trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
+        const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
+                                           : rcm_.missing_radar_distance;
+        entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
+      });
       const MatchResult r = limited_.solve(nr, nc, entries, rcm_.assignment_thresh);
       for (const auto& [d, k] : r.matches) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
@@ -605,19 +673,18 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
         ++stats_.rcm_matches;
       }
       unmatched_trks = setdiff(unmatched_trks, removed);
-    } else if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
+    } else if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
       if constexpr (kHybrid) {
         // TCM: minus the difference between the extrapolated track confidence and the detection score.
-        for (int d = 0; d < nr; ++d)
-          for (int k = 0; k < nc; ++k)
-            iou_left[static_cast<std::size_t>(d * nc + k)] -=
-                std::abs(simple_score[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])] -
-                         dets_second[static_cast<std::size_t>(d)].obs[4]) *
-                hybrid_.tcm_byte_weight;
+        iou_left.for_each([&](int d, int k, double& v) {
+          v -= std::abs(simple_score[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])] -
+                        dets_second[static_cast<std::size_t>(d)].obs[4]) *
+               hybrid_.tcm_byte_weight;
+        });
       }
-      for (const auto& [d, k] : assign_max(iou_left, nr, nc)) {
+      for (const auto& [d, k] : assign_max(iou_left)) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
-        if (iou_left[static_cast<std::size_t>(d * nc + k)] < params_.iou_thresh) continue;
+        if (iou_left.at(d, k) < params_.iou_thresh) continue;
         observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
         removed.push_back(t);
       }
@@ -637,11 +704,11 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     for (int b = 0; b < nc; ++b)
       cols_box[static_cast<std::size_t>(b)] = corners(
           trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])].last_observation);
-    const std::vector<double> iou_left = overlap_matrix(rows_box, cols_box);
-    if (any_nan_or_max_above(iou_left, params_.iou_thresh)) {
+    const ScoreTable iou_left = overlap_table(rows_box, cols_box);
+    if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
       std::vector<int> removed_d, removed_t;
-      for (const auto& [a, b] : assign_max(iou_left, nr, nc)) {
-        if (iou_left[static_cast<std::size_t>(a * nc + b)] < params_.iou_thresh) continue;
+      for (const auto& [a, b] : assign_max(iou_left)) {
+        if (iou_left.at(a, b) < params_.iou_thresh) continue;
         const int d = unmatched_dets[static_cast<std::size_t>(a)];
         const int t = unmatched_trks[static_cast<std::size_t>(b)];
         observe(trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
