@@ -8,6 +8,7 @@ root=$(mktemp -d)
 trap 'rm -rf "$root"' EXIT
 mkdir -p "$root/usr/local/bin" "$root/etc/usvt" "$root/etc/systemd/system" "$root/lib/systemd/system"
 for stage in ingest sync detect cluster track; do cp /bin/true "$root/usr/local/bin/usvt-$stage"; done
+mkdir -p "$root/usr/bin" && cp /bin/true "$root/usr/bin/iox-roudi"  # usvt-iox-roudi.service (iceoryx package)
 cp "$src"/deploy/systemd/*.service "$src"/deploy/systemd/*.target "$root/etc/systemd/system/"
 cp "$src"/deploy/systemd/usvt.env "$root/etc/usvt/"
 cp /lib/systemd/system/*.target "$root/lib/systemd/system/"
