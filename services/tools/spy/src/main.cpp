@@ -394,6 +394,32 @@ std::string text_of(const usvt::bus::Value& sample, const std::string& field, in
   return usvt::bus::to_json(*value);
 }
 
+double number_of(const usvt::bus::Value& sample, const std::string& field) {
+  const usvt::bus::Value* value = sample.find(field);
+  return value == nullptr ? 0.0 : value->as_double().value_or(0.0);
+}
+
+// One row per input topic of every stage: received samples, gaps in the writer's seq numbers (lost), samples
+// that came after the stage had decided without them (late), and lost as a share of received + lost.
+std::vector<std::vector<std::string>> topic_table(const std::map<std::string, usvt::bus::Value>& latest) {
+  std::vector<std::vector<std::string>> rows{
+      {"STAGE", "HOST", "PID", "TOPIC", "RECEIVED", "LOST", "LATE", "LOST_%"}};
+  for (const auto& entry : latest) {
+    const auto& s = entry.second;
+    const usvt::bus::Value* topics = s.find("topics");
+    if (topics == nullptr || topics->kind != usvt::bus::Value::Kind::kArray) continue;
+    for (const auto& topic : topics->items) {
+      const double received = number_of(topic, "received");
+      const double lost = number_of(topic, "lost");
+      char share[32] = "-";
+      if (received + lost > 0) std::snprintf(share, sizeof(share), "%.1f", 100.0 * lost / (received + lost));
+      rows.push_back({text_of(s, "stage"), text_of(s, "host"), text_of(s, "pid"), text_of(topic, "topic"),
+                      text_of(topic, "received"), text_of(topic, "lost"), text_of(topic, "late"), share});
+    }
+  }
+  return rows;
+}
+
 int run_health(dds_entity_t participant, const Options& options) {
   Options health = options;
   health.topic = kHealthTopic;
@@ -413,8 +439,13 @@ int run_health(dds_entity_t participant, const Options& options) {
                       text_of(s, "errors"), text_of(s, "latency_p50_ms", 2), text_of(s, "latency_p99_ms", 2),
                       text_of(s, "latency_max_ms", 2), text_of(s, "status")});
     }
+    const auto topic_rows = topic_table(latest);
     if (tty) std::cout << "\033[H\033[2J";
     print_table(rows);
+    if (topic_rows.size() > 1) {
+      std::cout << "\n";
+      print_table(topic_rows);
+    }
     if (!tty) std::cout << "\n";
   };
   health.duration_s = options.once ? static_cast<double>(options.wait_ms) / 1e3 : options.duration_s;
@@ -434,7 +465,7 @@ int run_health(dds_entity_t participant, const Options& options) {
       [&] {
         if (!options.once) print();
       });
-  if (options.once) print();
+  print();  // the final table (live mode: at Ctrl-C or --duration-s)
   return rc;
 }
 
