@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "core.hpp"
 #include "trackers.hpp"
@@ -212,7 +213,7 @@ class SortTracker final : public Tracker {
   FrameClock clock_;
   int max_age_ = 30;  // in clock steps
   std::size_t max_tracks_ = 10000;
-  std::vector<Track> trackers_;
+  std::vector<std::unique_ptr<Track>> trackers_;  // behind pointers: compaction moves pointers, not tracks
   TrackerStats stats_;
   geometry::LinearSumAssignmentSolver solver_;
   geometry::Assignment assignment_;
@@ -479,7 +480,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     constexpr int kAreaVelocity = M + kSortArea;
     std::size_t kept = 0;  // compacted in place: trackers are large, moving them all each frame is not free
     for (std::size_t i = 0; i < trackers_.size(); ++i) {
-      Track& t = trackers_[i];
+      Track& t = *trackers_[i];
       for (int k = 0; k < skipped_steps; ++k) {
         if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
         t.kf.predict();
@@ -504,7 +505,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
                                           : t.confidence;
           simple_score.push_back(std::clamp(extrapolated, params_.low_thresh, params_.det_thresh));
         }
-        if (kept != i) trackers_[kept] = std::move(t);
+        if (kept != i) trackers_[kept] = std::move(trackers_[i]);
         ++kept;
         trks.push_back(b);
       }
@@ -530,7 +531,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     };
     std::vector<TrackCue> cues(static_cast<std::size_t>(n_trk));
     for (int t = 0; t < n_trk; ++t) {
-      const Track& trk = trackers_[static_cast<std::size_t>(t)];
+      const Track& trk = *trackers_[static_cast<std::size_t>(t)];
       TrackCue& c = cues[static_cast<std::size_t>(t)];
       c.prev = previous_observation(trk);
       c.valid = c.prev[4] < 0.0 ? 0.0 : 1.0;
@@ -540,7 +541,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     }
     // Cost -(IoU + direction term) of a pair, the reference's operation order.
     auto pair_cost = [&](int d, int t, double& iou_out) {
-      const Track& trk = trackers_[static_cast<std::size_t>(t)];
+      const Track& trk = *trackers_[static_cast<std::size_t>(t)];
       const TrackCue& c = cues[static_cast<std::size_t>(t)];
       const Obs& o = dets[static_cast<std::size_t>(d)].obs;
       double angle_cost = 0.0;
@@ -639,7 +640,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     }
   }
   for (const auto& [d, t] : matches)
-    observe(trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
+    observe(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
 
   // BYTE: unmatched trackers (predicted boxes) vs low detections; RCM replaces its cost when enabled.
   if (params_.use_byte && !dets_second.empty() && !unmatched_trks.empty()) {
@@ -660,7 +661,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
         if (!(iou_v > 0.0)) return;
         const Det& det = dets_second[static_cast<std::size_t>(d)];
         const RadarEvidence* ev = evidence_of(det);
-        const Track& trk = trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
+        const Track& trk = *trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
         const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
                                            : rcm_.missing_radar_distance;
         entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
@@ -668,7 +669,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       const MatchResult r = limited_.solve(nr, nc, entries, rcm_.assignment_thresh);
       for (const auto& [d, k] : r.matches) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
-        observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
         removed.push_back(t);
         ++stats_.rcm_matches;
       }
@@ -685,7 +686,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       for (const auto& [d, k] : assign_max(iou_left)) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
         if (iou_left.at(d, k) < params_.iou_thresh) continue;
-        observe(trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
         removed.push_back(t);
       }
       unmatched_trks = setdiff(unmatched_trks, removed);
@@ -703,7 +704,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
           corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs);
     for (int b = 0; b < nc; ++b)
       cols_box[static_cast<std::size_t>(b)] = corners(
-          trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])].last_observation);
+          trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]->last_observation);
     const ScoreTable iou_left = overlap_table(rows_box, cols_box);
     if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
       std::vector<int> removed_d, removed_t;
@@ -711,7 +712,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
         if (iou_left.at(a, b) < params_.iou_thresh) continue;
         const int d = unmatched_dets[static_cast<std::size_t>(a)];
         const int t = unmatched_trks[static_cast<std::size_t>(b)];
-        observe(trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
+        observe(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
         removed_d.push_back(d);
         removed_t.push_back(t);
       }
@@ -721,7 +722,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   }
 
   for (int t : unmatched_trks) {
-    Track& trk = trackers_[static_cast<std::size_t>(t)];
+    Track& trk = *trackers_[static_cast<std::size_t>(t)];
     trk.kf.update_missing();
     trk.has_confidence_pre = false;
     trk.radar_supported = false;
@@ -735,7 +736,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       for (std::size_t k = 0; k < order.size(); ++k)
         order[k] = k;
       std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-        return trackers_[x].time_since_update < trackers_[y].time_since_update;
+        return trackers_[x]->time_since_update < trackers_[y]->time_since_update;
       });
       std::vector<char> keep_flag(trackers_.size(), 0);
       for (std::size_t k = 0; k < keep; ++k)
@@ -764,12 +765,12 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     t.radar_supported = ev != nullptr;
     if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
     ++stats_.tracks_created;
-    trackers_.push_back(std::move(t));
+    trackers_.push_back(std::make_unique<Track>(std::move(t)));
   }
 
   std::vector<TrackOutput> out;
   for (std::size_t i = trackers_.size(); i-- > 0;) {
-    const Track& trk = trackers_[i];
+    const Track& trk = *trackers_[i];
     if (trk.time_since_update < 1 &&
         (trk.hit_streak >= params_.min_hits ||
          frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)))) {
@@ -800,7 +801,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   // Trackers past max_age go, in one stable pass (erasing one by one moved the whole tail each time).
   std::size_t kept = 0;
   for (std::size_t i = 0; i < trackers_.size(); ++i) {
-    if (trackers_[i].time_since_update > max_age_) continue;
+    if (trackers_[i]->time_since_update > max_age_) continue;
     if (kept != i) trackers_[kept] = std::move(trackers_[i]);
     ++kept;
   }
@@ -829,7 +830,8 @@ std::vector<std::uint8_t> SortTracker<M>::snapshot() const {
   w.put(ids_->last);
   w.put(stats_);
   w.put(static_cast<std::uint32_t>(trackers_.size()));
-  for (const Track& t : trackers_) {
+  for (const auto& track : trackers_) {
+    const Track& t = *track;
     w.put(t.id);
     const typename SortKalman<M>::Raw raw = t.kf.raw();
     w.put_matrix(raw.x);
@@ -890,7 +892,7 @@ Status SortTracker<M>::restore(const std::vector<std::uint8_t>& bytes) {
     return snapshot_error("class of the sub-tracker differs");
   if (!r.get(frame) || !r.get(last) || !r.get(stats) || !r.get_count(n, 64))
     return snapshot_error("truncated header");
-  std::vector<Track> trackers;
+  std::vector<std::unique_ptr<Track>> trackers;
   for (std::uint32_t k = 0; k < n; ++k) {
     Track t;
     typename SortKalman<M>::Raw raw;
@@ -932,7 +934,7 @@ Status SortTracker<M>::restore(const std::vector<std::uint8_t>& bytes) {
     t.has_velocity = has_velocity != 0;
     t.radar_supported = supported != 0;
     t.radar.valid = radar_valid != 0;
-    trackers.push_back(std::move(t));
+    trackers.push_back(std::make_unique<Track>(std::move(t)));
   }
   if (!r.at_end()) return snapshot_error("trailing bytes");
   frame_count_ = frame;

@@ -81,26 +81,23 @@ class SortKalman {
   using Meas = Eigen::Matrix<double, M, 1>;
 
   SortKalman() {
-    R_.template bottomRightCorner<M - 2, M - 2>() *= 10.0;
     P_.template bottomRightCorner<kVelocities, kVelocities>() *= 1000.0;
     P_ *= 10.0;
-    // OC-SORT scales the last velocity (area), Hybrid-SORT the last two (area, confidence), then all
-    // velocities.
-    for (int k = 0; k < kVelocities - 2; ++k)
-      Q_(kStates - 1 - k, kStates - 1 - k) *= 0.01;
-    Q_.template bottomRightCorner<kVelocities, kVelocities>() *= 0.01;
   }
   void initiate(const Meas& z) {
     x_.setZero();
     x_.template head<M>() = z;
   }
+  // P = F P F^T + Q with F = [I I; 0 I] on the (position, velocity) pairs, done as the row and column
+  // additions it amounts to (the same sums as the matrix product, whose other terms are exact zeros).
   void predict() {
     for (int i = 0; i < kVelocities; ++i)
       x_(i) += x_(M + i);
-    Cov f = Cov::Identity();
     for (int i = 0; i < kVelocities; ++i)
-      f(i, M + i) = 1.0;
-    P_ = f * P_ * f.transpose() + Q_;
+      P_.row(i) += P_.row(M + i);
+    for (int j = 0; j < kVelocities; ++j)
+      P_.col(j) += P_.col(M + j);
+    P_.diagonal() += process_noise();
   }
   // One observation; replays the virtual path first when the previous update(s) had none.
   void update(const Meas& z) {
@@ -157,10 +154,32 @@ class SortKalman {
 
  private:
   using Gain = Eigen::Matrix<double, kStates, M>;
+  using MeasCov = Eigen::Matrix<double, M, M>;
+  // Diagonal of Q: OC-SORT scales the last velocity (area), Hybrid-SORT the last two (area, confidence), then
+  // all velocities. Shared by all filters (they are copied around, so no per-filter copies).
+  static const State& process_noise() {
+    static const State q = [] {
+      State d = State::Ones();
+      for (int k = 0; k < kVelocities - 2; ++k)
+        d(kStates - 1 - k) *= 0.01;
+      d.template tail<kVelocities>() *= 0.01;
+      return d;
+    }();
+    return q;
+  }
+  static const MeasCov& measurement_noise() {
+    static const MeasCov r = [] {
+      MeasCov m = MeasCov::Identity();
+      m.template bottomRightCorner<M - 2, M - 2>() *= 10.0;
+      return m;
+    }();
+    return r;
+  }
   void correct(const Meas& z) {
+    const MeasCov& R_ = measurement_noise();
     const Meas y = z - x_.template head<M>();
     const Gain pht = P_.template leftCols<M>();
-    const Eigen::Matrix<double, M, M> s = pht.template topRows<M>() + R_;
+    const MeasCov s = pht.template topRows<M>() + R_;
     const Gain k = pht * s.inverse();
     x_ = x_ + k * y;
     Cov i_kh = Cov::Identity();
@@ -200,8 +219,6 @@ class SortKalman {
 
   State x_ = State::Zero();
   Cov P_ = Cov::Identity();
-  Cov Q_ = Cov::Identity();
-  Eigen::Matrix<double, M, M> R_ = Eigen::Matrix<double, M, M>::Identity();
   bool observed_ = false;
   bool has_saved_ = false;
   State saved_x_ = State::Zero();
