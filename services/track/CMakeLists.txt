@@ -13,6 +13,14 @@ target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/in
 target_link_libraries(usvt_track PUBLIC usvt::common usvt::geometry Eigen3::Eigen PRIVATE usvt::warnings)
 set_target_properties(usvt_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# usvt::track_offline: radar evidence for the offline mode (dataset CSVs, sync pairing/projection, clustering).
+add_library(usvt_track_offline STATIC offline/src/offline_radar.cpp)
+add_library(usvt::track_offline ALIAS usvt_track_offline)
+target_include_directories(usvt_track_offline PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/offline/include")
+target_link_libraries(usvt_track_offline PUBLIC usvt::track usvt::sync usvt::cluster PRIVATE usvt::dataset
+                      usvt::warnings)
+
 add_executable(usvt-track src/main.cpp src/dds_node.cpp)
-target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track usvt::track_offline CLI11::CLI11
+                      usvt::warnings)
 install(TARGETS usvt-track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

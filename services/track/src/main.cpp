@@ -1,11 +1,12 @@
-// usvt-track: runs a tracker of usvt::track. Offline mode reads a MOT det.txt and writes MOT result rows
-// (frame,id,x,y,w,h,score,class,-1,-1); the DDS mode (detections + clusters over the bus) is a separate run
-// mode to be added beside run_offline().
+// usvt-track: runs a tracker of usvt::track. Offline mode reads a MOT det.txt (and, for RCM, the sequence's
+// radar CSVs with --radar-dir/--calib) and writes MOT result rows (frame,id,x,y,w,h,score,class,-1,-1);
+// without --det it is the DDS process.
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -13,9 +14,12 @@
 #include <CLI/CLI.hpp>
 
 #include "dds_node.hpp"
+#include "usvt/cluster/cluster_config.hpp"
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/sync/sync_config.hpp"
+#include "usvt/track/offline_radar.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace {
@@ -28,6 +32,12 @@ struct OfflineOptions {
   std::string config_path;
   std::string radar_dir;
   std::string calib_path;
+  std::string timestamps_path;
+  std::string cluster_config_path;
+  std::string sync_config_path;
+  double frame_rate_hz = 30.0;
+  std::uint32_t image_width_px = 0;
+  std::uint32_t image_height_px = 0;
   bool rcm = false;
   bool per_class = false;
   bool no_per_class = false;
@@ -100,6 +110,25 @@ usvt::Expected<DetFile> read_det(const std::string& path, int class_column) {
   return file;
 }
 
+// Reads a YAML file's section with `load` (unknown and bad keys named); an empty path keeps the defaults.
+template <typename Load>
+bool load_section(const std::string& path, Load&& load) {
+  if (path.empty()) return true;
+  auto& log = usvt::log::get();
+  auto reader = usvt::config::ConfigReader::from_file(path);
+  if (!reader) {
+    log.error("{}", reader.status().to_string());
+    return false;
+  }
+  usvt::Status status = load(*reader);
+  if (status.is_ok()) status = reader->finish();
+  if (!status.is_ok()) {
+    log.error("{}", status.to_string());
+    return false;
+  }
+  return true;
+}
+
 int run_offline(const OfflineOptions& opt) {
   auto& log = usvt::log::get();
   usvt::track::TrackerConfig config;
@@ -130,13 +159,12 @@ int run_offline(const OfflineOptions& opt) {
   if (opt.rcm) config.rcm.enabled = true;
   if (opt.per_class) config.per_class = true;
   if (opt.no_per_class) config.per_class = false;
-  if (!opt.radar_dir.empty()) {
-    log.error(
-        "--radar-dir: radar clustering is not wired into the offline mode yet (use the library API with "
-        "FrameInput::clusters)");
+  if (opt.radar_dir.empty() != opt.calib_path.empty()) {
+    log.error("--radar-dir and --calib go together");
     return 2;
   }
-  if (config.rcm.enabled) log.warn("--rcm without radar input: every pair uses the missing-radar distance");
+  if (config.rcm.enabled && opt.radar_dir.empty())
+    log.warn("--rcm without radar input: every pair uses the missing-radar distance");
 
   auto tracker = usvt::track::make_tracker(config);
   if (!tracker) {
@@ -147,6 +175,37 @@ int run_offline(const OfflineOptions& opt) {
   if (!dets) {
     log.error("{}", dets.status().to_string());
     return 2;
+  }
+  std::unique_ptr<usvt::track::OfflineRadar> radar;
+  if (!opt.radar_dir.empty()) {
+    usvt::track::OfflineRadarOptions radar_options;
+    radar_options.radar_dir = opt.radar_dir;
+    radar_options.calib_path = opt.calib_path;
+    radar_options.timestamps_path = opt.timestamps_path;
+    radar_options.frames = dets->last_frame;
+    radar_options.frame_rate_hz = opt.frame_rate_hz;
+    radar_options.image_width_px = opt.image_width_px;
+    radar_options.image_height_px = opt.image_height_px;
+    if (!load_section(opt.sync_config_path,
+                      [&](usvt::config::ConfigReader& r) {
+                        radar_options.sync = usvt::sync::read_sync_config(r, "sync");
+                        r.accept_subtree("sync.calibration");
+                        return usvt::Status::ok();
+                      }) ||
+        !load_section(opt.cluster_config_path, [&](usvt::config::ConfigReader& r) {
+          auto cluster = usvt::cluster::load_cluster_config(r, "cluster");
+          if (!cluster) return cluster.status();
+          radar_options.cluster = *cluster;
+          return usvt::Status::ok();
+        })) {
+      return 2;
+    }
+    auto opened = usvt::track::OfflineRadar::open(radar_options);
+    if (!opened) {
+      log.error("{}", opened.status().to_string());
+      return 2;
+    }
+    radar = std::move(*opened);
   }
   std::FILE* out = std::fopen(opt.out_path.c_str(), "w");
   if (out == nullptr) {
@@ -162,6 +221,7 @@ int run_offline(const OfflineOptions& opt) {
       for (const auto& d : it->second)
         if (d.score > opt.min_score) input.detections.push_back(d);
     }
+    if (radar) radar->fill(input);
     for (const usvt::TrackOutput& t : (*tracker)->update(input)) {
       std::fprintf(out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame,
                    static_cast<unsigned long long>(t.id), t.box.left, t.box.top, t.box.width, t.box.height,
@@ -179,6 +239,11 @@ int run_offline(const OfflineOptions& opt) {
       "{}: {} detection rows ({} skipped), {} frames, {} track rows, {} tracks, {} invalid boxes dropped",
       usvt::track::to_string(config.kind), dets->rows, dets->skipped, dets->last_frame, rows,
       st.tracks_created, st.invalid_detections);
+  if (radar) {
+    const auto& rc = radar->counters();
+    log.info("radar: {} files ({} unreadable, {} bad rows), {} radar-less frames, {} clusters",
+             rc.radar_files, rc.bad_files, rc.bad_rows, rc.radar_less_frames, rc.clusters);
+  }
   return 0;
 }
 
@@ -196,8 +261,16 @@ int main(int argc, char** argv) {
   app.add_option("--tracker", opt.tracker, "bytetrack | ocsort | botsort | hybridsort");
   app.add_option("--preset", opt.preset, "usvtrack | reference");
   app.add_option("--config", opt.config_path, "YAML with a 'track:' section (overrides --tracker/--preset)");
-  app.add_option("--radar-dir", opt.radar_dir, "directory of radar CSVs (not wired yet)");
-  app.add_option("--calib", opt.calib_path, "calibration file for --radar-dir");
+  app.add_option("--radar-dir", opt.radar_dir, "radar CSVs of the sequence (radar/<seq>/NNNNNN.csv)");
+  app.add_option("--calib", opt.calib_path,
+                 "calibration for --radar-dir (calib/<seq>.yaml or a WaterScenes .txt)");
+  app.add_option("--timestamps", opt.timestamps_path,
+                 "camera stamps (img1/timestamps.csv); default: derived at --frame-rate from the first scan");
+  app.add_option("--frame-rate", opt.frame_rate_hz, "camera frame rate for derived stamps [Hz]");
+  app.add_option("--image-width", opt.image_width_px, "image width for a .txt calibration [px]");
+  app.add_option("--image-height", opt.image_height_px, "image height for a .txt calibration [px]");
+  app.add_option("--sync-config", opt.sync_config_path, "YAML with a 'sync:' section (pairing, projection)");
+  app.add_option("--cluster-config", opt.cluster_config_path, "YAML with a 'cluster:' section");
   app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
   app.add_flag("--per-class", opt.per_class, "track each class separately");
   app.add_flag("--no-per-class", opt.no_per_class, "track all classes together");

@@ -3,3 +3,7 @@ usvt_add_test(usvt_track_tests
   SOURCES test_parity.cpp test_bytetrack.cpp test_sort.cpp test_rcm.cpp test_tracker_misc.cpp test_iou.cpp test_time_base.cpp test_bounds.cpp
   LIBS usvt::track
   LABELS unit)
+usvt_add_test(usvt_track_offline_tests
+  SOURCES test_offline_radar.cpp
+  LIBS usvt::track_offline usvt::pipeline usvt::sim
+  LABELS unit)

@@ -1,0 +1,65 @@
+#pragma once
+// Radar evidence for the offline tracker (usvt-track --det ... --radar-dir DIR --calib FILE): the sequence's
+// radar CSVs (radar/<seq>/NNNNNN.csv) paired with the camera frames, projected and clustered by the same
+// libraries and the same rules as usvt-run (usvt::sync's lockstep Synchronizer, usvt::cluster's Clusterer),
+// so RCM offline sees the clusters usvt-run would give the tracker.
+//
+// Camera stamps: from `timestamps_path` ("frame,timestamp_ns", img1/timestamps.csv) when given, else derived
+// at frame_rate_hz from the first radar scan moved back to frame 1 (the replay's rule). GPS and IMU are not
+// read: points keep the comp_velocity of their CSV (USVTrack and the simulator write it); points without it
+// get none (usvt-run would compute it from the ego velocity).
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "usvt/cluster/cluster_config.hpp"
+#include "usvt/cluster/clusterer.hpp"
+#include "usvt/common/status.hpp"
+#include "usvt/sync/sync_config.hpp"
+#include "usvt/track/tracker.hpp"
+#include "usvt/types/perception.hpp"
+
+namespace usvt::track {
+
+struct OfflineRadarOptions {
+  std::string radar_dir;             // directory of NNNNNN.csv scans
+  std::string calib_path;            // calibration: .yaml (calib/<seq>.yaml) or WaterScenes .txt
+  std::string timestamps_path;       // optional camera stamps
+  std::uint32_t frames = 0;          // camera frames 1..frames
+  double frame_rate_hz = 30.0;       // for derived camera stamps
+  std::uint32_t image_width_px = 0;  // for a .txt calibration (it has no image size)
+  std::uint32_t image_height_px = 0;
+  sync::SyncConfig sync;
+  cluster::ClusterConfig cluster;
+};
+
+struct OfflineRadarCounters {
+  std::uint64_t radar_files = 0;
+  std::uint64_t bad_files = 0;  // unreadable scans (named in the log, skipped)
+  std::uint64_t bad_rows = 0;   // rows skipped by the CSV reader
+  std::uint64_t radar_less_frames = 0;
+  std::uint64_t clusters = 0;
+};
+
+class OfflineRadar {
+ public:
+  // kNotFound / kParseError naming the file for a missing or bad calibration or timestamps file; a missing
+  // radar directory is kNotFound too. Every scan is read and paired here.
+  [[nodiscard]] static Expected<std::unique_ptr<OfflineRadar>> open(const OfflineRadarOptions& options);
+
+  // Sets input.stamp_ns, input.radar_available and input.clusters for camera frame input.frame (frames
+  // in increasing order, each once).
+  void fill(FrameInput& input);
+
+  [[nodiscard]] const OfflineRadarCounters& counters() const { return counters_; }
+
+ private:
+  explicit OfflineRadar(const cluster::ClusterConfig& config) : clusterer_(config) {}
+  cluster::Clusterer clusterer_;
+  std::map<std::uint32_t, SyncedFrame> frames_;  // synced frames by camera frame index
+  OfflineRadarCounters counters_;
+};
+
+}  // namespace usvt::track
