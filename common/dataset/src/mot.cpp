@@ -1,5 +1,6 @@
 #include "usvt/dataset/mot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -157,12 +158,21 @@ Expected<MotFile<DetRow>> parse_det(std::string_view text, const std::string& so
         if (f.size() > 7 && !number_field(f, 7, "x", row.x, why)) return false;
         if (f.size() > 8 && !number_field(f, 8, "y", row.y, why)) return false;
         if (f.size() > 9 && !number_field(f, 9, "z", row.z, why)) return false;
+        if (f.size() > 10 && !int_field(f, 10, "class_id", item.file_class, why)) return false;
         return true;
       });
   MotFile<DetRow> file;
   file.rows.reserve(pending.size());
-  for (auto& item : pending)
+  for (auto& item : pending) {
+    const auto mapped = class_from_file(item.file_class, ClassNumbering::kOneBased);
+    if (!mapped) {
+      sink.bad(item.line,
+               "class_id " + std::to_string(item.file_class) + " is not a class in one-based numbering");
+      continue;
+    }
+    item.row.class_id = *mapped;
     file.rows.push_back(item.row);
+  }
   sink.good(file.rows.size());
   return file;
 }
@@ -239,7 +249,9 @@ std::string format_gt(const std::vector<GtRow>& rows, ClassNumbering numbering) 
 
 std::string format_det(const std::vector<DetRow>& rows) {
   std::string out;
-  out.reserve(rows.size() * 56);
+  out.reserve(rows.size() * 58);
+  const bool with_class =
+      std::any_of(rows.begin(), rows.end(), [](const DetRow& row) { return row.class_id >= 0; });
   for (const auto& row : rows) {
     detail::append_int(out, row.frame);
     out += ",-1,";
@@ -252,6 +264,10 @@ std::string format_det(const std::vector<DetRow>& rows) {
     detail::append_double(out, row.y);
     out += ',';
     detail::append_double(out, row.z);
+    if (with_class) {
+      out += ',';
+      detail::append_int(out, class_to_file(row.class_id, ClassNumbering::kOneBased));
+    }
     out += '\n';
   }
   return out;

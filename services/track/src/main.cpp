@@ -91,11 +91,17 @@ usvt::Expected<DetFile> read_det(const std::string& path, int class_column) {
     if (ok && class_column > 0) {
       ok = static_cast<std::size_t>(class_column) <= f.size() &&
            parse_double(f[static_cast<std::size_t>(class_column - 1)], cls);
+    } else if (ok && f.size() > 10) {
+      // The det.txt class field (11th, one-based ship 1 / boat 2 / vessel 3, -1 none).
+      double file_class = -1.0;
+      ok = parse_double(f[10], file_class) &&
+           (file_class == -1.0 || file_class == 1.0 || file_class == 2.0 || file_class == 3.0);
+      if (file_class >= 1.0) cls = file_class - 1.0;
     }
     if (!ok || v[0] < 1.0 || v[0] != std::floor(v[0])) {
       ++file.skipped;
       log.warn("{}:{}: skipped detection row (need frame>=1,id,x,y,w,h,conf{} as numbers)", path, line_no,
-               class_column > 0 ? " and the class column" : "");
+               class_column > 0 ? " and the class column" : ", an 11th field a class 1-3 or -1");
       continue;
     }
     usvt::Detection d;
@@ -274,7 +280,9 @@ int main(int argc, char** argv) {
   app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
   app.add_flag("--per-class", opt.per_class, "track each class separately");
   app.add_flag("--no-per-class", opt.no_per_class, "track all classes together");
-  app.add_option("--class-column", opt.class_column, "1-based det.txt field holding the class id (0: none)");
+  app.add_option(
+      "--class-column", opt.class_column,
+      "1-based det.txt field holding the class id (0: the 11th field when present, one-based; else class 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
   CLI11_PARSE(app, argc, argv);
   usvt::log::init("usvt-track", log_level);

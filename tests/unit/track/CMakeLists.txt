@@ -4,6 +4,6 @@ usvt_add_test(usvt_track_tests
   LIBS usvt::track
   LABELS unit)
 usvt_add_test(usvt_track_offline_tests
-  SOURCES test_offline_radar.cpp
+  SOURCES test_offline_radar.cpp test_det_class.cpp
   LIBS usvt::track_offline usvt::pipeline usvt::sim
   LABELS unit)

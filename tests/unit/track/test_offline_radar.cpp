@@ -73,7 +73,8 @@ std::vector<usvt::dataset::TrackRow> run_offline(const Fixture& f, const usvt::t
     input.frame = frame;
     for (const auto& r : det->rows)
       if (r.frame == frame)
-        input.detections.push_back(usvt::Detection{r.box, f.config.detect.file.class_id, r.confidence});
+        input.detections.push_back(usvt::Detection{
+            r.box, r.class_id >= 0 ? r.class_id : f.config.detect.file.class_id, r.confidence});
     // The detector stage publishes by descending score (stable); the tracker sees that order in usvt-run.
     std::stable_sort(input.detections.begin(), input.detections.end(),
                      [](const usvt::Detection& a, const usvt::Detection& b) { return a.score > b.score; });

@@ -29,7 +29,8 @@ class FileBackend final : public DetectorBackend {
   [[nodiscard]] std::string describe() const override {
     std::ostringstream out;
     out << "file backend: '" << config_.det_path << "', " << rows_ << " rows over " << by_frame_.size()
-        << " frames (" << skipped_ << " malformed rows skipped), class " << config_.class_id;
+        << " frames (" << skipped_ << " malformed rows skipped), class " << config_.class_id
+        << " for rows without a class field";
     return out.str();
   }
 
@@ -51,7 +52,9 @@ Expected<std::unique_ptr<DetectorBackend>> make_file_backend(const FileConfig& c
   if (!det) return det.status();
   std::map<std::uint32_t, std::vector<Detection>> by_frame;
   for (const auto& row : det->rows) {
-    by_frame[row.frame].push_back(Detection{row.box, config.class_id, row.confidence});
+    // The row's class (det.txt 11th field) when it has one, else the configured class.
+    by_frame[row.frame].push_back(
+        Detection{row.box, row.class_id >= 0 ? row.class_id : config.class_id, row.confidence});
   }
   auto backend =
       std::make_unique<FileBackend>(config, std::move(by_frame), det->rows.size(), report.bad_rows());

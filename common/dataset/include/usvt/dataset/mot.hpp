@@ -1,12 +1,15 @@
 #pragma once
 // MOT-challenge text rows, comma separated, one object per line:
 //   gt.txt      frame,id,bb_left,bb_top,bb_width,bb_height,active,class_id,visibility
-//   det.txt     frame,-1,bb_left,bb_top,bb_width,bb_height,conf,x,y,z
+//   det.txt     frame,-1,bb_left,bb_top,bb_width,bb_height,conf,x,y,z[,class_id]
 //   results     frame,id,bb_left,bb_top,bb_width,bb_height,score,class_id,-1,-1
 // Readers tolerate extra trailing fields, spaces around fields, CRLF, blank lines and '#' comment lines.
 // Missing trailing fields take the defaults below (gt: at least 6 fields, det and results: at least 7). A row
 // with too few fields, a non-numeric or non-finite field, frame < 1, or a class id not valid in the numbering
 // is skipped and reported ("file:line: what"). An empty file is valid and yields no rows.
+// det.txt class: an optional 11th field after the MOT columns, in the README's one-based numbering (-1 or
+// absent: no class), so that MOT tools reading the first 7 or 10 columns are not affected. It is written only
+// when some row has a class.
 
 #include <cstdint>
 #include <string>
@@ -34,6 +37,7 @@ struct DetRow {
   BoxTlwh box;
   double confidence = 1.0;
   double x = -1.0, y = -1.0, z = -1.0;  // world coordinates, -1 when unknown
+  int class_id = -1;                    // 0-based internal class, -1 none (11th field, one-based in the file)
 };
 
 struct TrackRow {

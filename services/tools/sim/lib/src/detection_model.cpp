@@ -59,6 +59,7 @@ std::vector<dataset::DetRow> simulate_detections(const Scenario& s, const FrameV
     row.box = {left, top, std::min(w, bx + 0.5 * bw) - left, std::min(h, by + 0.5 * bh) - top};
     if (row.box.width < 1.0 || row.box.height < 1.0) continue;
     row.confidence = std::min(0.99, conf);
+    row.class_id = static_cast<int>(tv.object_class);
     rows.push_back(row);
   }
   // False positives: wave crests, buoys, bank clutter near the horizon; more in rain, glare and at night.
@@ -79,6 +80,7 @@ std::vector<dataset::DetRow> simulate_detections(const Scenario& s, const FrameV
     row.box = {left, top, std::min(w, cx + 0.5 * bw) - left, std::min(h, cy + 0.5 * bh) - top};
     if (row.box.width < 1.0 || row.box.height < 1.0) continue;
     row.confidence = std::min(0.75, 0.1 + 0.5 * std::pow(rng.uniform(), 2.0));
+    row.class_id = static_cast<int>(ObjectClass::kBoat);  // clutter is mostly taken for small boats
     rows.push_back(row);
   }
   return rows;
