@@ -72,7 +72,7 @@ on_host() {
   local ns=$1 peer=$2 log=$3
   shift 3
   ip netns exec "$ns" env USVT_PEER_ADDRESS="$peer" USVT_XMIT_LOSS_PERMILLE="$loss" \
-    timeout "$step_timeout" "$@" >"$log" 2>&1 &
+    timeout --foreground "$step_timeout" "$@" >"$log" 2>&1 &
   pids+=($!)
 }
 boat() { on_host "$boat_ns" "$shore_ip" "$@"; }
@@ -207,6 +207,7 @@ report usvt/sync/frame "$(stopped_after sync)"
 report usvt/detect/detections "$(stopped_after detect)"
 report usvt/cluster/clusters "$(stopped_after cluster)"
 report usvt/track/tracks "$tracklists"
-echo "stage inputs on the boat (usvt-spy health at the shore):"
-awk '{ printf "  %-8s %-26s received %5s lost %4s late %4s\n", $1, $4, $5, $6, $7 }' "$work/topics.txt"
+echo "stage inputs on the boat (usvt-spy health at the shore, last table):"
+grep -m1 "^STAGE .*TOPIC" "$work/health.txt" | sed 's/^/  /'
+sed 's/^/  /' "$work/topics.txt"
 ok=1

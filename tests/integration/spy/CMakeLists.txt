@@ -20,4 +20,4 @@ usvt_add_test(usvt_integration_spy_tests
   LIBS usvt_test_support
   LABELS integration)
 target_compile_definitions(usvt_integration_spy_tests PRIVATE USVT_IDLC="${USVT_SPY_IDLC}")
-add_dependencies(usvt_integration_spy_tests usvt_test_spy_publisher usvt-spy)
+add_dependencies(usvt_integration_spy_tests usvt_test_spy_publisher usvt-spy usvt-sim usvt-sync usvt-ingest)

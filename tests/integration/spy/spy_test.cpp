@@ -2,6 +2,7 @@
 // typeof prints IDL that idlc accepts, ls and ps list the publisher.
 
 #include <unistd.h>
+#include <array>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -144,4 +145,58 @@ TEST_CASE("usvt-spy decodes, describes and lists a type it was not built with", 
     CHECK(out.status != 0);
     CHECK_THAT(out.text, Catch::Contains("probe/missing") && Catch::Contains("domain 32"));
   }
+}
+
+TEST_CASE("usvt-spy health shows each stage's per-topic received, lost and late counts", "[spy][health]") {
+  // usvt-ingest replays a small simulated sequence to usvt-sync on domain 52; sync counts what it received
+  // per input topic (seq gaps are lost), and the spy's health table shows those counters per stage and topic.
+  constexpr int kHealthDomain = 52;
+  constexpr int kFrames = 45;
+  const std::string dir = "/tmp/usvt-spy-health-" + std::to_string(getpid());
+  const std::string data = dir + "/data";
+  const std::string config_dir = std::string(USVT_SOURCE_DIR) + "/deploy/config";
+  const std::string bus =
+      "--dds-config " + usvt::test::loopback_config() + " --domain " + std::to_string(kHealthDomain);
+  const Output sim = run(usvt::test::binary_path("services/tools/sim/usvt-sim") +
+                         " --preset wide_river_day_clear --frames " + std::to_string(kFrames) +
+                         " --width 320 --height 180 --seed 7 --quiet --out " + data);
+  REQUIRE(sim.status == 0);
+  const std::string sequence = "wide_river_day_clear";
+  const std::vector<std::string> bus_args{"--dds-config", usvt::test::loopback_config(),
+                                          "--domain",     std::to_string(kHealthDomain),
+                                          "--log-level",  "warn"};
+  auto with_bus = [&](std::vector<std::string> args) {
+    args.insert(args.end(), bus_args.begin(), bus_args.end());
+    return args;
+  };
+  usvt::test::ChildProcess sync(
+      usvt::test::binary_path("services/sync/usvt-sync"),
+      with_bus({"--config", config_dir + "/sync.yaml", "--dataset", data, "--health-period-ms", "200"}));
+  usvt::test::ChildProcess ingest(
+      usvt::test::binary_path("services/ingest/usvt-ingest"),
+      with_bus({"--config", config_dir + "/ingest.yaml", "--dataset", data, "--seq", sequence, "--quiet",
+                "--camera-readers", "1", "--radar-readers", "1", "--nav-readers", "1", "--eos-readers", "1",
+                "--wait-timeout", "30"}));
+  REQUIRE(ingest.wait(60000) == 0);
+
+  const Output out = run(usvt::test::binary_path("services/tools/spy/usvt-spy") + " " + bus +
+                         " --timeout-ms 20000 health --once --wait-ms 1500");
+  (void)std::system(("rm -rf " + dir).c_str());
+  INFO(out.text);
+  REQUIRE(out.status == 0);
+  CHECK(std::regex_search(out.text, std::regex("STAGE +HOST +PID +TOPIC +RECEIVED +LOST +LATE +LOST_%")));
+  const std::string pid = std::to_string(sync.pid());
+  auto counts_of = [&](const std::string& topic) {
+    std::smatch match;
+    const std::regex row("\\nsync +\\S+ +" + pid + " +" + topic +
+                         " +([0-9]+) +([0-9]+) +([0-9]+) +[0-9.]+\\n");
+    REQUIRE(std::regex_search(out.text, match, row));
+    return std::array<unsigned long, 3>{std::stoul(match[1]), std::stoul(match[2]), std::stoul(match[3])};
+  };
+  const auto camera = counts_of("usvt/camera/image");
+  // Every frame was sent after sync's reader matched: each one is received or counted as lost.
+  CHECK(camera[0] >= kFrames / 2);
+  CHECK(camera[0] + camera[1] <= kFrames);
+  for (const char* topic : {"usvt/radar/scan", "usvt/gps/fix", "usvt/imu/sample"})
+    CHECK(counts_of(topic)[0] > 0);
 }
