@@ -3,3 +3,4 @@ usvt_add_test(test_cluster_dbscan_parity SOURCES test_dbscan_sklearn_parity.cpp 
 usvt_add_test(test_cluster_stage SOURCES test_cluster_stage.cpp LIBS usvt::cluster LABELS unit)
 target_compile_definitions(test_cluster_stage PRIVATE USVT_CLUSTER_EXE="$<TARGET_FILE:usvt-cluster>")
 add_dependencies(test_cluster_stage usvt-cluster)
+usvt_add_test(test_cluster_dbscan_grid SOURCES test_dbscan_grid.cpp LIBS usvt::cluster LABELS unit)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <utility>
 
@@ -20,9 +21,9 @@ constexpr std::size_t kSklearnBruteMaxRows = 11;
 constexpr int kBorderlineUlps = 16;
 // Cell coordinates must fit 21 bits per axis in the packed key.
 constexpr std::int64_t kMaxCellsPerAxis = (std::int64_t{1} << 21) - 4;
-// |coordinate| / cell stays below this, so the rounding of the quotient (< 2^-27 each) cannot push a pair
-// within eps two cells apart.
-constexpr double kMaxCellOffset = static_cast<double>(std::int64_t{1} << 26);
+// The third feature is left out of the cell key when it spans at most this many cells (a 3x3x3 neighbourhood
+// would then prune almost nothing along it).
+constexpr double kMinGriddedSpanCells = 3.0;
 // Pairs within eps kept between the passes (8 bytes each): at most this many per point and in total; the
 // cells beyond the budget are scanned again instead.
 constexpr std::size_t kMaxStoredPairsPerPoint = 16;
@@ -159,10 +160,18 @@ struct Pair {
   std::uint32_t second;
 };
 
+struct PairSpan {
+  const Pair* data;
+  std::size_t size;
+  [[nodiscard]] const Pair* begin() const { return data; }
+  [[nodiscard]] const Pair* end() const { return data + size; }
+};
+
 // The points of the cells that follow a cell in key order among its 3x3x3 neighbours, as at most 5 ranges
 // of the cell-sorted order: the cell itself with the next z cell, then the z runs (cz-1..cz+1) of the columns
-// (cx, cy+1), (cx+1, cy-1), (cx+1, cy), (cx+1, cy+1). Every pair of cells within reach is visited once, from
-// its lower cell. Queried for ascending cells, it finds the columns by walking one cursor per column offset,
+// (cx, cy+1), (cx+1, cy-1), (cx+1, cy), (cx+1, cy+1). Without a z axis in the grid (all cz equal) these are
+// two key runs: the cell with (cx, cy+1), and (cx+1, cy-1..cy+1). Every pair of cells within reach is visited
+// once, from its lower cell. Queried for ascending cells, it finds each run by walking one cursor per run,
 // since the wanted keys grow with the cell's key (no hash, no search).
 class ForwardNeighbours {
  public:
@@ -172,25 +181,38 @@ class ForwardNeighbours {
     int count;
   };
 
-  ForwardNeighbours(const std::vector<Cell>& cells, unsigned y_bits, unsigned z_bits) : cells_(cells) {
+  ForwardNeighbours(const std::vector<Cell>& cells, unsigned y_bits, unsigned z_bits, bool z_in_grid)
+      : cells_(cells) {
     const std::uint64_t y_step = std::uint64_t{1} << z_bits;
     const std::uint64_t x_step = std::uint64_t{1} << (y_bits + z_bits);
-    offsets_[0] = y_step;
-    offsets_[1] = x_step - y_step;
-    offsets_[2] = x_step;
-    offsets_[3] = x_step + y_step;
+    if (z_in_grid) {
+      own_high_ = 1;
+      const std::uint64_t columns[4] = {y_step, x_step - y_step, x_step, x_step + y_step};
+      for (const std::uint64_t column : columns) {
+        low_[runs_] = column - 1;
+        high_[runs_] = column + 1;
+        ++runs_;
+      }
+    } else {
+      own_high_ = y_step;
+      low_[0] = x_step - y_step;
+      high_[0] = x_step + y_step;
+      runs_ = 1;
+    }
   }
 
   // `cells_` ends with a sentinel {max key, n}; c < cells_.size() - 1, ascending between calls.
   void get(std::size_t c, Ranges& ranges) {
     const std::uint64_t key = cells_[c].key;
-    const std::size_t own_end = cells_[c + 1].key == key + 1 ? c + 2 : c + 1;
+    std::size_t own_end = c + 1;
+    while (cells_[own_end].key <= key + own_high_)
+      ++own_end;
     ranges.begin[0] = cells_[c].begin;
     ranges.end[0] = cells_[own_end].begin;
     int count = 1;
-    for (int j = 0; j < 4; ++j) {
-      const std::uint64_t low = key + offsets_[j] - 1;
-      const std::uint64_t high = key + offsets_[j] + 1;
+    for (int j = 0; j < runs_; ++j) {
+      const std::uint64_t low = key + low_[j];
+      const std::uint64_t high = key + high_[j];
       std::size_t first = cursor_[j];
       while (cells_[first].key < low)
         ++first;
@@ -213,8 +235,11 @@ class ForwardNeighbours {
 
  private:
   const std::vector<Cell>& cells_;
-  std::uint64_t offsets_[4] = {0, 0, 0, 0};
+  std::uint64_t own_high_ = 1;
+  std::uint64_t low_[4] = {0, 0, 0, 0};  // key offsets of each run
+  std::uint64_t high_[4] = {0, 0, 0, 0};
   std::size_t cursor_[4] = {0, 0, 0, 0};
+  int runs_ = 0;
 };
 
 unsigned bit_width(std::uint64_t v) {
@@ -226,25 +251,32 @@ unsigned bit_width(std::uint64_t v) {
   return bits;
 }
 
-// Stable LSD radix sort of (key, index) pairs on the low `key_bits` bits, 11 bits per pass.
+// Stable LSD radix sort of (key, index) pairs on the low `key_bits` bits, in as few passes of at most 11 bits
+// as cover them (the digit counts of all passes are taken in one read).
 void radix_sort(std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& index, unsigned key_bits) {
-  constexpr unsigned kDigitBits = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  constexpr unsigned kMaxDigitBits = 11;
+  const unsigned passes = std::max(1U, (key_bits + kMaxDigitBits - 1) / kMaxDigitBits);
+  const unsigned digit_bits = (key_bits + passes - 1) / passes;
+  const std::size_t buckets = std::size_t{1} << digit_bits;
+  const std::uint64_t mask = buckets - 1;
+  std::vector<std::uint32_t> count(buckets * passes, 0);
+  for (const std::uint64_t k : keys) {
+    for (unsigned p = 0; p < passes; ++p)
+      ++count[p * buckets + ((k >> (p * digit_bits)) & mask)];
+  }
   std::vector<std::uint64_t> keys_tmp(keys.size());
   std::vector<std::uint32_t> index_tmp(index.size());
-  std::vector<std::size_t> count(kBuckets);
-  for (unsigned shift = 0; shift < key_bits; shift += kDigitBits) {
-    std::fill(count.begin(), count.end(), 0);
-    for (const std::uint64_t k : keys)
-      ++count[(k >> shift) & (kBuckets - 1)];
-    std::size_t total = 0;
-    for (std::size_t& c : count) {
-      const std::size_t here = c;
-      c = total;
+  for (unsigned p = 0; p < passes; ++p) {
+    std::uint32_t* offset = &count[p * buckets];
+    std::uint32_t total = 0;
+    for (std::size_t b = 0; b < buckets; ++b) {
+      const std::uint32_t here = offset[b];
+      offset[b] = total;
       total += here;
     }
+    const unsigned shift = p * digit_bits;
     for (std::size_t i = 0; i < keys.size(); ++i) {
-      const std::size_t dst = count[(keys[i] >> shift) & (kBuckets - 1)]++;
+      const std::uint32_t dst = offset[(keys[i] >> shift) & mask]++;
       keys_tmp[dst] = keys[i];
       index_tmp[dst] = index[i];
     }
@@ -260,30 +292,32 @@ template <std::size_t kDims>
 bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanResult& result) {
   const std::size_t n = f.rows();
   const std::size_t dims = kDims != 0 ? kDims : f.dims;
-  const std::size_t grid_dims = std::min<std::size_t>(dims, 3);
-  // A cell slightly larger than eps keeps every pair within eps in adjacent cells despite rounding in x /
-  // cell (coordinates are limited to kMaxCellOffset cells from 0, where that rounding stays below 1e-8).
+  // A cell slightly larger than eps keeps every pair within eps in adjacent cells despite the rounding of
+  // (v - min) / cell, which is relative to the span (at most 2^21 cells), far below the 1e-7 margin.
   const double cell_size = params.eps * (1.0 + 1e-7);
+  const double per_cell = 1.0 / cell_size;
 
-  // Cell coordinate per axis: floor(v / cell) - lo + 1, so that every cell has a -1 neighbour; unused axes
-  // stay at cell 1.
-  std::int64_t lo[3] = {0, 0, 0};
+  // Cell coordinate per axis: (v - min) / cell truncated, plus 1 so that every cell has a -1 neighbour;
+  // axes not in the grid stay at cell 1.
+  double min_v[3] = {0.0, 0.0, 0.0};
   std::int64_t hi[3] = {1, 1, 1};
+  std::size_t grid_dims = std::min<std::size_t>(dims, 3);
   for (std::size_t k = 0; k < grid_dims; ++k) {
-    double min_v = f.row(0)[k];
-    double max_v = min_v;
+    double low = f.row(0)[k];
+    double high = low;
     for (std::size_t i = 1; i < n; ++i) {
       const double v = f.values[i * dims + k];
-      min_v = std::min(min_v, v);
-      max_v = std::max(max_v, v);
+      low = std::min(low, v);
+      high = std::max(high, v);
     }
-    const double span_cells = (max_v - min_v) / cell_size;
-    if (!(span_cells < static_cast<double>(kMaxCellsPerAxis)) ||
-        std::max(std::fabs(min_v), std::fabs(max_v)) / cell_size > kMaxCellOffset) {
-      return false;
+    const double span_cells = (high - low) * per_cell;
+    if (!(span_cells < static_cast<double>(kMaxCellsPerAxis))) return false;
+    if (k == 2 && span_cells <= kMinGriddedSpanCells) {
+      grid_dims = 2;
+      break;
     }
-    lo[k] = static_cast<std::int64_t>(std::floor(min_v / cell_size));
-    hi[k] = static_cast<std::int64_t>(std::floor(max_v / cell_size)) - lo[k] + 1;
+    min_v[k] = low;
+    hi[k] = static_cast<std::int64_t>(span_cells) + 1;
     if (hi[k] + 2 >= kMaxCellsPerAxis) return false;
   }
 
@@ -297,11 +331,9 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   for (std::size_t i = 0; i < n; ++i) {
     std::uint64_t key = 0;
     for (std::size_t k = 0; k < 3; ++k) {
-      const std::int64_t cell =
-          k < grid_dims
-              ? static_cast<std::int64_t>(std::floor(f.values[i * dims + k] / cell_size)) - lo[k] + 1
-              : 1;
-      key |= static_cast<std::uint64_t>(cell) << shift[k];
+      const std::uint64_t cell =
+          k < grid_dims ? static_cast<std::uint64_t>((f.values[i * dims + k] - min_v[k]) * per_cell) + 1 : 1;
+      key |= cell << shift[k];
     }
     keys[i] = key;
     order[i] = static_cast<std::uint32_t>(i);
@@ -311,16 +343,16 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   // Features in cell order, one array per feature (the distance loops read them contiguously), and the cells
   // as runs of equal keys, closed by a sentinel.
   std::vector<double> sorted(n * dims);
-  std::vector<Cell> cells;
+  std::vector<Cell> cells(n + 1);
+  std::size_t cell_count = 0;
   for (std::size_t s = 0; s < n; ++s) {
     const double* row = f.row(order[s]);
     for (std::size_t k = 0; k < dims; ++k)
       sorted[k * n + s] = row[k];
-    if (cells.empty() || cells.back().key != keys[s])
-      cells.push_back({keys[s], static_cast<std::uint32_t>(s)});
+    if (s == 0 || keys[s] != keys[s - 1]) cells[cell_count++] = {keys[s], static_cast<std::uint32_t>(s)};
   }
-  cells.push_back({std::numeric_limits<std::uint64_t>::max(), static_cast<std::uint32_t>(n)});
-  const std::size_t cell_count = cells.size() - 1;
+  cells[cell_count] = {std::numeric_limits<std::uint64_t>::max(), static_cast<std::uint32_t>(n)};
+  cells.resize(cell_count + 1);
   std::vector<std::uint64_t>().swap(keys);
   const double* feature[4] = {sorted.data(), sorted.data() + n, sorted.data() + (dims > 2 ? 2 * n : 0),
                               sorted.data() + (dims > 3 ? 3 * n : 0)};
@@ -346,13 +378,15 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   // One distance pass over every pair within reach: neighbourhood sizes, the borderline check, and the pairs
   // within eps, kept while they fit the budget (cells from `stored_cells` on are scanned again later).
   const std::size_t pair_budget = std::min(kMaxStoredPairsPerPoint * n, kMaxStoredPairs);
-  std::vector<Pair> pairs(std::min(pair_budget, 4 * n + 64));
+  // Not value-initialised: only the first pair_count entries are read.
+  std::size_t pair_capacity = std::min(pair_budget, 4 * n + 64);
+  std::unique_ptr<Pair[]> pairs(new Pair[pair_capacity]);
   std::size_t pair_count = 0;
   std::size_t stored_cells = cell_count;
   std::vector<std::uint32_t> sizes(n, 1);  // a point is in its own neighbourhood
   ForwardNeighbours::Ranges ranges{};
   {
-    ForwardNeighbours forward(cells, y_bits, z_bits);
+    ForwardNeighbours forward(cells, y_bits, z_bits, grid_dims == 3);
     bool storing = true;
     for (std::size_t c = 0; c < cell_count; ++c) {
       forward.get(c, ranges);
@@ -363,9 +397,12 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
         for (int r = 0; r < ranges.count; ++r)
           reach += ranges.end[r] - ranges.begin[r];
         const std::size_t most = pair_count + (cell_end - cell_begin) * reach;
-        if (most > pairs.size()) {
+        if (most > pair_capacity) {
           if (most <= pair_budget) {
-            pairs.resize(std::min(pair_budget, std::max(most, 2 * pairs.size())));
+            pair_capacity = std::min(pair_budget, std::max(most, 2 * pair_capacity));
+            std::unique_ptr<Pair[]> larger(new Pair[pair_capacity]);
+            std::copy(pairs.get(), pairs.get() + pair_count, larger.get());
+            pairs.swap(larger);
           } else {
             storing = false;
             stored_cells = c;
@@ -398,8 +435,8 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
       if (borderline) return false;
     }
   }
-  pairs.resize(pair_count);
 
+  const PairSpan stored{pairs.get(), pair_count};
   std::vector<std::uint8_t> core_sorted(n);
   for (std::size_t s = 0; s < n; ++s)
     core_sorted[s] = sizes[s] >= params.min_samples ? 1 : 0;
@@ -408,7 +445,7 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
   // Pairs within eps of the cells not stored, for which `wanted` (checked first) holds.
   auto rescan = [&](auto&& wanted, auto&& on_pair) {
     if (stored_cells == cell_count) return;
-    ForwardNeighbours forward(cells, y_bits, z_bits);
+    ForwardNeighbours forward(cells, y_bits, z_bits, grid_dims == 3);
     for (std::size_t c = 0; c < cell_count; ++c) {
       forward.get(c, ranges);
       if (c < stored_cells) continue;
@@ -431,7 +468,7 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
     return (core_sorted[s] & core_sorted[t]) != 0;
   };
   auto unite = [&components](std::uint32_t s, std::uint32_t t) { components.unite(s, t); };
-  for (const Pair& pair : pairs) {
+  for (const Pair& pair : stored) {
     if (both_core(pair.first, pair.second)) unite(pair.first, pair.second);
   }
   rescan(both_core, unite);
@@ -465,7 +502,7 @@ bool run_grid_impl(const FeatureMatrix& f, const DbscanParams& params, DbscanRes
       label_sorted[border] = label_sorted[core];
     }
   };
-  for (const Pair& pair : pairs) {
+  for (const Pair& pair : stored) {
     if (one_core(pair.first, pair.second)) join(pair.first, pair.second);
   }
   rescan(one_core, join);

@@ -37,7 +37,7 @@ struct DbscanParams {
 enum class NeighbourSearch : std::uint8_t {
   kNone,           // empty input
   kSmallBrute,     // n < 12: sklearn's brute-force rule
-  kGrid,           // eps-cell hash; used when no pair lies within a few ulps of eps
+  kGrid,           // eps-cell grid; used when no pair lies within a few ulps of eps
   kSklearnKdTree,  // replica of sklearn's KD-tree (leaf size 30); used for borderline inputs
 };
 
@@ -49,7 +49,8 @@ struct DbscanResult {
 };
 
 // Inputs must be finite (drop NaN/inf first) and params valid (eps > 0, min_samples >= 1); violations yield
-// all points labelled noise and search == kNone. Memory: O(n) (no neighbourhood lists are stored).
+// all points labelled noise and search == kNone. Memory: O(n) (pairs within eps are kept only up to a
+// budget of 16 per point, beyond it they are recomputed).
 [[nodiscard]] DbscanResult dbscan(const FeatureMatrix& features, const DbscanParams& params);
 
 // Forces one neighbour search (for tests and benchmarks). kGrid falls back to kSklearnKdTree on borderline
