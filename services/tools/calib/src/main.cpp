@@ -23,18 +23,23 @@ int main(int argc, char** argv) {
   std::string root, sequence, out_path, truth_path, log_level = "info";
   usvt::calib::ObservationOptions obs_options;
   usvt::calib::EstimationConfig config;
-  double offset_min_ms = -200.0, offset_max_ms = 200.0, coarse_step_ms = 5.0;
+  double offset_min_ms = -200.0, offset_max_ms = 200.0;
+  double coarse_step_ms = std::numeric_limits<double>::quiet_NaN();
   app.add_option("--dataset", root, "dataset root")->required();
   app.add_option("--seq", sequence, "sequence name")->required();
   app.add_option("--out", out_path, "write the estimated calibration (YAML form) here");
   app.add_option("--truth", truth_path, "reference calibration (YAML or .txt) to compare with");
   app.add_option("--offset-min-ms", offset_min_ms, "time offset search start [ms]");
   app.add_option("--offset-max-ms", offset_max_ms, "time offset search end [ms]");
-  app.add_option("--coarse-step-ms", coarse_step_ms, "coarse search step [ms]");
+  app.add_option(
+      "--coarse-step-ms", coarse_step_ms,
+      "stage 1 offset grid step [ms] (default 20 with --method waterline, which searches again, else 5)");
   app.add_option("--inlier-px", config.inlier_threshold_px,
                  "RANSAC inlier threshold and cost truncation [px]");
   app.add_option("--min-points", obs_options.min_points, "radar points per instance and scan");
   app.add_option("--min-visibility", obs_options.min_visibility, "ground-truth visibility threshold");
+  app.add_option("--footprint-scale", obs_options.footprint_scale,
+                 "waterline: shrink each radar footprint about its centroid by this (hull flare)");
   std::string anchor = "centroid";
   app.add_option("--anchor", anchor,
                  "centroid (radar centroid - box centre) or waterline (low radar point - box bottom)")
@@ -66,6 +71,7 @@ int main(int argc, char** argv) {
       anchor == "waterline" ? usvt::calib::Anchor::kWaterline : usvt::calib::Anchor::kCentroid;
   config.offset_min_ns = static_cast<std::int64_t>(offset_min_ms * 1e6);
   config.offset_max_ns = static_cast<std::int64_t>(offset_max_ms * 1e6);
+  if (std::isnan(coarse_step_ms)) coarse_step_ms = method == "waterline" ? 20.0 : 5.0;
   config.coarse_step_ns = static_cast<std::int64_t>(coarse_step_ms * 1e6);
 
   auto obs = usvt::calib::read_sequence_observations(root, sequence, obs_options);

@@ -89,6 +89,14 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     }
     for (auto& [instance, points] : instance_points) {
       if (points.size() < static_cast<std::size_t>(std::max(options.min_points, 1))) continue;
+      if (options.footprint_scale != 1.0) {
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (const auto& q : points)
+          centre += q;
+        centre /= static_cast<double>(points.size());
+        for (auto& q : points)
+          q = centre + options.footprint_scale * (q - centre);
+      }
       out.footprints.push_back({stamp, instance, std::move(points)});
     }
     for (const auto& [instance, sum_count] : sums) {

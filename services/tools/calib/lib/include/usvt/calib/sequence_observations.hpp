@@ -26,6 +26,9 @@ struct ObservationOptions {
   int min_points = 3;                 // per instance and scan
   double min_visibility = 0.5;        // ground-truth rows below are skipped
   double border_margin_px = 2.0;      // boxes touching the image border are skipped (their centre is biased)
+  // Footprints shrunk about their centroid by this factor: the water line of a hull with flare lies inside
+  // the outline its radar returns give (1 = none).
+  double footprint_scale = 1.0;
 };
 
 struct SequenceObservations {
