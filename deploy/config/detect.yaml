@@ -23,18 +23,26 @@ detect:
   classic:
     decode_reduction: 4         # JPEG decoded at 1/4 size (1, 2, 4, 8)
     work_width: 480             # [px]
-    horizon_strips: 8
-    horizon_max_tilt_deg: 10.0
-    seed_band_frac: 0.015
-    waterline_step: 24.0
+    water_threshold: 4.0
+    water_guard: 4.0
+    water_step: 2.0
+    min_water_frac: 0.02
+    leak_growth_frac: 0.2
+    reference_follow: 0.3
     deviation_threshold: 4.0
-    noise_floor: 3.0
-    noise_ceiling: 10.0
-    min_area_px: 12
-    max_width_frac: 0.5
+    noise_floor: 6.0
+    noise_ceiling: 8.0
+    shore_close_frac: 0.15
+    dip_min_px: 2
+    min_area_px: 6
+    max_width_frac: 0.4
     max_aspect: 12.0
-    horizon_margin_frac: 0.02
+    despeckle: true
     close_kernel_px: 3
+    rise_contrast: 20.0
+    rise_min_fraction: 0.25
+    rise_max_ratio: 0.6
+    nms_iou: 0.5
     box_padding_frac: 0.0
     class: boat
   motion:

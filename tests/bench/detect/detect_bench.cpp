@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -72,6 +74,32 @@ void BM_Classic1080pJpegWithMotion(benchmark::State& state) {
   run_detector(state, base(usvt::detect::Backend::kClassic, true), scene_frame());
 }
 BENCHMARK(BM_Classic1080pJpegWithMotion)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// A real JPEG (e.g. a simulator frame) named by USVT_DETECT_BENCH_JPEG; skipped when unset or unreadable.
+void BM_ClassicJpegFromEnv(benchmark::State& state) {
+  const char* path = std::getenv("USVT_DETECT_BENCH_JPEG");
+  if (path == nullptr) {
+    state.SkipWithError("USVT_DETECT_BENCH_JPEG not set");
+    return;
+  }
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  if (decoded.empty()) {
+    state.SkipWithError("USVT_DETECT_BENCH_JPEG is not a readable JPEG");
+    return;
+  }
+  usvt::CameraFrame frame;
+  frame.sequence = "bench";
+  frame.frame = 1;
+  frame.encoding = usvt::ImageEncoding::kJpeg;
+  frame.width_px = static_cast<std::uint32_t>(decoded.cols);
+  frame.height_px = static_cast<std::uint32_t>(decoded.rows);
+  frame.data = bytes;
+  run_detector(state, base(usvt::detect::Backend::kClassic, false), frame);
+}
+BENCHMARK(BM_ClassicJpegFromEnv)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_OnnxTiny1080pJpeg(benchmark::State& state) {
   auto cfg = base(usvt::detect::Backend::kOnnx, false);

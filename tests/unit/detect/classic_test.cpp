@@ -1,6 +1,8 @@
 // The classic (model-free) backend on synthetic water scenes.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "scene.hpp"
 #include "usvt/detect/detector.hpp"
 #include "usvt/detect/yolo_decode.hpp"
@@ -104,4 +106,76 @@ TEST_CASE("bad frames are errors that are counted, not thrown", "[detect]") {
     CHECK((*detector)->health().bad_frames == 1);
     CHECK((*detector)->health().frames_failed == 1);
   }
+}
+
+namespace {
+
+// Adds a smooth bright glare ramp on the water: +`peak` grey levels at column `centre_x`, fading sideways and
+// downwards, as a low sun makes.
+void add_glare(cv::Mat& img, int horizon_y, int centre_x, double peak) {
+  for (int y = horizon_y; y < img.rows; ++y) {
+    auto* row = img.ptr<cv::Vec3b>(y);
+    const double fade_y = std::exp(-static_cast<double>(y - horizon_y) / (0.6 * img.rows));
+    for (int x = 0; x < img.cols; ++x) {
+      const double dx = (x - centre_x) / (0.15 * img.cols);
+      const double add = peak * fade_y * std::exp(-dx * dx);
+      for (int c = 0; c < 3; ++c)
+        row[x][c] = cv::saturate_cast<uchar>(row[x][c] + add);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("classic backend follows a smooth glare ramp on the water without false alarms",
+          "[detect][classic]") {
+  const Hull boat{cv::Rect(1200, 650, 120, 36), cv::Rect()};
+  cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 400, {}, 11);
+  add_glare(img, 400, 900, 110.0);
+  cv::rectangle(img, boat.hull, cv::Scalar(45, 45, 50), cv::FILLED);
+  auto detector = usvt::detect::make_detector(classic_config());
+  REQUIRE(detector.has_value());
+  auto result = (*detector)->detect(usvt::detect::test::jpeg_frame(img, 1));
+  REQUIRE(result.has_value());
+  bool found = false;
+  for (const auto& d : result->detections) {
+    CAPTURE(d.box.left, d.box.top, d.box.width, d.box.height, d.score);
+    const double iou = usvt::detect::box_iou(d.box, to_box(boat.hull));
+    CHECK(iou > 0.1);  // nothing on the glare itself
+    found = found || iou >= 0.5;
+  }
+  CHECK(found);
+}
+
+TEST_CASE("classic boxes of hulls on the water end at their waterline", "[detect][classic]") {
+  const Hull boat{cv::Rect(700, 720, 160, 40), cv::Rect(740, 690, 60, 30)};
+  const cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 380, {boat}, 12);
+  auto detector = usvt::detect::make_detector(classic_config());
+  REQUIRE(detector.has_value());
+  auto result = (*detector)->detect(usvt::detect::test::jpeg_frame(img, 1));
+  REQUIRE(result.has_value());
+  REQUIRE_FALSE(result->detections.empty());
+  const auto& best = result->detections.front();  // sorted by score
+  CAPTURE(best.box.left, best.box.top, best.box.width, best.box.height);
+  const double bottom = best.box.top + best.box.height;
+  CHECK(std::abs(bottom - (boat.hull.y + boat.hull.height)) <= 8.0);  // 2 work pixels
+  CHECK(usvt::detect::box_iou(best.box, to_box(boat.hull | boat.superstructure)) >= 0.5);
+}
+
+TEST_CASE("classic backend finds a boat moored in front of a bank", "[detect][classic]") {
+  // A green bank band above the waterline, and a dark hull whose waterline dips below the bank's.
+  cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 420, {}, 13);
+  cv::rectangle(img, cv::Rect(0, 380, 1920, 40), cv::Scalar(70, 120, 90), cv::FILLED);
+  const cv::Rect hull(900, 390, 200, 48);
+  cv::rectangle(img, hull, cv::Scalar(45, 45, 50), cv::FILLED);
+  auto detector = usvt::detect::make_detector(classic_config());
+  REQUIRE(detector.has_value());
+  auto result = (*detector)->detect(usvt::detect::test::jpeg_frame(img, 1));
+  REQUIRE(result.has_value());
+  bool found = false;
+  for (const auto& d : result->detections) {
+    CAPTURE(d.box.left, d.box.top, d.box.width, d.box.height, d.score);
+    found = found || usvt::detect::box_iou(d.box, to_box(hull)) >= 0.5;
+  }
+  CHECK(found);
 }

@@ -50,6 +50,8 @@ detect:
     class_map: [ship, dinghy]
   classic:
     decode_reduction: 3
+    water_guard: 0.5
+    reference_follow: 0
 )",
                                                         "test.yaml");
   REQUIRE(reader.has_value());
@@ -60,6 +62,8 @@ detect:
   CHECK_THAT(msg, Catch::Contains("detect.onnx.nms_iou"));
   CHECK_THAT(msg, Catch::Contains("dinghy"));
   CHECK_THAT(msg, Catch::Contains("detect.classic.decode_reduction"));
+  CHECK_THAT(msg, Catch::Contains("detect.classic.water_guard"));
+  CHECK_THAT(msg, Catch::Contains("detect.classic.reference_follow"));
   CHECK_FALSE(reader->finish().is_ok());
 }
 

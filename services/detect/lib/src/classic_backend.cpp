@@ -3,80 +3,38 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
 #include "usvt/common/log.hpp"
+#include "usvt/detect/yolo_decode.hpp"
 
 namespace usvt::detect {
 
 namespace {
 
 constexpr int kBins = 256;
-constexpr int kEdgeRun = 3;        // rows in a row that must leave the water colour to end the water
-constexpr int kStatsHalfBand = 2;  // rows either side pooled into a row's background statistics
-constexpr int kHorizonBandPx = 2;  // pixels this close to the horizon may match either region
+constexpr float kNoStats = 1e9F;
 
-struct RowStats {
-  std::array<float, 3> median{};
-  std::array<float, 3> sigma{};
-  bool valid = false;
-};
+using Colour = std::array<float, 3>;
 
-// Per-row, per-region (0 sky, 1 water) channel histograms, pooled over +-kStatsHalfBand rows, reduced to
-// median and robust sigma (IQR / 1.349).
-void background_stats(const cv::Mat& bgr, const HorizonLine& horizon, std::vector<int>& hist,
-                      std::vector<RowStats>& stats) {
-  const int rows = bgr.rows;
-  const int cols = bgr.cols;
-  hist.assign(static_cast<std::size_t>(rows) * 2 * 3 * kBins, 0);
-  std::vector<int> counts(static_cast<std::size_t>(rows) * 2, 0);
-  auto h_at = [&](int y, int region, int c) {
-    return hist.data() + ((static_cast<std::size_t>(y) * 2 + region) * 3 + c) * kBins;
-  };
-  for (int y = 0; y < rows; ++y) {
-    const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
-      const int region = (!horizon.found || y >= horizon.at(x)) ? 1 : 0;
-      for (int c = 0; c < 3; ++c)
-        ++h_at(y, region, c)[p[3 * x + c]];
-      ++counts[static_cast<std::size_t>(y) * 2 + region];
+// Median and robust sigma (IQR / 1.349) per channel of the pixels counted in `hist` (3 x kBins).
+void robust_stats(const int* hist, int total, Colour& median, Colour& sigma) {
+  for (std::size_t c = 0; c < 3; ++c) {
+    const int* h = hist + c * kBins;
+    const double targets[3] = {0.25 * total, 0.5 * total, 0.75 * total};
+    int q[3] = {0, 0, 0};
+    int t = 0;
+    int cumulative = 0;
+    for (int b = 0; b < kBins && t < 3; ++b) {
+      cumulative += h[b];
+      while (t < 3 && cumulative >= targets[t])
+        q[t++] = b;
     }
-  }
-  stats.assign(static_cast<std::size_t>(rows) * 2, RowStats{});
-  std::array<int, kBins> pooled{};
-  for (int y = 0; y < rows; ++y) {
-    for (int region = 0; region < 2; ++region) {
-      int total = 0;
-      const int y0 = std::max(0, y - kStatsHalfBand);
-      const int y1 = std::min(rows - 1, y + kStatsHalfBand);
-      for (int yy = y0; yy <= y1; ++yy)
-        total += counts[static_cast<std::size_t>(yy) * 2 + region];
-      RowStats& s = stats[static_cast<std::size_t>(y) * 2 + region];
-      if (total < 8) continue;
-      s.valid = true;
-      for (int c = 0; c < 3; ++c) {
-        pooled.fill(0);
-        for (int yy = y0; yy <= y1; ++yy) {
-          const int* h = h_at(yy, region, c);
-          for (int b = 0; b < kBins; ++b)
-            pooled[static_cast<std::size_t>(b)] += h[b];
-        }
-        // Quantiles by walking the cumulative histogram once.
-        const double targets[3] = {0.25 * total, 0.5 * total, 0.75 * total};
-        double q[3] = {0, 0, 0};
-        int t = 0;
-        int cumulative = 0;
-        for (int b = 0; b < kBins && t < 3; ++b) {
-          cumulative += pooled[static_cast<std::size_t>(b)];
-          while (t < 3 && cumulative >= targets[t])
-            q[t++] = b;
-        }
-        s.median[static_cast<std::size_t>(c)] = static_cast<float>(q[1]);
-        s.sigma[static_cast<std::size_t>(c)] = static_cast<float>((q[2] - q[0]) / 1.349);
-      }
-    }
+    median[c] = static_cast<float>(q[1]);
+    sigma[c] = static_cast<float>((q[2] - q[0]) / 1.349);
   }
 }
 
@@ -97,77 +55,215 @@ class ClassicBackend final : public DetectorBackend {
     } else {
       work_ = image.bgr;
     }
-    const HorizonLine horizon = estimate_horizon(work_, config_);
-    usvt::log::get().debug("classic: work {}x{}, waterline found {} y = {:.1f} + {:.4f} x", work_.cols,
-                           work_.rows, horizon.found, horizon.intercept, horizon.slope);
-    background_stats(work_, horizon, hist_, stats_);
-    foreground(horizon);
-    return blobs(horizon, image.to_full_x / shrink, image.to_full_y / shrink);
+    std::vector<Detection> out;
+    if (work_.rows < kMinRows || work_.cols < kMinRows) return out;
+    if (!segment_water()) {
+      usvt::log::get().debug("classic: no water found at the bottom of the {}x{} work image", work_.cols,
+                             work_.rows);
+      return out;
+    }
+    shoreline();
+    candidates();
+    out = blobs(image.to_full_x / shrink, image.to_full_y / shrink);
+    return nms_class_aware(std::move(out), config_.nms_iou, std::numeric_limits<int>::max());
   }
 
   [[nodiscard]] std::string describe() const override {
     std::ostringstream out;
     out << "classic backend: JPEG decode 1/" << config_.decode_reduction << ", work width "
-        << config_.work_width << " px, deviation > " << config_.deviation_threshold
-        << " sigma, blobs >= " << config_.min_area_px << " px";
+        << config_.work_width << " px, water within " << config_.water_threshold << " sigma, objects > "
+        << config_.deviation_threshold << " sigma, blobs >= " << config_.min_area_px << " px";
     return out.str();
   }
 
  private:
-  // Robust z-score of each pixel against its row's background; foreground mask where above the threshold.
-  void foreground(const HorizonLine& horizon) {
-    const int rows = work_.rows;
-    const int cols = work_.cols;
-    deviation_.create(rows, cols, CV_32F);
-    mask_.create(rows, cols, CV_8U);
+  static constexpr int kMinRows = 16;
+
+  [[nodiscard]] float z_of(const std::uint8_t* px, const Colour& median, const Colour& inv_sigma) const {
+    float z = 0.0F;
+    for (std::size_t c = 0; c < 3; ++c)
+      z = std::max(z, std::abs(static_cast<float>(px[c]) - median[c]) * inv_sigma[c]);
+    return z;
+  }
+
+  void set_reference(std::size_t y, const Colour& median, const Colour& sigma) {
     const float floor = static_cast<float>(config_.noise_floor);
     const float ceiling = static_cast<float>(std::max(config_.noise_ceiling, config_.noise_floor));
-    const float threshold = static_cast<float>(config_.deviation_threshold);
-    auto z_of = [&](const std::uint8_t* px, const RowStats& s) {
-      if (!s.valid) return 1e9F;
-      float z = 0.0F;
-      for (std::size_t c = 0; c < 3; ++c) {
-        const float d =
-            std::abs(static_cast<float>(px[c]) - s.median[c]) / std::clamp(s.sigma[c], floor, ceiling);
-        z = std::max(z, d);
-      }
-      return z;
-    };
-    upper_.create(rows, cols, CV_8U);
-    const double seed_band = std::max(1.0, config_.seed_band_frac * rows);
-    for (int y = 0; y < rows; ++y) {
+    row_median_[y] = median;
+    for (std::size_t c = 0; c < 3; ++c)
+      row_inv_sigma_[y][c] = 1.0F / std::clamp(sigma[c], floor, ceiling);
+  }
+
+  // Water = pixels connected to the bottom rows through pixels that match the water colour of their row.
+  // Row by row upwards: a pixel is water when it matches the reference of the row below and touches water
+  // there (or, within the row, a water neighbour); the reference then follows the water of this row.
+  bool segment_water() {
+    const int rows = work_.rows;
+    const int cols = work_.cols;
+    water_.create(rows, cols, CV_8U);
+    water_.setTo(0);
+    row_median_.assign(static_cast<std::size_t>(rows), Colour{});
+    row_inv_sigma_.assign(static_cast<std::size_t>(rows), Colour{});
+    row_has_water_.assign(static_cast<std::size_t>(rows), 0);
+    std::vector<int> hist(3 * kBins);
+    // Initial reference: the bottom band, all pixels.
+    const int band = std::max(2, rows / 20);
+    std::fill(hist.begin(), hist.end(), 0);
+    for (int y = rows - band; y < rows; ++y) {
       const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
-      float* dev = deviation_.ptr<float>(y);
-      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
-      std::uint8_t* u = upper_.ptr<std::uint8_t>(y);
-      const RowStats& sky = stats_[static_cast<std::size_t>(y) * 2];
-      const RowStats& water = stats_[static_cast<std::size_t>(y) * 2 + 1];
+      for (int x = 0; x < cols; ++x)
+        for (int c = 0; c < 3; ++c)
+          ++hist[static_cast<std::size_t>(c * kBins + p[3 * x + c])];
+    }
+    Colour median{}, sigma{};
+    robust_stats(hist.data(), band * cols, median, sigma);
+    Colour ref_median = median;
+    Colour ref_sigma = sigma;
+    const float threshold = static_cast<float>(config_.water_threshold);
+    const float loose = threshold * static_cast<float>(config_.water_guard);
+    const float local = static_cast<float>(config_.water_step);
+    const int min_count = std::max(3, static_cast<int>(config_.min_water_frac * cols));
+    std::vector<std::uint8_t> match(static_cast<std::size_t>(cols));
+    water_top_row_ = rows;
+    int narrowest = cols;
+    const int leak_growth = std::max(1, static_cast<int>(config_.leak_growth_frac * cols));
+    for (int y = rows - 1; y >= 0; --y) {
+      const std::size_t yi = static_cast<std::size_t>(y);
+      set_reference(yi, ref_median, ref_sigma);
+      const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
+      std::uint8_t* w = water_.ptr<std::uint8_t>(y);
+      const std::uint8_t* below = y + 1 < rows ? water_.ptr<std::uint8_t>(y + 1) : nullptr;
+      const std::uint8_t* p_below = y + 1 < rows ? work_.ptr<std::uint8_t>(y + 1) : nullptr;
+      const Colour& inv = row_inv_sigma_[yi];
+      // 2: matches the row's water colour; 1: within the loose guard, water if it continues a water
+      // neighbour smoothly (brightness ramps of glare and haze); 0: not water.
       for (int x = 0; x < cols; ++x) {
-        const std::uint8_t* px = p + 3 * x;
-        // Water pixels (and the band at the waterline, which may match either side) form the blob mask;
-        // pixels above the waterline only serve to extend a blob upwards (superstructure).
-        float z = 0.0F;
-        float z_up = 0.0F;
-        if (!horizon.found) {
-          z = z_of(px, water);
-        } else {
-          const double dy = y - horizon.at(x);
-          if (std::abs(dy) <= kHorizonBandPx) {
-            z = std::min(z_of(px, sky), z_of(px, water));
-            z_up = z;
-          } else if (dy > 0) {
-            z = z_of(px, water);
-          } else {
-            z_up = z_of(px, sky);
-            if (dy >= -seed_band) z = z_up;  // hulls at the far bank stand just above the waterline
-          }
-        }
-        if (z > 1e8F) z = 0.0F;  // no statistics: treat as background
-        if (z_up > 1e8F) z_up = 0.0F;
-        dev[x] = z;
-        m[x] = z > threshold ? 255 : 0;
-        u[x] = z_up > threshold ? 255 : 0;
+        const float z = z_of(p + 3 * x, row_median_[yi], inv);
+        match[static_cast<std::size_t>(x)] = z <= threshold ? 2 : z <= loose ? 1 : 0;
       }
+      auto continues = [&](const std::uint8_t* a, const std::uint8_t* b) {
+        float d = 0.0F;
+        for (std::size_t c = 0; c < 3; ++c)
+          d = std::max(d, std::abs(static_cast<float>(a[c]) - static_cast<float>(b[c])) * inv[c]);
+        return d <= local;
+      };
+      for (int x = 0; x < cols; ++x) {
+        const std::uint8_t m = match[static_cast<std::size_t>(x)];
+        if (m == 0) continue;
+        if (below == nullptr) {
+          if (m == 2) w[x] = 255;
+          continue;
+        }
+        for (int nx = std::max(0, x - 1); nx <= std::min(cols - 1, x + 1) && !w[x]; ++nx) {
+          if (below[nx] && (m == 2 || continues(p + 3 * x, p_below + 3 * nx))) w[x] = 255;
+        }
+      }
+      for (int x = 1; x < cols; ++x) {
+        const std::uint8_t m = match[static_cast<std::size_t>(x)];
+        if (!w[x] && m && w[x - 1] && (m == 2 || continues(p + 3 * x, p + 3 * (x - 1)))) w[x] = 255;
+      }
+      for (int x = cols - 2; x >= 0; --x) {
+        const std::uint8_t m = match[static_cast<std::size_t>(x)];
+        if (!w[x] && m && w[x + 1] && (m == 2 || continues(p + 3 * x, p + 3 * (x + 1)))) w[x] = 255;
+      }
+      std::fill(hist.begin(), hist.end(), 0);
+      int count = 0;
+      for (int x = 0; x < cols; ++x) {
+        if (!w[x]) continue;
+        ++count;
+        for (int c = 0; c < 3; ++c)
+          ++hist[static_cast<std::size_t>(c * kBins + p[3 * x + c])];
+      }
+      // Water narrows towards the horizon; a row with much more water than the narrowest row below has
+      // leaked through a gap into the sky (fog, haze) or onto land: the water ends below it.
+      const bool leaked = count > narrowest + leak_growth;
+      narrowest = std::min(narrowest, count);
+      if (count < min_count || leaked) {
+        // The water ends here; rows above keep the last reference (for the evidence of superstructure).
+        std::fill(w, w + cols, 0);
+        for (int yy = y - 1; yy >= 0; --yy)
+          set_reference(static_cast<std::size_t>(yy), ref_median, ref_sigma);
+        break;
+      }
+      row_has_water_[yi] = 1;
+      water_top_row_ = y;
+      robust_stats(hist.data(), count, median, sigma);
+      const float follow = static_cast<float>(config_.reference_follow);
+      for (std::size_t c = 0; c < 3; ++c) {
+        ref_median[c] += follow * (median[c] - ref_median[c]);
+        ref_sigma[c] += follow * (sigma[c] - ref_sigma[c]);
+      }
+    }
+    return water_top_row_ < rows;
+  }
+
+  // Per column the topmost water pixel, and the shoreline: a grey opening of that profile that removes dips
+  // narrower than the widest object (a hull in front of the bank pushes the water top down locally).
+  void shoreline() {
+    const int rows = work_.rows;
+    const int cols = work_.cols;
+    top_.assign(static_cast<std::size_t>(cols), rows);
+    for (int y = rows - 1; y >= 0; --y) {
+      if (!row_has_water_[static_cast<std::size_t>(y)]) break;
+      const std::uint8_t* w = water_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < cols; ++x)
+        if (w[x]) top_[static_cast<std::size_t>(x)] = y;
+    }
+    // Closing first: narrow upward spikes are water leaking into a similar-looking building or gap.
+    // Then opening: narrow downward dips are hulls in front of the bank.
+    const int close_half = static_cast<int>(0.5 * config_.shore_close_frac * cols);
+    const int open_half = std::max(1, static_cast<int>(0.5 * config_.max_width_frac * cols));
+    shore_ = top_;
+    if (close_half > 0) {
+      sliding(shore_, close_half, true);
+      sliding(shore_, close_half, false);
+    }
+    sliding(shore_, open_half, false);
+    sliding(shore_, open_half, true);
+  }
+
+  // In-place sliding max (`take_max`) or min over +-half columns; plain loops, cols is a few hundred.
+  void sliding(std::vector<int>& profile, int half, bool take_max) {
+    scratch_.assign(profile.begin(), profile.end());
+    const int cols = static_cast<int>(profile.size());
+    for (int x = 0; x < cols; ++x) {
+      int v = scratch_[static_cast<std::size_t>(x)];
+      for (int k = std::max(0, x - half); k <= std::min(cols - 1, x + half); ++k) {
+        const int u = scratch_[static_cast<std::size_t>(k)];
+        v = take_max ? std::max(v, u) : std::min(v, u);
+      }
+      profile[static_cast<std::size_t>(x)] = v;
+    }
+  }
+
+  // Object pixels: not water, below the shoreline, and deviating from the row's water colour.
+  void candidates() {
+    const int rows = work_.rows;
+    const int cols = work_.cols;
+    mask_.create(rows, cols, CV_8U);
+    deviation_.create(rows, cols, CV_32F);
+    const float threshold = static_cast<float>(config_.deviation_threshold);
+    for (int y = 0; y < rows; ++y) {
+      const std::size_t yi = static_cast<std::size_t>(y);
+      const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
+      const std::uint8_t* w = water_.ptr<std::uint8_t>(y);
+      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
+      float* dev = deviation_.ptr<float>(y);
+      for (int x = 0; x < cols; ++x) {
+        const float z = z_of(p + 3 * x, row_median_[yi], row_inv_sigma_[yi]);
+        dev[x] = z;
+        m[x] = (!w[x] && y > shore_[static_cast<std::size_t>(x)] && z > threshold) ? 255 : 0;
+      }
+    }
+    if (config_.despeckle) cv::medianBlur(mask_, mask_, 3);
+    // Hulls in front of the bank: where the water top dips below the shoreline by dip_min_px or more, the
+    // rows between them are the hull's bottom (kept even when thin, the despeckling would remove them).
+    for (int x = 0; x < cols; ++x) {
+      const int shore = shore_[static_cast<std::size_t>(x)];
+      const int top = std::min(top_[static_cast<std::size_t>(x)], rows);
+      if (top - shore < config_.dip_min_px) continue;
+      for (int y = shore + 1; y < top; ++y)
+        mask_.at<std::uint8_t>(y, x) = 255;
     }
     if (config_.close_kernel_px > 1) {
       const cv::Mat kernel = cv::getStructuringElement(
@@ -176,7 +272,61 @@ class ClassicBackend final : public DetectorBackend {
     }
   }
 
-  std::vector<Detection> blobs(const HorizonLine& horizon, double to_full_x, double to_full_y) {
+  // Largest per-channel grey-level difference.
+  static float colour_diff(const std::uint8_t* px, const Colour& ref) {
+    float d = 0.0F;
+    for (std::size_t c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(static_cast<float>(px[c]) - ref[c]));
+    return d;
+  }
+
+  // Rows above a hull at the shoreline that belong to its superstructure: rows where enough of the hull's
+  // columns differ from both flanks (the bank or sky at the same row, left and right of the hull).
+  int rise_above(int left, int top, int width, int hull_height) const {
+    const int cols = work_.cols;
+    const int flank = std::max(3, width / 2);
+    const int max_height = std::max(hull_height, static_cast<int>(config_.rise_max_ratio * width));
+    const int limit = std::max(0, top - (max_height - hull_height));
+    const float contrast = static_cast<float>(config_.rise_contrast);
+    int new_top = top;
+    int misses = 0;
+    for (int y = top - 1; y >= limit && misses <= 1; --y) {
+      const std::uint8_t* p = work_.ptr<std::uint8_t>(y);
+      auto mean_of = [&](int x0, int x1, Colour& out) {
+        x0 = std::max(0, x0);
+        x1 = std::min(cols, x1);
+        if (x1 <= x0) return false;
+        Colour sum{};
+        for (int x = x0; x < x1; ++x)
+          for (std::size_t c = 0; c < 3; ++c)
+            sum[c] += p[3 * x + static_cast<int>(c)];
+        for (auto& s : sum)
+          s /= static_cast<float>(x1 - x0);
+        out = sum;
+        return true;
+      };
+      Colour left_ref{}, right_ref{};
+      const bool has_left = mean_of(left - flank, left - 1, left_ref);
+      const bool has_right = mean_of(left + width + 1, left + width + flank, right_ref);
+      if (!has_left && !has_right) break;
+      int on = 0;
+      for (int x = left; x < left + width; ++x) {
+        const std::uint8_t* px = p + 3 * x;
+        const float dl = has_left ? colour_diff(px, left_ref) : 1e9F;
+        const float dr = has_right ? colour_diff(px, right_ref) : 1e9F;
+        if (std::min(dl, dr) > contrast) ++on;
+      }
+      if (on >= config_.rise_min_fraction * width) {
+        new_top = y;
+        misses = 0;
+      } else {
+        ++misses;
+      }
+    }
+    return top - new_top;
+  }
+
+  std::vector<Detection> blobs(double to_full_x, double to_full_y) {
     std::vector<Detection> out;
     const int n = cv::connectedComponentsWithStats(mask_, labels_, blob_stats_, centroids_, 8, CV_32S);
     if (n <= 1) return out;
@@ -189,7 +339,6 @@ class ClassicBackend final : public DetectorBackend {
       }
     }
     const double width_limit = config_.max_width_frac * work_.cols;
-    const double margin = config_.horizon_margin_frac * work_.rows;
     for (int i = 1; i < n; ++i) {
       const int left = blob_stats_.at<int>(i, cv::CC_STAT_LEFT);
       int top = blob_stats_.at<int>(i, cv::CC_STAT_TOP);
@@ -197,34 +346,25 @@ class ClassicBackend final : public DetectorBackend {
       int height = blob_stats_.at<int>(i, cv::CC_STAT_HEIGHT);
       const int area = blob_stats_.at<int>(i, cv::CC_STAT_AREA);
       if (area < config_.min_area_px) continue;
-      usvt::log::get().debug("classic: blob x {} y {} w {} h {} area {}", left, top, width, height, area);
       if (width > width_limit) continue;
       if (left == 0 && left + width >= work_.cols) continue;
-      const double bottom = top + height;
-      if (horizon.found && bottom < horizon.at(left + 0.5 * width) - margin) continue;  // in the sky
-      if (horizon.found && top <= horizon.at(left + 0.5 * width) + kHorizonBandPx + 1) {
-        // At the waterline: grow upwards through rows mostly unlike the sky/shore behind (superstructure).
-        const int limit = std::max(0, top - std::max(4 * height, work_.rows / 10));
-        int misses = 0;
-        for (int y = top - 1; y >= limit && misses <= 1; --y) {
-          const std::uint8_t* u = upper_.ptr<std::uint8_t>(y);
-          int on = 0;
-          for (int x = left; x < left + width; ++x)
-            on += u[x] ? 1 : 0;
-          if (on * 10 >= width * 4) {
-            height += top - y;
-            top = y;
-            misses = 0;
-          } else {
-            ++misses;
-          }
-        }
+      int shore_min = work_.rows;
+      for (int x = left; x < left + width; ++x)
+        shore_min = std::min(shore_min, shore_[static_cast<std::size_t>(x)]);
+      const bool at_shore = top <= shore_min + 2;
+      int rise = 0;
+      if (at_shore) {
+        rise = rise_above(left, top, width, height);
+        top -= rise;
+        height += rise;
       }
       if (static_cast<double>(width) / height > config_.max_aspect) continue;
       const double evidence = z_sum[static_cast<std::size_t>(i)] / area / config_.deviation_threshold;
       const double size_term =
           std::min(1.0, std::sqrt(static_cast<double>(area) / (4.0 * config_.min_area_px)));
       const double score = 0.1 + 0.9 * (1.0 - std::exp(-(std::max(evidence, 1.0) - 1.0))) * size_term;
+      usvt::log::get().trace("classic: blob x {} y {} w {} h {} area {} rise {} score {:.2f}", left, top,
+                             width, height, area, rise, score);
       const double pad_x = config_.box_padding_frac * width;
       const double pad_y = config_.box_padding_frac * height;
       Detection d;
@@ -238,104 +378,14 @@ class ClassicBackend final : public DetectorBackend {
   }
 
   ClassicConfig config_;
-  cv::Mat work_, deviation_, mask_, upper_, labels_, blob_stats_, centroids_;
-  std::vector<int> hist_;
-  std::vector<RowStats> stats_;
+  cv::Mat work_, water_, deviation_, mask_, labels_, blob_stats_, centroids_;
+  std::vector<Colour> row_median_, row_inv_sigma_;
+  std::vector<std::uint8_t> row_has_water_;
+  std::vector<int> top_, shore_, scratch_;
+  int water_top_row_ = 0;
 };
 
 }  // namespace
-
-HorizonLine estimate_horizon(const cv::Mat& bgr, const ClassicConfig& config) {
-  HorizonLine line;
-  const int rows = bgr.rows;
-  const int cols = bgr.cols;
-  const int strips = std::min(config.horizon_strips, std::max(1, cols / 8));
-  if (rows < 8 * kEdgeRun) return line;
-  // Per strip: row-mean colour profile, then the waterline of that strip.
-  std::vector<cv::Point2d> points;
-  std::vector<double> profile(static_cast<std::size_t>(rows) * 3);
-  for (int s = 0; s < strips; ++s) {
-    const int x0 = s * cols / strips;
-    const int x1 = (s + 1) * cols / strips;
-    for (int y = 0; y < rows; ++y) {
-      const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-      double sum[3] = {0, 0, 0};
-      for (int x = x0; x < x1; ++x) {
-        for (int c = 0; c < 3; ++c)
-          sum[c] += p[3 * x + c];
-      }
-      for (int c = 0; c < 3; ++c)
-        profile[static_cast<std::size_t>(y) * 3 + c] = sum[c] / (x1 - x0);
-    }
-    // Bottom-up: the rows nearest the camera are water; follow the slowly changing water colour upwards and
-    // stop at the first run of kEdgeRun rows that differ from it by more than waterline_step (shore, sky, a
-    // hull).
-    const int start = rows - 1 - rows / 10;
-    double ref[3] = {0, 0, 0};
-    int n_ref = 0;
-    for (int y = start; y < rows; ++y, ++n_ref) {
-      for (int c = 0; c < 3; ++c)
-        ref[c] += profile[static_cast<std::size_t>(y) * 3 + c];
-    }
-    for (double& r : ref)
-      r /= std::max(n_ref, 1);
-    int run = 0;
-    int waterline = -1;
-    for (int y = start - 1; y >= 0; --y) {
-      double diff = 0.0;
-      for (int c = 0; c < 3; ++c)
-        diff += std::abs(profile[static_cast<std::size_t>(y) * 3 + c] - ref[c]);
-      if (diff > config.waterline_step) {
-        if (++run >= kEdgeRun) {
-          waterline = y + kEdgeRun;
-          break;
-        }
-      } else {
-        run = 0;
-        for (int c = 0; c < 3; ++c)
-          ref[c] = 0.5 * ref[c] + 0.5 * profile[static_cast<std::size_t>(y) * 3 + c];
-      }
-    }
-    if (waterline > 0) points.emplace_back(0.5 * (x0 + x1), waterline);
-  }
-  if (points.empty()) return line;
-  // Consensus line: the pair (or single point, flat) with most inliers, refit by least squares on them.
-  const double tolerance = std::max(2.0, 0.01 * rows);
-  const double max_slope = std::tan(config.horizon_max_tilt_deg * M_PI / 180.0);
-  auto inliers_of = [&](double intercept, double slope, std::vector<int>& idx) {
-    idx.clear();
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (std::abs(points[i].y - (intercept + slope * points[i].x)) <= tolerance)
-        idx.push_back(static_cast<int>(i));
-    }
-  };
-  std::vector<int> best_idx, idx;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    for (std::size_t j = i; j < points.size(); ++j) {
-      double slope = 0.0;
-      if (j != i) slope = (points[j].y - points[i].y) / (points[j].x - points[i].x);
-      if (std::abs(slope) > max_slope) continue;
-      inliers_of(points[i].y - slope * points[i].x, slope, idx);
-      if (idx.size() > best_idx.size()) best_idx = idx;
-    }
-  }
-  if (best_idx.empty()) return line;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (int i : best_idx) {
-    const auto& p = points[static_cast<std::size_t>(i)];
-    sx += p.x;
-    sy += p.y;
-    sxx += p.x * p.x;
-    sxy += p.x * p.y;
-  }
-  const double m = static_cast<double>(best_idx.size());
-  const double denom = m * sxx - sx * sx;
-  line.slope = std::abs(denom) > 1e-9 ? (m * sxy - sx * sy) / denom : 0.0;
-  if (std::abs(line.slope) > max_slope) line.slope = 0.0;
-  line.intercept = (sy - line.slope * sx) / m;
-  line.found = true;
-  return line;
-}
 
 Expected<std::unique_ptr<DetectorBackend>> make_classic_backend(const ClassicConfig& config) {
   return std::unique_ptr<DetectorBackend>(std::make_unique<ClassicBackend>(config));

@@ -146,34 +146,51 @@ void load_classic(Checker& c, ClassicConfig& k) {
             "classic.decode_reduction", "must be 1, 2, 4 or 8");
   k.work_width = c.get<int>("classic.work_width", k.work_width);
   c.require(k.work_width >= 64 && k.work_width <= 4096, "classic.work_width", "must be in [64, 4096]");
-  k.horizon_strips = c.get<int>("classic.horizon_strips", k.horizon_strips);
-  c.require(k.horizon_strips >= 1 && k.horizon_strips <= 64, "classic.horizon_strips", "must be in [1, 64]");
-  k.horizon_max_tilt_deg = c.get<double>("classic.horizon_max_tilt_deg", k.horizon_max_tilt_deg);
-  c.require(k.horizon_max_tilt_deg >= 0.0 && k.horizon_max_tilt_deg < 45.0, "classic.horizon_max_tilt_deg",
-            "must be in [0, 45)");
-  k.seed_band_frac = c.get<double>("classic.seed_band_frac", k.seed_band_frac);
-  c.require(k.seed_band_frac >= 0.0 && k.seed_band_frac < 0.5, "classic.seed_band_frac",
-            "must be in [0, 0.5)");
-  k.waterline_step = c.get<double>("classic.waterline_step", k.waterline_step);
-  c.require(k.waterline_step > 0.0, "classic.waterline_step", "must be > 0");
+  k.water_threshold = c.get<double>("classic.water_threshold", k.water_threshold);
+  c.require(k.water_threshold > 0.0, "classic.water_threshold", "must be > 0");
+  k.water_guard = c.get<double>("classic.water_guard", k.water_guard);
+  c.require(k.water_guard >= 1.0, "classic.water_guard", "must be >= 1");
+  k.water_step = c.get<double>("classic.water_step", k.water_step);
+  c.require(k.water_step >= 0.0, "classic.water_step", "must be >= 0");
+  k.min_water_frac = c.get<double>("classic.min_water_frac", k.min_water_frac);
+  c.require(k.min_water_frac >= 0.0 && k.min_water_frac < 1.0, "classic.min_water_frac", "must be in [0, 1)");
+  k.leak_growth_frac = c.get<double>("classic.leak_growth_frac", k.leak_growth_frac);
+  c.require(k.leak_growth_frac > 0.0 && k.leak_growth_frac <= 1.0, "classic.leak_growth_frac",
+            "must be in (0, 1]");
+  k.reference_follow = c.get<double>("classic.reference_follow", k.reference_follow);
+  c.require(k.reference_follow > 0.0 && k.reference_follow <= 1.0, "classic.reference_follow",
+            "must be in (0, 1]");
   k.deviation_threshold = c.get<double>("classic.deviation_threshold", k.deviation_threshold);
   c.require(k.deviation_threshold > 0.0, "classic.deviation_threshold", "must be > 0");
   k.noise_floor = c.get<double>("classic.noise_floor", k.noise_floor);
   c.require(k.noise_floor > 0.0, "classic.noise_floor", "must be > 0");
   k.noise_ceiling = c.get<double>("classic.noise_ceiling", k.noise_ceiling);
   c.require(k.noise_ceiling >= k.noise_floor, "classic.noise_ceiling", "must be >= classic.noise_floor");
+  k.shore_close_frac = c.get<double>("classic.shore_close_frac", k.shore_close_frac);
+  c.require(k.shore_close_frac >= 0.0 && k.shore_close_frac <= 1.0, "classic.shore_close_frac",
+            "must be in [0, 1]");
+  k.dip_min_px = c.get<int>("classic.dip_min_px", k.dip_min_px);
+  c.require(k.dip_min_px >= 1, "classic.dip_min_px", "must be >= 1");
   k.min_area_px = c.get<int>("classic.min_area_px", k.min_area_px);
   c.require(k.min_area_px >= 1, "classic.min_area_px", "must be >= 1");
   k.max_width_frac = c.get<double>("classic.max_width_frac", k.max_width_frac);
   c.require(k.max_width_frac > 0.0 && k.max_width_frac <= 1.0, "classic.max_width_frac", "must be in (0, 1]");
   k.max_aspect = c.get<double>("classic.max_aspect", k.max_aspect);
   c.require(k.max_aspect > 0.0, "classic.max_aspect", "must be > 0");
-  k.horizon_margin_frac = c.get<double>("classic.horizon_margin_frac", k.horizon_margin_frac);
-  c.require(k.horizon_margin_frac >= 0.0 && k.horizon_margin_frac < 0.5, "classic.horizon_margin_frac",
-            "must be in [0, 0.5)");
+  k.despeckle = c.get<bool>("classic.despeckle", k.despeckle);
   k.close_kernel_px = c.get<int>("classic.close_kernel_px", k.close_kernel_px);
   c.require(k.close_kernel_px >= 0 && k.close_kernel_px <= 31, "classic.close_kernel_px",
             "must be in [0, 31]");
+  k.rise_contrast = c.get<double>("classic.rise_contrast", k.rise_contrast);
+  c.require(k.rise_contrast > 0.0, "classic.rise_contrast", "must be > 0");
+  k.rise_min_fraction = c.get<double>("classic.rise_min_fraction", k.rise_min_fraction);
+  c.require(k.rise_min_fraction > 0.0 && k.rise_min_fraction <= 1.0, "classic.rise_min_fraction",
+            "must be in (0, 1]");
+  k.rise_max_ratio = c.get<double>("classic.rise_max_ratio", k.rise_max_ratio);
+  c.require(k.rise_max_ratio >= 0.0 && k.rise_max_ratio <= 10.0, "classic.rise_max_ratio",
+            "must be in [0, 10]");
+  k.nms_iou = c.get<double>("classic.nms_iou", k.nms_iou);
+  c.require(k.nms_iou > 0.0 && k.nms_iou <= 1.0, "classic.nms_iou", "must be in (0, 1]");
   k.box_padding_frac = c.get<double>("classic.box_padding_frac", k.box_padding_frac);
   c.require(k.box_padding_frac >= 0.0 && k.box_padding_frac <= 1.0, "classic.box_padding_frac",
             "must be in [0, 1]");

@@ -55,23 +55,31 @@ struct FileConfig {
 // Model-free water-scene detector; see docs/detect.md for the method. Sizes in pixels of the work image
 // unless named _frac (fraction of the work image width/height).
 struct ClassicConfig {
-  int decode_reduction = 4;            // JPEG decoded at 1/1, 1/2, 1/4 or 1/8 size
-  int work_width = 480;                // [px] width of the work image (downscaled further if larger)
-  int horizon_strips = 8;              // vertical strips for the horizon estimate
-  double horizon_max_tilt_deg = 10.0;  // reject horizon fits steeper than this (fall back to flat)
-  double seed_band_frac = 0.015;       // blobs start in the water and this far above the waterline
-  double waterline_step = 24.0;        // [sum of 3 channel grey levels] row-mean change that ends the water
-  double deviation_threshold = 4.0;  // robust z-score (vs. row median / MAD) that marks a pixel as foreground
-  double noise_floor = 3.0;          // [grey levels] minimum MAD, so flat regions are not over-sensitive
-  double noise_ceiling = 10.0;  // [grey levels] maximum sigma, so cluttered rows (shore, buildings) still
-                                // show hulls
-  int min_area_px = 12;         // smallest blob kept
-  double max_width_frac = 0.5;  // wider blobs are shore lines or glare bands
+  int decode_reduction = 4;      // JPEG decoded at 1/1, 1/2, 1/4 or 1/8 size
+  int work_width = 480;          // [px] width of the work image (downscaled further if larger)
+  double water_threshold = 4.0;  // robust z-score (vs. the water colour of the row) still counted as water
+  double water_guard = 4.0;      // up to this times water_threshold, a pixel is water if it continues a water
+                                 // neighbour within water_step (smooth glare and haze ramps)
+  double water_step = 2.0;       // [sigma] neighbour-to-neighbour change still continuing the water
+  double min_water_frac = 0.02;  // the water ends at the first row with fewer water pixels than this
+  double leak_growth_frac = 0.2;     // a row with this much more water than the narrowest row below ends it
+  double reference_follow = 0.3;     // how fast the row water colour follows the rows above, in (0, 1]
+  double deviation_threshold = 4.0;  // robust z-score that marks a non-water pixel as part of an object
+  double noise_floor = 6.0;          // [grey levels] minimum sigma, so flat water is not over-sensitive
+  double noise_ceiling = 8.0;        // [grey levels] maximum sigma, so textured rows (glare) still show hulls
+  double shore_close_frac = 0.15;    // shoreline: upward spikes of the water top narrower than this are leaks
+  int dip_min_px = 2;   // the water top this far below the shoreline marks a hull in front of the bank
+  int min_area_px = 6;  // smallest blob kept
+  double max_width_frac = 0.4;  // wider blobs are bank or glare; also the shoreline opening width
   double max_aspect = 12.0;     // width / height above this is a wave streak
-  double horizon_margin_frac = 0.02;  // a blob's bottom must be below horizon - margin (not a cloud or bird)
-  int close_kernel_px = 3;            // morphological closing joining hull and superstructure
-  double box_padding_frac = 0.0;      // grow boxes by this fraction of their size
-  int class_id = 1;                   // published class (ship 0, boat 1, vessel 2)
+  bool despeckle = true;        // 3x3 median on the object mask (rain, snow, glitter)
+  int close_kernel_px = 3;      // morphological closing joining hull pieces
+  double rise_contrast = 20.0;  // [grey levels] superstructure: difference to both flanks of the hull's row
+  double rise_min_fraction = 0.25;  // share of the hull's columns that must differ (superstructure row)
+  double rise_max_ratio = 0.6;      // box height at most this times its width (or the hull's height)
+  double nms_iou = 0.5;             // overlapping boxes above this IoU keep only the best score
+  double box_padding_frac = 0.0;    // grow boxes by this fraction of their size
+  int class_id = 1;                 // published class (ship 0, boat 1, vessel 2)
 };
 
 struct MotionConfig {
