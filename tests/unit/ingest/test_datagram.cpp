@@ -136,6 +136,27 @@ TEST_CASE("duplicate parts and scans left incomplete are counted", "[ingest][dat
   CHECK(done->points.size() == 100);
 }
 
+TEST_CASE("a scan whose parts carry fewer points than its claimed total is dropped without allocating it",
+          "[ingest][datagram]") {
+  // One part of 3 points claiming 4,294,967,295 in the scan (found by the datagram fuzzer: the reassembler
+  // used to reserve the claimed total, 240 GB).
+  std::uint32_t counter = 0;
+  const auto bytes = usvt::ingest::serialize_radar(make_scan(3), 7, counter);
+  REQUIRE(bytes.size() == 1);
+  auto lying = bytes[0];
+  const std::size_t total_at = usvt::ingest::kDatagramHeaderBytes + 24;
+  for (std::size_t i = 0; i < 4; ++i)
+    lying[total_at + i] = 0xFF;
+  usvt::ingest::RadarReassembler reassembler;
+  CHECK_FALSE(reassembler.add(part_of(lying)));
+  CHECK(reassembler.counters().inconsistent_parts == 1);
+  CHECK(reassembler.counters().scans == 0);
+  // The honest datagram of the same scan still gets through.
+  const auto scan = reassembler.add(part_of(bytes[0]));
+  REQUIRE(scan);
+  CHECK(scan->points.size() == 3);
+}
+
 TEST_CASE("malformed datagrams are rejected with the reason", "[ingest][datagram]") {
   usvt::ImuSample s;
   auto good = usvt::ingest::serialize_imu(s, 1);

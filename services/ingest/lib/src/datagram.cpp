@@ -268,18 +268,23 @@ std::optional<RadarScan> RadarReassembler::add(RadarPart part) {
   ++it->received;
   if (it->received < it->parts.size()) return std::nullopt;
 
-  RadarScan scan;
-  scan.stamp_ns = it->first.stamp_ns;
-  scan.frame = it->first.frame;
-  scan.points.reserve(it->first.total_points);
-  for (auto& points : it->parts)
-    scan.points.insert(scan.points.end(), points->begin(), points->end());
-  const bool complete = scan.points.size() == it->first.total_points;
-  pending_.erase(it);
-  if (!complete) {
+  // Checked against the points actually received, before any allocation: total_points is the sender's
+  // claim and may be anything up to 2^32 - 1.
+  std::size_t received_points = 0;
+  for (const auto& points : it->parts)
+    received_points += points->size();
+  if (received_points != it->first.total_points) {
+    pending_.erase(it);
     ++counters_.inconsistent_parts;
     return std::nullopt;
   }
+  RadarScan scan;
+  scan.stamp_ns = it->first.stamp_ns;
+  scan.frame = it->first.frame;
+  scan.points.reserve(received_points);
+  for (auto& points : it->parts)
+    scan.points.insert(scan.points.end(), points->begin(), points->end());
+  pending_.erase(it);
   ++counters_.scans;
   return scan;
 }
