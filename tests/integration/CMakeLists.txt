@@ -35,3 +35,15 @@ usvt_add_test(usvt_integration_ingest_live_tests
   LIBS usvt::ingest usvt::dataset usvt_test_support opencv_core opencv_imgcodecs opencv_videoio
   LABELS integration)
 add_dependencies(usvt_integration_ingest_live_tests usvt_test_ingest_live_subscriber usvt-ingest usvt-sensor-send)
+# Boat and shore in two network namespaces over a link with Cyclone-injected loss (issue #12): 0 and 50 per mille.
+# Needs root or CAP_NET_ADMIN for `ip netns`; skipped (exit 77) otherwise.
+foreach(case IN ITEMS "50;0" "51;50")
+  list(GET case 0 domain)
+  list(GET case 1 loss)
+  add_test(NAME two_host_lossy_link_${loss}_permille
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/two_host.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${loss})
+  set_tests_properties(two_host_lossy_link_${loss}_permille PROPERTIES LABELS integration TIMEOUT 240
+                       SKIP_RETURN_CODE 77)
+endforeach()
+
