@@ -2,6 +2,7 @@
 // radar CSVs with --radar-dir/--calib) and writes MOT result rows (frame,id,x,y,w,h,score,class,-1,-1);
 // without --det it is the DDS process.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -41,6 +42,8 @@ struct OfflineOptions {
   bool rcm = false;
   bool per_class = false;
   bool no_per_class = false;
+  bool detector_order =
+      false;             // each frame's detections by descending score (stable), as usvt-detect publishes
   int class_column = 0;  // 1-based field holding a class id, 0: every detection is class 0
   double min_score = -1.0;
 };
@@ -227,6 +230,10 @@ int run_offline(const OfflineOptions& opt) {
       for (const auto& d : it->second)
         if (d.score > opt.min_score) input.detections.push_back(d);
     }
+    if (opt.detector_order) {
+      std::stable_sort(input.detections.begin(), input.detections.end(),
+                       [](const usvt::Detection& a, const usvt::Detection& b) { return a.score > b.score; });
+    }
     if (radar) radar->fill(input);
     for (const usvt::TrackOutput& t : (*tracker)->update(input)) {
       std::fprintf(out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame,
@@ -280,6 +287,10 @@ int main(int argc, char** argv) {
   app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
   app.add_flag("--per-class", opt.per_class, "track each class separately");
   app.add_flag("--no-per-class", opt.no_per_class, "track all classes together");
+  app.add_flag(
+      "--detector-order", opt.detector_order,
+      "give each frame's detections by descending score, the order usvt-detect publishes (as usvt-run); "
+      "default: file order, as the reference trackers read det.txt");
   app.add_option(
       "--class-column", opt.class_column,
       "1-based det.txt field holding the class id (0: the 11th field when present, one-based; else class 0)");
