@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <map>
 
 #include "usvt/common/config.hpp"
@@ -154,6 +155,10 @@ int run_dds_node(int argc, char** argv) {
   std::string sequence;
   std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
       camera_samples;  // frame -> (seq, source stamp)
+  // Radar scan frame -> source stamp: a synced frame entered the pipeline when the newer of its camera image
+  // and its radar scan did, so downstream latencies exclude the wait for a scan that is sensed later.
+  std::map<std::uint32_t, std::int64_t> radar_sources;
+  constexpr std::size_t kMaxRadarSources = 256;
   auto& health = node.health();
   // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
   if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
@@ -216,6 +221,8 @@ int run_dds_node(int argc, char** argv) {
     for (auto& s : take_all(*radar, health)) {
       health.record_received(dds::topics::kRadarScan, s->header.seq);
       ++received[static_cast<int>(Stream::kRadar)];
+      radar_sources[s->header.frame] = s->header.source_stamp_ns;
+      if (radar_sources.size() > kMaxRadarSources) radar_sources.erase(radar_sources.begin());
       synchronizer.push_radar(dds::from_message(s.get()));
     }
     for (auto& s : take_all(*gps, health)) {
@@ -258,6 +265,10 @@ int run_dds_node(int argc, char** argv) {
         camera_sample = it->second;
         camera_samples.erase(camera_samples.begin(), std::next(it));
       }
+      const std::int64_t camera_source_ns = camera_sample.second;
+      if (const auto it = radar_sources.find(frame.radar_frame);
+          frame.radar_frame != 0 && it != radar_sources.end())
+        camera_sample.second = std::max(camera_sample.second, it->second);
       dds::to_message(frame, camera_sample.first, synchronizer.calibration_revision(),
                       {++seq, camera_sample.second}, message);
       if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
@@ -267,6 +278,8 @@ int run_dds_node(int argc, char** argv) {
         continue;
       }
       health.add_processed();
+      // Camera image published -> synced frame published: includes the wait for the frame's radar scan.
+      health.record_latency_ns(runtime::wall_time_ns() - camera_source_ns);
     }
     const auto& c = synchronizer.counters();
     health.set("frames_released", c.frames_released);

@@ -9,8 +9,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
+#include <vector>
 
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
@@ -32,6 +34,37 @@ struct PendingFrame {
   FrameDetections detections;
   std::int64_t source_stamp_ns = 0;
   std::int64_t arrival_ns = 0;
+};
+
+struct PendingClusters {
+  FrameClusters clusters;
+  std::int64_t source_stamp_ns =
+      0;  // when the newer of the frame's camera image and radar scan was published
+};
+
+// Percentiles over the last kWindow latencies (the stage health keeps the camera-to-tracks figure).
+class LatencyWindow {
+ public:
+  void record(std::int64_t latency_ns) {
+    if (values_.size() < kWindow) {
+      values_.push_back(latency_ns);
+    } else {
+      values_[next_] = latency_ns;
+    }
+    next_ = (next_ + 1) % kWindow;
+  }
+  [[nodiscard]] std::uint64_t percentile_us(double q) const {
+    if (values_.empty()) return 0;
+    std::vector<std::int64_t> sorted = values_;
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5);
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+    return static_cast<std::uint64_t>(std::max<std::int64_t>(0, sorted[k]) / 1000);
+  }
+
+ private:
+  static constexpr std::size_t kWindow = 4096;
+  std::vector<std::int64_t> values_;
+  std::size_t next_ = 0;
 };
 
 }  // namespace
@@ -128,7 +161,8 @@ int run_dds_node(int argc, char** argv) {
   auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   std::map<std::uint32_t, PendingFrame> pending_dets;
-  std::map<std::uint32_t, FrameClusters> pending_clusters;
+  std::map<std::uint32_t, PendingClusters> pending_clusters;
+  LatencyWindow input_latency;
   std::vector<dataset::TrackRow> rows;
   std::optional<usvt_msg_EndOfSequence> end;
   std::uint64_t seq = 0, frames_done = 0, snapshot_seq = 0;
@@ -180,7 +214,12 @@ int run_dds_node(int argc, char** argv) {
       std::rename(tmp.c_str(), state_file.c_str());
     }
   };
-  const auto track_frame = [&](PendingFrame&& frame, const FrameClusters* radar) -> bool {
+  const auto publish_input_latency = [&] {
+    health.set("input_latency_p50_us", input_latency.percentile_us(0.50));
+    health.set("input_latency_p99_us", input_latency.percentile_us(0.99));
+  };
+  const auto track_frame = [&](PendingFrame&& frame, const FrameClusters* radar,
+                               std::int64_t radar_source_ns) -> bool {
     FrameInput input;
     input.frame = frame.detections.frame;
     input.stamp_ns = frame.detections.stamp_ns;
@@ -213,7 +252,12 @@ int run_dds_node(int argc, char** argv) {
       health.add_dropped();
     }
     health.add_processed();
-    health.record_latency_ns(runtime::wall_time_ns() - frame.source_stamp_ns);
+    // End to end since the camera image, and since the newest input this output needed (the pipeline's
+    // own latency, without the wait for a radar scan sensed after the image).
+    const std::int64_t published_ns = runtime::wall_time_ns();
+    health.record_latency_ns(published_ns - frame.source_stamp_ns);
+    input_latency.record(published_ns - std::max(frame.source_stamp_ns, radar_source_ns));
+    if (frames_done % 30 == 0) publish_input_latency();
     return true;
   };
 
@@ -234,7 +278,8 @@ int run_dds_node(int argc, char** argv) {
     }
     for (auto& s : take_all(*clusters, health)) {
       health.record_received(dds::topics::kClusters, s->header.seq);
-      if (!no_radar) pending_clusters[s->header.frame] = dds::from_message(s.get());
+      if (!no_radar)
+        pending_clusters[s->header.frame] = {dds::from_message(s.get()), s->header.source_stamp_ns};
     }
     for (auto& s : take_all(*eos, health))
       end = s.get();
@@ -243,7 +288,7 @@ int run_dds_node(int argc, char** argv) {
     while (!pending_dets.empty() && !stopped) {
       auto det = pending_dets.begin();
       if (no_radar) {
-        stopped = !track_frame(std::move(det->second), nullptr);
+        stopped = !track_frame(std::move(det->second), nullptr, 0);
         pending_dets.erase(det);
         continue;
       }
@@ -254,13 +299,14 @@ int run_dds_node(int argc, char** argv) {
       }
       const auto radar = pending_clusters.find(det->first);
       if (radar != pending_clusters.end()) {
-        stopped = !track_frame(std::move(det->second), &radar->second);
+        stopped =
+            !track_frame(std::move(det->second), &radar->second.clusters, radar->second.source_stamp_ns);
         pending_clusters.erase(radar);
         pending_dets.erase(det);
       } else if (!pending_clusters.empty() ||
                  (!options.lockstep && now - det->second.arrival_ns > join_timeout_ms * 1'000'000LL)) {
         health.add("camera_only_frames");
-        stopped = !track_frame(std::move(det->second), nullptr);
+        stopped = !track_frame(std::move(det->second), nullptr, 0);
         pending_dets.erase(det);
       } else {
         break;  // wait for this frame's clusters
@@ -269,6 +315,7 @@ int run_dds_node(int argc, char** argv) {
     // Live mode: frames lost upstream never come; give them up once the input has been quiet for a while.
     const bool given_up = !options.lockstep && now - last_input_ns > eos_grace_ms * 1'000'000LL;
     if (end && pending_dets.empty() && (frames_done >= end->camera_frames || given_up)) {
+      publish_input_latency();
       write_output();
       if (frames_done < end->camera_frames) {
         health.set("frames_missing_at_end", end->camera_frames - frames_done);

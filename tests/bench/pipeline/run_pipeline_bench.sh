@@ -23,7 +23,7 @@ jpeg_kb=$(du -k "$work/data/images/"*/"$seq_name"/img1 | awk -v n="$frames" '{pr
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 now() { date +%s.%N; }
 
-inproc=() lockstep=() p50=() p99=() drops=()
+inproc=() lockstep=() p50=() p99=() in50=() in99=() drops=()
 for r in $(seq 1 "$runs"); do
   t0=$(now)
   "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
@@ -43,8 +43,10 @@ for r in $(seq 1 "$runs"); do
     --log-level warn --no-table --var dataset="$work/data" --var seq="$seq_name" --var out="$work/rt.txt" \
     2>"$work/rt.log" || true
   line=$(grep -E "^  track " "$work/rt.log" || true)
-  p50+=("$(echo "$line" | sed -E 's/.*p50 ([0-9.]+) ms.*/\1/')")
-  p99+=("$(echo "$line" | sed -E 's/.*p99 ([0-9.]+) ms.*/\1/')")
+  p50+=("$(echo "$line" | sed -E 's/.*, latency p50 ([0-9.]+) ms p99 ([0-9.]+) ms.*/\1/')")
+  p99+=("$(echo "$line" | sed -E 's/.*, latency p50 ([0-9.]+) ms p99 ([0-9.]+) ms.*/\2/')")
+  in50+=("$(echo "$line" | sed -E 's/.*input latency p50 ([0-9.]+) ms.*/\1/')")
+  in99+=("$(echo "$line" | sed -E 's/.*input latency p50 [0-9.]+ ms p99 ([0-9.]+) ms.*/\1/')")
   drops+=("$(grep -E "^  " "$work/rt.log" | sed -E 's/.*dropped ([0-9]+),.*/\1/' | paste -sd+ | bc)")
 done
 m_in=$(printf '%s\n' "${inproc[@]}" | median)
@@ -54,5 +56,6 @@ printf 'sequence: %s frames at %s, JPEG %s kB/frame, %s runs, median of each, mo
 printf 'in-process usvt-run:          %8.1f frames/s (baseline)\n' "$m_in"
 printf 'five processes, lockstep:     %8.1f frames/s = %.1fx real time (30 Hz), %.2fx the in-process run; tracks identical\n' \
   "$m_ls" "$(echo "$m_ls / 30" | bc -l)" "$(echo "$m_ls / $m_in" | bc -l)"
-printf 'five processes, real time:    tracks latency p50 %s ms, p99 %s ms (medians over runs); dropped samples %s\n' \
-  "$(printf '%s\n' "${p50[@]}" | median)" "$(printf '%s\n' "${p99[@]}" | median)" "$(printf '%s\n' "${drops[@]}" | paste -sd, )"
+printf 'five processes, real time:    tracks latency since the camera image p50 %s ms, p99 %s ms; since the newest input p50 %s ms, p99 %s ms (medians over runs); dropped samples %s\n' \
+  "$(printf '%s\n' "${p50[@]}" | median)" "$(printf '%s\n' "${p99[@]}" | median)" \
+  "$(printf '%s\n' "${in50[@]}" | median)" "$(printf '%s\n' "${in99[@]}" | median)" "$(printf '%s\n' "${drops[@]}" | paste -sd, )"

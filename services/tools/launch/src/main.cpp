@@ -34,6 +34,9 @@ struct LatestHealth {
   std::string state;
   std::uint64_t processed = 0, dropped = 0, errors = 0;
   double p50_ms = 0, p99_ms = 0;
+  // From counters input_latency_p50_us / _p99_us where a stage reports them (the tracker: since the newest
+  // input of each output, next to its camera-to-tracks latency).
+  double input_p50_ms = -1, input_p99_ms = -1;
   std::string status;
 };
 
@@ -56,7 +59,9 @@ void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_
                "rst", "health", "processed", "dropped", "errors", "p50 ms", "p99 ms", "status");
   for (const auto& s : supervisor.stages()) {
     const auto it = s.pid > 0 ? health.find(s.pid) : health.end();
-    const LatestHealth h = it != health.end() ? it->second : LatestHealth{"", "-", 0, 0, 0, 0, 0, ""};
+    LatestHealth h;
+    h.state = "-";
+    if (it != health.end()) h = it->second;
     std::fprintf(stderr, "%-10s %8d %-11s %4u %-9s %10llu %8llu %7llu %8.2f %8.2f  %s\n", s.spec.name.c_str(),
                  static_cast<int>(s.pid), usvt::launch::to_string(s.status), s.restarts, h.state.c_str(),
                  static_cast<unsigned long long>(h.processed), static_cast<unsigned long long>(h.dropped),
@@ -81,6 +86,12 @@ void take_health(usvt::dds::Reader<usvt_msg_StageHealth>& reader, std::map<pid_t
       h.p50_ms = s->latency_p50_ms;
       h.p99_ms = s->latency_p99_ms;
       h.status = s->status;
+      for (std::uint32_t i = 0; i < s->counters._length; ++i) {
+        const std::string name = s->counters._buffer[i].name;
+        const double ms = static_cast<double>(s->counters._buffer[i].value) * 1e-3;
+        if (name == "input_latency_p50_us") h.input_p50_ms = ms;
+        if (name == "input_latency_p99_us") h.input_p99_ms = ms;
+      }
     }
   }
 }
@@ -274,7 +285,7 @@ int main(int argc, char** argv) {
   for (const auto& s : supervisor.stages()) {
     // Processed samples summed over the stage's processes (a restart starts a new count).
     std::uint64_t processed = 0, dropped = 0, errors = 0;
-    double p50 = 0, p99 = 0;
+    double p50 = 0, p99 = 0, input_p50 = -1, input_p99 = -1;
     for (const auto& [pid, h] : health) {
       if (h.stage != s.spec.name) continue;
       processed += h.processed;
@@ -282,13 +293,20 @@ int main(int argc, char** argv) {
       errors += h.errors;
       p50 = h.p50_ms;  // latency of the stage's last process
       p99 = h.p99_ms;
+      input_p50 = h.input_p50_ms;
+      input_p99 = h.input_p99_ms;
     }
+    char input_latency[96] = "";
+    if (input_p50 >= 0 && input_p99 >= 0)
+      std::snprintf(input_latency, sizeof input_latency, ", input latency p50 %.2f ms p99 %.2f ms", input_p50,
+                    input_p99);
     std::fprintf(
         stderr,
         "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu, latency p50 %.2f ms "
-        "p99 %.2f ms\n",
+        "p99 %.2f ms%s\n",
         s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(), static_cast<unsigned long long>(processed),
-        static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99);
+        static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99,
+        input_latency);
   }
   return exit_code;
 }
