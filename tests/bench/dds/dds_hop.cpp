@@ -17,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -141,6 +142,20 @@ bool await_index(Endpoints<T>& e, std::uint64_t index, std::chrono::milliseconds
   }
 }
 
+// Keeps the pong's endpoints until the ping has closed its writer: deleting our writer right after the last
+// echo can lose that echo on the shared-memory path (the reader drops chunks of a writer it no longer knows).
+template <typename T>
+int linger(Endpoints<T>& e) {
+  (void)dds_wait_for_acks(e.writer.handle(), DDS_SECS(10));
+  const std::int64_t deadline = usvt::runtime::monotonic_ns() + 10'000'000'000;
+  while (usvt::runtime::monotonic_ns() < deadline) {
+    auto writers = e.reader.matched_writers();
+    if (!writers || *writers == 0) return 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return 0;
+}
+
 // Pong side of one payload: echoes kEcho samples, counts kStream ones, answers kStreamLast with the count,
 // and returns after echoing kQuit.
 template <typename T>
@@ -165,10 +180,7 @@ int pong(const Participant& p, const std::string& name) {
         }
       }
       if (!e[0].writer.write(s.get()).is_ok()) return 4;
-      if (mode == kQuit) {
-        (void)dds_wait_for_acks(e[0].writer.handle(), DDS_SECS(10));
-        return 0;
-      }
+      if (mode == kQuit) return linger(e[0]);
     }
   }
 }
@@ -200,11 +212,11 @@ bool latency(Endpoints<T>& e, const std::string& name, T sample, int rounds, std
   std::sort(one_way_us.begin(), one_way_us.end());
   const auto at = [&](double q) { return one_way_us[static_cast<std::size_t>(q * (one_way_us.size() - 1))]; };
   std::printf(
-      "latency  %-10s %9zu B  rounds %5zu  one-way median %9.1f us  p99 %9.1f us  shm %-3s  udp/sample %6.1f "
-      " "
-      "warm-up resends %d\n",
+      "latency  %-10s %9zu B  rounds %5zu  one-way median %9.1f us  p99 %9.1f us  shm %-3s  loan %-3s  "
+      "udp/sample %6.1f  warm-up resends %d\n",
       name.c_str(), bytes, one_way_us.size(), at(0.5), at(0.99),
-      dds_is_shared_memory_available(e.writer.handle()) ? "yes" : "no", udp, resent);
+      dds_is_shared_memory_available(e.writer.handle()) ? "yes" : "no",
+      dds_is_loan_available(e.writer.handle()) ? "yes" : "no", udp, resent);
   return true;
 }
 
