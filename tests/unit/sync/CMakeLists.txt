@@ -14,3 +14,9 @@ usvt_add_test(usvt_calib_tests
   SOURCES test_calib_estimation.cpp
   LIBS usvt::calib usvt::geometry
   LABELS unit)
+
+# usvt::calib on simulated sequences (usvt::sim, no images): the extrinsic and offset bounds of issue 5
+usvt_add_test(usvt_calib_sim_tests
+  SOURCES test_calib_sim.cpp
+  LIBS usvt::calib usvt::sim
+  LABELS unit)
