@@ -19,6 +19,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/dataset/classes.hpp"
 #include "usvt/sync/sync_config.hpp"
 #include "usvt/track/offline_radar.hpp"
 #include "usvt/track/tracker.hpp"
@@ -238,7 +239,8 @@ int run_offline(const OfflineOptions& opt) {
     for (const usvt::TrackOutput& t : (*tracker)->update(input)) {
       std::fprintf(out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame,
                    static_cast<unsigned long long>(t.id), t.box.left, t.box.top, t.box.width, t.box.height,
-                   t.score, t.class_id);
+                   t.score,
+                   usvt::dataset::class_to_file(t.class_id, usvt::dataset::ClassNumbering::kOneBased));
       ++rows;
     }
   }
