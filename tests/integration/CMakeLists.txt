@@ -43,7 +43,8 @@ foreach(case IN ITEMS "50;0" "51;50")
   add_test(NAME two_host_lossy_link_${loss}_permille
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/two_host.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${loss})
+  # Serial: the lossy case checks that every reliable sample arrives, which needs repairs to keep up.
   set_tests_properties(two_host_lossy_link_${loss}_permille PROPERTIES LABELS integration TIMEOUT 240
-                       SKIP_RETURN_CODE 77)
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
 

@@ -146,7 +146,9 @@ int run_dds_node(int argc, char** argv) {
                  dds::first_error(detections, clusters, eos, tracks_topic, state_topic).to_string());
     return 3;
   }
-  auto writer = dds::Writer<usvt_msg_TrackList>::create(p, *tracks_topic, data_qos);
+  // A deep history: on a lossy link, repairs of a reliable keep-last topic need the sample still there.
+  constexpr int kTracksHistory = 64;
+  auto writer = dds::Writer<usvt_msg_TrackList>::create(p, *tracks_topic, data_qos, kTracksHistory);
   auto state_writer =
       dds::Writer<usvt_msg_TrackerSnapshot>::create(p, *state_topic, dds::QosProfile::kLatched);
   auto waitset = dds::WaitSet::create(p);
