@@ -25,13 +25,13 @@ usvt::bench::SequenceTruth truth_from(const std::string& gt_text, int frames) {
   return truth;
 }
 
-usvt::dataset::TrackRow track(std::uint32_t frame, int id, double left) {
+usvt::dataset::TrackRow track(std::uint32_t frame, int id, double left, int class_id) {
   usvt::dataset::TrackRow row;
   row.frame = frame;
   row.id = id;
   row.box = {left, 100.0, 40.0, 20.0};
   row.score = 0.9;
-  row.class_id = 1;
+  row.class_id = class_id;
   return row;
 }
 
@@ -77,13 +77,13 @@ TEST_CASE("condition groups follow the scenario's light, weather, droplets and b
   }
 }
 
-TEST_CASE("perfect tracks score 100 and the other class is a distractor", "[bench]") {
+TEST_CASE("perfect tracks score 100 and a class is scored on its own tracks", "[bench]") {
   const auto truth = truth_from(kGt, 4);
   SECTION("tracks equal to the gt") {
     std::vector<usvt::dataset::TrackRow> rows;
     for (std::uint32_t f = 1; f <= 4; ++f) {
-      rows.push_back(track(f, 7, 100.0));
-      rows.push_back(track(f, 8, 400.0));
+      rows.push_back(track(f, 7, 100.0, 0));
+      rows.push_back(track(f, 8, 400.0, 1));
     }
     auto m = usvt::bench::evaluate_tracks(truth, rows, "perfect");
     REQUIRE(m);
@@ -99,21 +99,36 @@ TEST_CASE("perfect tracks score 100 and the other class is a distractor", "[benc
   SECTION("tracks on the boat only: boat perfect, ship missed, no false positives from the boat") {
     std::vector<usvt::dataset::TrackRow> rows;
     for (std::uint32_t f = 1; f <= 4; ++f)
-      rows.push_back(track(f, 8, 400.0));
+      rows.push_back(track(f, 8, 400.0, 1));
     auto m = usvt::bench::evaluate_tracks(truth, rows, "boat only");
     REQUIRE(m);
-    CHECK(m->per_class[0].clear.fp == 0.0);  // the boat track was removed as a distractor for ship
+    CHECK(m->per_class[0].clear.fp == 0.0);  // the boat track is not a ship track
     CHECK(m->per_class[0].clear.fn == 4.0);
     const auto s = usvt::bench::scores_of(*m);
     CHECK(s.class_hota[0] == Approx(0.0));
     CHECK(s.class_hota[1] == Approx(100.0));
     CHECK(s.mota == Approx(50.0));
   }
+  SECTION("a track with the wrong class misses its gt's class and is a false positive in its own") {
+    std::vector<usvt::dataset::TrackRow> rows;
+    for (std::uint32_t f = 1; f <= 4; ++f) {
+      rows.push_back(track(f, 7, 100.0, 2));  // the ship reported as a vessel
+      rows.push_back(track(f, 8, 400.0, 1));
+    }
+    auto m = usvt::bench::evaluate_tracks(truth, rows, "wrong class");
+    REQUIRE(m);
+    CHECK(m->per_class[0].clear.fn == 4.0);
+    CHECK(m->per_class[2].clear.fp == 4.0);
+    const auto s = usvt::bench::scores_of(*m);
+    CHECK(s.class_hota[0] == Approx(0.0));
+    CHECK(s.class_hota[1] == Approx(100.0));
+    CHECK(s.hota == Approx(100.0));  // class-agnostic: the box and id are right
+  }
   SECTION("an id switch is counted and combined over sequences") {
     std::vector<usvt::dataset::TrackRow> rows;
     for (std::uint32_t f = 1; f <= 4; ++f) {
-      rows.push_back(track(f, f <= 2 ? 7 : 9, 100.0));
-      rows.push_back(track(f, 8, 400.0));
+      rows.push_back(track(f, f <= 2 ? 7 : 9, 100.0, 0));
+      rows.push_back(track(f, 8, 400.0, 1));
     }
     auto m = usvt::bench::evaluate_tracks(truth, rows, "switch");
     REQUIRE(m);
@@ -121,6 +136,29 @@ TEST_CASE("perfect tracks score 100 and the other class is a distractor", "[benc
     const auto combined = usvt::bench::combine({&*m, &*m});
     CHECK(combined.all.clear.idsw == 2.0);
     CHECK(usvt::bench::scores_of(combined).hota == Approx(usvt::bench::scores_of(*m).hota));
+  }
+}
+
+TEST_CASE("detection AP is scored per class for class-aware detectors only", "[bench]") {
+  const auto truth = truth_from(kGt, 4);
+  std::vector<std::vector<usvt::bench::FrameDetectionList>> detections(1);
+  for (int f = 0; f < 4; ++f) {
+    usvt::bench::FrameDetectionList list;
+    list.boxes = {{100.0, 100.0, 40.0, 20.0}, {400.0, 100.0, 40.0, 20.0}};
+    list.scores = {0.9, 0.8};
+    list.classes = {2, 1};  // the ship reported as a vessel
+    detections[0].push_back(list);
+  }
+  SECTION("class-aware: the mislabelled ship is missed for ship and false for vessel") {
+    const auto s = usvt::bench::score_detections("aware", {&truth}, detections, true);
+    CHECK(s.ap50[0] == Approx(0.0));
+    CHECK(s.ap50[1] == Approx(100.0));
+    CHECK(s.agnostic_ap50 == Approx(100.0));
+  }
+  SECTION("class-less: every box counts against each class, the other classes' gt ignored") {
+    const auto s = usvt::bench::score_detections("class-less", {&truth}, detections, false);
+    CHECK(s.ap50[0] == Approx(100.0));
+    CHECK(s.ap50[1] == Approx(100.0));
   }
 }
 

@@ -255,6 +255,7 @@ Expected<std::vector<FrameDetectionList>> detect_sequence(const BenchSequence& s
     for (const auto& d : dets->detections) {
       frames[f - 1].boxes.push_back(d.box);
       frames[f - 1].scores.push_back(d.score);
+      frames[f - 1].classes.push_back(d.class_id);
     }
   }
   return frames;
@@ -373,7 +374,9 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
         if (!l) return l.status();
         per_seq.push_back(std::move(*l));
       }
-      result.detection.push_back(score_detections(backends[b].first, truths, per_seq));
+      // The classic backend gives every box its one configured class; the others report the class found.
+      const bool class_aware = backends[b].second.backend != detect::Backend::kClassic;
+      result.detection.push_back(score_detections(backends[b].first, truths, per_seq, class_aware));
     }
     result.detect_seconds = seconds_since(detect_start);
   }

@@ -66,14 +66,15 @@ std::string format_results_markdown(const BenchResult& result, const std::string
          "the "
          "configuration of deploy/config (tracker preset `usvtrack`: high 0.5, low 0.1, new track 0.2, "
          "buffer "
-         "100 frames, per-class tracking), detections from the simulator's detection model (`det/det.txt`, "
-         "file backend, no class column). Scores: usvt::eval (TrackEval definitions), combined over "
-         "sequences "
-         "the TrackEval way. HOTA, MOTA, IDF1, IDSW, DetA, AssA: all classes as one (the detections carry no "
-         "class). Ship/Boat/Vessel: HOTA of that class's gt with the other classes as distractors (track "
-         "boxes "
-         "matched to another class's gt are removed, TrackEval's MOT17 rule). Deltas in brackets: with RCM "
-         "minus without.\n\n";
+         "100 frames, per-class tracking), detections from the simulator's detection model (`det/det.txt` "
+         "with "
+         "its class column, file backend). Scores: usvt::eval (TrackEval definitions), combined over "
+         "sequences the TrackEval way. HOTA, MOTA, IDF1, IDSW, DetA, AssA: class-agnostic (all classes as "
+         "one). "
+         "Ship/Boat/Vessel: HOTA of that class, TrackEval's per-class evaluation (the class's track rows, "
+         "each "
+         "with its track's most likely class, against the class's gt). Deltas in brackets: with RCM minus "
+         "without.\n\n";
 
   out << "## Sequences and condition groups\n\n| sequence | preset | frames | groups |\n|---|---|---:|---|\n";
   for (const auto& s : result.sequences) {
@@ -194,9 +195,12 @@ std::string format_results_markdown(const BenchResult& result, const std::string
   if (!result.detection.empty()) {
     out << "## Table III: detection, all test sequences\n\nCOCO-style AP (usvt::eval, COCOeval rules) of the "
            "detector backends in the tree, per frame of the test sequences. Ship/Boat/Vessel: AP50 of that "
-           "class's gt, the other classes' gt ignored (the backends give no class, so a class score is its "
-           "recall-precision curve on that class alone); mAP50 and mAP50-95 average those; class-agnostic: "
-           "every gt class as one.\n\n"
+           "class: for a backend that reports classes (file, onnx), the class's detections against its gt "
+           "(COCO); the classic backend gives every box one configured class, so for it all detections count "
+           "against the class's gt with the other classes' gt ignored (its recall-precision curve on that "
+           "class "
+           "alone). mAP50 and mAP50-95 average the classes; class-agnostic: every gt class and detection as "
+           "one.\n\n"
         << format_detection_table(result.detection) << "\n";
   }
   if (!result.notes.empty()) {

@@ -15,18 +15,6 @@ double mean_over_alphas(const eval::AlphaArray& values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
 
-// Class c (file id c+1) with the other two classes as distractors; tracker rows carry no class.
-eval::ClassScheme distractor_scheme(int class_index) {
-  eval::ClassScheme scheme;
-  scheme.mode = eval::ClassMode::kMotChallenge;
-  scheme.classes = {{kClassNames[static_cast<std::size_t>(class_index)], class_index + 1}};
-  scheme.valid_file_ids = {1, 2, 3};
-  for (int other = 0; other < kNumClasses; ++other) {
-    if (other != class_index) scheme.distractor_file_ids.push_back(other + 1);
-  }
-  return scheme;
-}
-
 double mean_of(const std::array<double, eval::kNumIouThresholds>& values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
@@ -67,14 +55,13 @@ Expected<SequenceMetrics> evaluate_tracks(const SequenceTruth& truth,
   auto agnostic = eval::evaluate(inputs, eval::usvtrack_scheme(1, true), options);
   if (!agnostic) return agnostic.status();
   metrics.all = agnostic->classes.at(0).per_sequence.at(0);
-  // The distractor rule runs in MOT-challenge mode, which takes tracker rows as class 1.
-  for (auto& frame : inputs[0].tracker.frames)
-    frame.classes.assign(frame.classes.size(), 1);
-  for (int c = 0; c < kNumClasses; ++c) {
-    auto result = eval::evaluate(inputs, distractor_scheme(c), options);
-    if (!result) return result.status();
-    metrics.per_class[static_cast<std::size_t>(c)] = result->classes.at(0).per_sequence.at(0);
-  }
+  // Per class the TrackEval way: class c's track rows against class c's gt (the trackers report each track's
+  // most likely class).
+  auto per_class = eval::evaluate(inputs, eval::usvtrack_scheme(1), options);
+  if (!per_class) return per_class.status();
+  for (int c = 0; c < kNumClasses; ++c)
+    metrics.per_class[static_cast<std::size_t>(c)] =
+        per_class->classes.at(static_cast<std::size_t>(c)).per_sequence.at(0);
   return metrics;
 }
 
@@ -155,9 +142,11 @@ std::string format_tracking_table(const std::vector<TrackingRow>& rows) {
 }
 
 DetectionScores score_detections(const std::string& detector, const std::vector<const SequenceTruth*>& truths,
-                                 const std::vector<std::vector<FrameDetectionList>>& detections) {
+                                 const std::vector<std::vector<FrameDetectionList>>& detections,
+                                 bool class_aware) {
   DetectionScores out;
   out.detector = detector;
+  out.class_aware = class_aware;
   // class index kNumClasses = class-agnostic.
   for (int c = 0; c <= kNumClasses; ++c) {
     std::vector<eval::DetectionImage> images;
@@ -166,18 +155,24 @@ DetectionScores score_detections(const std::string& detector, const std::vector<
       for (std::size_t t = 0; t < gt_frames.size(); ++t) {
         eval::DetectionImage image;
         const eval::MotFrame& gt = gt_frames[t];
+        const bool per_class = c < kNumClasses;
         for (std::size_t i = 0; i < gt.ids.size(); ++i) {
+          const bool other_class = per_class && gt.classes[i] != c + 1;
+          if (other_class && class_aware) continue;
           image.gt.push_back(gt.boxes[i]);
-          const bool other_class = c < kNumClasses && gt.classes[i] != c + 1;
           image.gt_ignore.push_back(gt.zero_marked[i] == 0 || other_class ? 1 : 0);
         }
         if (t < detections[s].size()) {
-          image.dets = detections[s][t].boxes;
-          image.scores = detections[s][t].scores;
+          const FrameDetectionList& list = detections[s][t];
+          for (std::size_t d = 0; d < list.boxes.size(); ++d) {
+            if (per_class && class_aware && (d >= list.classes.size() || list.classes[d] != c)) continue;
+            image.dets.push_back(list.boxes[d]);
+            image.scores.push_back(list.scores[d]);
+          }
         }
         if (c == 0) {
           ++out.frames;
-          out.detections += image.dets.size();
+          out.detections += t < detections[s].size() ? detections[s][t].boxes.size() : 0;
         }
         images.push_back(std::move(image));
       }

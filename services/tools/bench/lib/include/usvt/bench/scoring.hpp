@@ -71,13 +71,17 @@ std::string format_tracking_table(const std::vector<TrackingRow>& rows);
 struct FrameDetectionList {
   std::vector<BoxTlwh> boxes;
   std::vector<double> scores;
+  std::vector<int> classes;  // 0-based; may be empty for a class-less detector
 };
 
-// AP of one detector over sequences: per class (the other classes' gt ignored: detections on them count
-// neither way, since class-less detectors cannot be scored on class) and class-agnostic.
+// AP of one detector over sequences, per class and class-agnostic. A class-aware detector is scored the COCO
+// way (class c's detections against class c's gt). A class-less one (every box gets one configured class)
+// cannot be scored on class: all its detections count against class c's gt with the other classes' gt
+// ignored, so a class score is its recall-precision on that class alone.
 struct DetectionScores {
   std::string detector;
   std::string modalities = "C";
+  bool class_aware = false;
   std::array<double, kNumClasses> ap50{};
   std::array<double, kNumClasses> ap50_95{};
   double map50 = 0, map50_95 = 0;
@@ -87,7 +91,8 @@ struct DetectionScores {
 
 // `detections[s][t]` are the detections of frame t+1 of truths[s].
 DetectionScores score_detections(const std::string& detector, const std::vector<const SequenceTruth*>& truths,
-                                 const std::vector<std::vector<FrameDetectionList>>& detections);
+                                 const std::vector<std::vector<FrameDetectionList>>& detections,
+                                 bool class_aware);
 
 // Markdown table: Detector | Modalities | Ship | Boat | Vessel | mAP50 | mAP50-95 | agnostic AP50 | frames.
 std::string format_detection_table(const std::vector<DetectionScores>& rows);
