@@ -1,9 +1,10 @@
-# usvt-launch: the five stage processes replaying one sequence in lockstep (back-pressure paces the replay, the
+# usvt-launch: the five stage processes replaying one sequence in lockstep (the pipeline paces the replay, the
 # same samples in the same order every run); the tracker exits after the sequence, so use --exit-when track.
+# Flow control: ingest keeps at most {flow_window} camera frames in flight beyond the tracker's last output.
 #   usvt-launch deploy/pipeline-lockstep.yaml --exit-when track --var dataset=DIR --var seq=NAME --var out=FILE
 launch:
   order: [sync, detect, cluster, track, ingest]
-  defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt]
+  defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt, flow_window=8]
   common_args: [--dds-config, "{dds_config}", --domain, "{domain}", --log-level, "{log_level}", --lockstep]
   stop_timeout_s: 10
   max_restarts: 0
@@ -21,5 +22,5 @@ launch:
                 --out, "{out}", --exit-after-sequence]
     ingest:
       command: [usvt-ingest, --config, "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}",
-                --eos-readers, "2", --quiet]
+                --eos-readers, "2", --flow-window, "{flow_window}", --quiet]
       restart: never

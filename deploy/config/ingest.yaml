@@ -9,11 +9,14 @@ ingest:
     rate: 1.0                  # realtime speed factor (> 0)
     start_offset_s: 0.0        # skip this much from the first stamp [s]
     duration_s: 0.0            # replay this much [s]; 0: to the end
-    loop: false                # repeat; stamps keep increasing by the sequence period each pass
+    loop: false                # repeat; stamps keep increasing by the sequence period each pass (also lockstep)
     read_ahead: 8              # samples read ahead on the reader thread
     verify_jpeg: true          # SOI/EOI/SOF check; failing frames are counted and skipped
     progress_interval_s: 1.0   # progress line on the terminal; 0: off
     streams: {camera: true, radar: true, gps: true, imu: true}
+    flow:                      # lockstep only: flow control against the tracker's output (docs/ingest.md)
+      window_frames: 8         # camera frames in flight beyond the last one tracked; 0: off (DDS back-pressure only)
+      credit_timeout_s: 5.0    # no credit this long: write on without one (logged, counted) until the next
 
   live:
     camera:

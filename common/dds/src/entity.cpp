@@ -1,5 +1,7 @@
 #include "usvt/dds/entity.hpp"
 
+#include <algorithm>
+
 namespace usvt::dds {
 
 Status dds_error(dds_return_t rc, const std::string& what) {
@@ -39,11 +41,13 @@ QosPtr make_qos(QosProfile profile, int depth) {
       break;
     case QosProfile::kLockstep:
       // Writer: a write blocks for up to 1 s when readers are full (Writer::write retries); readers: a
-      // bounded queue, so a slow reader stops acknowledging and the writer waits instead of dropping.
+      // bounded queue, so a slow reader stops acknowledging and the writer waits instead of dropping. With
+      // ingest's flow control the queues are deep enough never to fill; the bound is the fallback.
       dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
       dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
-      dds_qset_resource_limits(qos.get(), depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      dds_qset_resource_limits(qos.get(), std::max(depth, kLockstepMinSamples), DDS_LENGTH_UNLIMITED,
+                               DDS_LENGTH_UNLIMITED);
       break;
     case QosProfile::kLatched:
       dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));

@@ -1,10 +1,19 @@
 // usvt-ingest: replays a dataset sequence (USVTrack layout) onto the camera, radar, GPS and IMU topics, in
-// timestamp order across sensors, paced in real time or in lockstep (back-pressure), then an end-of-sequence;
-// or, in live mode, publishes live sensors (camera, UDP radar/IMU datagrams, NMEA GPS) as they arrive.
+// timestamp order across sensors, paced in real time or in lockstep (back-pressure, with flow control against
+// the tracker's output), then an end-of-sequence; or, in live mode, publishes live sensors (camera, UDP
+// radar/IMU datagrams, NMEA GPS) as they arrive.
+//
+// Looping in lockstep: one continued stream (stamps keep increasing, frame indices repeat per pass) with a
+// single end-of-sequence after the last pass. At a pass boundary the next pass's camera frames are held back
+// (its radar, GPS and IMU samples go on, which the synchroniser needs to release the last frames) until the
+// tracker has published every frame of the pass, so no stage ever joins frames of two passes.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <deque>
+#include <memory>
 
+#include "flow_control.hpp"
 #include "live_node.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
@@ -57,12 +66,20 @@ int main(int argc, char** argv) {
   std::string dataset, sequence;
   double rate = 0.0, start_offset = -1.0, duration = -1.0, wait_timeout_s = 30.0;
   bool loop = false, quiet = false;
+  int flow_window = -1;
+  unsigned passes = 0;
   std::int64_t wall_epoch_ns = 0;
   unsigned camera_readers = 2, radar_readers = 1, nav_readers = 1, eos_readers = 1, info_readers = 1;
   app.add_option("--dataset", dataset, "dataset root (overrides ingest.replay.dataset_root)");
   app.add_option("--seq", sequence, "sequence name (overrides ingest.replay.sequence)");
   app.add_option("--rate", rate, "real-time speed factor (overrides ingest.replay.rate)");
-  app.add_flag("--loop", loop, "repeat the sequence (real-time pacing only)");
+  app.add_flag("--loop", loop, "repeat the sequence forever");
+  app.add_option("--passes", passes, "replay the sequence this many times (overrides --loop)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--flow-window", flow_window,
+                 "lockstep: camera frames in flight beyond the tracker's last output, 0: no flow control "
+                 "(overrides ingest.replay.flow.window_frames)")
+      ->check(CLI::Range(0, static_cast<int>(usvt::ingest::kMaxFlowWindowFrames)));
   app.add_option("--start-offset", start_offset, "skip this much from the first stamp [s]");
   app.add_option("--duration", duration, "replay this much [s]");
   app.add_option("--camera-readers", camera_readers, "wait for this many camera readers before starting")
@@ -144,13 +161,9 @@ int main(int argc, char** argv) {
     logger.error("--wall-epoch-ns needs real-time pacing");
     return 2;
   }
-  if (loop) {
-    if (lockstep) {
-      logger.error("--loop needs real-time pacing");
-      return 2;
-    }
-    replay_config.options.passes = 0;
-  }
+  if (loop) replay_config.options.passes = 0;
+  if (passes > 0) replay_config.options.passes = passes;
+  if (flow_window >= 0) replay_config.flow.window_frames = static_cast<std::uint32_t>(flow_window);
   if (replay_config.dataset_root.empty() || replay_config.sequence.empty()) {
     logger.error("a dataset root and a sequence are needed (--dataset, --seq or ingest.replay.*)");
     return 2;
@@ -167,6 +180,19 @@ int main(int argc, char** argv) {
   if (!writers) {
     logger.error("{}", writers.status().to_string());
     return 3;
+  }
+  // Flow control: the tracks reader is created with the writers, so the tracker is matched by the time the
+  // consumers are.
+  std::unique_ptr<usvt::ingest_node::FlowControl> flow;
+  if (lockstep && replay_config.flow.window_frames > 0) {
+    auto created = usvt::ingest_node::FlowControl::create(node, replay_config.flow, plan.info.name);
+    if (!created) {
+      logger.error("{}", created.status().to_string());
+      return 2;
+    }
+    flow = std::move(*created);
+  } else if (lockstep && replay_config.options.passes != 1) {
+    logger.warn("looping in lockstep without flow control: a tracker may join frames of two passes");
   }
   auto& service = node.service();
   usvt::ingest::ReplayClock clock(replay_config.clock);
@@ -241,22 +267,56 @@ int main(int argc, char** argv) {
               lockstep ? "lockstep" : "real time x" + std::to_string(replay_config.clock.rate));
 
   usvt::ingest::Pacer pacer(clock);
-  usvt::ingest::ProgressMeter meter(replay_config.options.passes == 0 ? 0 : plan.camera_frames);
+  usvt::ingest::ProgressMeter meter(
+      replay_config.options.passes == 0 ? 0 : plan.camera_frames * replay_config.options.passes);
   std::uint64_t seq_camera = 0, seq_radar = 0, seq_gps = 0, seq_imu = 0, seq_eos = 0;
   std::int64_t last_progress_ns = 0;
   usvt::dds::RadarScanMessage radar_message;
   int rc = 0;
+  // The source stamp is taken after the flow-control wait: latency figures start when the frame goes out.
+  const auto publish_camera = [&](const usvt::CameraFrame& frame) {
+    if (flow) flow->await_room();
+    usvt_msg_CameraImage msg;
+    usvt::dds::to_message(frame, {++seq_camera, usvt::runtime::wall_time_ns()}, msg);
+    auto status = writers->camera.write(msg, node.cancel_flag());
+    node.health().add_processed();
+    if (flow && status.is_ok()) {
+      flow->published(frame.stamp_ns);
+      flow->report();
+    }
+    return status;
+  };
+  // Lockstep loop: camera frames of a new pass waiting for the tracker to finish the previous one.
+  std::deque<usvt::CameraFrame> held;
+  bool holding = false;
+  const auto release_held = [&](bool wait_for_tracker) {
+    if (wait_for_tracker) flow->await(0);
+    holding = false;
+    usvt::Status status;
+    while (!held.empty() && status.is_ok()) {
+      status = publish_camera(held.front());
+      held.pop_front();
+    }
+    return status;
+  };
   while (auto event = (*source)->next()) {
     service.heartbeat();
     const std::int64_t stamp = usvt::ingest::stamp_of(*event);
     if (!lockstep && !pacer.wait_until_due(stamp, *node.cancel_flag())) break;
     const usvt::dds::Stamping stamping{0, usvt::runtime::wall_time_ns()};
     usvt::Status status;
+    if (holding) {
+      flow->poll();
+      if (flow->in_flight() == 0 || !flow->tracker_matched()) status = release_held(false);
+    }
     if (auto* frame = std::get_if<usvt::CameraFrame>(&*event)) {
-      usvt_msg_CameraImage msg;
-      usvt::dds::to_message(*frame, {++seq_camera, stamping.source_stamp_ns}, msg);
-      status = writers->camera.write(msg, node.cancel_flag());
-      node.health().add_processed();
+      if (holding) {
+        held.push_back(std::move(*frame));
+        // A full hold: the tracker must finish the pass before more of the next one is read.
+        if (held.size() >= flow->window_frames()) status = release_held(true);
+      } else if (status.is_ok()) {
+        status = publish_camera(*frame);
+      }
     } else if (auto* scan = std::get_if<usvt::RadarScan>(&*event)) {
       usvt::dds::to_message(*scan, {++seq_radar, stamping.source_stamp_ns}, radar_message);
       status = writers->radar.write(radar_message.msg, node.cancel_flag());
@@ -268,7 +328,12 @@ int main(int argc, char** argv) {
       usvt_msg_ImuSample msg;
       usvt::dds::to_message(*imu, plan.info.name, {++seq_imu, stamping.source_stamp_ns}, msg);
       status = writers->imu.write(msg, node.cancel_flag());
-    } else if (auto* end = std::get_if<usvt::ingest::EndOfSequence>(&*event)) {
+    } else if (auto* end = std::get_if<usvt::ingest::EndOfSequence>(&*event);
+               end != nullptr && lockstep && !end->final) {
+      // One continued stream in lockstep: downstream sees a single end-of-sequence, after the last pass.
+      holding = flow != nullptr && flow->tracker_matched();
+    } else if (end != nullptr) {
+      if (holding && status.is_ok()) status = release_held(true);
       usvt_msg_EndOfSequence msg{};
       usvt::dds::copy_string(msg.sequence_name, end->sequence);
       msg.last_frame = end->last_frame;
@@ -278,7 +343,7 @@ int main(int argc, char** argv) {
       msg.imu_samples = seq_imu;
       msg.stamp_ns = end->stamp_ns;
       ++seq_eos;
-      status = writers->eos.write(msg, node.cancel_flag());
+      if (status.is_ok()) status = writers->eos.write(msg, node.cancel_flag());
     }
     if (!status.is_ok()) {
       if (status.code() == usvt::StatusCode::kCancelled) break;
@@ -301,6 +366,11 @@ int main(int argc, char** argv) {
   node.health().set("missing_files", counters.missing_files);
   node.health().set("corrupt_images", counters.corrupt_images);
   node.health().set("bad_rows", counters.bad_rows);
+  if (flow) {
+    flow->poll();
+    flow->report();
+    logger.info("flow control: {}", flow->summary());
+  }
   // Let reliable readers fetch everything before the writers go away.
   for (dds_entity_t w : {writers->camera.handle(), writers->radar.handle(), writers->gps.handle(),
                          writers->imu.handle(), writers->eos.handle()}) {

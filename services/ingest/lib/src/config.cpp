@@ -1,6 +1,7 @@
 #include "usvt/ingest/config.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace usvt::ingest {
 namespace {
@@ -74,6 +75,12 @@ IngestConfig load_ingest_config(config::ConfigReader& r) {
   o.streams.imu = r.optional<bool>("ingest.replay.streams.imu", true);
   replay.progress_interval_s = r.optional<double>("ingest.replay.progress_interval_s", 1.0);
   if (!(replay.progress_interval_s >= 0.0)) r.reject("ingest.replay.progress_interval_s", "must be >= 0");
+  const int window = r.optional<int>("ingest.replay.flow.window_frames", 0);
+  if (window < 0 || window > static_cast<int>(kMaxFlowWindowFrames))
+    r.reject("ingest.replay.flow.window_frames", "must be in 0.." + std::to_string(kMaxFlowWindowFrames));
+  replay.flow.window_frames = window < 0 ? 0U : static_cast<std::uint32_t>(window);
+  replay.flow.credit_timeout_s = r.optional<double>("ingest.replay.flow.credit_timeout_s", 5.0);
+  if (!(replay.flow.credit_timeout_s > 0.0)) r.reject("ingest.replay.flow.credit_timeout_s", "must be > 0");
 
   // Live camera.
   LiveConfig& live = c.live;

@@ -37,6 +37,9 @@ struct LatestHealth {
   // From counters input_latency_p50_us / _p99_us where a stage reports them (the tracker: since the newest
   // input of each output, next to its camera-to-tracks latency).
   double input_p50_ms = -1, input_p99_ms = -1;
+  // Lockstep flow control, where a stage reports it (ingest): flow_window_frames < 0 when it does not.
+  std::int64_t flow_window_frames = -1;
+  std::uint64_t max_frames_in_flight = 0, credit_timeouts = 0, uncredited_frames = 0;
   std::string status;
 };
 
@@ -91,6 +94,11 @@ void take_health(usvt::dds::Reader<usvt_msg_StageHealth>& reader, std::map<pid_t
         const double ms = static_cast<double>(s->counters._buffer[i].value) * 1e-3;
         if (name == "input_latency_p50_us") h.input_p50_ms = ms;
         if (name == "input_latency_p99_us") h.input_p99_ms = ms;
+        const std::uint64_t value = s->counters._buffer[i].value;
+        if (name == "flow_window_frames") h.flow_window_frames = static_cast<std::int64_t>(value);
+        if (name == "max_frames_in_flight") h.max_frames_in_flight = value;
+        if (name == "credit_timeouts") h.credit_timeouts = value;
+        if (name == "uncredited_frames") h.uncredited_frames = value;
       }
     }
   }
@@ -286,6 +294,7 @@ int main(int argc, char** argv) {
     // Processed samples summed over the stage's processes (a restart starts a new count).
     std::uint64_t processed = 0, dropped = 0, errors = 0;
     double p50 = 0, p99 = 0, input_p50 = -1, input_p99 = -1;
+    const LatestHealth* last = nullptr;
     for (const auto& [pid, h] : health) {
       if (h.stage != s.spec.name) continue;
       processed += h.processed;
@@ -295,18 +304,27 @@ int main(int argc, char** argv) {
       p99 = h.p99_ms;
       input_p50 = h.input_p50_ms;
       input_p99 = h.input_p99_ms;
+      last = &h;
     }
     char input_latency[96] = "";
     if (input_p50 >= 0 && input_p99 >= 0)
       std::snprintf(input_latency, sizeof input_latency, ", input latency p50 %.2f ms p99 %.2f ms", input_p50,
                     input_p99);
+    char flow[160] = "";
+    if (last != nullptr && last->flow_window_frames >= 0)
+      std::snprintf(flow, sizeof flow,
+                    ", flow window %lld frames: max %llu in flight, %llu credit timeouts, %llu uncredited",
+                    static_cast<long long>(last->flow_window_frames),
+                    static_cast<unsigned long long>(last->max_frames_in_flight),
+                    static_cast<unsigned long long>(last->credit_timeouts),
+                    static_cast<unsigned long long>(last->uncredited_frames));
     std::fprintf(
         stderr,
         "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu, latency p50 %.2f ms "
-        "p99 %.2f ms%s\n",
+        "p99 %.2f ms%s%s\n",
         s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(), static_cast<unsigned long long>(processed),
         static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99,
-        input_latency);
+        input_latency, flow);
   }
   return exit_code;
 }

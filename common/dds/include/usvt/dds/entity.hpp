@@ -64,7 +64,12 @@ struct QosDeleter {
 };
 using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 
-// depth: history depth for keep-last profiles, and the reader's queue bound (max samples) for kLockstep.
+// The least a kLockstep reader or writer holds: ingest's flow control (at most 24 frames in flight beyond
+// the tracker, usvt/ingest/flow_window.hpp) then never fills a queue, so no lockstep write has to block.
+inline constexpr int kLockstepMinSamples = 64;
+
+// depth: history depth for keep-last profiles, and the queue bound (max samples, at least
+// kLockstepMinSamples) for kLockstep.
 QosPtr make_qos(QosProfile profile, int depth = 8);
 
 }  // namespace usvt::dds

@@ -7,6 +7,7 @@
 
 #include "usvt/common/config.hpp"
 #include "usvt/common/status.hpp"
+#include "usvt/ingest/flow_window.hpp"
 #include "usvt/ingest/live_camera.hpp"
 #include "usvt/ingest/live_sources.hpp"
 #include "usvt/ingest/replay_clock.hpp"
@@ -22,6 +23,7 @@ struct ReplayConfig {
   ReplayClockConfig clock;           // pacing: realtime | lockstep, rate
   ReplayOptions options;             // window, passes (loop: 0), read-ahead, streams
   double progress_interval_s = 1.0;  // terminal progress line period; 0: off
+  FlowConfig flow;                   // lockstep: frames in flight beyond the tracker's last output
 };
 
 struct LiveConfig {

@@ -1,0 +1,21 @@
+# Lockstep flow control of the five-process pipeline (issue #10): ingest keeps a bounded window of frames in
+# flight beyond the tracker's last output. Domains 70-72.
+usvt_add_test(usvt_flow_window_tests
+  SOURCES test_flow_window.cpp
+  LIBS usvt::ingest
+  LABELS unit)
+
+foreach(case IN ITEMS "70;3;1" "71;8;1" "72;4;3")
+  list(GET case 0 domain)
+  list(GET case 1 window)
+  list(GET case 2 passes)
+  if(passes EQUAL 1)
+    set(name flow_lockstep_window_${window})
+  else()
+    set(name flow_lockstep_loop_${passes}_passes)
+  endif()
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flow_window.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${window} ${passes})
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 120)
+endforeach()
