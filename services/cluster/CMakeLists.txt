@@ -1,6 +1,8 @@
 # services/cluster: usvt::cluster (DBSCAN, pre-filters, per-cluster features; no DDS) and usvt-cluster (offline
 # CLI; the DDS process is added beside it). PCL is found here and used only inside library sources.
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters)
+include(UsvtSysroot)
+usvt_map_into_sysroot(flann::flann_cpp flann::flann_cpp_s flann::flann flann::flann_s)
 
 add_library(usvt_cluster STATIC
   lib/src/dbscan.cpp

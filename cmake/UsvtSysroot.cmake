@@ -1,0 +1,30 @@
+# Cross builds: some packages' exported CMake targets name libraries by absolute host paths (Debian's flann
+# names /usr/lib/<triplet>/liblz4.so). usvt_map_into_sysroot(<target>...) rewrites such entries of the targets'
+# link interfaces to the same path under CMAKE_SYSROOT when that file exists there. No effect in native builds.
+function(usvt_map_into_sysroot)
+  if(NOT CMAKE_CROSSCOMPILING OR NOT CMAKE_SYSROOT)
+    return()
+  endif()
+  foreach(target IN LISTS ARGN)
+    if(NOT TARGET ${target})
+      continue()
+    endif()
+    foreach(property INTERFACE_LINK_LIBRARIES IMPORTED_LINK_INTERFACE_LIBRARIES
+                     IMPORTED_LINK_INTERFACE_LIBRARIES_NONE IMPORTED_LINK_INTERFACE_LIBRARIES_RELEASE
+                     IMPORTED_LINK_INTERFACE_LIBRARIES_RELWITHDEBINFO)
+      get_target_property(libraries ${target} ${property})
+      if(NOT libraries)
+        continue()
+      endif()
+      set(mapped)
+      foreach(library IN LISTS libraries)
+        string(FIND "${library}" "${CMAKE_SYSROOT}" in_sysroot)
+        if(IS_ABSOLUTE "${library}" AND NOT in_sysroot EQUAL 0 AND EXISTS "${CMAKE_SYSROOT}${library}")
+          set(library "${CMAKE_SYSROOT}${library}")
+        endif()
+        list(APPEND mapped "${library}")
+      endforeach()
+      set_target_properties(${target} PROPERTIES ${property} "${mapped}")
+    endforeach()
+  endforeach()
+endfunction()
