@@ -2,6 +2,8 @@
 // reports the per-frame median and p99 (counters p50_ms, p99_ms) over its iterations.
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -66,11 +68,13 @@ usvt::detect::DetectorConfig base(usvt::detect::Backend backend, bool motion) {
 }
 
 void BM_Classic1080pJpeg(benchmark::State& state) {
+  cv::setNumThreads(1);
   run_detector(state, base(usvt::detect::Backend::kClassic, false), scene_frame());
 }
 BENCHMARK(BM_Classic1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_Classic1080pJpegWithMotion(benchmark::State& state) {
+  cv::setNumThreads(1);
   run_detector(state, base(usvt::detect::Backend::kClassic, true), scene_frame());
 }
 BENCHMARK(BM_Classic1080pJpegWithMotion)->Unit(benchmark::kMillisecond)->MinTime(3.0);
@@ -97,11 +101,14 @@ void BM_ClassicJpegFromEnv(benchmark::State& state) {
   frame.width_px = static_cast<std::uint32_t>(decoded.cols);
   frame.height_px = static_cast<std::uint32_t>(decoded.rows);
   frame.data = bytes;
+  cv::setNumThreads(1);
   run_detector(state, base(usvt::detect::Backend::kClassic, false), frame);
 }
 BENCHMARK(BM_ClassicJpegFromEnv)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// Argument: OpenCV worker threads (cv::setNumThreads), 1 or 2 on this machine.
 void BM_OnnxTiny1080pJpeg(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
   auto cfg = base(usvt::detect::Backend::kOnnx, false);
   cfg.onnx.model_path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/tiny_v8.onnx";
   cfg.onnx.input_width = 64;
@@ -109,17 +116,29 @@ void BM_OnnxTiny1080pJpeg(benchmark::State& state) {
   cfg.onnx.class_map = {0, 1, 2, -1};
   run_detector(state, cfg, scene_frame());
 }
-BENCHMARK(BM_OnnxTiny1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_OnnxTiny1080pJpeg)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
-void BM_OnnxYoloSized640_1080pJpeg(benchmark::State& state) {
+// YOLOv8n architecture (3.15 M parameters, 8.7 GFLOPs at 640) with random weights, 80 COCO classes.
+void BM_OnnxYolov8nRandom640_1080pJpeg(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
   auto cfg = base(usvt::detect::Backend::kOnnx, false);
-  cfg.onnx.model_path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/yolo_sized.onnx";
+  cfg.onnx.model_path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/yolov8n_random.onnx";
   std::vector<int> coco(80, -1);
   coco[8] = 1;  // COCO "boat"
   cfg.onnx.class_map = coco;
   run_detector(state, cfg, scene_frame());
 }
-BENCHMARK(BM_OnnxYoloSized640_1080pJpeg)->Unit(benchmark::kMillisecond)->MinTime(10.0);
+BENCHMARK(BM_OnnxYolov8nRandom640_1080pJpeg)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(10.0);
 
 void BM_File1080p(benchmark::State& state) {
   const std::string path = std::string(USVT_DETECT_BENCH_MODEL_DIR) + "/bench_det.txt";

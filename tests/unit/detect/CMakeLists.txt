@@ -38,15 +38,22 @@ if(USVT_DETECT_PYTHON)
     COMMAND "${USVT_DETECT_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py" "${USVT_DETECT_MODEL_DIR}"
     DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py"
     COMMENT "Generating the detect test ONNX models")
-  add_custom_target(usvt_detect_test_models DEPENDS ${usvt_detect_models})
-  list(APPEND usvt_detect_test_sources onnx_test.cpp)
+  # YOLOv8n architecture at 320x320 with its numpy reference output (the benchmark uses 640x640).
+  set(usvt_detect_yolov8n "${USVT_DETECT_MODEL_DIR}/yolov8n_random_320.onnx")
+  add_custom_command(OUTPUT "${usvt_detect_yolov8n}" "${USVT_DETECT_MODEL_DIR}/yolov8n_random_320.f32"
+    COMMAND "${USVT_DETECT_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/make_yolov8n_model.py" "${usvt_detect_yolov8n}"
+            --size 320 --reference "${USVT_DETECT_MODEL_DIR}/yolov8n_random_320.f32"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_yolov8n_model.py"
+    COMMENT "Generating the YOLOv8n-architecture test network")
+  add_custom_target(usvt_detect_test_models DEPENDS ${usvt_detect_models} "${usvt_detect_yolov8n}")
+  list(APPEND usvt_detect_test_sources onnx_test.cpp yolov8n_test.cpp)
   set(usvt_detect_test_defs USVT_DETECT_MODEL_DIR="${USVT_DETECT_MODEL_DIR}")
 else()
   message(WARNING "detect: no python3 with the onnx module found; the onnx backend tests are not built")
 endif()
 
 usvt_add_test(usvt_detect_tests SOURCES ${usvt_detect_test_sources}
-              LIBS usvt::detect opencv_core opencv_imgproc opencv_imgcodecs LABELS unit)
+              LIBS usvt::detect opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn LABELS unit)
 if(USVT_DETECT_PYTHON)
   add_dependencies(usvt_detect_tests usvt_detect_test_models)
   target_compile_definitions(usvt_detect_tests PRIVATE ${usvt_detect_test_defs})
