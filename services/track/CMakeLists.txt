@@ -7,6 +7,7 @@ add_library(usvt_track STATIC
   lib/src/two_stage_tracker.cpp
   lib/src/sort_tracker.cpp
   lib/src/tracker.cpp
+  lib/src/cmc.cpp
 )
 add_library(usvt::track ALIAS usvt_track)
 target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "usvt/common/config.hpp"
@@ -21,6 +22,7 @@
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
+#include "usvt/track/cmc.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace usvt::track {
@@ -139,6 +141,21 @@ int run_dds_node(int argc, char** argv) {
   auto detections = make_input<usvt_msg_Detections2D>(p, dds::topics::kDetections, data_qos);
   auto clusters = make_input<usvt_msg_RadarClusters>(p, dds::topics::kClusters, data_qos);
   auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, data_qos);
+  // track.cmc.mode imu / image_then_imu: the ego attitude of each frame (synced frames) and the calibration.
+  CameraMotionSelector cmc(config.cmc);
+  const bool need_pose = cmc.needs_attitude();
+  std::optional<dds::Input<usvt_msg_SyncedFrame>> synced;
+  std::optional<dds::Input<usvt_msg_Calibration>> calibration;
+  if (need_pose) {
+    auto s = make_input<usvt_msg_SyncedFrame>(p, dds::topics::kSyncedFrame, data_qos, 64);
+    auto c = make_input<usvt_msg_Calibration>(p, dds::topics::kCalibration, dds::QosProfile::kLatched, 1);
+    if (!s || !c) {
+      logger.error("creating DDS endpoints: {}", dds::first_error(s, c).to_string());
+      return 3;
+    }
+    synced.emplace(std::move(*s));
+    calibration.emplace(std::move(*c));
+  }
   auto tracks_topic = dds::Topic<usvt_msg_TrackList>::create(p, dds::topics::kTracks);
   auto state_topic = dds::Topic<usvt_msg_TrackerSnapshot>::create(p, dds::topics::kTrackerSnapshot);
   if (!detections || !clusters || !eos || !tracks_topic || !state_topic) {
@@ -160,6 +177,14 @@ int run_dds_node(int argc, char** argv) {
   for (dds_entity_t r : {detections->reader.handle(), clusters->reader.handle(), eos->reader.handle()}) {
     if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
   }
+  if (need_pose) {
+    for (dds_entity_t r : {synced->reader.handle(), calibration->reader.handle()}) {
+      if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
+    }
+  }
+  std::map<std::uint32_t, EgoPose> poses;  // ego pose per camera frame (need_pose only)
+  constexpr std::size_t kMaxPoses = 1024;  // bound while detections do not come
+  std::uint32_t last_motion_frame = 0;
   auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   std::map<std::uint32_t, PendingFrame> pending_dets;
@@ -226,7 +251,20 @@ int run_dds_node(int argc, char** argv) {
     input.frame = frame.detections.frame;
     input.stamp_ns = frame.detections.stamp_ns;
     input.detections = std::move(frame.detections.detections);
-    input.motion = frame.detections.motion;
+    if (input.frame <= last_motion_frame) cmc.reset();  // a new sequence (or a replay): no previous attitude
+    last_motion_frame = input.frame;
+    const auto pose = poses.find(input.frame);
+    input.motion = cmc.select(frame.detections.motion, pose != poses.end() ? &pose->second : nullptr);
+    if (need_pose) {
+      poses.erase(poses.begin(), pose != poses.end() ? std::next(pose) : poses.lower_bound(input.frame));
+      const CmcCounters& c = cmc.counters();
+      health.set("cmc_image_frames", c.image_used);
+      health.set("cmc_imu_frames", c.imu_used);
+      health.set("cmc_imu_fallback_frames", c.imu_fallback);
+      health.set("cmc_uncompensated_frames", c.no_compensation);
+      health.set("cmc_imu_unavailable_frames", c.imu_unavailable);
+      health.set("cmc_imu_rejected_frames", c.imu_rejected);
+    }
     if (radar != nullptr && !radar->radar_less) {
       input.radar_available = true;
       input.clusters = radar->clusters;
@@ -285,10 +323,37 @@ int run_dds_node(int argc, char** argv) {
     }
     for (auto& s : take_all(*eos, health))
       end = s.get();
+    if (need_pose) {
+      for (auto& s : take_all(*synced, health)) {
+        health.record_received(dds::topics::kSyncedFrame, s->header.seq);
+        const auto& e = s->ego;
+        EgoPose& pose = poses[s->header.frame];
+        pose.yaw_deg = e.yaw_deg;
+        pose.pitch_deg = e.pitch_deg;
+        pose.roll_deg = e.roll_deg;
+        pose.attitude_valid = e.attitude_valid;
+        if (poses.size() > kMaxPoses) poses.erase(poses.begin());
+      }
+      for (auto& s : take_all(*calibration, health)) {
+        if (auto st = cmc.set_camera(dds::from_message(s.get())); !st.is_ok()) {
+          logger.error("{}", st.to_string());
+          health.add_error();
+        } else {
+          logger.info("camera motion ({}): calibration revision {} from {}", to_string(config.cmc.mode),
+                      s->revision, s->source);
+        }
+      }
+    }
 
     bool stopped = false;
     while (!pending_dets.empty() && !stopped) {
       auto det = pending_dets.begin();
+      // The frame's ego pose comes with its synced frame, which may arrive after the detections: wait for it
+      // as for the clusters (a later frame's pose means this one will not come).
+      if (need_pose && poses.count(det->first) == 0 && poses.upper_bound(det->first) == poses.end() &&
+          (options.lockstep || now - det->second.arrival_ns <= join_timeout_ms * 1'000'000LL)) {
+        break;
+      }
       if (no_radar) {
         stopped = !track_frame(std::move(det->second), nullptr, 0);
         pending_dets.erase(det);

@@ -7,3 +7,11 @@ usvt_add_test(usvt_track_offline_tests
   SOURCES test_offline_radar.cpp test_det_class.cpp
   LIBS usvt::track_offline usvt::pipeline usvt::sim
   LABELS unit)
+usvt_add_test(usvt_track_cmc_tests
+  SOURCES test_cmc.cpp
+  LIBS usvt::track
+  LABELS unit)
+usvt_add_test(usvt_track_cmc_sim_tests
+  SOURCES test_cmc_sim.cpp
+  LIBS usvt::track usvt::sim usvt::sync usvt::detect
+  LABELS unit)

@@ -120,6 +120,29 @@ std::optional<TimeBase> time_base_from_string(const std::string& text) {
   return std::nullopt;
 }
 
+const char* to_string(CmcMode mode) {
+  switch (mode) {
+    case CmcMode::kOff:
+      return "off";
+    case CmcMode::kImage:
+      return "image";
+    case CmcMode::kImu:
+      return "imu";
+    case CmcMode::kImageThenImu:
+      return "image_then_imu";
+  }
+  return "?";
+}
+
+std::optional<CmcMode> cmc_mode_from_string(const std::string& text) {
+  const std::string t = lower(text);
+  if (t == "off") return CmcMode::kOff;
+  if (t == "image") return CmcMode::kImage;
+  if (t == "imu") return CmcMode::kImu;
+  if (t == "image_then_imu") return CmcMode::kImageThenImu;
+  return std::nullopt;
+}
+
 std::optional<TrackerKind> tracker_kind_from_string(const std::string& text) {
   const std::string t = lower(text);
   if (t == "bytetrack" || t == "byte") return TrackerKind::kByteTrack;
@@ -202,6 +225,9 @@ Status validate(const TrackerConfig& c) {
   check(p, unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
   check(p, r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
   check(p, unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
+  check(p, std::isfinite(c.cmc.radar_yaw_in_body_deg), "cmc.radar_yaw_in_body_deg", "must be finite");
+  check(p, std::isfinite(c.cmc.max_rotation_deg) && c.cmc.max_rotation_deg > 0.0, "cmc.max_rotation_deg",
+        "must be > 0");
   if (!p.empty()) return error(StatusCode::kInvalidArgument, "tracker configuration: " + p);
   return Status::ok();
 }
@@ -271,6 +297,17 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   m.radar_keepalive = r.optional<bool>(at + ".radar_keepalive", m.radar_keepalive);
   m.keepalive_max_frames = r.optional<int>(at + ".keepalive_max_frames", m.keepalive_max_frames);
   m.keepalive_min_iou = r.optional<double>(at + ".keepalive_min_iou", m.keepalive_min_iou);
+  CmcConfig& cmc = c.cmc;
+  const std::string mode_name =
+      r.optional<std::string>(prefix + ".cmc.mode", std::string(to_string(cmc.mode)));
+  if (auto mode = cmc_mode_from_string(mode_name)) {
+    cmc.mode = *mode;
+  } else {
+    r.reject(prefix + ".cmc.mode", "unknown mode '" + mode_name + "' (off, image, imu, image_then_imu)");
+  }
+  cmc.radar_yaw_in_body_deg =
+      r.optional<double>(prefix + ".cmc.radar_yaw_in_body_deg", cmc.radar_yaw_in_body_deg);
+  cmc.max_rotation_deg = r.optional<double>(prefix + ".cmc.max_rotation_deg", cmc.max_rotation_deg);
   const Status s = validate(c);
   if (!s.is_ok()) r.reject(prefix, s.message());
   return c;

@@ -9,6 +9,7 @@
 #include "usvt/detect/detector.hpp"
 #include "usvt/ingest/replay_source.hpp"
 #include "usvt/sync/synchronizer.hpp"
+#include "usvt/track/cmc.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace usvt::pipeline {
@@ -78,6 +79,15 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   cluster::Clusterer clusterer(config.cluster);
   auto tracker = track::make_tracker(config.track);
   if (!tracker) return tracker.status();
+  // Camera-motion source; the IMU estimate needs the camera's intrinsics and mounting.
+  track::CameraMotionSelector cmc(config.track.cmc);
+  if (cmc.needs_attitude()) {
+    auto calib = dataset::load_calibration(paths, plan.info);
+    Status camera = calib ? cmc.set_camera(*calib) : calib.status();
+    if (!camera.is_ok()) {
+      log::get().warn("{}: no IMU camera-motion estimate: {}", paths.name, camera.to_string());
+    }
+  }
 
   SequenceResult result;
   result.stats.sequence = paths.name;
@@ -100,6 +110,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         }
         images.erase(images.begin(), std::next(image));
       }
+      input.motion = cmc.select(input.motion, synced.ego);
       result.stats.detections += input.detections.size();
       const bool radar_less = (synced.flags & kSyncRadarLess) != 0;
       if (radar_less) ++result.stats.radar_less_frames;
@@ -150,6 +161,17 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   result.stats.replay_errors = counters.missing_files + counters.corrupt_images + counters.bad_files +
                                counters.bad_rows + counters.out_of_order;
   result.stats.track_rows = result.tracks.size();
+  const track::CmcCounters& motion = cmc.counters();
+  result.stats.cmc_imu_frames = motion.imu_used;
+  result.stats.cmc_imu_fallback_frames = motion.imu_fallback;
+  result.stats.cmc_uncompensated_frames = motion.no_compensation;
+  if (cmc.needs_attitude()) {
+    log::get().info(
+        "{}: camera motion ({}): {} image, {} IMU ({} in place of an invalid image estimate), {} "
+        "uncompensated; IMU estimate unavailable on {}, rejected on {} frames",
+        paths.name, track::to_string(config.track.cmc.mode), motion.image_used, motion.imu_used,
+        motion.imu_fallback, motion.no_compensation, motion.imu_unavailable, motion.imu_rejected);
+  }
   result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }

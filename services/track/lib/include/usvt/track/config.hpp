@@ -105,6 +105,23 @@ struct RcmConfig {
   double keepalive_min_iou = 0.1;  // cluster image box vs predicted box
 };
 
+// Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies
+// the motion (botsort.camera_motion_compensation); the choice is made by CameraMotionSelector (cmc.hpp).
+//   off             no compensation
+//   image           the detector's image-based estimate as published (the default, unchanged behaviour)
+//   imu             the ego attitude change between frames mapped through the calibration
+//   image_then_imu  the image estimate, the IMU one when the image estimate is invalid (featureless frames)
+enum class CmcMode { kOff, kImage, kImu, kImageThenImu };
+const char* to_string(CmcMode mode);
+std::optional<CmcMode> cmc_mode_from_string(const std::string& text);
+
+struct CmcConfig {
+  CmcMode mode = CmcMode::kImage;
+  double radar_yaw_in_body_deg = 0.0;  // as sync.radar.yaw_in_body_deg: radar x axis vs body forward, ccw
+  // An attitude change larger than this between two frames is taken as an IMU glitch: no IMU estimate.
+  double max_rotation_deg = 10.0;
+};
+
 struct TrackerConfig {
   TrackerKind kind = TrackerKind::kByteTrack;
   bool per_class = false;  // one tracker per class, classes never mixed
@@ -118,6 +135,7 @@ struct TrackerConfig {
   OcSortConfig ocsort;
   HybridSortConfig hybridsort;
   RcmConfig rcm;
+  CmcConfig cmc;
 };
 
 TrackerConfig make_preset(TrackerKind kind, Preset preset);
@@ -127,7 +145,8 @@ TrackerConfig make_preset(TrackerKind kind, Preset preset);
 
 // Reads `<prefix>.tracker` (name), `<prefix>.preset`, then overrides from `<prefix>.per_class`,
 // `<prefix>.bytetrack.*`, `<prefix>.botsort.*`, `<prefix>.ocsort.*`, `<prefix>.hybridsort.*`,
-// `<prefix>.rcm.*`. Problems are recorded in the reader (keys named); the caller calls reader.finish().
+// `<prefix>.rcm.*`, `<prefix>.cmc.*`. Problems are recorded in the reader (keys named); the caller calls
+// reader.finish().
 TrackerConfig load_tracker_config(config::ConfigReader& reader, const std::string& prefix = "track");
 
 }  // namespace usvt::track

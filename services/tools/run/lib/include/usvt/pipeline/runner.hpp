@@ -41,6 +41,11 @@ struct SequenceStats {
   std::uint64_t track_rows = 0;
   std::uint64_t detector_failures = 0;
   std::uint64_t replay_errors = 0;  // missing/corrupt files and rows skipped by the replay
+  // Camera-motion compensation (track.cmc.mode): frames given the IMU estimate, of which in place of an
+  // invalid image estimate (image_then_imu), and frames left uncompensated.
+  std::uint64_t cmc_imu_frames = 0;
+  std::uint64_t cmc_imu_fallback_frames = 0;
+  std::uint64_t cmc_uncompensated_frames = 0;
   double seconds = 0.0;
 };
 
