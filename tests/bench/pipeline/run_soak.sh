@@ -8,7 +8,7 @@
 # NO_MOTION=1 switches off the detector's camera-motion estimate. SAMPLES=FILE keeps the raw samples (CSV).
 set -euo pipefail
 build=${1:?build dir}; frames=${2:?frames}; seq_frames=${3:-300}; size=${4:-640x360}; period=${5:-10}
-domain=${6:-73}
+domain=${6:-74}
 src=$(cd "$(dirname "$0")/../../.." && pwd)
 work=$(mktemp -d)
 launch_pid=

@@ -19,3 +19,8 @@ foreach(case IN ITEMS "70;3;1" "71;8;1" "72;4;3")
                    ${domain} ${window} ${passes})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 120)
 endforeach()
+
+# SIGKILL to the tracker mid-replay in lockstep: ingest is not deadlocked, the replay completes. Domain 73.
+add_test(NAME flow_lockstep_tracker_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_restart.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 73)
+set_tests_properties(flow_lockstep_tracker_restart PROPERTIES LABELS integration TIMEOUT 150)
