@@ -38,12 +38,14 @@ detect:
     max_width_frac: 0.4
     max_aspect: 12.0
     despeckle: true
-    close_kernel_px: 3
+    close_kernel_px: 11
     rise_contrast: 20.0
     rise_min_fraction: 0.25
     rise_max_ratio: 0.6
     nms_iou: 0.5
     box_padding_frac: 0.0
+    waterline_weight: 0.8       # score x (1 - weight x share of bottom columns not on water)
+    dark_water_level: 80.0      # [grey] score x min(1, water brightness / this) (0: off)
     class: boat
   motion:
     enabled: true               # publish FrameDetections.motion (camera-motion compensation for the tracker)

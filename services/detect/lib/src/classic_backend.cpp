@@ -78,6 +78,7 @@ class ClassicBackend final : public DetectorBackend {
 
  private:
   static constexpr int kMinRows = 16;
+  static constexpr int kContactRows = 2;  // water this close below a blob's bottom counts as contact
 
   [[nodiscard]] float z_of(const std::uint8_t* px, const Colour& median, const Colour& inv_sigma) const {
     float z = 0.0F;
@@ -117,6 +118,7 @@ class ClassicBackend final : public DetectorBackend {
     }
     Colour median{}, sigma{};
     robust_stats(hist.data(), band * cols, median, sigma);
+    water_brightness_ = std::max({median[0], median[1], median[2]});
     Colour ref_median = median;
     Colour ref_sigma = sigma;
     const float threshold = static_cast<float>(config_.water_threshold);
@@ -326,6 +328,36 @@ class ClassicBackend final : public DetectorBackend {
     return top - new_top;
   }
 
+  // Share of the blob's columns whose lowest blob pixel has water within two rows below it (or is the last
+  // image row): how much of it sits on the water.
+  double waterline_contact(int label, int left, int width, int blob_top, int bottom) const {
+    const int rows = labels_.rows;
+    int on_water = 0;
+    int columns = 0;
+    for (int x = left; x < left + width; ++x) {
+      int lowest = -1;
+      for (int y = std::min(bottom, rows - 1); y >= std::max(0, blob_top); --y) {
+        if (labels_.at<int>(y, x) == label) {
+          lowest = y;
+          break;
+        }
+      }
+      if (lowest < 0) continue;
+      ++columns;
+      if (lowest == rows - 1) {
+        ++on_water;
+        continue;
+      }
+      for (int y = lowest + 1; y <= std::min(rows - 1, lowest + kContactRows); ++y) {
+        if (water_.at<std::uint8_t>(y, x)) {
+          ++on_water;
+          break;
+        }
+      }
+    }
+    return columns > 0 ? static_cast<double>(on_water) / columns : 0.0;
+  }
+
   std::vector<Detection> blobs(double to_full_x, double to_full_y) {
     std::vector<Detection> out;
     const int n = cv::connectedComponentsWithStats(mask_, labels_, blob_stats_, centroids_, 8, CV_32S);
@@ -345,6 +377,8 @@ class ClassicBackend final : public DetectorBackend {
       const int width = blob_stats_.at<int>(i, cv::CC_STAT_WIDTH);
       int height = blob_stats_.at<int>(i, cv::CC_STAT_HEIGHT);
       const int area = blob_stats_.at<int>(i, cv::CC_STAT_AREA);
+      const int blob_top = top;
+      const int blob_bottom = top + height - 1;
       if (area < config_.min_area_px) continue;
       if (width > width_limit) continue;
       if (left == 0 && left + width >= work_.cols) continue;
@@ -362,9 +396,15 @@ class ClassicBackend final : public DetectorBackend {
       const double evidence = z_sum[static_cast<std::size_t>(i)] / area / config_.deviation_threshold;
       const double size_term =
           std::min(1.0, std::sqrt(static_cast<double>(area) / (4.0 * config_.min_area_px)));
-      const double score = 0.1 + 0.9 * (1.0 - std::exp(-(std::max(evidence, 1.0) - 1.0))) * size_term;
-      usvt::log::get().trace("classic: blob x {} y {} w {} h {} area {} rise {} score {:.2f}", left, top,
-                             width, height, area, rise, score);
+      const double contact = waterline_contact(i, left, width, blob_top, blob_bottom);
+      const double contact_term = 1.0 - config_.waterline_weight * (1.0 - contact);
+      const double light_term =
+          config_.dark_water_level > 0.0 ? std::min(1.0, water_brightness_ / config_.dark_water_level) : 1.0;
+      const double score = 0.1 + 0.9 * (1.0 - std::exp(-(std::max(evidence, 1.0) - 1.0))) * size_term *
+                                     contact_term * light_term;
+      usvt::log::get().trace(
+          "classic: blob x {} y {} w {} h {} area {} rise {} waterline {:.2f} score {:.2f}", left, top, width,
+          height, area, rise, contact, score);
       const double pad_x = config_.box_padding_frac * width;
       const double pad_y = config_.box_padding_frac * height;
       Detection d;
@@ -383,6 +423,7 @@ class ClassicBackend final : public DetectorBackend {
   std::vector<std::uint8_t> row_has_water_;
   std::vector<int> top_, shore_, scratch_;
   int water_top_row_ = 0;
+  double water_brightness_ = 0.0;  // largest channel median of the bottom rows
 };
 
 }  // namespace

@@ -194,6 +194,12 @@ void load_classic(Checker& c, ClassicConfig& k) {
   k.box_padding_frac = c.get<double>("classic.box_padding_frac", k.box_padding_frac);
   c.require(k.box_padding_frac >= 0.0 && k.box_padding_frac <= 1.0, "classic.box_padding_frac",
             "must be in [0, 1]");
+  k.waterline_weight = c.get<double>("classic.waterline_weight", k.waterline_weight);
+  c.require(k.waterline_weight >= 0.0 && k.waterline_weight <= 1.0, "classic.waterline_weight",
+            "must be in [0, 1]");
+  k.dark_water_level = c.get<double>("classic.dark_water_level", k.dark_water_level);
+  c.require(k.dark_water_level >= 0.0 && k.dark_water_level <= 255.0, "classic.dark_water_level",
+            "must be in [0, 255]");
   load_class(c, "classic.class", k.class_id);
 }
 

@@ -73,13 +73,20 @@ struct ClassicConfig {
   double max_width_frac = 0.4;  // wider blobs are bank or glare; also the shoreline opening width
   double max_aspect = 12.0;     // width / height above this is a wave streak
   bool despeckle = true;        // 3x3 median on the object mask (rain, snow, glitter)
-  int close_kernel_px = 3;      // morphological closing joining hull pieces
+  int close_kernel_px = 11;     // morphological closing joining hull pieces (rain, snow split them)
   double rise_contrast = 20.0;  // [grey levels] superstructure: difference to both flanks of the hull's row
   double rise_min_fraction = 0.25;  // share of the hull's columns that must differ (superstructure row)
   double rise_max_ratio = 0.6;      // box height at most this times its width (or the hull's height)
   double nms_iou = 0.5;             // overlapping boxes above this IoU keep only the best score
   double box_padding_frac = 0.0;    // grow boxes by this fraction of their size
-  int class_id = 1;                 // published class (ship 0, boat 1, vessel 2)
+  // Score: hulls float, so a blob whose bottom row borders water is likelier a boat than one that does not
+  // (lights, bank structure). The score is multiplied by 1 - waterline_weight x (share of bottom columns not
+  // bordering water); 0 leaves the score alone.
+  double waterline_weight = 0.8;
+  // [grey levels] scores are multiplied by min(1, water brightness / this), the brightness being the largest
+  // channel median of the bottom rows: in dark scenes the evidence is mostly lights, not hulls. 0: off.
+  double dark_water_level = 80.0;
+  int class_id = 1;  // published class (ship 0, boat 1, vessel 2)
 };
 
 struct MotionConfig {
