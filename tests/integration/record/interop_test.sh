@@ -1,6 +1,7 @@
 #!/bin/sh
 # Interop: record the test publisher with usvt-record, then read the file with npm's @mcap/core and decode
-# every message with @foxglove/omgidl-serialization against the stored schema (js/check.mjs).
+# every message with @foxglove/omgidl-serialization against the stored schema, and the sequences of structs it
+# cannot read with the test's own XCDR2 reader (js/check.mjs, js/xcdr2.mjs).
 # Exit 77 (ctest SKIP_RETURN_CODE) when node or npm is missing or the packages cannot be installed.
 # Usage: interop_test.sh RECORD_BIN PUBLISHER_BIN JS_SRC_DIR WORK_DIR DDS_CONFIG DOMAIN
 set -u
@@ -11,7 +12,7 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   exit 77
 fi
 mkdir -p "$work"
-cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src/check.mjs" "$work/"
+cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src/check.mjs" "$js_src/xcdr2.mjs" "$work/"
 if [ ! -d "$work/node_modules/@mcap/core" ]; then
   if ! (cd "$work" && npm ci --no-audit --no-fund --loglevel=error); then
     echo "SKIP: npm ci failed (registry unreachable?); interop not checked" >&2

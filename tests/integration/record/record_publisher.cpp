@@ -1,8 +1,9 @@
 // Test peer for the recorder: publishes a latched calibration, then COUNT ticks at RATE_HZ of seeded radar
-// scans (POINTS points, every 2nd tick when images are on), stage health (every 10th tick), track lists
-// (every 2nd tick) and, when IMAGE_BYTES > 0, one camera image of that size per tick. Waits for a reader on
-// every topic first and for acknowledgements at the end. Prints "published radar=.. health=.. tracks=..
-// images=..". Usage: usvt_test_record_publisher DOMAIN CONFIG COUNT RATE_HZ POINTS IMAGE_BYTES
+// scans (POINTS points, every 2nd tick when images are on), stage health (every 10th tick, two counters and
+// one topic entry), track lists (every 2nd tick, kTracksPerList tracks with values derived from the tick,
+// which js/check.mjs recomputes) and, when IMAGE_BYTES > 0, one camera image of that size per tick. Waits for
+// a reader on every topic first and for acknowledgements at the end. Prints "published radar=.. health=..
+// tracks=.. images=..". Usage: usvt_test_record_publisher DOMAIN CONFIG COUNT RATE_HZ POINTS IMAGE_BYTES
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,7 +18,27 @@
 namespace {
 template <typename T>
 using WriterOf = usvt::dds::Writer<T>;
+
+constexpr std::uint32_t kTracksPerList = 3;
+
+// Track j of the list sent at tick i; js/check.mjs expects exactly these values.
+usvt_msg_Track make_track(std::uint64_t i, std::uint32_t j) {
+  usvt_msg_Track t{};
+  t.id = 100 * i + j + 1;
+  t.class_id = static_cast<std::int16_t>(j);
+  t.box = {10.0 * j + 0.5, 20.25, 30.0 + static_cast<double>(i), 40.0};
+  t.score = 0.5 + 0.125 * j;
+  t.velocity_u_pxps = -1.5 * j;
+  t.velocity_v_pxps = 0.25 * static_cast<double>(i);
+  t.radar_velocity_x_mps = 2.0 + j;
+  t.radar_velocity_y_mps = -0.75;
+  t.state = static_cast<usvt_msg_TrackState>(j % 4);
+  t.radar_supported = j % 2 == 0;
+  t.age_frames = static_cast<std::uint32_t>(i);
+  t.hits = j + 1;
+  return t;
 }
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 7) return 2;
@@ -91,6 +112,20 @@ int main(int argc, char** argv) {
       h.processed = i;
       h.uptime_s = static_cast<double>(i) / rate_hz;
       std::snprintf(h.status, sizeof(h.status), "tick %llu", static_cast<unsigned long long>(i));
+      usvt_msg_Counter counters[2]{};
+      std::snprintf(counters[0].name, sizeof(counters[0].name), "ticks");
+      counters[0].value = i;
+      std::snprintf(counters[1].name, sizeof(counters[1].name), "scans");
+      counters[1].value = n_radar;
+      usvt_msg_TopicStats topic_stats{};
+      std::snprintf(topic_stats.topic, sizeof(topic_stats.topic), "%s", d::topics::kRadarScan);
+      topic_stats.received = i;
+      topic_stats.lost = 1;
+      topic_stats.late = 2;
+      h.counters._buffer = counters;
+      h.counters._length = h.counters._maximum = 2;
+      h.topics._buffer = &topic_stats;
+      h.topics._length = h.topics._maximum = 1;
       if (!health->write(h).is_ok()) return 8;
       ++n_health;
     }
@@ -99,6 +134,11 @@ int main(int argc, char** argv) {
       d::fill_header(t.header, "seq-tracks", static_cast<std::uint32_t>(i),
                      1700000000000000000LL + static_cast<std::int64_t>(i), {n_tracks + 1, 0});
       std::snprintf(t.tracker, sizeof(t.tracker), "bytetrack");
+      usvt_msg_Track list[kTracksPerList];
+      for (std::uint32_t j = 0; j < kTracksPerList; ++j)
+        list[j] = make_track(i, j);
+      t.tracks._buffer = list;
+      t.tracks._length = t.tracks._maximum = kTracksPerList;
       if (!tracks->write(t).is_ok()) return 8;
       ++n_tracks;
     }
