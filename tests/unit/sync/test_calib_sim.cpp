@@ -1,13 +1,16 @@
 // usvt::calib on sequences of the simulator (usvt::sim): ships, boats and vessels with hull-shaped radar
 // returns, gt boxes of the whole silhouette, a radar clock 37 ms behind the camera and a radar mounted away
 // from the camera. The two-stage estimate (PnP start, waterline refinement) must recover the extrinsic within
-// 0.5 deg and 0.1 m and the offset within 5 ms; the PnP start alone does not (the reason for the refinement).
+// 0.5 deg and 0.1 m and the offset within 5 ms; the PnP start alone does not (the reason for the refinement),
+// nor the refinement without the hull's water-line inset (ObservationOptions::waterline_scale).
 
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -22,14 +25,17 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
+// The simulator's hulls: the water line is 0.9 of the deck outline the radar returns lie on.
+constexpr double kSimulatorWaterlineScale = 0.9;
+
 struct SimulatedSequence {
   std::string root;
   std::string name;
-  SequenceObservations observations;
+  std::vector<SequenceObservations> observations;  // one per ObservationOptions asked for
 };
 
 SimulatedSequence simulate(const std::string& preset, std::uint64_t seed, double offset_ms,
-                           const std::string& mount_offset) {
+                           const std::string& mount_offset, const std::vector<ObservationOptions>& options) {
   SimulatedSequence s;
   s.root = "/tmp/usvt-calib-sim-" + std::to_string(::getpid()) + "-" + preset + "-" + std::to_string(seed);
   s.name = "t-" + preset + "-" + std::to_string(seed);
@@ -38,52 +44,95 @@ SimulatedSequence simulate(const std::string& preset, std::uint64_t seed, double
                            ", offset_in_calibration: false, mount_offset_m: " + mount_offset + "}\n";
   auto scenario = sim::load_scenario_text(yaml, "test scenario");
   REQUIRE(scenario);
-  sim::GenerateOptions options;
-  options.write_images = false;
-  REQUIRE(sim::generate_sequence(*scenario, s.root, options));
-  auto obs = read_sequence_observations(s.root, s.name, ObservationOptions{});
-  REQUIRE(obs);
-  s.observations = std::move(*obs);
+  sim::GenerateOptions generate;
+  generate.write_images = false;
+  REQUIRE(sim::generate_sequence(*scenario, s.root, generate));
+  for (const auto& o : options) {
+    auto obs = read_sequence_observations(s.root, s.name, o);
+    REQUIRE(obs);
+    s.observations.push_back(std::move(*obs));
+  }
   REQUIRE(std::system(("rm -rf " + s.root).c_str()) == 0);
   return s;
 }
 
+struct TwoStageResult {
+  double start_angle_deg = 0.0, start_distance_m = 0.0;
+  double angle_deg = 0.0, distance_m = 0.0, offset_error_ms = 0.0;
+  Refinement refined;
+};
+
+// Stage 1 (PnP start), then the waterline refinement; errors against the sequence's true calibration.
+TwoStageResult two_stage(const SequenceObservations& obs, double true_offset_ms) {
+  TwoStageResult out;
+  EstimationConfig start_config;
+  start_config.coarse_step_ns = 20 * kMs;  // a start only: stage 2 searches the offset again
+  auto start = estimate(obs.radar, obs.image, obs.calibration, start_config);
+  REQUIRE(start);
+  std::tie(out.start_angle_deg, out.start_distance_m) =
+      extrinsic_difference(start->radar_to_camera, obs.calibration.radar_to_camera);
+  auto refined = refine_waterline(obs.footprints, obs.boxes, obs.calibration, start->radar_to_camera,
+                                  start->time_offset_ns, RefinementConfig{});
+  REQUIRE(refined);
+  out.refined = *refined;
+  std::tie(out.angle_deg, out.distance_m) =
+      extrinsic_difference(refined->radar_to_camera, obs.calibration.radar_to_camera);
+  out.offset_error_ms =
+      static_cast<double>(refined->time_offset_ns) / static_cast<double>(kMs) - true_offset_ms;
+  return out;
+}
+
+std::string describe(const TwoStageResult& r) {
+  return "PnP start: " + std::to_string(r.start_angle_deg) + " deg, " + std::to_string(r.start_distance_m) +
+         " m; refined: " + std::to_string(r.angle_deg) + " deg, " + std::to_string(r.distance_m) +
+         " m, offset error " + std::to_string(r.offset_error_ms) + " ms, rms u " +
+         std::to_string(r.refined.rms_u_px) + " px, v " + std::to_string(r.refined.rms_v_px) + " px, " +
+         std::to_string(r.refined.inliers) + "/" + std::to_string(r.refined.boxes) + " boxes";
+}
+
 TEST_CASE("calibration estimation recovers extrinsic and offset on a simulated sequence", "[calib][sim]") {
   const double offset_ms = 37.0;
+  ObservationOptions options;
+  options.waterline_scale = kSimulatorWaterlineScale;
   // A lake with strong sway and seven targets spread in bearing and range (docs/calibration.md lists the
   // sequences where the translation bound is not met, and why).
-  const SimulatedSequence seq = simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]");
-  const SequenceObservations& obs = seq.observations;
+  const SimulatedSequence seq = simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {options});
+  const SequenceObservations& obs = seq.observations.front();
   // The written calibration holds the true extrinsic (the estimate uses only its intrinsics) and offset 0.
   REQUIRE(obs.calibration.radar_time_offset_ns == 0);
   REQUIRE(obs.footprints.size() > 500);
   REQUIRE(obs.scans_without_water_plane == 0);
 
-  EstimationConfig start_config;
-  start_config.coarse_step_ns = 20 * kMs;  // a start only: stage 2 searches the offset again
-  auto start = estimate(obs.radar, obs.image, obs.calibration, start_config);
-  REQUIRE(start);
-  const auto [start_angle_deg, start_distance_m] =
-      extrinsic_difference(start->radar_to_camera, obs.calibration.radar_to_camera);
-
-  auto refined = refine_waterline(obs.footprints, obs.boxes, obs.calibration, start->radar_to_camera,
-                                  start->time_offset_ns, RefinementConfig{});
-  REQUIRE(refined);
-  const auto [angle_deg, distance_m] =
-      extrinsic_difference(refined->radar_to_camera, obs.calibration.radar_to_camera);
-  const double offset_error_ms =
-      static_cast<double>(refined->time_offset_ns) / static_cast<double>(kMs) - offset_ms;
-  INFO("PnP start: " << start_angle_deg << " deg, " << start_distance_m << " m, offset "
-                     << start->time_offset_ns / kMs << " ms; refined: " << angle_deg << " deg, " << distance_m
-                     << " m, offset error " << offset_error_ms << " ms, rms u " << refined->rms_u_px
-                     << " px, v " << refined->rms_v_px << " px, " << refined->inliers << "/" << refined->boxes
-                     << " boxes");
-  CHECK(angle_deg < 0.5);
-  CHECK(distance_m < 0.1);
-  CHECK(std::abs(offset_error_ms) < 5.0);
-  CHECK(refined->inliers > refined->boxes * 8 / 10);
+  const TwoStageResult r = two_stage(obs, offset_ms);
+  INFO(describe(r));
+  CHECK(r.angle_deg < 0.5);
+  CHECK(r.distance_m < 0.1);
+  CHECK(std::abs(r.offset_error_ms) < 5.0);
+  CHECK(r.refined.inliers > r.refined.boxes * 8 / 10);
   // The centroid-to-box-centre start is biased by the hull: the refinement is what meets the bounds.
-  CHECK(start_distance_m > distance_m);
+  CHECK(r.start_distance_m > r.distance_m);
+}
+
+TEST_CASE("the hull's water line inside its radar outline is what keeps the translation within 0.1 m",
+          "[calib][sim]") {
+  // Near targets (9-15 m) whose deck outline is up to 0.8 m nearer than their water line: compared with the
+  // box bottom as they are, the footprints pull the camera 0.3 m forward.
+  const double offset_ms = 37.0;
+  ObservationOptions as_returned;
+  ObservationOptions water_line;
+  water_line.waterline_scale = kSimulatorWaterlineScale;
+  const SimulatedSequence seq =
+      simulate("lake_day_glare", 2, offset_ms, "[0.3, -0.2, -0.4]", {as_returned, water_line});
+  const TwoStageResult outline = two_stage(seq.observations[0], offset_ms);
+  const TwoStageResult inset = two_stage(seq.observations[1], offset_ms);
+  INFO("footprint as returned: " << describe(outline));
+  INFO("water line at 0.9: " << describe(inset));
+  CHECK(inset.angle_deg < 0.5);
+  CHECK(inset.distance_m < 0.1);
+  CHECK(std::abs(inset.offset_error_ms) < 5.0);
+  CHECK(outline.distance_m > 0.2);
+  // The bottom row fits better when it is compared with the water line.
+  CHECK(inset.refined.rms_v_px < outline.refined.rms_v_px);
 }
 
 TEST_CASE("the water plane is fitted from comp_height and points are dropped onto it", "[calib]") {
@@ -110,6 +159,36 @@ TEST_CASE("the water plane is fitted from comp_height and points are dropped ont
   auto too_few = fit_water_plane(points, heights);
   REQUIRE_FALSE(too_few);
   CHECK(too_few.status().code() == StatusCode::kNotFound);
+}
+
+TEST_CASE("the footprint rectangle is the hull outline of an L of returns and shrinks about its centre",
+          "[calib]") {
+  // A 10 m x 4 m outline at 30 deg, centred at (20, 5) on a level water plane 1.5 m below the radar; returns
+  // on the two faces turned towards the radar only.
+  const double kDeg = 3.14159265358979 / 180.0;
+  const Eigen::Vector2d along(std::cos(30.0 * kDeg), std::sin(30.0 * kDeg)), across(-along.y(), along.x());
+  const Eigen::Vector2d centre(20.0, 5.0);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i <= 10; ++i) {
+    const Eigen::Vector2d side = centre + (-5.0 + i) * along - 2.0 * across;
+    const Eigen::Vector2d end = centre - 5.0 * along + (-2.0 + 0.4 * i) * across;
+    points.emplace_back(side.x(), side.y(), -1.5);
+    points.emplace_back(end.x(), end.y(), -1.5);
+  }
+  WaterPlane plane;
+  plane.radar_height_m = 1.5;
+  const FootprintRectangle rect = fit_footprint_rectangle(plane, points);
+  CHECK(rect.centre.isApprox(Eigen::Vector3d(20.0, 5.0, -1.5), 1e-6));
+  const double long_side = std::max(rect.half_extent_m[0], rect.half_extent_m[1]);
+  const double short_side = std::min(rect.half_extent_m[0], rect.half_extent_m[1]);
+  CHECK(long_side == Approx(5.0).margin(1e-6));
+  CHECK(short_side == Approx(2.0).margin(1e-6));
+  for (const auto& c : rect.corners(0.9)) {
+    const Eigen::Vector2d d = Eigen::Vector2d(c.x(), c.y()) - centre;
+    CHECK(std::abs(d.dot(along)) == Approx(4.5).margin(1e-6));
+    CHECK(std::abs(d.dot(across)) == Approx(1.8).margin(1e-6));
+    CHECK(c.z() == Approx(-1.5).margin(1e-9));
+  }
 }
 
 TEST_CASE("the waterline refinement refuses a sequence without footprints", "[calib]") {

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{"usvt-calib: radar-to-camera extrinsic and time offset from a sequence"};
   std::string root, sequence, out_path, truth_path, log_level = "info";
   usvt::calib::ObservationOptions obs_options;
+  obs_options.waterline_scale = 0.9;  // the simulator's hulls (docs/calibration.md)
   usvt::calib::EstimationConfig config;
   double offset_min_ms = -200.0, offset_max_ms = 200.0;
   double coarse_step_ms = std::numeric_limits<double>::quiet_NaN();
@@ -40,6 +41,13 @@ int main(int argc, char** argv) {
   app.add_option("--min-visibility", obs_options.min_visibility, "ground-truth visibility threshold");
   app.add_option("--footprint-scale", obs_options.footprint_scale,
                  "waterline: shrink each radar footprint about its centroid by this (hull flare)");
+  app.add_option("--waterline-scale", obs_options.waterline_scale,
+                 "waterline: box-bottom points = footprint shrunk by this about its rectangle centre (hull "
+                 "flare; 1: wall-sided)");
+  app.add_flag("--waterline-rectangle", obs_options.waterline_from_rectangle,
+               "waterline: box-bottom points = corners of the footprint's face-fitted rectangle");
+  app.add_option("--single-face-m", obs_options.single_face_m,
+                 "waterline rectangle: an axis thinner than this is one face [m]");
   std::string anchor = "centroid";
   app.add_option("--anchor", anchor,
                  "centroid (radar centroid - box centre) or waterline (low radar point - box bottom)")
@@ -62,6 +70,9 @@ int main(int argc, char** argv) {
   app.add_option("--profile-offset-ms", profile_half_width_ms,
                  "waterline: also print the cost with the offset held at the result +- this [ms]");
   app.add_option("--profile-step-ms", profile_step_ms, "step of --profile-offset-ms [ms]");
+  std::string residuals_path;
+  app.add_option("--residuals", residuals_path,
+                 "waterline: write each box's residual at --truth's extrinsic and offset (CSV) here");
   bool print_curve = false;
   app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
@@ -158,6 +169,30 @@ int main(int argc, char** argv) {
       std::printf("stage 1 against %s: rotation %.4f deg, translation %.4f m, offset error %.3f ms\n",
                   truth_path.c_str(), angle1_deg, distance1_m,
                   (static_cast<double>(est->time_offset_ns) - true_offset_ns) * 1e-6);
+    }
+    if (!residuals_path.empty()) {
+      const auto res = usvt::calib::waterline_residuals(
+          obs->footprints, obs->boxes, obs->calibration, truth->radar_to_camera,
+          static_cast<std::int64_t>(std::llround(true_offset_ns)), refine_config);
+      if (!res) {
+        usvt::log::get().error("{}", res.status().to_string());
+        return 1;
+      }
+      std::FILE* f = std::fopen(residuals_path.c_str(), "w");
+      if (f == nullptr) {
+        usvt::log::get().error("{}: cannot open for writing", residuals_path);
+        return 1;
+      }
+      std::fprintf(f,
+                   "stamp_ns,instance,box_width_px,residual_u_px,residual_v_px,depth_m,bearing_deg,points\n");
+      for (const auto& r : *res) {
+        const auto& b = obs->boxes[r.box];
+        std::fprintf(f, "%lld,%d,%.2f,%.4f,%.4f,%.3f,%.3f,%zu\n", static_cast<long long>(b.stamp_ns),
+                     b.instance, b.box.width, r.residual_px.x(), r.residual_px.y(), r.depth_m,
+                     r.bearing_rad * 180.0 / M_PI, r.points);
+      }
+      std::fclose(f);
+      std::printf("residuals at the truth: %zu boxes written to %s\n", res->size(), residuals_path.c_str());
     }
     const auto [angle_deg, distance_m] =
         usvt::calib::extrinsic_difference(radar_to_camera, truth->radar_to_camera);

@@ -97,7 +97,20 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
         for (auto& q : points)
           q = centre + options.footprint_scale * (q - centre);
       }
-      out.footprints.push_back({stamp, instance, std::move(points)});
+      RadarFootprint fp{stamp, instance, {}, {}, points.size()};
+      if (options.waterline_from_rectangle || options.waterline_scale != 1.0) {
+        const FootprintRectangle rect =
+            fit_footprint_rectangle(*plane, points, options.waterline_from_rectangle, options.single_face_m);
+        if (options.waterline_from_rectangle) {
+          const auto c = rect.corners(options.waterline_scale);
+          fp.waterline_m.assign(c.begin(), c.end());
+        } else {
+          for (const auto& q : points)
+            fp.waterline_m.push_back(rect.centre + options.waterline_scale * (q - rect.centre));
+        }
+      }
+      fp.points_m = std::move(points);
+      out.footprints.push_back(std::move(fp));
     }
     for (const auto& [instance, sum_count] : sums) {
       if (sum_count.second < options.min_points) continue;

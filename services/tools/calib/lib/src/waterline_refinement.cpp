@@ -69,6 +69,10 @@ struct Prediction {
   std::size_t left = 0, right = 0, bottom = 0;  // indices into the footprint's points
 };
 
+const std::vector<Eigen::Vector3d>& waterline_of(const RadarFootprint& fp) {
+  return fp.waterline_m.empty() ? fp.points_m : fp.waterline_m;
+}
+
 Prediction predict(const RadarFootprint& fp, const Pose& pose, const Intrinsics& cam, double min_depth_m) {
   Prediction p;
   double min_u = std::numeric_limits<double>::infinity(), max_u = -min_u, max_v = -min_u;
@@ -83,12 +87,17 @@ Prediction predict(const RadarFootprint& fp, const Pose& pose, const Intrinsics&
       max_u = uv.x();
       p.right = i;
     }
+  }
+  const auto& waterline = waterline_of(fp);
+  for (std::size_t i = 0; i < waterline.size(); ++i) {
+    Eigen::Vector2d uv;
+    if (!cam.project(pose.rotation * waterline[i] + pose.translation, min_depth_m, uv)) return p;
     if (uv.y() > max_v) {
       max_v = uv.y();
       p.bottom = i;
     }
   }
-  p.valid = !fp.points_m.empty();
+  p.valid = !fp.points_m.empty() && !waterline.empty();
   p.anchor = {0.5 * (min_u + max_u), max_v};
   return p;
 }
@@ -97,11 +106,12 @@ Prediction predict(const RadarFootprint& fp, const Pose& pose, const Intrinsics&
 bool anchor_at(const RadarFootprint& fp, const Prediction& which, const Pose& pose, const Intrinsics& cam,
                Eigen::Vector2d& anchor) {
   Eigen::Vector2d l, r, b;
-  auto to_cam = [&](std::size_t i) {
-    return Eigen::Vector3d(pose.rotation * fp.points_m[i] + pose.translation);
+  auto to_cam = [&](const Eigen::Vector3d& q) {
+    return Eigen::Vector3d(pose.rotation * q + pose.translation);
   };
-  if (!cam.project(to_cam(which.left), 0.0, l) || !cam.project(to_cam(which.right), 0.0, r) ||
-      !cam.project(to_cam(which.bottom), 0.0, b)) {
+  if (!cam.project(to_cam(fp.points_m[which.left]), 0.0, l) ||
+      !cam.project(to_cam(fp.points_m[which.right]), 0.0, r) ||
+      !cam.project(to_cam(waterline_of(fp)[which.bottom]), 0.0, b)) {
     return false;
   }
   anchor = {0.5 * (l.x() + r.x()), b.y()};
@@ -163,7 +173,8 @@ class Problem {
       : boxes_(boxes), cam_(cam), base_(base), base_offset_ns_(base_offset_ns), config_(config) {
     std::map<int, std::vector<const RadarFootprint*>> by_instance;
     for (const auto& f : footprints) {
-      if (f.instance >= 0 && f.points_m.size() >= config.min_points) by_instance[f.instance].push_back(&f);
+      const std::size_t returns = f.returns > 0 ? f.returns : f.points_m.size();
+      if (f.instance >= 0 && returns >= config.min_points) by_instance[f.instance].push_back(&f);
     }
     for (auto& [id, list] : by_instance) {
       std::sort(list.begin(), list.end(),
@@ -358,6 +369,26 @@ class Problem {
     return cost(r, valid);
   }
 
+  // Per-box residuals with the geometry of the footprint that gives the bottom row (the earlier scan).
+  std::vector<BoxResidual> report(const Vector7d& x) const {
+    std::vector<Eigen::Vector2d> r;
+    std::vector<bool> valid;
+    std::vector<Prediction> predictions;
+    std::vector<Bracket> brackets;
+    residuals(x, r, valid, &predictions, &brackets);
+    const Pose pose = pose_of(base_, x);
+    std::vector<BoxResidual> out;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (!valid[i]) continue;
+      const RadarFootprint& fp = *flat_[brackets[i].before];
+      const Eigen::Vector3d c =
+          pose.rotation * waterline_of(fp)[predictions[brackets[i].before].bottom] + pose.translation;
+      out.push_back(
+          {i, r[i], c.z(), std::atan2(c.x(), c.z()), fp.returns > 0 ? fp.returns : fp.points_m.size()});
+    }
+    return out;
+  }
+
   std::size_t usable_boxes(const Vector7d& x) const {
     std::vector<Eigen::Vector2d> r;
     std::vector<bool> valid;
@@ -395,6 +426,44 @@ class Problem {
   Eigen::Vector2d sigma_{1.0, 1.0};  // residual scale of the column and row [px]
 };
 
+Status intrinsics_of(const Calibration& intrinsics, Intrinsics& cam) {
+  const auto& k = intrinsics.camera_matrix;
+  if (!(k[0] > 0.0) || !(k[4] > 0.0)) {
+    return error(StatusCode::kInvalidArgument, intrinsics.source + ": camera_matrix: fx and fy must be > 0");
+  }
+  cam.fx = k[0];
+  cam.skew = k[1];
+  cam.cx = k[2];
+  cam.fy = k[4];
+  cam.cy = k[5];
+  cam.k1 = intrinsics.distortion[0];
+  cam.k2 = intrinsics.distortion[1];
+  cam.p1 = intrinsics.distortion[2];
+  cam.p2 = intrinsics.distortion[3];
+  cam.k3 = intrinsics.distortion[4];
+  if (intrinsics.image_width_px > 0 && intrinsics.image_height_px > 0) {
+    const double hx = std::max(cam.cx, static_cast<double>(intrinsics.image_width_px) - cam.cx) / cam.fx;
+    const double hy = std::max(cam.cy, static_cast<double>(intrinsics.image_height_px) - cam.cy) / cam.fy;
+    cam.max_radius2 = kFoldMargin * kFoldMargin * (hx * hx + hy * hy);
+  }
+  return Status::ok();
+}
+
+Status pose_from_matrix(const std::array<double, 16>& m, Pose& pose) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      pose.rotation(i, j) = m[static_cast<std::size_t>(i * 4 + j)];
+    pose.translation(i) = m[static_cast<std::size_t>(i * 4 + 3)];
+  }
+  // Re-orthonormalise (a PnP result is, a hand-typed matrix may be a little off).
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(pose.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  pose.rotation = svd.matrixU() * svd.matrixV().transpose();
+  if (pose.rotation.determinant() < 0.0) {
+    return error(StatusCode::kInvalidArgument, "waterline refinement: the initial extrinsic is a reflection");
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Expected<WaterPlane> fit_water_plane(const std::vector<Eigen::Vector3d>& points_m,
@@ -425,6 +494,99 @@ Eigen::Vector3d drop_to_water(const WaterPlane& plane, const Eigen::Vector3d& po
   return point_m - (plane.up.dot(point_m) + plane.radar_height_m) * plane.up;
 }
 
+std::array<Eigen::Vector3d, 4> FootprintRectangle::corners(double scale) const {
+  const Eigen::Vector3d a = scale * half_extent_m[0] * axes[0];
+  const Eigen::Vector3d b = scale * half_extent_m[1] * axes[1];
+  return {centre + a + b, centre + a - b, centre - a - b, centre - a + b};
+}
+
+FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
+                                           const std::vector<Eigen::Vector3d>& points_m, bool edge_fit,
+                                           double collapse_m) {
+  constexpr int kMinEdgePoints = 3;
+  FootprintRectangle rect;
+  if (points_m.empty()) return rect;
+  // In-plane basis.
+  const Eigen::Vector3d& n = plane.up;
+  const Eigen::Vector3d seed = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = (seed - seed.dot(n) * n).normalized();
+  const Eigen::Vector3d e2 = n.cross(e1);
+  std::vector<Eigen::Vector2d> q;
+  q.reserve(points_m.size());
+  for (const auto& p : points_m)
+    q.emplace_back(p.dot(e1), p.dot(e2));
+  struct Extent {
+    double area = std::numeric_limits<double>::infinity();
+    double angle = 0.0;
+    Eigen::Vector2d lo, hi;
+  };
+  const auto extent_at = [&](double angle) {
+    Extent e;
+    const Eigen::Vector2d a(std::cos(angle), std::sin(angle)), b(-std::sin(angle), std::cos(angle));
+    e.lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    e.hi = -e.lo;
+    for (const auto& p : q) {
+      const Eigen::Vector2d c(a.dot(p), b.dot(p));
+      e.lo = e.lo.cwiseMin(c);
+      e.hi = e.hi.cwiseMax(c);
+    }
+    e.area = (e.hi - e.lo).prod();
+    e.angle = angle;
+    return e;
+  };
+  // Coarse 2 deg grid over a quarter turn, then 0.2 deg around the best.
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  Extent best;
+  for (int k = 0; k < 45; ++k) {
+    const Extent e = extent_at(2.0 * k * kDeg);
+    if (e.area < best.area) best = e;
+  }
+  const double coarse = best.angle;
+  for (int k = -10; k <= 10; ++k) {
+    const Extent e = extent_at(coarse + 0.2 * k * kDeg);
+    if (e.area < best.area) best = e;
+  }
+  const Eigen::Vector2d a(std::cos(best.angle), std::sin(best.angle));
+  const Eigen::Vector2d b(-std::sin(best.angle), std::cos(best.angle));
+  if (edge_fit) {
+    // Each edge at the mean offset of the points nearest to it (unbiased across the face, where the extreme
+    // point is biased outwards by the noise); an axis thinner than collapse_m is one face: its mean.
+    std::array<double, 4> sum{0, 0, 0, 0};
+    std::array<int, 4> count{0, 0, 0, 0};
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : q) {
+      const Eigen::Vector2d c(a.dot(p), b.dot(p));
+      mean += c;
+      const std::array<double, 4> d{c.x() - best.lo.x(), best.hi.x() - c.x(), c.y() - best.lo.y(),
+                                    best.hi.y() - c.y()};
+      const auto k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
+      sum[k] += k < 2 ? c.x() : c.y();
+      ++count[k];
+    }
+    mean /= static_cast<double>(q.size());
+    for (int axis = 0; axis < 2; ++axis) {
+      double& lo = axis == 0 ? best.lo.x() : best.lo.y();
+      double& hi = axis == 0 ? best.hi.x() : best.hi.y();
+      if (hi - lo < collapse_m) {
+        lo = hi = mean(axis);
+        continue;
+      }
+      const auto k_lo = static_cast<std::size_t>(2 * axis), k_hi = k_lo + 1;
+      if (count[k_lo] >= kMinEdgePoints) lo = sum[k_lo] / count[k_lo];
+      if (count[k_hi] >= kMinEdgePoints) hi = sum[k_hi] / count[k_hi];
+      if (hi < lo) lo = hi = 0.5 * (lo + hi);
+    }
+  }
+  const Eigen::Vector2d mid = 0.5 * (best.lo + best.hi);
+  const Eigen::Vector2d centre2 = mid.x() * a + mid.y() * b;
+  // Keep the plane offset of the points (they lie on the plane).
+  const double offset = points_m.front().dot(n);
+  rect.centre = centre2.x() * e1 + centre2.y() * e2 + offset * n;
+  rect.axes = {a.x() * e1 + a.y() * e2, b.x() * e1 + b.y() * e2};
+  rect.half_extent_m = {0.5 * (best.hi.x() - best.lo.x()), 0.5 * (best.hi.y() - best.lo.y())};
+  return rect;
+}
+
 Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footprints,
                                       const std::vector<BoxObservation>& boxes, const Calibration& intrinsics,
                                       const std::array<double, 16>& initial_radar_to_camera,
@@ -437,39 +599,10 @@ Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footpri
                  "max_iterations >= 1, max_interpolation_gap > 0, max_offset_step >= 0, min_points >= 1, "
                  "min_boxes >= 8");
   }
-  const auto& k = intrinsics.camera_matrix;
-  if (!(k[0] > 0.0) || !(k[4] > 0.0)) {
-    return error(StatusCode::kInvalidArgument, intrinsics.source + ": camera_matrix: fx and fy must be > 0");
-  }
   Intrinsics cam;
-  cam.fx = k[0];
-  cam.skew = k[1];
-  cam.cx = k[2];
-  cam.fy = k[4];
-  cam.cy = k[5];
-  cam.k1 = intrinsics.distortion[0];
-  cam.k2 = intrinsics.distortion[1];
-  cam.p1 = intrinsics.distortion[2];
-  cam.p2 = intrinsics.distortion[3];
-  cam.k3 = intrinsics.distortion[4];
-  if (intrinsics.image_width_px > 0 && intrinsics.image_height_px > 0) {
-    const double hx = std::max(cam.cx, static_cast<double>(intrinsics.image_width_px) - cam.cx) / cam.fx;
-    const double hy = std::max(cam.cy, static_cast<double>(intrinsics.image_height_px) - cam.cy) / cam.fy;
-    cam.max_radius2 = kFoldMargin * kFoldMargin * (hx * hx + hy * hy);
-  }
-
+  USVT_RETURN_IF_ERROR(intrinsics_of(intrinsics, cam));
   Pose base;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j)
-      base.rotation(i, j) = initial_radar_to_camera[static_cast<std::size_t>(i * 4 + j)];
-    base.translation(i) = initial_radar_to_camera[static_cast<std::size_t>(i * 4 + 3)];
-  }
-  // Re-orthonormalise the start (a PnP result is, a hand-typed matrix may be a little off).
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(base.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  base.rotation = svd.matrixU() * svd.matrixV().transpose();
-  if (base.rotation.determinant() < 0.0) {
-    return error(StatusCode::kInvalidArgument, "waterline refinement: the initial extrinsic is a reflection");
-  }
+  USVT_RETURN_IF_ERROR(pose_from_matrix(initial_radar_to_camera, base));
 
   Problem problem(footprints, boxes, cam, base, initial_offset_ns, config);
   Vector7d x = Vector7d::Zero();
@@ -533,6 +666,26 @@ Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footpri
       "{} iterations",
       out.time_offset_ns, out.inliers, out.boxes, out.rms_u_px, out.rms_v_px, out.iterations);
   return out;
+}
+
+}  // namespace usvt::calib
+
+namespace usvt::calib {
+
+Expected<std::vector<BoxResidual>> waterline_residuals(const std::vector<RadarFootprint>& footprints,
+                                                       const std::vector<BoxObservation>& boxes,
+                                                       const Calibration& intrinsics,
+                                                       const std::array<double, 16>& radar_to_camera,
+                                                       std::int64_t offset_ns,
+                                                       const RefinementConfig& config) {
+  Intrinsics cam;
+  USVT_RETURN_IF_ERROR(intrinsics_of(intrinsics, cam));
+  Pose base;
+  USVT_RETURN_IF_ERROR(pose_from_matrix(radar_to_camera, base));
+  const Problem problem(footprints, boxes, cam, base, offset_ns, config);
+  Vector7d x = Vector7d::Zero();
+  x.segment<3>(3) = base.translation;
+  return problem.report(x);
 }
 
 }  // namespace usvt::calib

@@ -29,6 +29,13 @@ struct ObservationOptions {
   // Footprints shrunk about their centroid by this factor: the water line of a hull with flare lies inside
   // the outline its radar returns give (1 = none).
   double footprint_scale = 1.0;
+  // Box-bottom points: the footprint shrunk by this about the centre of its minimum-area rectangle (the
+  // hull's water line lies inside the outline its radar returns give when the hull has flare; 1 = none).
+  double waterline_scale = 1.0;
+  // Box-bottom points = the shrunk corners of that rectangle with its edges fitted to the faces' returns
+  // (fit_footprint_rectangle edge_fit; the nearest return is biased towards the radar by the range noise).
+  bool waterline_from_rectangle = false;
+  double single_face_m = 1.0;  // rectangle axes thinner than this: one face (collapse_m)
 };
 
 struct SequenceObservations {

@@ -37,7 +37,10 @@ namespace usvt::calib {
 struct RadarFootprint {
   std::int64_t stamp_ns = 0;
   int instance = -1;
-  std::vector<Eigen::Vector3d> points_m;
+  std::vector<Eigen::Vector3d> points_m;  // give the box centre column (leftmost and rightmost)
+  // Give the box bottom row (the lowest image row); empty: points_m.
+  std::vector<Eigen::Vector3d> waterline_m;
+  std::size_t returns = 0;  // radar points it was made from (0: points_m.size())
 };
 
 // One box of one instance in one camera frame (camera clock).
@@ -88,6 +91,21 @@ struct WaterPlane {
                                                    const std::vector<double>& heights_m);
 Eigen::Vector3d drop_to_water(const WaterPlane& plane, const Eigen::Vector3d& point_m);
 
+// The minimum-area rectangle (in the water plane) around points on the plane: the hull outline when two
+// faces are seen (an L of returns), the seen side when one is.
+struct FootprintRectangle {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 2> axes{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};  // unit, in plane
+  std::array<double, 2> half_extent_m{0.0, 0.0};
+  [[nodiscard]] std::array<Eigen::Vector3d, 4> corners(double scale = 1.0) const;
+};
+// edge_fit: each edge with at least 3 nearest points is moved to their mean offset (a face's position without
+// the outward bias of its extreme point); an axis thinner than collapse_m becomes the points' mean (one
+// face).
+FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
+                                           const std::vector<Eigen::Vector3d>& points_m,
+                                           bool edge_fit = false, double collapse_m = 0.0);
+
 // `intrinsics` supplies K, distortion and image size; `initial` holds the starting extrinsic and offset (e.g.
 // estimate()'s result). kInvalidArgument for bad config or intrinsics, kNotFound when fewer than min_boxes
 // boxes have a prediction.
@@ -97,5 +115,19 @@ Eigen::Vector3d drop_to_water(const WaterPlane& plane, const Eigen::Vector3d& po
                                                     const std::array<double, 16>& initial_radar_to_camera,
                                                     std::int64_t initial_offset_ns,
                                                     const RefinementConfig& config);
+
+// One box's residual (box - prediction) for reports: column of the centre, bottom row.
+struct BoxResidual {
+  std::size_t box = 0;  // index into the boxes
+  Eigen::Vector2d residual_px = Eigen::Vector2d::Zero();
+  double depth_m = 0.0;      // camera depth of the footprint point that gives the bottom row (earlier scan)
+  double bearing_rad = 0.0;  // atan2(x, z) of that point in the camera frame
+  std::size_t points = 0;    // footprint points of the earlier scan
+};
+// Residuals of every box with a prediction at the given extrinsic and offset (no solve).
+[[nodiscard]] Expected<std::vector<BoxResidual>> waterline_residuals(
+    const std::vector<RadarFootprint>& footprints, const std::vector<BoxObservation>& boxes,
+    const Calibration& intrinsics, const std::array<double, 16>& radar_to_camera, std::int64_t offset_ns,
+    const RefinementConfig& config);
 
 }  // namespace usvt::calib
