@@ -10,3 +10,11 @@ foreach(case IN ITEMS "37;authorized" "38;unauthenticated" "39;forbidden")
                    ${USVT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work-${name} ${domain} ${name})
   set_tests_properties(security_${name} PROPERTIES LABELS integration TIMEOUT 90 SKIP_RETURN_CODE 77)
 endforeach()
+
+# The five real stage processes with their identities in lockstep under usvt-launch (domain 75): tracks identical
+# to the same run without security (domain 76), no TrackList for an unauthenticated or foreign-CA reader, the
+# detector's identity refused the tracks topic.
+add_test(NAME security_pipeline_lockstep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                 $<TARGET_FILE:usvt_test_secure_peer> ${CMAKE_CURRENT_BINARY_DIR}/work-pipeline 75 76)
+set_tests_properties(security_pipeline_lockstep PROPERTIES LABELS integration TIMEOUT 90 SKIP_RETURN_CODE 77)

@@ -15,6 +15,14 @@
 //   usvt_test_secure_peer forbid-write DOMAIN CONFIG WINDOW_MS
 //     exit 0 if creating the topic or writer is refused by security, or if a created writer matches no reader
 //     within WINDOW_MS; 10 if it matches one.
+//   usvt_test_secure_peer observe DOMAIN CONFIG expect|refuse
+//     reads usvt/track/tracks from the running pipeline: prints "ready" on stdout once its reader exists and
+//     stops when stdin is closed, then prints "tracklists N first_frame F last_frame L matched_writers M" (M:
+//     writers matched at any time). expect: exit 0 if N > 0 and M > 0; refuse: exit 0 if N == 0 and M == 0.
+//   usvt_test_secure_peer forbid-create DOMAIN CONFIG
+//     with the detector's identity: creating the detections topic and writer must succeed (the identity is
+//     valid), creating the tracks topic or a writer on it must fail with DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
+//     (exit 0); 10 if both succeed.
 // Other exit codes: 2 usage, 3.. setup failure (printed to stderr).
 #include <algorithm>
 #include <chrono>
@@ -22,7 +30,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "usvt/common/log.hpp"
 #include "usvt/dds/types.hpp"
@@ -128,6 +139,93 @@ int forbid_write(const usvt::dds::Participant& participant, std::chrono::millise
   return 0;
 }
 
+// Counts TrackLists until stdin is closed (the test's signal that the run is over): waits on the reader and
+// on the waitset's guard, which a thread blocked on stdin triggers at end of file.
+int observe(const usvt::dds::Participant& participant, bool expect) {
+  auto topic = usvt::dds::Topic<usvt_msg_TrackList>::create(participant, usvt::dds::topics::kTracks);
+  if (!topic) return fail(4, "topic: " + topic.status().message());
+  auto reader = usvt::dds::Reader<usvt_msg_TrackList>::create(participant, *topic,
+                                                              usvt::dds::QosProfile::kReliable, 256);
+  if (!reader) return fail(5, "reader: " + reader.status().message());
+  auto waitset = usvt::dds::WaitSet::create(participant);
+  if (!waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) return fail(6, "waitset");
+  std::printf("ready\n");
+  std::fflush(stdout);
+  std::thread stdin_watch([&waitset] {
+    char buffer[256];
+    while (::read(STDIN_FILENO, buffer, sizeof buffer) > 0) {
+    }
+    waitset->wake();
+  });
+  std::uint64_t lists = 0;
+  std::uint32_t first_frame = 0, last_frame = 0;
+  std::vector<usvt::dds::Owned<usvt_msg_TrackList>> samples;
+  bool stop = false;
+  int status = 0;
+  while (!stop) {
+    // The timeout only bounds a test whose driver died; the driver closes stdin when the run is over.
+    auto triggered = waitset->wait(std::chrono::minutes(5));
+    if (!triggered) {
+      status = fail(7, "wait: " + triggered.status().message());
+      break;
+    }
+    stop = triggered->empty();
+    for (const auto id : *triggered)
+      stop = stop || id == usvt::dds::WaitSet::kWakeId;
+    // Take what is there in every round, also the last one: samples may arrive together with the stop.
+    while (true) {
+      auto n = reader->take(samples);
+      if (!n) {
+        status = fail(8, "take: " + n.status().message());
+        break;
+      }
+      if (*n == 0) break;
+      for (const auto& sample : samples) {
+        const std::uint32_t frame = sample.get().header.frame;
+        if (lists == 0) first_frame = frame;
+        last_frame = frame;
+        ++lists;
+      }
+      samples.clear();
+    }
+    if (status != 0) break;
+  }
+  stdin_watch.join();
+  if (status != 0) return status;
+  dds_subscription_matched_status_t matched{};
+  if (dds_get_subscription_matched_status(reader->handle(), &matched) != DDS_RETCODE_OK)
+    return fail(9, "matched status");
+  std::printf("tracklists %llu first_frame %u last_frame %u matched_writers %u\n",
+              static_cast<unsigned long long>(lists), first_frame, last_frame, matched.total_count);
+  std::fflush(stdout);
+  const bool got_data = lists > 0 || matched.total_count > 0;
+  if (expect) return lists > 0 && matched.total_count > 0 ? 0 : fail(10, "no TrackList from the pipeline");
+  return got_data ? fail(10, "a refused reader matched or received TrackLists") : 0;
+}
+
+int forbid_create(const usvt::dds::Participant& participant) {
+  // The identity itself is valid: its own output topic and writer are created.
+  const dds_entity_t own_topic = dds_create_topic(participant.handle(), &usvt_msg_Detections2D_desc,
+                                                  usvt::dds::topics::kDetections, nullptr, nullptr);
+  if (own_topic < 0) return fail(4, std::string("detections topic: ") + dds_strretcode(own_topic));
+  const dds_entity_t own_writer = dds_create_writer(participant.handle(), own_topic, nullptr, nullptr);
+  if (own_writer < 0) return fail(5, std::string("detections writer: ") + dds_strretcode(own_writer));
+  const dds_entity_t topic = dds_create_topic(participant.handle(), &usvt_msg_TrackList_desc,
+                                              usvt::dds::topics::kTracks, nullptr, nullptr);
+  if (topic == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    std::printf("tracks topic refused: %s (detections writer created)\n", dds_strretcode(topic));
+    return 0;
+  }
+  if (topic < 0) return fail(6, std::string("tracks topic: ") + dds_strretcode(topic));
+  const dds_entity_t writer = dds_create_writer(participant.handle(), topic, nullptr, nullptr);
+  if (writer == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    std::printf("tracks writer refused: %s (detections writer created)\n", dds_strretcode(writer));
+    return 0;
+  }
+  if (writer < 0) return fail(7, std::string("tracks writer: ") + dds_strretcode(writer));
+  return fail(10, "the detector's identity created a writer on " + std::string(usvt::dds::topics::kTracks));
+}
+
 constexpr std::size_t kStreamTracks = 50;
 
 std::int64_t monotonic_ns() {
@@ -186,12 +284,19 @@ int latency(const usvt::dds::Participant& participant, std::size_t count) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 5) return fail(2, "usage: see the comment at the top of secure_peer.cpp");
+  if (argc < 4) return fail(2, "usage: see the comment at the top of secure_peer.cpp");
   usvt::log::init("secure_peer");
   const std::string mode = argv[1];
   const auto domain = static_cast<dds_domainid_t>(std::atoi(argv[2]));
   auto participant = usvt::dds::Participant::create({domain, argv[3]});
   if (!participant) return fail(3, "participant: " + participant.status().message());
+  if (mode == "forbid-create" && argc == 4) return forbid_create(*participant);
+  if (mode == "observe" && argc == 5) {
+    const std::string expectation = argv[4];
+    if (expectation != "expect" && expectation != "refuse") return fail(2, "observe: expect or refuse");
+    return observe(*participant, expectation == "expect");
+  }
+  if (argc < 5) return fail(2, "usage: see the comment at the top of secure_peer.cpp");
   const std::chrono::milliseconds ms(std::atoll(argv[4]));
   if (mode == "publish" && argc == 6)
     return publish(*participant, static_cast<std::uint32_t>(std::atoi(argv[4])),
