@@ -16,6 +16,8 @@ matched greedily by descending score to the unmatched ground-truth box of highes
   h, w, bottom     medians over R10 matches of det/gt height and width ratio, and (det bottom - gt bottom) / gt height
   gt h px          median ground-truth height (pixels), and the share of boxes under 20 px high
   miss h px        median height of the ground-truth boxes not found at IoU 0.1
+  tall/short/...   the R10 matches that miss IoU 0.5, by kind: det/gt height > 1.4 (tall) or < 0.7 (short),
+                   else width > 1.4 (wide) or < 0.7 (narrow), else shifted
 """
 import argparse
 import os
@@ -57,6 +59,19 @@ def iou_matrix(a, b):
     return inter / np.maximum(union, 1e-9)
 
 
+def localisation_error(h_ratio, w_ratio):
+    """Kind of a match at IoU 0.1 that misses 0.5, by the det/gt height ratio first, then the width ratio."""
+    if h_ratio > 1.4:
+        return "tall"
+    if h_ratio < 0.7:
+        return "short"
+    if w_ratio > 1.4:
+        return "wide"
+    if w_ratio < 0.7:
+        return "narrow"
+    return "shifted"
+
+
 def diagnose(gt_path, det_path, score_min):
     gt = read_rows(gt_path, 6)
     det = read_rows(det_path, 7) if os.path.exists(det_path) else {}
@@ -86,6 +101,8 @@ def diagnose(gt_path, det_path, score_min):
                 gb, db = g[best], d_boxes[i]
                 h_ratio.append(db[3] / gb[3])
                 w_ratio.append(db[2] / gb[2])
+                if iou[i, best] < 0.5:
+                    s[localisation_error(db[3] / gb[3], db[2] / gb[2])] += 1
                 bottom.append(((db[1] + db[3]) - (gb[1] + gb[3])) / gb[3])
             elif iou[i].max() >= 0.1:
                 s["dup"] += 1
@@ -100,6 +117,8 @@ def diagnose(gt_path, det_path, score_min):
         "dup": int(s["dup"]), "h": med(h_ratio), "w": med(w_ratio), "bottom": med(bottom),
         "gt h px": med(gt_h), "gt<20px": float(np.mean(np.asarray(gt_h) < 20)) if gt_h else float("nan"),
         "miss h px": med(miss_h),
+        "tall/short/wide/narrow/shifted": "/".join(
+            str(int(s[k])) for k in ("tall", "short", "wide", "narrow", "shifted")),
     }
 
 
@@ -117,7 +136,7 @@ def main(argv):
         return 2
     seqs = [s for s in args.seqs.split(",") if s] or sorted(os.listdir(split_dir))
     cols = ["gt", "det", "R50", "R10", "loc", "FP/frame", "dup", "h", "w", "bottom", "gt h px", "gt<20px",
-            "miss h px"]
+            "miss h px", "tall/short/wide/narrow/shifted"]
     print("| sequence | " + " | ".join(cols) + " |")
     print("|---" * (len(cols) + 1) + "|")
     for seq in seqs:
