@@ -5,10 +5,11 @@
 # and the restarted tracker publishes tracks again with ids never handed out twice.
 # Usage: lockstep_restart.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [KILL_AT_S]
 set -euo pipefail
-build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; kill_at=${4:-2.5}
+build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; kill_at=${4:-1.8}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-frames=1500
+# Long enough (about 3 s of lockstep replay here) for the kill at KILL_AT_S to land mid-replay.
+frames=3000
 "$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames $frames --width 320 --height 180 \
   --seed 7 --out "$work/data" --quiet >/dev/null
 seq_name=$(ls "$work/data/images/"*/ | head -1)
@@ -34,6 +35,9 @@ done
 summary=$(grep -h "flow control: window" "$work/logs/ingest.log" | tail -1)
 [ -n "$summary" ] || fail "ingest printed no flow-control summary"
 grep -q "published $frames camera frames" "$work/logs/ingest.log" || fail "ingest did not publish every frame"
+[[ $summary =~ ([0-9]+)\ credit\ timeouts.*\ ([0-9]+)\ tracker\ changes ]] || fail "unreadable summary: $summary"
+[ "${BASH_REMATCH[1]}" -gt 0 ] || [ "${BASH_REMATCH[2]}" -gt 0 ] ||
+  fail "the kill did not land while frames were in flight (neither a tracker change nor a credit timeout): $summary"
 # The restarted tracker appends to the file: no (frame, id) twice, ids handed out in increasing order.
 awk -F, '{ key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
            if (!($2 in first)) { first[$2] = 1; if ($2 + 0 < max_id) { print "id " $2 " after " max_id; bad = 1 }
