@@ -18,6 +18,8 @@ detect:
     class_map: [boat, ignore, ship]
   classic:
     deviation_threshold: 5
+    waterline_weight: 0.5
+    dark_water_level: 60
     class: vessel
   motion:
     enabled: false
@@ -37,6 +39,8 @@ detect:
   CHECK(cfg->onnx.class_map == std::vector<int>{1, -1, 0});
   CHECK(cfg->classic.deviation_threshold == 5.0);
   CHECK(cfg->classic.class_id == 2);
+  CHECK(cfg->classic.waterline_weight == 0.5);
+  CHECK(cfg->classic.dark_water_level == 60.0);
   CHECK_FALSE(cfg->motion.enabled);
   CHECK(cfg->file.class_id == 1);
 }
@@ -52,6 +56,8 @@ detect:
     decode_reduction: 3
     water_guard: 0.5
     reference_follow: 0
+    waterline_weight: 1.5
+    dark_water_level: -1
 )",
                                                         "test.yaml");
   REQUIRE(reader.has_value());
@@ -64,6 +70,8 @@ detect:
   CHECK_THAT(msg, Catch::Contains("detect.classic.decode_reduction"));
   CHECK_THAT(msg, Catch::Contains("detect.classic.water_guard"));
   CHECK_THAT(msg, Catch::Contains("detect.classic.reference_follow"));
+  CHECK_THAT(msg, Catch::Contains("detect.classic.waterline_weight"));
+  CHECK_THAT(msg, Catch::Contains("detect.classic.dark_water_level"));
   CHECK_FALSE(reader->finish().is_ok());
 }
 
