@@ -10,6 +10,12 @@ add_library(usvt::warnings ALIAS usvt_warnings)
 target_compile_options(usvt_warnings INTERFACE
   $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic>
   $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-Wall>)
+# The same floating point on every target: GCC and Clang contract a * b + c into one fused multiply-add where
+# the instruction set has it (always on aarch64, on x86-64 only with -march=haswell or later). Its other
+# rounding made results differ between the desk and the boat (found by the aarch64 unit tests), and tracks,
+# TrackEval parity and lockstep byte-identity must not depend on the machine.
+add_compile_options($<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>
+                    $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-ffp-contract=off>)
 if(USVT_WERROR)
   target_compile_options(usvt_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()

@@ -65,7 +65,9 @@ class OnnxBackend final : public DetectorBackend {
                                                shape_to_string(mat_shape(output)));
     }
     std::vector<Detection> candidates = decode_yolo(output.ptr<float>(), layout_, params_);
-    candidates = nms_class_aware(std::move(candidates), config_.nms_iou, static_cast<int>(candidates.size()));
+    // The count is read before the move: argument evaluation order is unspecified (aarch64 GCC moves first).
+    const int max_out = static_cast<int>(candidates.size());
+    candidates = nms_class_aware(std::move(candidates), config_.nms_iou, max_out);
     for (auto& d : candidates) {
       const BoxTlwh b = unletterbox(d.box, lb, w, h);
       d.box = BoxTlwh{b.left * image.to_full_x, b.top * image.to_full_y, b.width * image.to_full_x,
