@@ -32,6 +32,9 @@ namespace {
 using dds::make_input;
 using dds::take_all;
 
+// Track rows buffered before an append to the tracks file when no state file sets the rhythm.
+constexpr std::size_t kRowsPerAppend = 4096;
+
 struct PendingFrame {
   FrameDetections detections;
   std::int64_t source_stamp_ns = 0;
@@ -271,6 +274,7 @@ int run_dds_node(int argc, char** argv) {
     }
     const auto outputs = (*tracker)->update(input);
     for (const auto& t : outputs) {
+      if (out_path.empty()) break;  // rows are kept only for the tracks file
       dataset::TrackRow row;
       row.frame = input.frame;
       row.id = static_cast<int>(t.id);
@@ -279,6 +283,8 @@ int run_dds_node(int argc, char** argv) {
       row.class_id = t.class_id;
       rows.push_back(row);
     }
+    // Without a state file no snapshot bounds the buffered rows: append them in batches.
+    if (state_file.empty() && rows.size() >= kRowsPerAppend) write_output();
     ++frames_done;
     if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0)
       save_snapshot(input.frame);  // before publishing: an id others saw is never handed out again
