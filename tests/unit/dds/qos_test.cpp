@@ -4,6 +4,7 @@
 
 #include "test_support.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/entity.hpp"
 #include "usvt/dds/types.hpp"
 
 using namespace usvt::dds;  // NOLINT(google-build-using-namespace): test file
@@ -29,8 +30,9 @@ TEST_CASE("lockstep writer blocks instead of dropping when the reader is full", 
   auto participant = make_participant(1);
   auto topic = Topic<usvt_msg_EndOfSequence>::create(participant, "test/lockstep");
   REQUIRE(topic);
-  constexpr int kQueue = 4;
-  constexpr std::uint32_t kSamples = 40;
+  // The queue bound of a lockstep reader is never below kLockstepMinSamples; ask for the least.
+  constexpr int kQueue = kLockstepMinSamples;
+  constexpr std::uint32_t kSamples = 3 * kQueue;
   auto reader = Reader<usvt_msg_EndOfSequence>::create(participant, *topic, QosProfile::kLockstep, kQueue);
   REQUIRE(reader);
   auto writer = Writer<usvt_msg_EndOfSequence>::create(participant, *topic, QosProfile::kLockstep);
