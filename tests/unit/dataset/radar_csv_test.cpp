@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -12,22 +11,6 @@ using namespace usvt;
 using namespace usvt::dataset;
 
 namespace {
-
-// The speed bound applies to optimised builds without sanitizers; other builds only get a generous sanity
-// bound.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
-#define USVT_TEST_SANITIZED 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define USVT_TEST_SANITIZED 1
-#endif
-#if defined(__OPTIMIZE__) && !defined(USVT_TEST_SANITIZED)
-constexpr double kParseBoundMs = 10.0;
-#else
-constexpr double kParseBoundMs = 200.0;
-#endif
 
 RadarScan sample_scan(std::size_t points, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -232,21 +215,13 @@ TEST_CASE("radar CSV rejects malformed input", "[dataset][radar]") {
   }
 }
 
-TEST_CASE("radar CSV of 5000 points parses fast", "[dataset][radar][speed]") {
-  const std::string text = format_radar_csv(sample_scan(5000, 11));
+// Speed is measured by BM_ParseRadarCsv (tests/bench/dataset), not here.
+TEST_CASE("radar CSV of 5000 points parses every point", "[dataset][radar]") {
+  const RadarScan original = sample_scan(5000, 11);
   ParseReport report;
-  // Median of several runs; the bound is loose so that a loaded machine does not fail it, while
-  // iostreams-per-field parsing (about 10x slower) would.
-  std::vector<double> ms;
-  for (int run = 0; run < 9; ++run) {
-    const auto start = std::chrono::steady_clock::now();
-    auto scan = parse_radar_csv(text, "000001.csv", {}, &report);
-    const auto stop = std::chrono::steady_clock::now();
-    REQUIRE(scan.has_value());
-    REQUIRE(scan->points.size() == 5000);
-    ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  INFO("median parse time " << ms[ms.size() / 2] << " ms for " << text.size() << " bytes");
-  CHECK(ms[ms.size() / 2] < kParseBoundMs);
+  auto scan = parse_radar_csv(format_radar_csv(original), "000001.csv", {}, &report);
+  REQUIRE(scan.has_value());
+  REQUIRE(scan->points.size() == 5000);
+  CHECK(report.clean());
+  CHECK(scan->points.back().range_m == Approx(original.points.back().range_m).margin(1e-3));
 }
