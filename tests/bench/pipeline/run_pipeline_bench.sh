@@ -9,16 +9,10 @@ build=${1:?build dir}; runs=${2:-3}; frames=${3:-300}; size=${4:-1920x1080}; dom
 src=$(cd "$(dirname "$0")/../../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-config="$src/deploy/config"
-if [ -n "${NO_MOTION:-}" ]; then
-  cp -r "$src/deploy/config" "$work/config"
-  sed -i 's/^    enabled: true               # publish FrameDetections.motion/    enabled: false              # publish FrameDetections.motion/' "$work/config/detect.yaml"
-  grep -q "enabled: false" "$work/config/detect.yaml" || { echo "could not switch motion off"; exit 1; }
-  config="$work/config"
-fi
-"$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames "$frames" --width "${size%x*}" \
-  --height "${size#*x}" --seed 7 --out "$work/data" --quiet >/dev/null
-seq_name=$(ls "$work/data/images/"*/ | head -1)
+# shellcheck source=bench_common.sh
+. "$src/tests/bench/pipeline/bench_common.sh"
+config=$(bench_config_dir)
+seq_name=$(bench_simulate "$frames" "$size")
 jpeg_kb=$(du -k "$work/data/images/"*/"$seq_name"/img1 | awk -v n="$frames" '{printf "%.0f", $1 / n}')
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 now() { date +%s.%N; }

@@ -17,16 +17,10 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-config="$src/deploy/config"
-if [ -n "${NO_MOTION:-}" ]; then
-  cp -r "$src/deploy/config" "$work/config"
-  sed -i 's/^    enabled: true               # publish FrameDetections.motion/    enabled: false              # publish FrameDetections.motion/' "$work/config/detect.yaml"
-  grep -q "enabled: false" "$work/config/detect.yaml" || { echo "could not switch motion off"; exit 1; }
-  config="$work/config"
-fi
-"$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames "$seq_frames" --width "${size%x*}" \
-  --height "${size#*x}" --seed 7 --out "$work/data" --quiet >/dev/null
-seq_name=$(ls "$work/data/images/"*/ | head -1)
+# shellcheck source=bench_common.sh
+. "$src/tests/bench/pipeline/bench_common.sh"
+config=$(bench_config_dir)
+seq_name=$(bench_simulate "$seq_frames" "$size")
 passes=$(( (frames + seq_frames - 1) / seq_frames ))
 total=$(( passes * seq_frames ))
 
@@ -48,6 +42,7 @@ find_pids() {  # the stage processes are the launcher's children, named by their
   local child comm
   for child in $(pgrep -P "$launch_pid" || true); do
     comm=$(cat "/proc/$child/comm" 2>/dev/null || true)
+    [ -n "${comm#usvt-}" ] || continue  # gone, or not named yet
     pid_of[${comm#usvt-}]=$child
   done
 }
