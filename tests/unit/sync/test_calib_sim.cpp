@@ -154,6 +154,18 @@ TEST_CASE("the water plane is fitted from comp_height and points are dropped ont
   CHECK(up.dot(dropped) + 2.5 == Approx(0.0).margin(1e-9));
   CHECK((points[5] - dropped).cross(up).norm() == Approx(0.0).margin(1e-9));  // moved along the normal
 
+  // Returns on one line (a single straight bank) leave the plane undetermined.
+  std::vector<Eigen::Vector3d> line;
+  std::vector<double> line_heights;
+  for (int i = 0; i < 20; ++i) {
+    line.emplace_back(10.0 + 2.0 * i, 1.0 + 0.5 * i, -1.0 + 0.1 * i);
+    line_heights.push_back(up.dot(line.back()) + 2.5);
+  }
+  auto collinear = fit_water_plane(line, line_heights);
+  REQUIRE_FALSE(collinear);
+  CHECK(collinear.status().code() == StatusCode::kNotFound);
+  CHECK_THAT(collinear.status().message(), Catch::Contains("collinear"));
+
   points.resize(3);
   heights.resize(3);
   auto too_few = fit_water_plane(points, heights);
