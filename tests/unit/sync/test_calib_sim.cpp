@@ -165,6 +165,16 @@ TEST_CASE("the water plane is fitted from comp_height and points are dropped ont
   REQUIRE_FALSE(collinear);
   CHECK(collinear.status().code() == StatusCode::kNotFound);
   CHECK_THAT(collinear.status().message(), Catch::Contains("collinear"));
+  // Returns all at one height (a flat scene) cannot tell the tilt from the radar's height either.
+  std::vector<Eigen::Vector3d> flat = points;
+  for (auto& p : flat)
+    p.z() = -2.0;
+  std::vector<double> flat_heights;
+  for (const auto& p : flat)
+    flat_heights.push_back(up.dot(p) + 2.5);
+  auto coplanar = fit_water_plane(flat, flat_heights);
+  REQUIRE_FALSE(coplanar);
+  CHECK(coplanar.status().code() == StatusCode::kNotFound);
 
   points.resize(3);
   heights.resize(3);

@@ -480,13 +480,14 @@ Expected<WaterPlane> fit_water_plane(const std::vector<Eigen::Vector3d>& points_
     ata += a * a.transpose();
     atb += a * heights_m[i];
   }
-  // Collinear points, or points that all lie in one plane through the radar's height axis, leave (n, c)
-  // undetermined: refuse rather than return one of the many solutions.
+  // Collinear points, or points that all lie in one plane, leave (n, c) undetermined: refuse rather than
+  // return one of the many solutions.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(ata, Eigen::EigenvaluesOnly);
   const Eigen::Vector4d spread = eigen.eigenvalues();
   if (!(spread(0) > 1e-12 * spread(3))) {
-    return error(StatusCode::kNotFound, "water plane: the points with a comp_height are collinear or coplanar "
-                                        "with the height axis; cannot fit the plane");
+    return error(StatusCode::kNotFound,
+                 "water plane: the points with a comp_height are collinear or all in one plane; "
+                 "cannot fit the plane");
   }
   const Eigen::Vector4d sol = ata.ldlt().solve(atb);
   const double scale = sol.head<3>().norm();

@@ -45,7 +45,7 @@ struct SequenceObservations {
   // rows as `image`).
   std::vector<RadarFootprint> footprints;
   std::vector<BoxObservation> boxes;
-  std::size_t scans_without_water_plane = 0;  // too few points with comp_height: no footprints
+  std::size_t scans_without_water_plane = 0;  // too few or degenerate points with comp_height: no footprints
   Calibration calibration;                    // the sequence's file: intrinsics used, extrinsic the reference
   std::size_t radar_scans = 0;
   std::size_t points_without_instance = 0;

@@ -82,7 +82,7 @@ struct Refinement {
 
 // Footprint of radar points: each point moved along the water-plane normal onto the plane. The plane is
 // fitted (least squares) to the points' (x, y, z) and comp_height; kNotFound when fewer than 4 points have a
-// comp_height or the fit is degenerate.
+// comp_height or they are collinear or all in one plane.
 struct WaterPlane {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // unit normal in the radar frame
   double radar_height_m = 0.0;                    // radar origin above the water
