@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <utility>
 
 #include "scene.hpp"
 #include "usvt/detect/detector.hpp"
@@ -20,6 +21,21 @@ usvt::detect::DetectorConfig classic_config() {
 
 usvt::BoxTlwh to_box(const cv::Rect& r) {
   return {double(r.x), double(r.y), double(r.width), double(r.height)};
+}
+
+// Detections of one frame by the classic backend under two configurations.
+std::pair<usvt::FrameDetections, usvt::FrameDetections> detect_under_both(
+    const usvt::detect::DetectorConfig& first, const usvt::detect::DetectorConfig& second,
+    const usvt::CameraFrame& frame) {
+  auto a = usvt::detect::make_detector(first);
+  auto b = usvt::detect::make_detector(second);
+  REQUIRE(a.has_value());
+  REQUIRE(b.has_value());
+  auto from_a = (*a)->detect(frame);
+  auto from_b = (*b)->detect(frame);
+  REQUIRE(from_a.has_value());
+  REQUIRE(from_b.has_value());
+  return {std::move(*from_a), std::move(*from_b)};
 }
 
 }  // namespace
@@ -185,23 +201,17 @@ TEST_CASE("classic hulls on the water keep their score under the waterline term"
   const Hull boat{cv::Rect(1400, 700, 90, 30), cv::Rect()};
   const auto frame =
       usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {ship, boat}, 1), 1);
-  auto cfg = classic_config();
-  cfg.classic.dark_water_level = 0.0;
-  cfg.classic.waterline_weight = 0.0;
-  auto plain = usvt::detect::make_detector(cfg);
-  cfg.classic.waterline_weight = 1.0;  // a blob off the water would lose its whole evidence term
-  auto weighted = usvt::detect::make_detector(cfg);
-  REQUIRE(plain.has_value());
-  REQUIRE(weighted.has_value());
-  auto a = (*plain)->detect(frame);
-  auto b = (*weighted)->detect(frame);
-  REQUIRE(a.has_value());
-  REQUIRE(b.has_value());
-  REQUIRE(a->detections.size() >= 2);
-  REQUIRE(a->detections.size() == b->detections.size());
-  for (std::size_t i = 0; i < a->detections.size(); ++i) {
-    CHECK(b->detections[i].box.top == a->detections[i].box.top);
-    CHECK(b->detections[i].score == Approx(a->detections[i].score).epsilon(1e-9));
+  auto plain = classic_config();
+  plain.classic.dark_water_level = 0.0;
+  plain.classic.waterline_weight = 0.0;
+  auto weighted = plain;
+  weighted.classic.waterline_weight = 1.0;  // a blob off the water would lose its whole evidence term
+  const auto [a, b] = detect_under_both(plain, weighted, frame);
+  REQUIRE(a.detections.size() >= 2);
+  REQUIRE(a.detections.size() == b.detections.size());
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    CHECK(b.detections[i].box.top == a.detections[i].box.top);
+    CHECK(b.detections[i].score == Approx(a.detections[i].score).epsilon(1e-9));
   }
 }
 
@@ -211,25 +221,19 @@ TEST_CASE("classic scores below the dark-water level drop by one common factor, 
   const Hull boat{cv::Rect(1400, 700, 90, 30), cv::Rect()};
   const auto frame =
       usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {ship, boat}, 1), 1);
-  auto cfg = classic_config();
-  cfg.classic.dark_water_level = 0.0;
-  auto plain = usvt::detect::make_detector(cfg);
-  cfg.classic.dark_water_level = 255.0;  // above the brightest channel of this scene's water
-  auto dimmed = usvt::detect::make_detector(cfg);
-  REQUIRE(plain.has_value());
-  REQUIRE(dimmed.has_value());
-  auto a = (*plain)->detect(frame);
-  auto b = (*dimmed)->detect(frame);
-  REQUIRE(a.has_value());
-  REQUIRE(b.has_value());
-  REQUIRE(!a->detections.empty());
-  REQUIRE(a->detections.size() == b->detections.size());
+  auto plain = classic_config();
+  plain.classic.dark_water_level = 0.0;
+  auto dimmed = plain;
+  dimmed.classic.dark_water_level = 255.0;  // above the brightest channel of this scene's water
+  const auto [a, b] = detect_under_both(plain, dimmed, frame);
+  REQUIRE(!a.detections.empty());
+  REQUIRE(a.detections.size() == b.detections.size());
   // score = 0.1 + 0.9 x terms: the part above 0.1 scales by min(1, brightness / level) < 1.
-  const double factor = (b->detections[0].score - 0.1) / (a->detections[0].score - 0.1);
+  const double factor = (b.detections[0].score - 0.1) / (a.detections[0].score - 0.1);
   CHECK(factor < 0.999);
   CHECK(factor > 0.0);
-  for (std::size_t i = 0; i < a->detections.size(); ++i) {
-    CHECK(b->detections[i].box.left == a->detections[i].box.left);
-    CHECK((b->detections[i].score - 0.1) == Approx(factor * (a->detections[i].score - 0.1)).epsilon(1e-6));
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    CHECK(b.detections[i].box.left == a.detections[i].box.left);
+    CHECK((b.detections[i].score - 0.1) == Approx(factor * (a.detections[i].score - 0.1)).epsilon(1e-6));
   }
 }
