@@ -23,6 +23,13 @@ usvt::BoxTlwh to_box(const cv::Rect& r) {
   return {double(r.x), double(r.y), double(r.width), double(r.height)};
 }
 
+// A ship straddling the horizon and a small boat on the water, 1920x1080, as frame 1.
+usvt::CameraFrame ship_and_boat_frame() {
+  const Hull ship{cv::Rect(600, 395, 180, 40), cv::Rect(640, 365, 80, 30)};
+  const Hull boat{cv::Rect(1400, 700, 90, 30), cv::Rect()};
+  return usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {ship, boat}, 1), 1);
+}
+
 // Detections of one frame by the classic backend under two configurations.
 std::pair<usvt::FrameDetections, usvt::FrameDetections> detect_under_both(
     const usvt::detect::DetectorConfig& first, const usvt::detect::DetectorConfig& second,
@@ -197,10 +204,7 @@ TEST_CASE("classic backend finds a boat moored in front of a bank", "[detect][cl
 }
 
 TEST_CASE("classic hulls on the water keep their score under the waterline term", "[detect][classic]") {
-  const Hull ship{cv::Rect(600, 395, 180, 40), cv::Rect(640, 365, 80, 30)};
-  const Hull boat{cv::Rect(1400, 700, 90, 30), cv::Rect()};
-  const auto frame =
-      usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {ship, boat}, 1), 1);
+  const auto frame = ship_and_boat_frame();
   auto plain = classic_config();
   plain.classic.dark_water_level = 0.0;
   plain.classic.waterline_weight = 0.0;
@@ -217,10 +221,7 @@ TEST_CASE("classic hulls on the water keep their score under the waterline term"
 
 TEST_CASE("classic scores below the dark-water level drop by one common factor, boxes unchanged",
           "[detect][classic]") {
-  const Hull ship{cv::Rect(600, 395, 180, 40), cv::Rect(640, 365, 80, 30)};
-  const Hull boat{cv::Rect(1400, 700, 90, 30), cv::Rect()};
-  const auto frame =
-      usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {ship, boat}, 1), 1);
+  const auto frame = ship_and_boat_frame();
   auto plain = classic_config();
   plain.classic.dark_water_level = 0.0;
   auto dimmed = plain;
