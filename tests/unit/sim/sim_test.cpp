@@ -16,6 +16,7 @@
 #include "usvt/sim/generator.hpp"
 #include "usvt/sim/random.hpp"
 #include "usvt/sim/scenario.hpp"
+#include "usvt/sim/sensors.hpp"
 #include "usvt/sim/stats.hpp"
 #include "usvt/sim/view.hpp"
 #include "usvt/sim/world.hpp"
@@ -339,6 +340,61 @@ TEST_CASE("gt boxes agree with the projected 3D hulls of the targets", "[sim]") 
     }
   }
   CHECK(checked > 20);
+}
+
+TEST_CASE("noise-free radar returns lie on the deck outline the camera renders including the pointed bow",
+          "[sim]") {
+  Scenario s = small_scenario("lake_day_glare", 90, 4);
+  s.radar.range_noise_m = 0.0;
+  s.radar.angle_noise_deg = 0.0;
+  s.radar.range_resolution_m = 1e-6;
+  s.radar.angle_resolution_deg = 1e-6;
+  s.radar.ghost_probability = 0.0;
+  auto rig = usvt::sim::SensorRig::make(s);
+  REQUIRE(rig.has_value());
+  usvt::sim::Rng rng(usvt::sim::mix_seed(s.seed, 1));
+  const auto world = usvt::sim::World::build(s, rng);
+  const usvt::sim::RadarModel radar(s, world, *rig);
+  usvt::sim::Rng scan_rng(7);
+  std::size_t checked = 0, on_bow = 0;
+  for (const auto& when : usvt::sim::radar_schedule(s)) {
+    const std::vector<double> no_occlusion(world.targets().size(), 0.0);
+    const auto scan = radar.scan(when, 0, no_occlusion, scan_rng);
+    const Eigen::Isometry3d r_to_w = rig->world_to_radar(world.ego_at(when.t_s).pose).inverse();
+    for (const auto& p : scan.points) {
+      if (p.instance < 0) continue;
+      const auto it = std::find_if(world.targets().begin(), world.targets().end(),
+                                   [&](const auto& t) { return t.id == p.instance; });
+      REQUIRE(it != world.targets().end());
+      const auto pose = world.target_pose(*it, when.t_s);
+      const Eigen::Vector3d body =
+          pose.rotation().transpose() * (r_to_w * Eigen::Vector3d(p.x_m, p.y_m, p.z_m) - pose.position_m);
+      // The hull part's top face, in the order of its vertices.
+      const auto& v = it->parts.front().vertices;
+      double deck = -1e18;
+      for (const auto& q : v)
+        deck = std::max(deck, q.z());
+      std::vector<Eigen::Vector2d> outline;
+      for (const auto& q : v)
+        if (q.z() == deck) outline.emplace_back(q.x(), q.y());
+      REQUIRE(outline.size() >= 3);
+      double nearest_edge = 1e18;
+      for (std::size_t i = 0; i < outline.size(); ++i) {
+        const Eigen::Vector2d a = outline[i], b = outline[(i + 1) % outline.size()];
+        const Eigen::Vector2d q(body.x(), body.y());
+        const double along = std::clamp((q - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        nearest_edge = std::min(nearest_edge, (q - (a + along * (b - a))).norm());
+      }
+      CHECK(nearest_edge < 1e-3 * std::max(1.0, static_cast<double>(p.range_m)));
+      double shoulder = -1e18;  // the bow edges start at the foremost corner off the centre line
+      for (const auto& c : outline)
+        if (std::abs(c.y()) > 1e-9) shoulder = std::max(shoulder, c.x());
+      on_bow += body.x() > shoulder + 1e-3 ? 1U : 0U;
+      ++checked;
+    }
+  }
+  CHECK(checked > 500);
+  CHECK(on_bow > 10);
 }
 
 TEST_CASE("visibility reflects occlusion, frame edges and darkness", "[sim]") {

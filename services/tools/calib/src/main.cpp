@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   CLI::App app{"usvt-calib: radar-to-camera extrinsic and time offset from a sequence"};
   std::string root, sequence, out_path, truth_path, log_level = "info";
   usvt::calib::ObservationOptions obs_options;
-  obs_options.waterline_scale = 0.9;  // the simulator's hulls (docs/calibration.md)
+  obs_options.waterline_scale = 0.9;            // the simulator's hulls (docs/calibration.md)
+  obs_options.waterline_from_rectangle = true;  // the best of the variants measured there
   usvt::calib::EstimationConfig config;
   double offset_min_ms = -200.0, offset_max_ms = 200.0;
   double coarse_step_ms = std::numeric_limits<double>::quiet_NaN();
@@ -44,8 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--waterline-scale", obs_options.waterline_scale,
                  "waterline: box-bottom points = footprint shrunk by this about its rectangle centre (hull "
                  "flare; 1: wall-sided)");
-  app.add_flag("--waterline-rectangle", obs_options.waterline_from_rectangle,
-               "waterline: box-bottom points = corners of the footprint's face-fitted rectangle");
+  app.add_flag("--waterline-rectangle,!--no-waterline-rectangle", obs_options.waterline_from_rectangle,
+               "waterline: box-bottom points = corners of the footprint's face-fitted rectangle (default; "
+               "--no-waterline-rectangle: the footprint's returns)");
   app.add_option("--single-face-m", obs_options.single_face_m,
                  "waterline rectangle: an axis thinner than this is one face [m]");
   std::string anchor = "centroid";

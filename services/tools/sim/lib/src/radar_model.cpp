@@ -35,6 +35,47 @@ double height_at(const Target& target, double x) {
   return top > 0.0 ? top : target.height_m;
 }
 
+// One edge of the deck outline in the body frame, with its outward unit normal.
+struct OutlineEdge {
+  Eigen::Vector2d from, to, normal;
+  double length = 0.0;
+};
+
+// The deck outline the camera renders (the hull part's top face, a convex polygon); the hull's bounding
+// rectangle when the target has no hull part.
+std::vector<OutlineEdge> deck_outline(const Target& target) {
+  std::vector<Eigen::Vector2d> corners;
+  if (!target.parts.empty() && target.parts.front().vertices.size() >= 6) {
+    const auto& v = target.parts.front().vertices;
+    double deck = -1e18;
+    for (const auto& q : v)
+      deck = std::max(deck, q.z());
+    for (const auto& q : v)
+      if (q.z() >= deck - 1e-9) corners.emplace_back(q.x(), q.y());
+  }
+  if (corners.size() < 3) {
+    const double hl = 0.5 * target.length_m, hw = 0.5 * target.width_m;
+    corners = {{-hl, -hw}, {hl, -hw}, {hl, hw}, {-hl, hw}};
+  }
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& c : corners)
+    centre += c;
+  centre /= static_cast<double>(corners.size());
+  std::vector<OutlineEdge> edges;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    OutlineEdge e;
+    e.from = corners[i];
+    e.to = corners[(i + 1) % corners.size()];
+    const Eigen::Vector2d d = e.to - e.from;
+    e.length = d.norm();
+    if (e.length < 1e-9) continue;
+    e.normal = Eigen::Vector2d(d.y(), -d.x()) / e.length;
+    if (e.normal.dot(0.5 * (e.from + e.to) - centre) < 0.0) e.normal = -e.normal;
+    edges.push_back(e);
+  }
+  return edges;
+}
+
 }  // namespace
 
 std::vector<RadarScanTime> radar_schedule(const Scenario& s) {
@@ -143,15 +184,19 @@ RadarScan RadarModel::scan(const RadarScanTime& when, std::int64_t start_ns,
         rc.mean_points[static_cast<std::size_t>(cls)] * range_factor * size_factor * (1.0 - 0.4 * occ);
     const int n = rng.poisson(expected);
     if (n <= 0) continue;
-    // Faces seen from the radar, weighted by their apparent area.
+    // Faces of the deck outline seen from the radar, weighted by their apparent width.
     const Eigen::Matrix3d r_wt = pose.rotation();
     const Eigen::Vector3d sensor_t = r_wt.transpose() * (sensor_w - pose.position_m);
-    Eigen::Vector2d dir(sensor_t.x(), sensor_t.y());
-    dir.normalize();
-    const double side_weight = target.length_m * std::abs(dir.y());
-    const double end_weight = target.width_m * std::abs(dir.x());
-    const double side_sign = sensor_t.y() >= 0.0 ? 1.0 : -1.0;
-    const double end_sign = sensor_t.x() >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector2d sensor_xy(sensor_t.x(), sensor_t.y());
+    const std::vector<OutlineEdge> edges = deck_outline(target);
+    std::vector<double> weights(edges.size(), 0.0);
+    double total_weight = 0.0;
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      const Eigen::Vector2d to_sensor = (sensor_xy - 0.5 * (edges[e].from + edges[e].to)).normalized();
+      weights[e] = edges[e].length * std::max(0.0, edges[e].normal.dot(to_sensor));
+      total_weight += weights[e];
+    }
+    if (total_weight <= 0.0) continue;
     const Eigen::Vector3d velocity_w(st.speed_mps * std::cos(st.heading_rad),
                                      st.speed_mps * std::sin(st.heading_rad), 0.0);
     const double power_mean =
@@ -159,17 +204,18 @@ RadarScan RadarModel::scan(const RadarScanTime& when, std::int64_t start_ns,
         rc.power_range_slope_db * std::log10(std::max(range, 1.0) / rc.reference_range_m);
     const std::size_t first_point = scan.points.size();
     for (int k = 0; k < n; ++k) {
-      Eigen::Vector3d pt;
       const double u = rng.uniform();  // height fraction; hulls reflect more than superstructure
-      if (rng.uniform() * (side_weight + end_weight) < side_weight) {
-        const double x = rng.uniform(-0.5, 0.5) * target.length_m;
-        const double taper =
-            x > 0.3 * target.length_m ? 1.0 - (x - 0.3 * target.length_m) / (0.2 * target.length_m) : 1.0;
-        pt = {x, side_sign * 0.5 * target.width_m * std::max(0.1, taper), 0.0};
-      } else {
-        pt = {end_sign * 0.5 * target.length_m * (end_sign > 0 ? 0.95 : 1.0),
-              rng.uniform(-0.5, 0.5) * target.width_m, 0.0};
+      double pick = rng.uniform() * total_weight;
+      std::size_t face = edges.size();
+      for (std::size_t e = 0; e < edges.size(); ++e) {
+        if (weights[e] <= 0.0) continue;
+        face = e;
+        if (pick < weights[e]) break;
+        pick -= weights[e];
       }
+      const OutlineEdge& edge = edges[face];
+      const Eigen::Vector2d xy = edge.from + (rng.uniform(-0.5, 0.5) + 0.5) * (edge.to - edge.from);
+      Eigen::Vector3d pt(xy.x(), xy.y(), 0.0);
       pt.z() = height_at(target, pt.x()) * std::pow(u, 1.6);
       const Eigen::Vector3d pw = pose.position_m + r_wt * pt;
       add_point(scan, pw, velocity_w, power_mean + rng.normal(0.0, rc.power_noise_db), cls, target.id, ego,
