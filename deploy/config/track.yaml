@@ -27,7 +27,7 @@ track:
     camera_motion_compensation: true   # needs GlobalMotion per frame
 
   cmc:                        # which camera motion BoT-SORT compensates (docs/field-robustness.md)
-    mode: image               # off | image (detector's estimate) | imu (attitude change) | image_then_imu
+    mode: image               # off | image (detector's estimate) | imu (body rates, else attitude change) | image_then_imu
     radar_yaw_in_body_deg: 0.0  # keep equal to sync.radar.yaw_in_body_deg (IMU modes)
     max_rotation_deg: 10.0    # a larger attitude change between frames is an IMU glitch: not used, counted
 

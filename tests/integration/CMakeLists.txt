@@ -26,6 +26,12 @@ foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on")
                    ${domain} ${tracker} ${rcm})
   set_tests_properties(pipeline_replay_identical_${tracker}_rcm_${rcm} PROPERTIES LABELS integration TIMEOUT 120)
 endforeach()
+# BoT-SORT compensating the camera motion from the IMU body rates: the tracker process also reads the synced
+# frames' ego pose and the calibration.
+add_test(NAME pipeline_replay_identical_botsort_cmc_imu
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_replay.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 28
+                 botsort on imu)
+set_tests_properties(pipeline_replay_identical_botsort_cmc_imu PROPERTIES LABELS integration TIMEOUT 120)
 add_subdirectory(security)
 
 # usvt-ingest live: sensor sender + a video file -> usvt-ingest (live) -> a subscriber process (domain 45).

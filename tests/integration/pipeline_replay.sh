@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The five stage processes over real Cyclone DDS, in lockstep, on a small simulated sequence: the tracks file must be
 # byte-identical to the in-process runner's on the same sequence and configuration.
-# Usage: pipeline_replay.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [TRACKER] [RCM on|off]
+# Usage: pipeline_replay.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [TRACKER] [RCM on|off] [CMC_MODE]
+# CMC_MODE (off|image|imu|image_then_imu) replaces track.cmc.mode of deploy/config for both runs.
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; tracker=${4:-bytetrack}; rcm=${5:-on}
+cmc=${6:-}
 work=$(mktemp -d)
 pids=()
 cleanup() {
@@ -21,6 +23,12 @@ trap cleanup EXIT
   --out "$work/data" --quiet >/dev/null
 seq_name=$(ls "$work/data/images/"*/ | head -1)
 config="$src/deploy/config"
+if [ -n "$cmc" ]; then
+  cp -r "$config" "$work/config"
+  sed -i "s/^    mode: image               #/    mode: $cmc               #/" "$work/config/track.yaml"
+  grep -q "^    mode: $cmc " "$work/config/track.yaml" || { echo "FAIL: could not set track.cmc.mode"; exit 1; }
+  config="$work/config"
+fi
 dds="$src/deploy/cyclonedds/loopback.xml"
 
 "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \

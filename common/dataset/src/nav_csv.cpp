@@ -226,14 +226,18 @@ Expected<std::vector<ImuSample>> parse_imu_csv(std::string_view text, const std:
   const Status status = read_named_csv<kImuColumnCount>(
       text, source, imu_columns(), sink,
       [&](std::int64_t stamp_ns, const std::array<double, kImuColumnCount>& v,
-          const std::array<bool, kImuColumnCount>& /*present*/) {
+          const std::array<bool, kImuColumnCount>& present) {
         ImuSample sample;
         sample.stamp_ns = stamp_ns;
         sample.pitch_deg = v[kPitch];
         sample.roll_deg = v[kRoll];
         sample.yaw_deg = v[kYaw];
         for (int axis = 0; axis < 3; ++axis) {
-          sample.angular_velocity_radps[axis] = or_zero(v[static_cast<std::size_t>(kAngX + axis)]);
+          // A file without rate columns has unknown rates, not zero ones (camera-motion compensation
+          // integrates them).
+          const auto ang = static_cast<std::size_t>(kAngX + axis);
+          sample.angular_velocity_radps[axis] =
+              present[ang] ? or_zero(v[ang]) : std::numeric_limits<double>::quiet_NaN();
           sample.linear_velocity_mps[axis] = or_zero(v[static_cast<std::size_t>(kLinX + axis)]);
           sample.magnetic_field_ut[axis] = or_zero(v[static_cast<std::size_t>(kMagX + axis)]);
         }

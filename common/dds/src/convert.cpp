@@ -225,7 +225,12 @@ void to_message(const SyncedFrame& frame, std::uint64_t camera_seq, std::uint64_
            e.velocity_north_mps,
            e.velocity_up_mps,
            e.position_valid,
-           e.attitude_valid};
+           e.attitude_valid,
+           e.angular_velocity_radps[0],
+           e.angular_velocity_radps[1],
+           e.angular_velocity_radps[2],
+           e.rates_valid,
+           e.stamp_ns};
   m.calibration_revision = calibration_revision;
   out.points.resize(frame.points.size());
   for (std::size_t i = 0; i < frame.points.size(); ++i)
@@ -252,7 +257,10 @@ SyncedFrame from_message(const usvt_msg_SyncedFrame& m) {
            m.ego.velocity_north_mps,
            m.ego.velocity_up_mps,
            m.ego.position_valid,
-           m.ego.attitude_valid};
+           m.ego.attitude_valid,
+           {m.ego.angular_velocity_x_radps, m.ego.angular_velocity_y_radps, m.ego.angular_velocity_z_radps},
+           m.ego.rates_valid,
+           m.ego.stamp_ns};
   f.points.reserve(m.points._length);
   for (uint32_t i = 0; i < m.points._length; ++i)
     f.points.push_back(from_message(m.points._buffer[i]));

@@ -267,6 +267,7 @@ int run_dds_node(int argc, char** argv) {
       health.set("cmc_uncompensated_frames", c.no_compensation);
       health.set("cmc_imu_unavailable_frames", c.imu_unavailable);
       health.set("cmc_imu_rejected_frames", c.imu_rejected);
+      health.set("cmc_imu_from_rates_frames", c.imu_from_rates);
     }
     if (radar != nullptr && !radar->radar_less) {
       input.radar_available = true;
@@ -338,6 +339,11 @@ int run_dds_node(int argc, char** argv) {
         pose.pitch_deg = e.pitch_deg;
         pose.roll_deg = e.roll_deg;
         pose.attitude_valid = e.attitude_valid;
+        pose.angular_velocity_radps[0] = e.angular_velocity_x_radps;
+        pose.angular_velocity_radps[1] = e.angular_velocity_y_radps;
+        pose.angular_velocity_radps[2] = e.angular_velocity_z_radps;
+        pose.rates_valid = e.rates_valid;
+        pose.stamp_ns = e.stamp_ns;
         if (poses.size() > kMaxPoses) poses.erase(poses.begin());
       }
       for (auto& s : take_all(*calibration, health)) {

@@ -91,7 +91,8 @@ TEST_CASE("IMU CSV round trip", "[dataset][nav]") {
   auto partial = parse_imu_csv("timestamp,yaw,pitch,roll\n0.02,10,1,2\n", "imu.csv", &report);
   REQUIRE(partial.has_value());
   CHECK((*partial)[0].yaw_deg == 10.0);
-  CHECK((*partial)[0].angular_velocity_radps[0] == 0.0);
+  CHECK(std::isnan((*partial)[0].angular_velocity_radps[0]));  // no rate columns: unknown, not zero
+  CHECK((*partial)[0].linear_velocity_mps[0] == 0.0);
 }
 
 namespace {

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 
 #include "sync_test_util.hpp"
 #include "usvt/sync/ego_pose.hpp"
@@ -221,6 +222,31 @@ TEST_CASE("synced frames carry the interpolated pose and compensated doppler", "
   CHECK((f.flags & kSyncCompVelocityComputed) != 0);
   REQUIRE(f.points.size() == 1);
   CHECK(f.points[0].comp_velocity_mps == Approx(0.0).margin(1e-4));
+}
+
+TEST_CASE("the pose carries the IMU body rates interpolated at its time, and that time", "[sync][pose]") {
+  EgoPoseEstimator pose{SyncConfig{}};
+  ImuSample a = test::imu_sample(0, 10.0);
+  a.angular_velocity_radps[2] = 0.1;
+  ImuSample b = test::imu_sample(100 * kMs, 12.0);
+  b.angular_velocity_radps[2] = 0.3;
+  REQUIRE(pose.add_imu(a));
+  REQUIRE(pose.add_imu(b));
+  const auto mid = pose.estimate(25 * kMs);
+  CHECK(mid.pose.stamp_ns == 25 * kMs);
+  REQUIRE(mid.pose.rates_valid);
+  CHECK(mid.pose.angular_velocity_radps[2] == Approx(0.15).margin(1e-12));
+  CHECK(mid.pose.angular_velocity_radps[0] == 0.0);
+
+  // A sample without finite rates keeps its attitude but gives no rates.
+  EgoPoseEstimator partial{SyncConfig{}};
+  ImuSample c = test::imu_sample(200 * kMs, 14.0);
+  c.angular_velocity_radps[1] = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE(partial.add_imu(a));
+  REQUIRE(partial.add_imu(c));
+  const auto between = partial.estimate(100 * kMs);
+  CHECK(between.pose.attitude_valid);
+  CHECK_FALSE(between.pose.rates_valid);
 }
 
 }  // namespace

@@ -291,3 +291,51 @@ TEST_CASE("track.cmc keys are read and checked", "[track][cmc][config]") {
     CHECK(s.message().find("track.cmc.mode") != std::string::npos);
   }
 }
+
+TEST_CASE("Body rates give the turn of the attitude change, used when both frames carry them",
+          "[track][cmc]") {
+  const CameraRotationModel m = model();
+  constexpr double kDt = 0.1;                        // s between the frames
+  const double yaw_rate = -2.0 * kPi / 180.0 / kDt;  // starboard: yaw up, about body z (up) negative
+  auto with_rates = [&](usvt::EgoPose p, std::int64_t stamp_ns) {
+    p.angular_velocity_radps[2] = yaw_rate;
+    p.rates_valid = true;
+    p.stamp_ns = stamp_ns;
+    return p;
+  };
+  const usvt::EgoPose before = with_rates(attitude(10.0, 0, 0), 1'000'000'000);
+  const usvt::EgoPose after = with_rates(attitude(12.0, 0, 0), 1'100'000'000);
+  REQUIRE(rates_usable(before, after));
+  const Eigen::Matrix3d from_rates = camera_rotation_from_rates(m.body_to_camera, before, after);
+  const Eigen::Matrix3d from_attitude = camera_rotation_between(m.body_to_camera, before, after);
+  CHECK((from_rates - from_attitude).norm() < 1e-9);
+
+  // Not usable: a frame without rates or without a stamp, frames out of order or too far apart.
+  usvt::EgoPose no_rates = after;
+  no_rates.rates_valid = false;
+  CHECK_FALSE(rates_usable(before, no_rates));
+  usvt::EgoPose no_stamp = after;
+  no_stamp.stamp_ns = 0;
+  CHECK_FALSE(rates_usable(before, no_stamp));
+  CHECK_FALSE(rates_usable(after, before));
+  usvt::EgoPose late = after;
+  late.stamp_ns = before.stamp_ns + kMaxRateIntervalNs + 1;
+  CHECK_FALSE(rates_usable(before, late));
+
+  // The selector takes the rates when it can and counts it; the attitude difference otherwise.
+  CmcConfig config;
+  config.mode = CmcMode::kImu;
+  CameraMotionSelector cmc(config);
+  REQUIRE(cmc.set_camera(forward_camera(kF)).is_ok());
+  (void)cmc.select(usvt::GlobalMotion{}, before);
+  const usvt::GlobalMotion turned = cmc.select(usvt::GlobalMotion{}, after);
+  REQUIRE(turned.valid);
+  CHECK(cmc.counters().imu_from_rates == 1);
+  const auto expected =
+      affine_from_homography(attitude_homography(m, before, after), m.width_px, m.height_px);
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    CHECK(turned.affine[i] == Approx(expected[i]).margin(1e-6));
+  (void)cmc.select(usvt::GlobalMotion{}, no_rates);
+  CHECK(cmc.counters().imu_from_rates == 1);
+  CHECK(cmc.counters().imu_used == 2);
+}

@@ -62,7 +62,7 @@ struct Errors {
 
 struct ConditionResult {
   std::string name;
-  Errors none, image_valid, image_used, imu, imu_true, image_then_imu, gyro;
+  Errors none, image_valid, image_used, imu, imu_attitude, imu_true, image_then_imu, gyro;
   std::vector<double> dyaw_err_deg, dpitch_err_deg, droll_err_deg;  // IMU minus true attitude change
 };
 
@@ -123,8 +123,9 @@ ConditionResult run_condition(const Condition& condition, std::uint32_t frames) 
   imu_config.mode = CmcMode::kImu;
   CmcConfig fallback_config;
   fallback_config.mode = CmcMode::kImageThenImu;
-  CameraMotionSelector imu(imu_config), imu_true(imu_config), fallback(fallback_config);
-  for (auto* sel : {&imu, &imu_true, &fallback})
+  CameraMotionSelector imu(imu_config), imu_attitude(imu_config), imu_true(imu_config),
+      fallback(fallback_config);
+  for (auto* sel : {&imu, &imu_attitude, &imu_true, &fallback})
     REQUIRE(sel->set_camera(rig->calibration()).is_ok());
   CameraRotationModel camera = *camera_rotation_model(rig->calibration(), 0.0);
 
@@ -145,7 +146,10 @@ ConditionResult run_condition(const Condition& condition, std::uint32_t frames) 
     const auto estimate = poses.estimate(start_ns + static_cast<std::int64_t>(std::llround(t * 1e9)));
     const usvt::EgoPose imu_pose = estimate.pose;
     const usvt::EgoPose truth_pose = true_attitude(s, view.ego.pose);
-    const usvt::GlobalMotion from_imu = imu.select(image_motion, imu_pose);
+    const usvt::GlobalMotion from_imu = imu.select(image_motion, imu_pose);  // body rates (sync's pose)
+    usvt::EgoPose attitude_only = imu_pose;
+    attitude_only.rates_valid = false;
+    const usvt::GlobalMotion from_attitude = imu_attitude.select(image_motion, attitude_only);
     const usvt::GlobalMotion from_true = imu_true.select(image_motion, truth_pose);
     const usvt::GlobalMotion chosen = fallback.select(image_motion, imu_pose);
     const Eigen::Matrix3d w_to_cam = rig->world_to_camera(view.ego.pose).linear();
@@ -179,6 +183,8 @@ ConditionResult run_condition(const Condition& condition, std::uint32_t frames) 
       r.image_used.add_frame(image_motion.valid ? image_motion.affine : identity, truth, w, h,
                              image_motion.valid);
       r.imu.add_frame(from_imu.valid ? from_imu.affine : identity, truth, w, h, from_imu.valid);
+      r.imu_attitude.add_frame(from_attitude.valid ? from_attitude.affine : identity, truth, w, h,
+                               from_attitude.valid);
       r.imu_true.add_frame(from_true.valid ? from_true.affine : identity, truth, w, h, from_true.valid);
       r.image_then_imu.add_frame(chosen.valid ? chosen.affine : identity, truth, w, h, chosen.valid);
       const Eigen::Matrix3d gyro_camera =
@@ -197,6 +203,9 @@ ConditionResult run_condition(const Condition& condition, std::uint32_t frames) 
     previous_imu = imu_pose;
     previous_true = truth_pose;
   }
+  // Every IMU estimate after the first frame came from the body rates.
+  CHECK(imu.counters().imu_from_rates + 1 >= imu.counters().imu_used);
+  CHECK(imu.counters().imu_from_rates > 0);
   return r;
 }
 
@@ -245,10 +254,11 @@ TEST_CASE("Image- and IMU-based camera motion against the simulator's true camer
     print_row("no compensation", r.none);
     print_row("image (valid frames)", r.image_valid);
     print_row("image as used", r.image_used);
-    print_row("imu", r.imu);
+    print_row("imu (body rates)", r.imu);
+    print_row("imu, attitude change", r.imu_attitude);
     print_row("imu, true attitude", r.imu_true);
     print_row("image_then_imu", r.image_then_imu);
-    print_row("gyro rates (not wired)", r.gyro);
+    print_row("gyro, every sample", r.gyro);
     all_dyaw.insert(all_dyaw.end(), r.dyaw_err_deg.begin(), r.dyaw_err_deg.end());
     all_dpitch.insert(all_dpitch.end(), r.dpitch_err_deg.begin(), r.dpitch_err_deg.end());
     all_droll.insert(all_droll.end(), r.droll_err_deg.begin(), r.droll_err_deg.end());
@@ -258,8 +268,11 @@ TEST_CASE("Image- and IMU-based camera motion against the simulator's true camer
     CHECK(r.imu.valid_share() > 0.99);
     // With the true attitude, the homography's affine removes more than half the motion (p95).
     CHECK(r.imu_true.quantile(0.95) < 0.5 * r.none.quantile(0.95));
-    // Integrated gyro rates beat the differenced attitude angles.
-    CHECK(r.gyro.quantile(0.95) < r.imu.quantile(0.95));
+    // The estimate from the frames' body rates beats the differenced attitude angles and no compensation,
+    // and is as good as integrating every IMU sample between the frames (p95 within 10 %).
+    CHECK(r.imu.quantile(0.95) < r.imu_attitude.quantile(0.95));
+    CHECK(r.imu.quantile(0.95) < 0.5 * r.none.quantile(0.95));
+    CHECK(r.imu.quantile(0.95) < 1.1 * r.gyro.quantile(0.95));
     // The fallback always has an estimate and is never worse at p95 than the worse of its two sources.
     CHECK(r.image_then_imu.valid_share() > 0.99);
     CHECK(r.image_then_imu.quantile(0.95) <=

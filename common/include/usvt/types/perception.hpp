@@ -38,6 +38,9 @@ struct EgoPose {
   double velocity_east_mps = 0.0, velocity_north_mps = 0.0, velocity_up_mps = 0.0;
   bool position_valid = false;
   bool attitude_valid = false;
+  double angular_velocity_radps[3] = {0.0, 0.0, 0.0};  // IMU body rates: x forward, y left, z up
+  bool rates_valid = false;
+  std::int64_t stamp_ns = 0;  // the time the pose is for (0: unknown)
 };
 
 enum SyncFlag : std::uint32_t {

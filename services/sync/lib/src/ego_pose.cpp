@@ -181,6 +181,12 @@ bool EgoPoseEstimator::add_imu(const ImuSample& sample) {
     const double v = sample.linear_velocity_mps[i];
     e.body_velocity_mps[i] = std::isfinite(v) ? v : 0.0;
   }
+  e.rate_valid = true;
+  for (int i = 0; i < 3; ++i) {
+    e.body_rate_radps[i] = sample.angular_velocity_radps[i];
+    e.rate_valid = e.rate_valid && std::isfinite(sample.angular_velocity_radps[i]);
+  }
+  if (!e.rate_valid) e.body_rate_radps.setZero();
   insert_sorted(imu_, e);
   if (imu_.size() > config_.max_pose_samples) imu_.erase(imu_.begin());
   return true;
@@ -193,6 +199,14 @@ bool EgoPoseEstimator::has_imu_stamp(std::int64_t stamp_ns) const {
   return has_stamp(imu_, stamp_ns);
 }
 
+namespace {
+void set_rates(EgoPose& pose, const Eigen::Vector3d& rate_radps) {
+  for (int i = 0; i < 3; ++i)
+    pose.angular_velocity_radps[i] = rate_radps[i];
+  pose.rates_valid = true;
+}
+}  // namespace
+
 bool EgoPoseEstimator::estimate_attitude(std::int64_t stamp_ns, PoseEstimate& out) const {
   const Bracket b = bracket(imu_, stamp_ns, config_.max_interpolation_gap_ns);
   if (b.before < 0 && b.after < 0) return false;
@@ -200,11 +214,15 @@ bool EgoPoseEstimator::estimate_attitude(std::int64_t stamp_ns, PoseEstimate& ou
     const ImuEntry& s0 = imu_[static_cast<std::size_t>(b.before)];
     const ImuEntry& s1 = imu_[static_cast<std::size_t>(b.after)];
     // Eigen's slerp takes the shorter arc, so headings across north (359 -> 1 deg) pass through 0.
-    out.body_to_enu = s0.body_to_enu.slerp(fraction(s0.stamp_ns, s1.stamp_ns, stamp_ns), s1.body_to_enu);
+    const double f = fraction(s0.stamp_ns, s1.stamp_ns, stamp_ns);
+    out.body_to_enu = s0.body_to_enu.slerp(f, s1.body_to_enu);
+    if (s0.rate_valid && s1.rate_valid)
+      set_rates(out.pose, (1.0 - f) * s0.body_rate_radps + f * s1.body_rate_radps);
   } else {
     const ImuEntry& s = imu_[static_cast<std::size_t>(b.nearest)];
     if (std::llabs(stamp_ns - s.stamp_ns) > config_.max_extrapolation_ns) return false;
     out.body_to_enu = s.body_to_enu;  // held
+    if (s.rate_valid) set_rates(out.pose, s.body_rate_radps);
     out.extrapolated = true;
   }
   quaternion_to_attitude(out.body_to_enu, out.pose.yaw_deg, out.pose.pitch_deg, out.pose.roll_deg);
@@ -303,6 +321,7 @@ bool EgoPoseEstimator::estimate_position(std::int64_t stamp_ns, const Eigen::Vec
 
 PoseEstimate EgoPoseEstimator::estimate(std::int64_t stamp_ns) const {
   PoseEstimate out;
+  out.pose.stamp_ns = stamp_ns;
   estimate_attitude(stamp_ns, out);
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   out.velocity_valid = estimate_velocity(stamp_ns, out, velocity);

@@ -92,7 +92,8 @@ std::string frames_csv_header() {
   return "frame,stamp_ns,radar_frame,radar_stamp_ns,time_offset_ns,flags,flag_names,points,points_in_image,"
          "east_m,north_m,up_m,yaw_deg,pitch_deg,roll_deg,velocity_east_mps,velocity_north_mps,velocity_up_"
          "mps,"
-         "position_valid,attitude_valid\n";
+         "position_valid,attitude_valid,angular_velocity_x_radps,angular_velocity_y_radps,"
+         "angular_velocity_z_radps,rates_valid\n";
 }
 
 std::string frames_csv_row(const SyncedFrame& f) {
@@ -102,11 +103,13 @@ std::string frames_csv_row(const SyncedFrame& f) {
       ++in_image;
   }
   const EgoPose& e = f.ego;
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame, f.stamp_ns,
-                     f.radar_frame, f.radar_stamp_ns, f.time_offset_ns, f.flags, sync_flag_names(f.flags),
-                     f.points.size(), in_image, e.east_m, e.north_m, e.up_m, e.yaw_deg, e.pitch_deg,
-                     e.roll_deg, e.velocity_east_mps, e.velocity_north_mps, e.velocity_up_mps,
-                     e.position_valid ? 1 : 0, e.attitude_valid ? 1 : 0);
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame,
+                     f.stamp_ns, f.radar_frame, f.radar_stamp_ns, f.time_offset_ns, f.flags,
+                     sync_flag_names(f.flags), f.points.size(), in_image, e.east_m, e.north_m, e.up_m,
+                     e.yaw_deg, e.pitch_deg, e.roll_deg, e.velocity_east_mps, e.velocity_north_mps,
+                     e.velocity_up_mps, e.position_valid ? 1 : 0, e.attitude_valid ? 1 : 0,
+                     e.angular_velocity_radps[0], e.angular_velocity_radps[1], e.angular_velocity_radps[2],
+                     e.rates_valid ? 1 : 0);
 }
 
 std::string points_csv(const SyncedFrame& f) {

@@ -107,6 +107,27 @@ std::array<double, 6> affine_from_homography(const Eigen::Matrix3d& h, int width
   return {u[0], u[1], u[2] + cx - u[0] * cx - u[1] * cy, v[0], v[1], v[2] + cy - v[0] * cx - v[1] * cy};
 }
 
+bool rates_usable(const EgoPose& previous, const EgoPose& current) {
+  if (!previous.rates_valid || !current.rates_valid || previous.stamp_ns <= 0 || current.stamp_ns <= 0)
+    return false;
+  const std::int64_t dt = current.stamp_ns - previous.stamp_ns;
+  return dt > 0 && dt <= kMaxRateIntervalNs;
+}
+
+Eigen::Matrix3d camera_rotation_from_rates(const Eigen::Matrix3d& body_to_camera, const EgoPose& previous,
+                                           const EgoPose& current) {
+  // The mean of the two frames' body rates over the interval (trapezoid): the body turns by omega dt, so
+  // directions fixed in the world turn the other way in the body frame.
+  Eigen::Vector3d omega;
+  for (int i = 0; i < 3; ++i)
+    omega[i] = 0.5 * (previous.angular_velocity_radps[i] + current.angular_velocity_radps[i]);
+  const double dt = static_cast<double>(current.stamp_ns - previous.stamp_ns) * 1e-9;
+  const double angle = omega.norm() * dt;
+  const Eigen::Matrix3d body = angle > 0.0 ? Eigen::AngleAxisd(-angle, omega.normalized()).toRotationMatrix()
+                                           : Eigen::Matrix3d::Identity();
+  return body_to_camera * body * body_to_camera.transpose();
+}
+
 CameraMotionSelector::CameraMotionSelector(const CmcConfig& config) : config_(config) {}
 
 Status CameraMotionSelector::set_camera(const Calibration& calibration) {
@@ -136,11 +157,15 @@ CameraMotionSelector::ImuResult CameraMotionSelector::imu_motion(const EgoPose* 
   previous_ = *ego;
   has_previous_ = true;
   if (!had_previous || !has_camera_) return ImuResult::kUnavailable;
-  const Eigen::Matrix3d r = camera_rotation_between(camera_.body_to_camera, previous, *ego);
+  const bool from_rates = rates_usable(previous, *ego);
+  const Eigen::Matrix3d r = from_rates ? camera_rotation_from_rates(camera_.body_to_camera, previous, *ego)
+                                       : camera_rotation_between(camera_.body_to_camera, previous, *ego);
   const double cos_angle = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
   if (!r.allFinite() || std::acos(cos_angle) > config_.max_rotation_deg * kDegToRad)
     return ImuResult::kRejected;
-  const Eigen::Matrix3d h = attitude_homography(camera_, previous, *ego);
+  Eigen::Matrix3d h = camera_.intrinsics * r * camera_.intrinsics.inverse();
+  h /= h(2, 2);
+  if (from_rates) ++counters_.imu_from_rates;
   out.affine = affine_from_homography(h, camera_.width_px, camera_.height_px);
   out.valid = std::all_of(out.affine.begin(), out.affine.end(), [](double v) { return std::isfinite(v); });
   if (!out.valid) {

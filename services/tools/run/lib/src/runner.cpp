@@ -168,9 +168,10 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   if (cmc.needs_attitude()) {
     log::get().info(
         "{}: camera motion ({}): {} image, {} IMU ({} in place of an invalid image estimate), {} "
-        "uncompensated; IMU estimate unavailable on {}, rejected on {} frames",
+        "uncompensated; IMU estimate from body rates on {}, unavailable on {}, rejected on {} frames",
         paths.name, track::to_string(config.track.cmc.mode), motion.image_used, motion.imu_used,
-        motion.imu_fallback, motion.no_compensation, motion.imu_unavailable, motion.imu_rejected);
+        motion.imu_fallback, motion.no_compensation, motion.imu_from_rates, motion.imu_unavailable,
+        motion.imu_rejected);
   }
   result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;

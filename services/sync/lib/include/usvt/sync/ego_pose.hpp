@@ -92,6 +92,8 @@ class EgoPoseEstimator {
     std::int64_t stamp_ns = 0;
     Eigen::Quaterniond body_to_enu = Eigen::Quaterniond::Identity();
     Eigen::Vector3d body_velocity_mps = Eigen::Vector3d::Zero();
+    Eigen::Vector3d body_rate_radps = Eigen::Vector3d::Zero();
+    bool rate_valid = false;
   };
 
   bool estimate_attitude(std::int64_t stamp_ns, PoseEstimate& out) const;

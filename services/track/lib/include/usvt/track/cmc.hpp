@@ -47,6 +47,14 @@ Eigen::Matrix3d attitude_rotation(double yaw_deg, double pitch_deg, double roll_
 Eigen::Matrix3d camera_rotation_between(const Eigen::Matrix3d& body_to_camera, const EgoPose& previous,
                                         const EgoPose& current);
 
+// The same rotation from the IMU body rates of the two frames (EgoPose::angular_velocity_radps, their mean
+// over the interval between the poses' stamps): used instead of the attitude difference when rates_usable().
+// Rates integrate the short-term turn without the attitude's absolute noise.
+inline constexpr std::int64_t kMaxRateIntervalNs = 500'000'000;  // longer gaps: attitude difference
+bool rates_usable(const EgoPose& previous, const EgoPose& current);
+Eigen::Matrix3d camera_rotation_from_rates(const Eigen::Matrix3d& body_to_camera, const EgoPose& previous,
+                                           const EgoPose& current);
+
 // H = K R K^-1 (previous-frame pixels -> current-frame pixels), scaled so that H(2, 2) = 1.
 Eigen::Matrix3d attitude_homography(const CameraRotationModel& camera, const EgoPose& previous,
                                     const EgoPose& current);
@@ -68,6 +76,7 @@ struct CmcCounters {
   std::uint64_t imu_unavailable = 0;  // IMU estimate wanted but no attitude (this or the previous frame)
                                       // or no camera model
   std::uint64_t imu_rejected = 0;     // attitude change above max_rotation_deg (or not finite)
+  std::uint64_t imu_from_rates = 0;   // IMU estimates made from body rates (the rest: attitude difference)
 };
 
 // Chooses the motion each frame's tracker update gets. Frames must be given in order, one select() per
