@@ -238,6 +238,23 @@ void to_message(const SyncedFrame& frame, std::uint64_t camera_seq, std::uint64_
   borrow(m.points, out.points);
 }
 
+EgoPose from_message(const usvt_msg_EgoPose& m) {
+  return {m.east_m,
+          m.north_m,
+          m.up_m,
+          m.yaw_deg,
+          m.pitch_deg,
+          m.roll_deg,
+          m.velocity_east_mps,
+          m.velocity_north_mps,
+          m.velocity_up_mps,
+          m.position_valid,
+          m.attitude_valid,
+          {m.angular_velocity_x_radps, m.angular_velocity_y_radps, m.angular_velocity_z_radps},
+          m.rates_valid,
+          m.stamp_ns};
+}
+
 SyncedFrame from_message(const usvt_msg_SyncedFrame& m) {
   SyncedFrame f;
   f.sequence = m.header.sequence_name;
@@ -247,20 +264,7 @@ SyncedFrame from_message(const usvt_msg_SyncedFrame& m) {
   f.radar_frame = m.radar_frame;
   f.time_offset_ns = m.time_offset_ns;
   f.flags = m.flags;
-  f.ego = {m.ego.east_m,
-           m.ego.north_m,
-           m.ego.up_m,
-           m.ego.yaw_deg,
-           m.ego.pitch_deg,
-           m.ego.roll_deg,
-           m.ego.velocity_east_mps,
-           m.ego.velocity_north_mps,
-           m.ego.velocity_up_mps,
-           m.ego.position_valid,
-           m.ego.attitude_valid,
-           {m.ego.angular_velocity_x_radps, m.ego.angular_velocity_y_radps, m.ego.angular_velocity_z_radps},
-           m.ego.rates_valid,
-           m.ego.stamp_ns};
+  f.ego = from_message(m.ego);
   f.points.reserve(m.points._length);
   for (uint32_t i = 0; i < m.points._length; ++i)
     f.points.push_back(from_message(m.points._buffer[i]));

@@ -333,17 +333,7 @@ int run_dds_node(int argc, char** argv) {
     if (need_pose) {
       for (auto& s : take_all(*synced, health)) {
         health.record_received(dds::topics::kSyncedFrame, s->header.seq);
-        const auto& e = s->ego;
-        EgoPose& pose = poses[s->header.frame];
-        pose.yaw_deg = e.yaw_deg;
-        pose.pitch_deg = e.pitch_deg;
-        pose.roll_deg = e.roll_deg;
-        pose.attitude_valid = e.attitude_valid;
-        pose.angular_velocity_radps[0] = e.angular_velocity_x_radps;
-        pose.angular_velocity_radps[1] = e.angular_velocity_y_radps;
-        pose.angular_velocity_radps[2] = e.angular_velocity_z_radps;
-        pose.rates_valid = e.rates_valid;
-        pose.stamp_ns = e.stamp_ns;
+        poses[s->header.frame] = dds::from_message(s->ego);
         if (poses.size() > kMaxPoses) poses.erase(poses.begin());
       }
       for (auto& s : take_all(*calibration, health)) {

@@ -70,12 +70,15 @@ Eigen::Matrix3d camera_rotation_between(const Eigen::Matrix3d& body_to_camera, c
   return body_to_camera * level_from_current.transpose() * level_from_previous * body_to_camera.transpose();
 }
 
-Eigen::Matrix3d attitude_homography(const CameraRotationModel& camera, const EgoPose& previous,
-                                    const EgoPose& current) {
-  const Eigen::Matrix3d r = camera_rotation_between(camera.body_to_camera, previous, current);
-  Eigen::Matrix3d h = camera.intrinsics * r * camera.intrinsics.inverse();
+Eigen::Matrix3d rotation_homography(const CameraRotationModel& camera, const Eigen::Matrix3d& rotation) {
+  Eigen::Matrix3d h = camera.intrinsics * rotation * camera.intrinsics.inverse();
   if (h(2, 2) != 0.0) h /= h(2, 2);
   return h;
+}
+
+Eigen::Matrix3d attitude_homography(const CameraRotationModel& camera, const EgoPose& previous,
+                                    const EgoPose& current) {
+  return rotation_homography(camera, camera_rotation_between(camera.body_to_camera, previous, current));
 }
 
 Eigen::Vector2d apply_homography(const Eigen::Matrix3d& h, const Eigen::Vector2d& pixel) {
@@ -163,8 +166,7 @@ CameraMotionSelector::ImuResult CameraMotionSelector::imu_motion(const EgoPose* 
   const double cos_angle = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
   if (!r.allFinite() || std::acos(cos_angle) > config_.max_rotation_deg * kDegToRad)
     return ImuResult::kRejected;
-  Eigen::Matrix3d h = camera_.intrinsics * r * camera_.intrinsics.inverse();
-  h /= h(2, 2);
+  const Eigen::Matrix3d h = rotation_homography(camera_, r);
   if (from_rates) ++counters_.imu_from_rates;
   out.affine = affine_from_homography(h, camera_.width_px, camera_.height_px);
   out.valid = std::all_of(out.affine.begin(), out.affine.end(), [](double v) { return std::isfinite(v); });

@@ -66,6 +66,7 @@ struct SyncedFrameMessage {
 void to_message(const SyncedFrame& frame, std::uint64_t camera_seq, std::uint64_t calibration_revision,
                 const Stamping& stamping, SyncedFrameMessage& out);
 SyncedFrame from_message(const usvt_msg_SyncedFrame& msg);
+EgoPose from_message(const usvt_msg_EgoPose& msg);
 
 // --- detections -----------------------------------------------------------------------------------------
 struct DetectionsMessage {

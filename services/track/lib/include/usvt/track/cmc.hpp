@@ -55,7 +55,9 @@ bool rates_usable(const EgoPose& previous, const EgoPose& current);
 Eigen::Matrix3d camera_rotation_from_rates(const Eigen::Matrix3d& body_to_camera, const EgoPose& previous,
                                            const EgoPose& current);
 
-// H = K R K^-1 (previous-frame pixels -> current-frame pixels), scaled so that H(2, 2) = 1.
+// H = K R K^-1 of a camera rotation R, scaled so that H(2, 2) = 1.
+Eigen::Matrix3d rotation_homography(const CameraRotationModel& camera, const Eigen::Matrix3d& rotation);
+// The same for the attitude change (previous-frame pixels -> current-frame pixels).
 Eigen::Matrix3d attitude_homography(const CameraRotationModel& camera, const EgoPose& previous,
                                     const EgoPose& current);
 
