@@ -3,6 +3,7 @@
 add_library(usvt_calib STATIC
   lib/src/estimate.cpp
   lib/src/sequence_observations.cpp
+  lib/src/target_jackknife.cpp
   lib/src/waterline_refinement.cpp
 )
 add_library(usvt::calib ALIAS usvt_calib)

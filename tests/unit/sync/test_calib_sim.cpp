@@ -3,7 +3,8 @@
 // from the camera. The two-stage estimate (PnP start, waterline refinement) must recover the extrinsic within
 // 0.5 deg and 0.1 m and the offset within 5 ms on the first sequence; the PnP start alone does not (the
 // reason for the refinement). The hull's water-line inset (ObservationOptions::waterline_scale) fits the box
-// bottoms better than the radar outline.
+// bottoms better than the radar outline. The jackknife over targets tells a sequence whose translation one
+// near target decides from one with targets spread in bearing and range.
 
 #include <unistd.h>
 #include <catch2/catch.hpp>
@@ -17,6 +18,7 @@
 
 #include "usvt/calib/estimate.hpp"
 #include "usvt/calib/sequence_observations.hpp"
+#include "usvt/calib/target_jackknife.hpp"
 #include "usvt/calib/waterline_refinement.hpp"
 #include "usvt/sim/generator.hpp"
 #include "usvt/sim/scenario.hpp"
@@ -137,6 +139,49 @@ TEST_CASE("the hull's water line inside its radar outline fits the box bottoms b
   }
   // The bottom row fits better when it is compared with the water line (0.165 against 0.286 px).
   CHECK(inset.refined.rms_v_px < 0.75 * outline.refined.rms_v_px);
+}
+
+TEST_CASE("the jackknife over targets flags the sequence whose translation one near target decides",
+          "[calib][sim]") {
+  // wide_river_day_clear seed 3: five targets, one ship at 17-24 m whose hull differs most from the footprint
+  // model; it alone moves the translation by 0.45 m (the estimate is 0.43 m off). lake_day_droplets seed 1:
+  // seven targets spread in bearing and range (0.02 m off).
+  const double offset_ms = 37.0;
+  ObservationOptions options;
+  options.waterline_scale = kSimulatorWaterlineScale;
+  options.waterline_from_rectangle = true;
+  const SimulatedSequence weak =
+      simulate("wide_river_day_clear", 3, offset_ms, "[0.3, -0.2, -0.4]", {options});
+  const SimulatedSequence strong =
+      simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {options});
+  const auto jackknife = [](const SequenceObservations& obs, const TwoStageResult& r) {
+    auto j = jackknife_by_target(obs.footprints, obs.boxes, obs.calibration, r.refined, RefinementConfig{});
+    REQUIRE(j);
+    return *j;
+  };
+  const TwoStageResult weak_result = two_stage(weak.observations.front(), offset_ms);
+  const TwoStageResult strong_result = two_stage(strong.observations.front(), offset_ms);
+  const TargetJackknife weak_spread = jackknife(weak.observations.front(), weak_result);
+  const TargetJackknife strong_spread = jackknife(strong.observations.front(), strong_result);
+  INFO("weak: " << describe(weak_result) << "; jackknife sd " << weak_spread.translation_sd_m.norm()
+                << " m over " << weak_spread.targets << " targets, largest shift "
+                << weak_spread.most_influential_shift_m << " m");
+  INFO("strong: " << describe(strong_result) << "; jackknife sd " << strong_spread.translation_sd_m.norm()
+                  << " m over " << strong_spread.targets << " targets");
+  CHECK(weak_spread.targets == 5);
+  CHECK(strong_spread.targets == 7);
+  CHECK(weak_spread.solved == weak_spread.targets);
+  CHECK(strong_spread.solved == strong_spread.targets);
+  CHECK(weak_spread.influence.size() == weak_spread.solved);
+  // The spread tells the weak sequence from the strong one, and its size is that of the error.
+  CHECK(weak_result.distance_m > 0.3);
+  CHECK(strong_result.distance_m < 0.1);
+  CHECK(weak_spread.translation_sd_m.norm() > 0.25);
+  CHECK(weak_spread.translation_sd_m.norm() > 2.0 * strong_spread.translation_sd_m.norm());
+  CHECK(strong_result.distance_m < strong_spread.translation_sd_m.norm());
+  CHECK(weak_result.distance_m < 1.5 * weak_spread.translation_sd_m.norm());
+  // One target decides the weak sequence's translation.
+  CHECK(weak_spread.most_influential_shift_m > 0.3);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "usvt/calib/target_jackknife.hpp"
 #include "usvt/calib/waterline_refinement.hpp"
 
 namespace usvt::calib {
@@ -101,6 +102,25 @@ TEST_CASE("the waterline refinement refuses a sequence without footprints", "[ca
   auto r = refine_waterline({}, boxes, intrinsics, identity, 0, RefinementConfig{});
   REQUIRE_FALSE(r);
   CHECK(r.status().code() == StatusCode::kNotFound);
+}
+
+TEST_CASE("the jackknife over targets refuses a sequence with fewer than three targets", "[calib]") {
+  Calibration intrinsics;
+  intrinsics.camera_matrix = {1000.0, 0.0, 960.0, 0.0, 1000.0, 540.0, 0.0, 0.0, 1.0};
+  std::vector<RadarFootprint> footprints(4);
+  std::vector<BoxObservation> boxes(60);
+  for (std::size_t i = 0; i < footprints.size(); ++i)
+    footprints[i].instance = static_cast<int>(i % 2) + 1;
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    boxes[i].instance = static_cast<int>(i % 3) + 1;
+  // Instance 3 has boxes but no radar: two targets count.
+  Refinement full;
+  full.radar_to_camera[0] = full.radar_to_camera[5] = full.radar_to_camera[10] = full.radar_to_camera[15] =
+      1.0;
+  auto j = jackknife_by_target(footprints, boxes, intrinsics, full, RefinementConfig{});
+  REQUIRE_FALSE(j);
+  CHECK(j.status().code() == StatusCode::kNotFound);
+  CHECK_THAT(j.status().message(), Catch::Contains("2 target(s)"));
 }
 
 }  // namespace

@@ -12,9 +12,11 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 
 #include "usvt/calib/estimate.hpp"
 #include "usvt/calib/sequence_observations.hpp"
+#include "usvt/calib/target_jackknife.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 
@@ -75,6 +77,13 @@ int main(int argc, char** argv) {
   std::string residuals_path;
   app.add_option("--residuals", residuals_path,
                  "waterline: write each box's residual at --truth's extrinsic and offset (CSV) here");
+  bool jackknife = true;
+  app.add_flag(
+      "--jackknife,!--no-jackknife", jackknife,
+      "waterline: repeat the refinement with each target left out and print the spread (default on)");
+  double warn_translation_sd_m = 0.1;
+  app.add_option("--warn-translation-sd-m", warn_translation_sd_m,
+                 "waterline: warn when the jackknife's translation sd exceeds this [m]");
   bool print_curve = false;
   app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
@@ -128,6 +137,37 @@ int main(int argc, char** argv) {
     }
     radar_to_camera = r->radar_to_camera;
     time_offset_ns = r->time_offset_ns;
+    if (jackknife) {
+      auto j =
+          usvt::calib::jackknife_by_target(obs->footprints, obs->boxes, obs->calibration, *r, refine_config);
+      if (!j) {
+        std::printf("uncertainty: not estimated: %s\n", j.status().message().c_str());
+        usvt::log::get().warn("{}: the sequence does not determine the extrinsic: {}", sequence,
+                              j.status().message());
+      } else {
+        const Eigen::Vector3d& t = j->translation_sd_m;
+        const Eigen::Vector3d& a = j->rotation_sd_deg;
+        std::printf(
+            "uncertainty (jackknife over %zu targets, %zu solved): translation sd %.4f %.4f %.4f m (norm "
+            "%.4f), rotation sd %.4f %.4f %.4f deg, offset sd %.3f ms; leaving out instance %d moves the "
+            "translation %.4f m\n",
+            j->targets, j->solved, t.x(), t.y(), t.z(), t.norm(), a.x(), a.y(), a.z(), j->offset_sd_ms,
+            j->most_influential_instance, j->most_influential_shift_m);
+        for (const auto& d : j->influence) {
+          std::printf(
+              "  without instance %d (%zu boxes): translation %+.4f %+.4f %+.4f m, rotation %.4f deg, "
+              "offset %+.3f ms\n",
+              d.instance, d.boxes, d.translation_shift_m.x(), d.translation_shift_m.y(),
+              d.translation_shift_m.z(), d.rotation_shift_deg.norm(), d.offset_shift_ms);
+        }
+        if (t.norm() > warn_translation_sd_m) {
+          usvt::log::get().warn(
+              "{}: translation uncertain: jackknife sd {:.3f} m over {} targets (above {:.3f} m); drive past "
+              "near targets on both sides",
+              sequence, t.norm(), j->targets, warn_translation_sd_m);
+        }
+      }
+    }
   }
   if (print_curve) {
     for (const auto& e : est->offset_curve) {

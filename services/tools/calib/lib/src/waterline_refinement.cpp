@@ -671,10 +671,12 @@ Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footpri
   }
   out.radar_to_camera[15] = 1.0;
   out.time_offset_ns = problem.offset_ns(x);
-  log::get().info(
-      "waterline refinement: offset {} ns, {} of {} boxes inliers, rms u {:.3f} px, v {:.3f} px, "
-      "{} iterations",
-      out.time_offset_ns, out.inliers, out.boxes, out.rms_u_px, out.rms_v_px, out.iterations);
+  if (config.log_result) {
+    log::get().info(
+        "waterline refinement: offset {} ns, {} of {} boxes inliers, rms u {:.3f} px, v {:.3f} px, "
+        "{} iterations",
+        out.time_offset_ns, out.inliers, out.boxes, out.rms_u_px, out.rms_v_px, out.iterations);
+  }
   return out;
 }
 

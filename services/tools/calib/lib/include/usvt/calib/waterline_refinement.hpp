@@ -67,6 +67,7 @@ struct RefinementConfig {
   std::size_t min_points = 4;  // footprint points per instance and scan
   std::size_t min_boxes = 30;
   double min_depth_m = 2.0;  // footprints with a point nearer the camera than this are skipped
+  bool log_result = true;    // one info line per solve (off for repeated solves)
 };
 
 struct Refinement {
