@@ -114,6 +114,7 @@ TEST_CASE("the jackknife over targets refuses a sequence with fewer than three t
   for (std::size_t i = 0; i < boxes.size(); ++i)
     boxes[i].instance = static_cast<int>(i % 3) + 1;
   // Instance 3 has boxes but no radar: two targets count.
+  CHECK(count_targets(footprints, boxes) == 2);
   Refinement full;
   full.radar_to_camera[0] = full.radar_to_camera[5] = full.radar_to_camera[10] = full.radar_to_camera[15] =
       1.0;

@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
   double warn_translation_sd_m = 0.1;
   app.add_option("--warn-translation-sd-m", warn_translation_sd_m,
                  "waterline: warn when the jackknife's translation sd exceeds this [m]");
+  std::size_t min_targets = 3;
+  app.add_option("--min-targets", min_targets,
+                 "waterline: refuse sequences with fewer targets (with boxes and radar) than this");
   bool print_curve = false;
   app.add_flag("--print-curve", print_curve, "print the coarse offset search (offset, cost, pairs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
@@ -115,6 +118,14 @@ int main(int argc, char** argv) {
     std::printf("stage 1 (PnP, centroid - box centre): offset %.3f ms, rms %.3f px over %zu inliers of %zu\n",
                 static_cast<double>(est->time_offset_ns) * 1e-6, est->rms_reprojection_px, est->inliers,
                 est->correspondences);
+    const std::size_t targets = usvt::calib::count_targets(obs->footprints, obs->boxes);
+    if (targets < min_targets) {
+      usvt::log::get().error(
+          "{}: {} target(s) with both boxes and radar returns, need {} (--min-targets): with so few the "
+          "extrinsic is not determined",
+          sequence, targets, min_targets);
+      return 1;
+    }
     auto r = usvt::calib::refine_waterline(obs->footprints, obs->boxes, obs->calibration,
                                            est->radar_to_camera, est->time_offset_ns, refine_config);
     if (!r) {

@@ -27,12 +27,8 @@ Eigen::Vector3d translation_of(const std::array<double, 16>& m) {
   return {m[3], m[7], m[11]};
 }
 
-}  // namespace
-
-Expected<TargetJackknife> jackknife_by_target(const std::vector<RadarFootprint>& footprints,
-                                              const std::vector<BoxObservation>& boxes,
-                                              const Calibration& intrinsics, const Refinement& full,
-                                              const RefinementConfig& config) {
+std::set<int> targets_of(const std::vector<RadarFootprint>& footprints,
+                         const std::vector<BoxObservation>& boxes) {
   std::set<int> with_radar;
   for (const auto& f : footprints) {
     if (f.instance >= 0) with_radar.insert(f.instance);
@@ -41,6 +37,21 @@ Expected<TargetJackknife> jackknife_by_target(const std::vector<RadarFootprint>&
   for (const auto& b : boxes) {
     if (with_radar.count(b.instance) != 0) targets.insert(b.instance);
   }
+  return targets;
+}
+
+}  // namespace
+
+std::size_t count_targets(const std::vector<RadarFootprint>& footprints,
+                          const std::vector<BoxObservation>& boxes) {
+  return targets_of(footprints, boxes).size();
+}
+
+Expected<TargetJackknife> jackknife_by_target(const std::vector<RadarFootprint>& footprints,
+                                              const std::vector<BoxObservation>& boxes,
+                                              const Calibration& intrinsics, const Refinement& full,
+                                              const RefinementConfig& config) {
+  const std::set<int> targets = targets_of(footprints, boxes);
   TargetJackknife out;
   out.targets = targets.size();
   if (targets.size() < 3) {

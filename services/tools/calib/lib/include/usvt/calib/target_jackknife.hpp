@@ -35,6 +35,10 @@ struct TargetJackknife {
   std::vector<TargetInfluence> influence;  // one per successful leave-one-out solve, by instance
 };
 
+// Instances with both boxes and radar footprints.
+std::size_t count_targets(const std::vector<RadarFootprint>& footprints,
+                          const std::vector<BoxObservation>& boxes);
+
 // `full` is refine_waterline's result on all boxes with `config`; each leave-one-out solve starts from it
 // (without the offset profile search). kNotFound with fewer than 3 targets or fewer than 3 successful
 // solves: then the spread says nothing.
