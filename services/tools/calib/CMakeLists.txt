@@ -8,7 +8,7 @@ add_library(usvt_calib STATIC
 )
 add_library(usvt::calib ALIAS usvt_calib)
 target_include_directories(usvt_calib PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
-target_link_libraries(usvt_calib PUBLIC usvt::common Eigen3::Eigen PRIVATE usvt::dataset opencv_core opencv_calib3d
+target_link_libraries(usvt_calib PUBLIC usvt::common Eigen3::Eigen PRIVATE usvt::dataset usvt::cluster usvt::geometry opencv_core opencv_calib3d
                       usvt::warnings)
 
 add_executable(usvt-calib src/main.cpp)

@@ -3,8 +3,9 @@
 // from the camera. The two-stage estimate (PnP start, waterline refinement) must recover the extrinsic within
 // 0.5 deg and 0.1 m and the offset within 5 ms on the first sequence; the PnP start alone does not (the
 // reason for the refinement). The hull's water-line inset (ObservationOptions::waterline_scale) fits the box
-// bottoms better than the radar outline. The jackknife over targets tells a sequence whose translation one
-// near target decides from one with targets spread in bearing and range.
+// bottoms better than the radar outline. Instances associated from clusters and boxes (files without an
+// instance column) give the same bounds on the first sequence. The jackknife over targets tells a sequence
+// whose translation one near target decides from one with targets spread in bearing and range.
 
 #include <unistd.h>
 #include <catch2/catch.hpp>
@@ -139,6 +140,35 @@ TEST_CASE("the hull's water line inside its radar outline fits the box bottoms b
   }
   // The bottom row fits better when it is compared with the water line (0.165 against 0.286 px).
   CHECK(inset.refined.rms_v_px < 0.75 * outline.refined.rms_v_px);
+}
+
+TEST_CASE("radar instances associated with the gt boxes, as for files without an instance column",
+          "[calib][sim]") {
+  // The dataset's radar files carry a class label but no instance: the instances then come from clustering
+  // each scan and matching the clusters to the boxes of the frame. The simulator's instance column checks
+  // the association, and the estimate from associated instances must still meet the bounds on this sequence.
+  const double offset_ms = 37.0;
+  ObservationOptions options;
+  options.waterline_scale = kSimulatorWaterlineScale;
+  options.waterline_from_rectangle = true;
+  options.instance_source = InstanceSource::kBoxAssociation;
+  const SimulatedSequence seq = simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {options});
+  const SequenceObservations& obs = seq.observations.front();
+  CHECK(obs.instances_from_association);
+  CHECK(obs.clusters_associated > 2000);
+  const std::size_t checked = obs.points_association_agrees + obs.points_association_disagrees;
+  REQUIRE(checked > 50000);
+  INFO("associated points: " << obs.points_association_agrees << " agree, "
+                             << obs.points_association_disagrees
+                             << " disagree with the instance column; clusters " << obs.clusters_associated
+                             << " matched, " << obs.clusters_without_box << " without a box, "
+                             << obs.clusters_ambiguous << " ambiguous");
+  CHECK(obs.points_association_disagrees * 1000 < checked);  // under 0.1 % (measured: 23 of 99,540)
+  const TwoStageResult r = two_stage(obs, offset_ms);
+  INFO(describe(r));
+  CHECK(r.angle_deg < 0.5);
+  CHECK(r.distance_m < 0.1);
+  CHECK(std::abs(r.offset_error_ms) < 5.0);
 }
 
 TEST_CASE("the jackknife over targets flags the sequence whose translation one near target decides",

@@ -20,6 +20,16 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 
+namespace {
+
+usvt::Expected<usvt::Calibration> read_calibration_file(const std::string& path) {
+  return path.size() > 4 && path.substr(path.size() - 4) == ".txt"
+             ? usvt::dataset::read_calibration_txt(path)
+             : usvt::dataset::read_calibration_yaml(path);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"usvt-calib: radar-to-camera extrinsic and time offset from a sequence"};
   std::string root, sequence, out_path, truth_path, log_level = "info";
@@ -50,6 +60,22 @@ int main(int argc, char** argv) {
   app.add_flag("--waterline-rectangle,!--no-waterline-rectangle", obs_options.waterline_from_rectangle,
                "waterline: box-bottom points = corners of the footprint's face-fitted rectangle (default; "
                "--no-waterline-rectangle: the footprint's returns)");
+  std::string instances = "auto";
+  app.add_option("--instances", instances,
+                 "radar point instances: auto (the radar files' instance column, else associate), radar (the "
+                 "column only) or associate (clusters matched to the gt boxes of their frame)")
+      ->check(CLI::IsMember({"auto", "radar", "associate"}));
+  std::string association_prior_path;
+  app.add_option("--association-prior", association_prior_path,
+                 "calibration file (YAML or .txt) whose extrinsic projects the clusters for the association "
+                 "(default: the sequence's own)");
+  app.add_option("--association-min-fraction", obs_options.association_min_fraction,
+                 "association: share of a cluster's points a box must hold");
+  app.add_option("--association-row-margin-px", obs_options.association_row_margin_px,
+                 "association: the nearest box bottom must beat the next by this [px]");
+  app.add_option("--association-eps-m", obs_options.association_eps_m, "association: DBSCAN radius [m]");
+  app.add_option("--association-gate-px", obs_options.association_gate_px,
+                 "association: a box grown by this holds a cluster's projected points [px]");
   app.add_option("--single-face-m", obs_options.single_face_m,
                  "waterline rectangle: an axis thinner than this is one face [m]");
   std::string anchor = "centroid";
@@ -99,6 +125,17 @@ int main(int argc, char** argv) {
   if (std::isnan(coarse_step_ms)) coarse_step_ms = method == "waterline" ? 20.0 : 5.0;
   config.coarse_step_ns = static_cast<std::int64_t>(coarse_step_ms * 1e6);
 
+  obs_options.instance_source = instances == "radar"       ? usvt::calib::InstanceSource::kRadarColumn
+                                : instances == "associate" ? usvt::calib::InstanceSource::kBoxAssociation
+                                                           : usvt::calib::InstanceSource::kAuto;
+  if (!association_prior_path.empty()) {
+    auto prior = read_calibration_file(association_prior_path);
+    if (!prior) {
+      usvt::log::get().error("{}", prior.status().to_string());
+      return 1;
+    }
+    obs_options.association_prior.assign(prior->radar_to_camera.begin(), prior->radar_to_camera.end());
+  }
   auto obs = usvt::calib::read_sequence_observations(root, sequence, obs_options);
   if (!obs) {
     usvt::log::get().error("{}", obs.status().to_string());
@@ -106,6 +143,16 @@ int main(int argc, char** argv) {
   }
   std::printf("sequence %s: %zu radar scans, %zu instance centroids, %zu boxes\n", sequence.c_str(),
               obs->radar_scans, obs->radar.size(), obs->image.size());
+  if (obs->instances_from_association) {
+    std::printf(
+        "radar instances by association with the gt boxes: %zu clusters matched, %zu without a box, %zu "
+        "ambiguous\n",
+        obs->clusters_associated, obs->clusters_without_box, obs->clusters_ambiguous);
+    if (obs->points_association_agrees + obs->points_association_disagrees > 0) {
+      std::printf("  against the radar files' instance column: %zu points agree, %zu disagree\n",
+                  obs->points_association_agrees, obs->points_association_disagrees);
+    }
+  }
   auto est = usvt::calib::estimate(obs->radar, obs->image, obs->calibration, config);
   if (!est) {
     usvt::log::get().error("{}", est.status().to_string());
@@ -206,9 +253,7 @@ int main(int argc, char** argv) {
   }
 
   if (!truth_path.empty()) {
-    auto truth = truth_path.size() > 4 && truth_path.substr(truth_path.size() - 4) == ".txt"
-                     ? usvt::dataset::read_calibration_txt(truth_path)
-                     : usvt::dataset::read_calibration_yaml(truth_path);
+    auto truth = read_calibration_file(truth_path);
     if (!truth) {
       usvt::log::get().error("{}", truth.status().to_string());
       return 1;

@@ -2,15 +2,134 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
+#include "usvt/cluster/dbscan.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/dataset/seqinfo.hpp"
+#include "usvt/geometry/camera_model.hpp"
 
 namespace usvt::calib {
+namespace {
+
+struct FrameBox {
+  int id = -1;
+  int class_id = -1;  // 0-based, -1 unknown
+  BoxTlwh box;
+};
+
+// Gives the points of each cluster that one gt box of the frame holds the id of that box; every other point
+// gets no instance.
+void associate_scan(std::vector<RadarPoint>& points, const std::vector<FrameBox>& boxes,
+                    const geometry::CameraModel& model, const ObservationOptions& options,
+                    SequenceObservations& out) {
+  const bool labelled = std::any_of(points.begin(), points.end(),
+                                    [](const RadarPoint& p) { return (p.flags & kPointHasLabel) != 0; });
+  // The file's own instances, if it has them, check the association (counted, not used).
+  std::vector<std::int32_t> file_instance(points.size(), -1);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if ((points[i].flags & kPointHasInstance) != 0) file_instance[i] = points[i].instance;
+  }
+  std::vector<std::size_t> candidates;
+  cluster::FeatureMatrix features;
+  features.dims = 3;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    RadarPoint& p = points[i];
+    p.instance = -1;
+    p.flags &= static_cast<std::uint32_t>(~kPointHasInstance);
+    if (labelled && ((p.flags & kPointHasLabel) == 0 || p.label < 0)) continue;
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.z_m)) continue;
+    candidates.push_back(i);
+    features.values.insert(features.values.end(), {p.x_m, p.y_m, p.z_m});
+  }
+  if (candidates.empty() || boxes.empty()) return;
+  const cluster::DbscanResult clusters =
+      cluster::dbscan(features, {options.association_eps_m, options.association_min_samples});
+  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(clusters.num_clusters));
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (clusters.labels[k] >= 0)
+      members[static_cast<std::size_t>(clusters.labels[k])].push_back(candidates[k]);
+  }
+  const double gate = options.association_gate_px;
+  std::vector<std::size_t> inside(boxes.size());
+  for (const auto& cluster_points : members) {
+    std::fill(inside.begin(), inside.end(), 0);
+    // The cluster's class (majority of its points' labels): only boxes of that class can hold it.
+    std::map<int, std::size_t> votes;
+    for (std::size_t i : cluster_points) {
+      if ((points[i].flags & kPointHasLabel) != 0 && points[i].label >= 0) ++votes[points[i].label];
+    }
+    int cluster_class = -1;
+    std::size_t most = 0;
+    for (const auto& [label, count] : votes) {
+      if (count > most) {
+        most = count;
+        cluster_class = label;
+      }
+    }
+    for (std::size_t i : cluster_points) {
+      const geometry::Projection q = model.project_radar_point({points[i].x_m, points[i].y_m, points[i].z_m});
+      if (q.behind_camera) continue;
+      for (std::size_t b = 0; b < boxes.size(); ++b) {
+        if (cluster_class >= 0 && boxes[b].class_id >= 0 && boxes[b].class_id != cluster_class) continue;
+        const BoxTlwh& box = boxes[b].box;
+        if (q.u_px >= box.left - gate && q.u_px <= box.right() + gate && q.v_px >= box.top - gate &&
+            q.v_px <= box.bottom() + gate) {
+          ++inside[b];
+        }
+      }
+    }
+    // The boxes holding at least half of the points are candidates; among them the one whose bottom row is
+    // nearest the cluster's water line (its points moved down by comp_height, lowest image row) wins: a
+    // target hidden behind a nearer one has its box inside the nearer one's, but its bottom higher.
+    double water_row = -std::numeric_limits<double>::infinity();
+    for (std::size_t i : cluster_points) {
+      const RadarPoint& p = points[i];
+      if ((p.flags & kPointHasCompHeight) == 0 || !std::isfinite(p.comp_height_m)) continue;
+      const geometry::Projection q = model.project_radar_point({p.x_m, p.y_m, p.z_m - p.comp_height_m});
+      if (!q.behind_camera) water_row = std::max(water_row, q.v_px);
+    }
+    std::size_t best = 0, candidates_count = 0, best_box = 0;
+    double best_gap = std::numeric_limits<double>::infinity(), second_gap = best_gap;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      if (static_cast<double>(inside[b]) <
+          options.association_min_fraction * static_cast<double>(cluster_points.size()))
+        continue;
+      ++candidates_count;
+      const double gap = std::isfinite(water_row) ? std::abs(boxes[b].box.bottom() - water_row) : 0.0;
+      if (gap < best_gap) {
+        second_gap = best_gap;
+        best_gap = gap;
+        best_box = b;
+        best = inside[b];
+      } else if (gap < second_gap) {
+        second_gap = gap;
+      }
+    }
+    const std::size_t second =
+        candidates_count > 1 && second_gap - best_gap < options.association_row_margin_px ? best : 0;
+    if (best == 0) {
+      ++out.clusters_without_box;
+    } else if (2 * second > best) {
+      ++out.clusters_ambiguous;
+    } else {
+      ++out.clusters_associated;
+      for (std::size_t i : cluster_points) {
+        points[i].instance = boxes[best_box].id;
+        points[i].flags |= kPointHasInstance;
+        if (file_instance[i] >= 0 && file_instance[i] != points[i].instance)
+          ++out.points_association_disagrees;
+        if (file_instance[i] >= 0 && file_instance[i] == points[i].instance) ++out.points_association_agrees;
+      }
+    }
+  }
+}
+
+}  // namespace
 
 Expected<SequenceObservations> read_sequence_observations(const std::string& dataset_root,
                                                           const std::string& sequence,
@@ -31,6 +150,29 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
 
   SequenceObservations out;
   out.calibration = *calib;
+  if (!(options.association_eps_m > 0.0) || options.association_min_samples < 1 ||
+      !(options.association_gate_px >= 0.0) || !(options.association_min_fraction > 0.0) ||
+      options.association_min_fraction > 1.0 || !(options.association_row_margin_px >= 0.0)) {
+    return error(StatusCode::kInvalidArgument,
+                 "association options: need eps > 0, min_samples >= 1, gate >= 0, min_fraction in (0, 1], "
+                 "row_margin >= 0");
+  }
+  Calibration prior = *calib;
+  if (!options.association_prior.empty()) {
+    if (options.association_prior.size() != 16) {
+      return error(StatusCode::kInvalidArgument, "association prior: need 16 values (row-major 4x4), got " +
+                                                     std::to_string(options.association_prior.size()));
+    }
+    std::copy(options.association_prior.begin(), options.association_prior.end(),
+              prior.radar_to_camera.begin());
+  }
+  auto prior_model = geometry::CameraModel::from_calibration(prior);
+  if (!prior_model) return prior_model.status();
+  std::map<std::uint32_t, std::vector<FrameBox>> boxes_by_frame;
+  for (const auto& row : gt->rows) {
+    if (row.active && row.frame >= 1) boxes_by_frame[row.frame].push_back({row.id, row.class_id, row.box});
+  }
+  static const std::vector<FrameBox> kNoBoxes;
   const double width =
       static_cast<double>(calib->image_width_px != 0 ? calib->image_width_px : info->im_width_px);
   const double height =
@@ -60,6 +202,16 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       continue;
     }
     ++out.radar_scans;
+    const bool has_instance_column =
+        std::any_of(scan->points.begin(), scan->points.end(),
+                    [](const RadarPoint& p) { return (p.flags & kPointHasInstance) != 0; });
+    if (options.instance_source == InstanceSource::kBoxAssociation ||
+        (options.instance_source == InstanceSource::kAuto && !has_instance_column)) {
+      out.instances_from_association = true;
+      const auto it = boxes_by_frame.find(frame);
+      associate_scan(scan->points, it != boxes_by_frame.end() ? it->second : kNoBoxes, *prior_model, options,
+                     out);
+    }
     std::int64_t stamp = scan->stamp_ns;
     if (stamp == 0 && frame >= 1 && frame <= stamps->size()) stamp = (*stamps)[frame - 1];
     std::map<int, std::pair<Eigen::Vector3d, int>> sums;

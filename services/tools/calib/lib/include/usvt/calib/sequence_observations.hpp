@@ -1,8 +1,9 @@
 #pragma once
 // Radar and image observations of one dataset sequence for the calibration estimate: per radar scan the
-// centroid and the water-plane footprint of each instance's points (points need an instance id, as the
-// simulator and the dataset's labelled radar files give), and per camera frame the centre of each
-// ground-truth box whose id is that instance.
+// centroid and the water-plane footprint of each instance's points, and per camera frame the centre of each
+// ground-truth box whose id is that instance. A point's instance is the radar file's `instance` column when
+// it has one (the simulator), else it comes from associating the scan's clusters with the gt boxes of the
+// same frame under a prior extrinsic (the dataset's files, which carry only a class `label`).
 
 #include <string>
 #include <vector>
@@ -18,6 +19,13 @@ namespace usvt::calib {
 enum class Anchor {
   kCentroid,   // radar: centroid of the instance's points; image: box centre
   kWaterline,  // radar: mean x, y and the low z percentile (the waterline); image: bottom centre of the box
+};
+
+// Where the radar points' instance ids come from.
+enum class InstanceSource {
+  kAuto,            // the radar file's instance column if any point of the sequence has one, else association
+  kRadarColumn,     // the instance column only
+  kBoxAssociation,  // association only (the instance column is ignored)
 };
 
 struct ObservationOptions {
@@ -36,6 +44,21 @@ struct ObservationOptions {
   // (fit_footprint_rectangle edge_fit; the nearest return is biased towards the radar by the range noise).
   bool waterline_from_rectangle = false;
   double single_face_m = 1.0;  // rectangle axes thinner than this: one face (collapse_m)
+
+  InstanceSource instance_source = InstanceSource::kAuto;
+  // Association: each scan's object points (class label >= 0 when the file has labels, else all) are
+  // clustered (DBSCAN on x, y, z, association_eps_m / min_samples) and projected with this extrinsic (empty:
+  // the sequence's calibration file). The gt boxes of the radar file's frame with the cluster's class that
+  // hold at least min_fraction of its points (boxes grown by the gate) are candidates; the one whose bottom
+  // row is nearest the cluster's water line (points moved down by comp_height) wins if the next is at least
+  // row_margin further, else the cluster is ambiguous and left out. A target hidden behind a nearer one has
+  // its box inside the nearer one's but its bottom higher.
+  std::vector<double> association_prior;  // row-major 4x4 radar -> camera, or empty
+  double association_gate_px = 30.0;
+  double association_min_fraction = 0.8;
+  double association_row_margin_px = 5.0;
+  double association_eps_m = 2.5;
+  std::size_t association_min_samples = 3;
 };
 
 struct SequenceObservations {
@@ -49,6 +72,15 @@ struct SequenceObservations {
   Calibration calibration;                    // the sequence's file: intrinsics used, extrinsic the reference
   std::size_t radar_scans = 0;
   std::size_t points_without_instance = 0;
+  // Association (InstanceSource): whether it was used, and its outcome over all scans.
+  bool instances_from_association = false;
+  std::size_t clusters_associated = 0;
+  std::size_t clusters_without_box = 0;  // no box holds half of the cluster
+  std::size_t clusters_ambiguous = 0;    // two boxes hold about as many of its points
+  // Associated points whose radar file has an instance column (kBoxAssociation on labelled files): the
+  // association agrees with it, or not.
+  std::size_t points_association_agrees = 0;
+  std::size_t points_association_disagrees = 0;
 };
 
 // kNotFound / kParseError naming the missing or bad file (dataset, seqinfo, gt, calibration).
