@@ -32,6 +32,14 @@ constexpr std::int64_t kMs = 1'000'000;
 // The simulator's hulls: the water line is 0.9 of the deck outline the radar returns lie on.
 constexpr double kSimulatorWaterlineScale = 0.9;
 
+// usvt-calib's default box bottom: the face-fitted rectangle, corners at the simulator's water line.
+ObservationOptions usvt_calib_defaults() {
+  ObservationOptions options;
+  options.waterline_scale = kSimulatorWaterlineScale;
+  options.waterline_from_rectangle = true;
+  return options;
+}
+
 struct SimulatedSequence {
   std::string root;
   std::string name;
@@ -96,9 +104,7 @@ std::string describe(const TwoStageResult& r) {
 
 TEST_CASE("calibration estimation recovers extrinsic and offset on a simulated sequence", "[calib][sim]") {
   const double offset_ms = 37.0;
-  ObservationOptions options;
-  options.waterline_scale = kSimulatorWaterlineScale;
-  options.waterline_from_rectangle = true;  // usvt-calib's default
+  const ObservationOptions options = usvt_calib_defaults();
   // A lake with strong sway and seven targets spread in bearing and range (docs/calibration.md lists the
   // sequences where the translation bound is not met, and why).
   const SimulatedSequence seq = simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {options});
@@ -148,9 +154,7 @@ TEST_CASE("radar instances associated with the gt boxes, as for files without an
   // each scan and matching the clusters to the boxes of the frame. The simulator's instance column checks
   // the association, and the estimate from associated instances must still meet the bounds on this sequence.
   const double offset_ms = 37.0;
-  ObservationOptions options;
-  options.waterline_scale = kSimulatorWaterlineScale;
-  options.waterline_from_rectangle = true;
+  ObservationOptions options = usvt_calib_defaults();
   options.instance_source = InstanceSource::kBoxAssociation;
   const SimulatedSequence seq = simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {options});
   const SequenceObservations& obs = seq.observations.front();
@@ -177,9 +181,7 @@ TEST_CASE("the jackknife over targets flags the sequence whose translation one n
   // model; it alone moves the translation by 0.45 m (the estimate is 0.43 m off). lake_day_droplets seed 1:
   // seven targets spread in bearing and range (0.02 m off).
   const double offset_ms = 37.0;
-  ObservationOptions options;
-  options.waterline_scale = kSimulatorWaterlineScale;
-  options.waterline_from_rectangle = true;
+  const ObservationOptions options = usvt_calib_defaults();
   const SimulatedSequence weak =
       simulate("wide_river_day_clear", 3, offset_ms, "[0.3, -0.2, -0.4]", {options});
   const SimulatedSequence strong =
