@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "usvt/cluster/dbscan.hpp"
 #include "usvt/common/log.hpp"
@@ -166,8 +167,8 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     std::copy(options.association_prior.begin(), options.association_prior.end(),
               prior.radar_to_camera.begin());
   }
-  auto prior_model = geometry::CameraModel::from_calibration(prior);
-  if (!prior_model) return prior_model.status();
+  // Built at the first scan that needs the association: the instance column alone does not need it.
+  std::optional<geometry::CameraModel> prior_model;
   std::map<std::uint32_t, std::vector<FrameBox>> boxes_by_frame;
   for (const auto& row : gt->rows) {
     if (row.active && row.frame >= 1) boxes_by_frame[row.frame].push_back({row.id, row.class_id, row.box});
@@ -207,6 +208,11 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
                     [](const RadarPoint& p) { return (p.flags & kPointHasInstance) != 0; });
     if (options.instance_source == InstanceSource::kBoxAssociation ||
         (options.instance_source == InstanceSource::kAuto && !has_instance_column)) {
+      if (!prior_model) {
+        auto model = geometry::CameraModel::from_calibration(prior);
+        if (!model) return model.status();
+        prior_model = std::move(*model);
+      }
       out.instances_from_association = true;
       const auto it = boxes_by_frame.find(frame);
       associate_scan(scan->points, it != boxes_by_frame.end() ? it->second : kNoBoxes, *prior_model, options,
