@@ -1,6 +1,7 @@
 # services/tools/calib: usvt::calib (radar-to-camera extrinsic and time offset estimation, OpenCV PnP) and the
 # usvt-calib command-line tool.
 add_library(usvt_calib STATIC
+  lib/src/detection_tracks.cpp
   lib/src/estimate.cpp
   lib/src/sequence_observations.cpp
   lib/src/target_jackknife.cpp
@@ -8,7 +9,7 @@ add_library(usvt_calib STATIC
 )
 add_library(usvt::calib ALIAS usvt_calib)
 target_include_directories(usvt_calib PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
-target_link_libraries(usvt_calib PUBLIC usvt::common Eigen3::Eigen PRIVATE usvt::dataset usvt::cluster usvt::geometry opencv_core opencv_calib3d
+target_link_libraries(usvt_calib PUBLIC usvt::common Eigen3::Eigen PRIVATE usvt::dataset usvt::cluster usvt::geometry usvt::track opencv_core opencv_calib3d
                       usvt::warnings)
 
 add_executable(usvt-calib src/main.cpp)

@@ -11,7 +11,7 @@ usvt_add_test(usvt_sync_tests
 
 # usvt::calib (services/tools/calib): calibration estimation on synthetic scenes
 usvt_add_test(usvt_calib_tests
-  SOURCES test_calib_estimation.cpp test_waterline_geometry.cpp
+  SOURCES test_calib_estimation.cpp test_detection_tracks.cpp test_waterline_geometry.cpp
   LIBS usvt::calib usvt::geometry
   LABELS unit)
 

@@ -4,7 +4,8 @@
 // 0.5 deg and 0.1 m and the offset within 5 ms on the first sequence; the PnP start alone does not (the
 // reason for the refinement). The hull's water-line inset (ObservationOptions::waterline_scale) fits the box
 // bottoms better than the radar outline. Instances associated from clusters and boxes (files without an
-// instance column) give the same bounds on the first sequence. The jackknife over targets tells a sequence
+// instance column) give the same bounds on the first sequence, and so do the simulator's detections linked
+// into tracks with the border margin that grows with the box. The jackknife over targets tells a sequence
 // whose translation one near target decides from one with targets spread in bearing and range.
 
 #include <unistd.h>
@@ -173,6 +174,40 @@ TEST_CASE("radar instances associated with the gt boxes, as for files without an
   CHECK(r.angle_deg < 0.5);
   CHECK(r.distance_m < 0.1);
   CHECK(std::abs(r.offset_error_ms) < 5.0);
+}
+
+TEST_CASE("detected boxes linked into tracks, as for a sequence without ground truth", "[calib][sim]") {
+  // The simulator's det.txt (boxes jittered by 3-10 % of their size, misses, false alarms, no ids) linked by
+  // a camera-only ByteTrack, the radar instances associated with the tracked boxes. The boxes of a target
+  // leaving the image end short of the border by their jitter, so the border margin grows with the box: a
+  // 0.15 margin meets the bounds on this sequence (measured 0.03 deg, 0.010 m, 2.5 ms), none does not
+  // (0.30 m: a boat cut by the right border).
+  const double offset_ms = 37.0;
+  ObservationOptions with_margin = usvt_calib_defaults();
+  with_margin.box_source = BoxSource::kDetections;
+  with_margin.border_margin_frac = 0.15;
+  ObservationOptions no_margin = with_margin;
+  no_margin.border_margin_frac = 0.0;
+  const SimulatedSequence seq =
+      simulate("lake_day_droplets", 1, offset_ms, "[0.3, -0.2, -0.4]", {with_margin, no_margin});
+  const SequenceObservations& obs = seq.observations.front();
+  CHECK(obs.instances_from_association);
+  CHECK(obs.detections_read > 2000);
+  CHECK(obs.tracked_boxes * 2 > obs.detections_read);
+  CHECK(obs.clusters_associated > 1000);
+  const std::size_t checked = obs.points_association_agrees + obs.points_association_disagrees;
+  REQUIRE(checked > 20000);
+  // A track's points are one target's: under 5 % have another column id than most of the track's.
+  CHECK(obs.points_association_disagrees * 20 < checked);
+  CHECK(obs.boxes.size() < seq.observations[1].boxes.size());
+  const TwoStageResult r = two_stage(obs, offset_ms);
+  const TwoStageResult without = two_stage(seq.observations[1], offset_ms);
+  INFO("margin 0.15: " << describe(r));
+  INFO("no margin: " << describe(without));
+  CHECK(r.angle_deg < 0.5);
+  CHECK(r.distance_m < 0.1);
+  CHECK(std::abs(r.offset_error_ms) < 5.0);
+  CHECK(without.distance_m > 3.0 * r.distance_m);
 }
 
 TEST_CASE("the jackknife over targets flags the sequence whose translation one near target decides",

@@ -1,5 +1,6 @@
 // usvt-calib: estimates the radar-to-camera extrinsic and the radar-camera time offset of a sequence from
-// radar instances and ground-truth boxes, and reports the reprojection error. Stage 1: PnP of instance
+// radar instances and image boxes (ground truth, a tracker's output, or the sequence's detections linked into
+// tracks), and reports the reprojection error. Stage 1: PnP of instance
 // centroids against box centres over a grid of offsets (a start); stage 2 (unless --method pnp): the joint
 // waterline refinement (usvt/calib/waterline_refinement.hpp).
 //   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml] [--method pnp|waterline]
@@ -60,10 +61,29 @@ int main(int argc, char** argv) {
   app.add_flag("--waterline-rectangle,!--no-waterline-rectangle", obs_options.waterline_from_rectangle,
                "waterline: box-bottom points = corners of the footprint's face-fitted rectangle (default; "
                "--no-waterline-rectangle: the footprint's returns)");
+  std::string boxes = "gt";
+  app.add_option("--boxes", boxes,
+                 "image boxes: gt (gt/gt.txt), det (det/det.txt linked into tracks by a camera-only "
+                 "ByteTrack) or tracks (--tracks FILE, a MOT results file with track ids)")
+      ->check(CLI::IsMember({"gt", "det", "tracks"}));
+  app.add_option("--tracks", obs_options.tracks_path,
+                 "MOT results file (frame,id,left,top,width,height,score,class,...) for --boxes tracks");
+  app.add_option("--min-box-score", obs_options.min_box_score,
+                 "--boxes det|tracks: boxes scored lower are only used to associate, not as observations");
+  double border_margin_frac = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--border-margin-frac", border_margin_frac,
+                 "boxes nearer the image border than 2 px + this x their size are skipped (default 0.15 with "
+                 "--boxes det|tracks, whose boxes of cut targets can end short of the border, else 0)");
+  std::string write_boxes_path;
+  app.add_option("--write-boxes", write_boxes_path,
+                 "write the boxes used as observations, with their ids, as MOT result rows here (readable "
+                 "by --tracks)");
   std::string instances = "auto";
-  app.add_option("--instances", instances,
-                 "radar point instances: auto (the radar files' instance column, else associate), radar (the "
-                 "column only) or associate (clusters matched to the gt boxes of their frame)")
+  app.add_option(
+         "--instances", instances,
+         "radar point instances: auto (the radar files' instance column with gt boxes, else associate), "
+         "radar (the column only, gt boxes only) or associate (clusters matched to the boxes of their "
+         "frame)")
       ->check(CLI::IsMember({"auto", "radar", "associate"}));
   std::string association_prior_path;
   app.add_option("--association-prior", association_prior_path,
@@ -125,6 +145,15 @@ int main(int argc, char** argv) {
   if (std::isnan(coarse_step_ms)) coarse_step_ms = method == "waterline" ? 20.0 : 5.0;
   config.coarse_step_ns = static_cast<std::int64_t>(coarse_step_ms * 1e6);
 
+  obs_options.box_source = boxes == "det"      ? usvt::calib::BoxSource::kDetections
+                           : boxes == "tracks" ? usvt::calib::BoxSource::kTracks
+                                               : usvt::calib::BoxSource::kGroundTruth;
+  obs_options.border_margin_frac =
+      std::isnan(border_margin_frac) ? (boxes == "gt" ? 0.0 : 0.15) : border_margin_frac;
+  if (boxes == "tracks" && obs_options.tracks_path.empty()) {
+    usvt::log::get().error("--boxes tracks needs --tracks FILE");
+    return 1;
+  }
   obs_options.instance_source = instances == "radar"       ? usvt::calib::InstanceSource::kRadarColumn
                                 : instances == "associate" ? usvt::calib::InstanceSource::kBoxAssociation
                                                            : usvt::calib::InstanceSource::kAuto;
@@ -143,15 +172,33 @@ int main(int argc, char** argv) {
   }
   std::printf("sequence %s: %zu radar scans, %zu instance centroids, %zu boxes\n", sequence.c_str(),
               obs->radar_scans, obs->radar.size(), obs->image.size());
+  if (obs_options.box_source == usvt::calib::BoxSource::kDetections) {
+    std::printf("boxes: %zu detections, %zu of them in tracks (camera-only ByteTrack)\n",
+                obs->detections_read, obs->tracked_boxes);
+  }
   if (obs->instances_from_association) {
     std::printf(
-        "radar instances by association with the gt boxes: %zu clusters matched, %zu without a box, %zu "
-        "ambiguous\n",
-        obs->clusters_associated, obs->clusters_without_box, obs->clusters_ambiguous);
+        "radar instances by association with the %s boxes: %zu clusters matched, %zu without a box, %zu "
+        "ambiguous, %zu on untracked detections\n",
+        boxes.c_str(), obs->clusters_associated, obs->clusters_without_box, obs->clusters_ambiguous,
+        obs->clusters_on_untracked_boxes);
     if (obs->points_association_agrees + obs->points_association_disagrees > 0) {
       std::printf("  against the radar files' instance column: %zu points agree, %zu disagree\n",
                   obs->points_association_agrees, obs->points_association_disagrees);
     }
+  }
+  if (!write_boxes_path.empty()) {
+    std::FILE* f = std::fopen(write_boxes_path.c_str(), "w");
+    if (f == nullptr) {
+      usvt::log::get().error("{}: cannot open for writing", write_boxes_path);
+      return 1;
+    }
+    for (std::size_t i = 0; i < obs->boxes.size(); ++i) {
+      const auto& b = obs->boxes[i];
+      std::fprintf(f, "%u,%d,%.2f,%.2f,%.2f,%.2f,1,-1,-1,-1\n", obs->box_frames[i], b.instance, b.box.left,
+                   b.box.top, b.box.width, b.box.height);
+    }
+    std::fclose(f);
   }
   auto est = usvt::calib::estimate(obs->radar, obs->image, obs->calibration, config);
   if (!est) {

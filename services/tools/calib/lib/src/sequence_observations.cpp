@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 
+#include "usvt/calib/detection_tracks.hpp"
 #include "usvt/cluster/dbscan.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
@@ -23,11 +24,22 @@ struct FrameBox {
   BoxTlwh box;
 };
 
+// A box of the chosen source; `observation`: also used as an image observation, not only to associate.
+struct SourceBox {
+  std::uint32_t frame = 0;
+  FrameBox box;
+  bool observation = true;
+};
+
+using IdPairCounts = std::map<std::pair<int, int>, std::size_t>;  // (box id, column id) -> points
+
 // Gives the points of each cluster that one gt box of the frame holds the id of that box; every other point
 // gets no instance.
+// `column_pairs`: when not null (boxes other than the gt), the associated points' (box id, column id) pairs
+// are counted there instead of being compared one to one.
 void associate_scan(std::vector<RadarPoint>& points, const std::vector<FrameBox>& boxes,
                     const geometry::CameraModel& model, const ObservationOptions& options,
-                    SequenceObservations& out) {
+                    SequenceObservations& out, IdPairCounts* column_pairs) {
   const bool labelled = std::any_of(points.begin(), points.end(),
                                     [](const RadarPoint& p) { return (p.flags & kPointHasLabel) != 0; });
   // The file's own instances, if it has them, check the association (counted, not used).
@@ -117,17 +129,76 @@ void associate_scan(std::vector<RadarPoint>& points, const std::vector<FrameBox>
       ++out.clusters_without_box;
     } else if (2 * second > best) {
       ++out.clusters_ambiguous;
+    } else if (boxes[best_box].id < 0) {
+      ++out.clusters_on_untracked_boxes;
     } else {
       ++out.clusters_associated;
       for (std::size_t i : cluster_points) {
         points[i].instance = boxes[best_box].id;
         points[i].flags |= kPointHasInstance;
+        if (column_pairs != nullptr) {
+          if (file_instance[i] >= 0) ++(*column_pairs)[{points[i].instance, file_instance[i]}];
+          continue;
+        }
         if (file_instance[i] >= 0 && file_instance[i] != points[i].instance)
           ++out.points_association_disagrees;
         if (file_instance[i] >= 0 && file_instance[i] == points[i].instance) ++out.points_association_agrees;
       }
     }
   }
+}
+
+// The boxes of the chosen source, with ids.
+Expected<std::vector<SourceBox>> read_boxes(const dataset::SequencePaths& paths, const dataset::SeqInfo& info,
+                                            const ObservationOptions& options, dataset::ParseReport& report,
+                                            SequenceObservations& out) {
+  std::vector<SourceBox> boxes;
+  switch (options.box_source) {
+    case BoxSource::kGroundTruth: {
+      auto gt = dataset::read_gt(paths.gt, dataset::ClassNumbering::kAuto, &report);
+      if (!gt) return gt.status();
+      for (const auto& row : gt->rows) {
+        if (!row.active) continue;
+        boxes.push_back(
+            {row.frame, {row.id, row.class_id, row.box}, row.visibility >= options.min_visibility});
+      }
+      break;
+    }
+    case BoxSource::kTracks: {
+      if (options.tracks_path.empty())
+        return error(StatusCode::kInvalidArgument, "box source tracks: no tracks file given");
+      auto tracks = dataset::read_tracks(options.tracks_path, dataset::ClassNumbering::kAuto, &report);
+      if (!tracks) return tracks.status();
+      for (const auto& row : tracks->rows) {
+        if (row.id < 0) continue;
+        boxes.push_back({row.frame, {row.id, row.class_id, row.box}, row.score >= options.min_box_score});
+      }
+      break;
+    }
+    case BoxSource::kDetections: {
+      auto det = dataset::read_det(paths.det, &report);
+      if (!det) return det.status();
+      std::uint32_t last = info.seq_length;
+      for (const auto& row : det->rows)
+        last = std::max(last, row.frame);
+      std::vector<std::vector<Detection>> per_frame(last);
+      for (const auto& row : det->rows)
+        per_frame[row.frame - 1].push_back({row.box, row.class_id, row.confidence});
+      out.detections_read = det->rows.size();
+      DetectionTrackingConfig config;
+      config.frame_rate_hz = info.frame_rate_hz > 0.0 ? info.frame_rate_hz : 30.0;
+      auto tracked = track_detections(per_frame, config);
+      if (!tracked) return tracked.status();
+      // Detections no track took stay in the association, so that a cluster they hold is not given to a
+      // tracked neighbour.
+      for (const TrackedBox& t : *tracked) {
+        if (t.id >= 0) ++out.tracked_boxes;
+        boxes.push_back({t.frame, {t.id, t.class_id, t.box}, t.id >= 0 && t.score >= options.min_box_score});
+      }
+      break;
+    }
+  }
+  return boxes;
 }
 
 }  // namespace
@@ -146,10 +217,16 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
   if (!stamps) return stamps.status();
   auto calib = dataset::load_calibration(*paths, *info);
   if (!calib) return calib.status();
-  auto gt = dataset::read_gt(paths->gt, dataset::ClassNumbering::kAuto, &report);
-  if (!gt) return gt.status();
-
+  const bool gt_boxes = options.box_source == BoxSource::kGroundTruth;
+  if (!gt_boxes && options.instance_source == InstanceSource::kRadarColumn) {
+    return error(StatusCode::kInvalidArgument,
+                 "instances from the radar column need the gt boxes: the column's ids are the gt's, not the "
+                 "tracks'");
+  }
   SequenceObservations out;
+  auto boxes = read_boxes(*paths, *info, options, report, out);
+  if (!boxes) return boxes.status();
+
   out.calibration = *calib;
   if (!(options.association_eps_m > 0.0) || options.association_min_samples < 1 ||
       !(options.association_gate_px >= 0.0) || !(options.association_min_fraction > 0.0) ||
@@ -170,31 +247,31 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
   // Built at the first scan that needs the association: the instance column alone does not need it.
   std::optional<geometry::CameraModel> prior_model;
   std::map<std::uint32_t, std::vector<FrameBox>> boxes_by_frame;
-  for (const auto& row : gt->rows) {
-    if (row.active && row.frame >= 1) boxes_by_frame[row.frame].push_back({row.id, row.class_id, row.box});
+  for (const SourceBox& b : *boxes) {
+    if (b.frame >= 1) boxes_by_frame[b.frame].push_back(b.box);
   }
   static const std::vector<FrameBox> kNoBoxes;
   const double width =
       static_cast<double>(calib->image_width_px != 0 ? calib->image_width_px : info->im_width_px);
   const double height =
       static_cast<double>(calib->image_height_px != 0 ? calib->image_height_px : info->im_height_px);
-  for (const auto& row : gt->rows) {
-    if (!row.active || row.visibility < options.min_visibility || row.frame < 1 ||
-        row.frame > stamps->size()) {
-      continue;
-    }
-    const BoxTlwh& b = row.box;
-    if (b.left < options.border_margin_px || b.top < options.border_margin_px ||
-        b.right() > width - options.border_margin_px || b.bottom() > height - options.border_margin_px) {
+  for (const SourceBox& row : *boxes) {
+    if (!row.observation || row.frame < 1 || row.frame > stamps->size()) continue;
+    const BoxTlwh& b = row.box.box;
+    const double mx = options.border_margin_px + options.border_margin_frac * b.width;
+    const double my = options.border_margin_px + options.border_margin_frac * b.height;
+    if (b.left < mx || b.top < my || b.right() > width - mx || b.bottom() > height - my) {
       continue;
     }
     ImageObservation obs;
     obs.stamp_ns = (*stamps)[row.frame - 1];
-    obs.instance = row.id;
+    obs.instance = row.box.id;
     obs.center_px = {b.center_x(), options.anchor == Anchor::kWaterline ? b.bottom() : b.center_y()};
     out.image.push_back(obs);
-    out.boxes.push_back({obs.stamp_ns, row.id, b});
+    out.boxes.push_back({obs.stamp_ns, row.box.id, b});
+    out.box_frames.push_back(row.frame);
   }
+  IdPairCounts column_pairs;
 
   for (const std::uint32_t frame : dataset::radar_frames(*paths)) {
     auto scan = dataset::read_radar_csv(paths->radar(frame), {}, &report);
@@ -207,7 +284,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
         std::any_of(scan->points.begin(), scan->points.end(),
                     [](const RadarPoint& p) { return (p.flags & kPointHasInstance) != 0; });
     if (options.instance_source == InstanceSource::kBoxAssociation ||
-        (options.instance_source == InstanceSource::kAuto && !has_instance_column)) {
+        (options.instance_source == InstanceSource::kAuto && (!gt_boxes || !has_instance_column))) {
       if (!prior_model) {
         auto model = geometry::CameraModel::from_calibration(prior);
         if (!model) return model.status();
@@ -216,7 +293,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       out.instances_from_association = true;
       const auto it = boxes_by_frame.find(frame);
       associate_scan(scan->points, it != boxes_by_frame.end() ? it->second : kNoBoxes, *prior_model, options,
-                     out);
+                     out, gt_boxes ? nullptr : &column_pairs);
     }
     std::int64_t stamp = scan->stamp_ns;
     if (stamp == 0 && frame >= 1 && frame <= stamps->size()) stamp = (*stamps)[frame - 1];
@@ -286,6 +363,17 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       obs.points = sum_count.second;
       out.radar.push_back(obs);
     }
+  }
+  // Boxes other than the gt: a point agrees with the column when its column id is its box id's majority.
+  std::map<int, std::pair<std::size_t, std::size_t>> per_box_id;  // id -> (points, of the majority column id)
+  for (const auto& [ids, count] : column_pairs) {
+    auto& [total, most] = per_box_id[ids.first];
+    total += count;
+    most = std::max(most, count);
+  }
+  for (const auto& [id, counts] : per_box_id) {
+    out.points_association_agrees += counts.second;
+    out.points_association_disagrees += counts.first - counts.second;
   }
   if (report.bad_rows() > 0) log::get().warn("usvt-calib: {}", report.summary());
   return out;

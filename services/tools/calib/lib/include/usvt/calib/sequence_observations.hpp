@@ -1,9 +1,11 @@
 #pragma once
 // Radar and image observations of one dataset sequence for the calibration estimate: per radar scan the
 // centroid and the water-plane footprint of each instance's points, and per camera frame the centre of each
-// ground-truth box whose id is that instance. A point's instance is the radar file's `instance` column when
-// it has one (the simulator), else it comes from associating the scan's clusters with the gt boxes of the
-// same frame under a prior extrinsic (the dataset's files, which carry only a class `label`).
+// box whose id is that instance. The boxes are the ground truth's, a tracker's output, or the sequence's
+// detections linked into tracks (BoxSource). A point's instance is the radar file's `instance` column when it
+// has one and the boxes are the ground truth (the simulator), else it comes from associating the scan's
+// clusters with the boxes of the same frame under a prior extrinsic (the dataset's files, which carry only a
+// class `label`).
 
 #include <string>
 #include <vector>
@@ -28,12 +30,26 @@ enum class InstanceSource {
   kBoxAssociation,  // association only (the instance column is ignored)
 };
 
+// Where the boxes and their ids come from.
+enum class BoxSource {
+  kGroundTruth,  // gt/gt.txt with the gt ids; rows below min_visibility are not observations
+  kTracks,       // a MOT results file (frame,id,box,score,class), e.g. usvt-track's output on det.txt
+  kDetections,   // det/det.txt, linked by a camera-only ByteTrack pass (detection_tracks.hpp)
+};
+
 struct ObservationOptions {
+  BoxSource box_source = BoxSource::kGroundTruth;
+  std::string tracks_path;     // kTracks
+  double min_box_score = 0.5;  // kTracks, kDetections: boxes scored lower take part in the association only
+
   Anchor anchor = Anchor::kCentroid;
   double waterline_percentile = 0.1;  // kWaterline: fraction of the points' z values below the anchor height
   int min_points = 3;                 // per instance and scan
   double min_visibility = 0.5;        // ground-truth rows below are skipped
   double border_margin_px = 2.0;      // boxes touching the image border are skipped (their centre is biased)
+  // Plus this fraction of the box's width (left, right) or height (top, bottom): a detector's box of a target
+  // cut by the border can end short of it.
+  double border_margin_frac = 0.0;
   // Footprints shrunk about their centroid by this factor: the water line of a hull with flare lies inside
   // the outline its radar returns give (1 = none).
   double footprint_scale = 1.0;
@@ -45,6 +61,8 @@ struct ObservationOptions {
   bool waterline_from_rectangle = false;
   double single_face_m = 1.0;  // rectangle axes thinner than this: one face (collapse_m)
 
+  // With boxes other than the ground truth, kAuto associates (the column's ids are the gt's) and kRadarColumn
+  // is an error.
   InstanceSource instance_source = InstanceSource::kAuto;
   // Association: each scan's object points (class label >= 0 when the file has labels, else all) are
   // clustered (DBSCAN on x, y, z, association_eps_m / min_samples) and projected with this extrinsic (empty:
@@ -68,6 +86,7 @@ struct SequenceObservations {
   // rows as `image`).
   std::vector<RadarFootprint> footprints;
   std::vector<BoxObservation> boxes;
+  std::vector<std::uint32_t> box_frames;      // the camera frame (1-based) of each of `boxes`
   std::size_t scans_without_water_plane = 0;  // too few or degenerate points with comp_height: no footprints
   Calibration calibration;                    // the sequence's file: intrinsics used, extrinsic the reference
   std::size_t radar_scans = 0;
@@ -77,13 +96,19 @@ struct SequenceObservations {
   std::size_t clusters_associated = 0;
   std::size_t clusters_without_box = 0;  // no box holds half of the cluster
   std::size_t clusters_ambiguous = 0;    // two boxes hold about as many of its points
+  std::size_t clusters_on_untracked_boxes = 0;
+  // // kDetections: the box is a detection no track took
   // Associated points whose radar file has an instance column (kBoxAssociation on labelled files): the
-  // association agrees with it, or not.
+  // association agrees with it, or not. With boxes other than the ground truth a point agrees when its
+  // column id is the one most of its box id's points have.
   std::size_t points_association_agrees = 0;
   std::size_t points_association_disagrees = 0;
+  // kDetections: detections read, and tracked boxes made from them.
+  std::size_t detections_read = 0;
+  std::size_t tracked_boxes = 0;
 };
 
-// kNotFound / kParseError naming the missing or bad file (dataset, seqinfo, gt, calibration).
+// kNotFound / kParseError naming the missing or bad file (dataset, seqinfo, gt, det, tracks, calibration).
 [[nodiscard]] Expected<SequenceObservations> read_sequence_observations(const std::string& dataset_root,
                                                                         const std::string& sequence,
                                                                         const ObservationOptions& options);
