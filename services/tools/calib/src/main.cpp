@@ -1,10 +1,12 @@
 // usvt-calib: estimates the radar-to-camera extrinsic and the radar-camera time offset of a sequence from
 // radar instances and image boxes (ground truth, a tracker's output, or the sequence's detections linked into
-// tracks), and reports the reprojection error. Stage 1: PnP of instance
-// centroids against box centres over a grid of offsets (a start); stage 2 (unless --method pnp): the joint
-// waterline refinement (usvt/calib/waterline_refinement.hpp).
+// tracks), and reports the reprojection error. Stage 1: PnP of instance centroids against box centres over a
+// grid of offsets (a start); stage 2 (unless --method pnp): the joint waterline refinement
+// (usvt/calib/waterline_refinement.hpp), repeated after associating the radar clusters again with its
+// estimate when the instances come from the association.
 //   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml] [--method pnp|waterline]
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -74,6 +76,10 @@ int main(int argc, char** argv) {
   app.add_option("--border-margin-frac", border_margin_frac,
                  "boxes nearer the image border than 2 px + this x their size are skipped (default 0.15 with "
                  "--boxes det|tracks, whose boxes of cut targets can end short of the border, else 0)");
+  int reassociate_rounds = 1;
+  app.add_option("--reassociate", reassociate_rounds,
+                 "waterline, instances by association: associate again this many times with the estimate as "
+                 "the prior, each followed by the refinement (0: none)");
   std::string write_boxes_path;
   app.add_option("--write-boxes", write_boxes_path,
                  "write the boxes used as observations, with their ids, as MOT result rows here (readable "
@@ -225,6 +231,31 @@ int main(int argc, char** argv) {
     if (!r) {
       usvt::log::get().error("{}", r.status().to_string());
       return 1;
+    }
+    // The association again with this estimate instead of the prior, then the refinement from the estimate.
+    for (int round = 0; obs->instances_from_association && round < reassociate_rounds; ++round) {
+      usvt::calib::ObservationOptions again = obs_options;
+      again.association_prior.assign(r->radar_to_camera.begin(), r->radar_to_camera.end());
+      auto obs2 = usvt::calib::read_sequence_observations(root, sequence, again);
+      if (!obs2) {
+        usvt::log::get().error("{}", obs2.status().to_string());
+        return 1;
+      }
+      auto r2 = usvt::calib::refine_waterline(obs2->footprints, obs2->boxes, obs2->calibration,
+                                              r->radar_to_camera, r->time_offset_ns, refine_config);
+      if (!r2) {
+        usvt::log::get().error("{}", r2.status().to_string());
+        return 1;
+      }
+      std::printf(
+          "association %d, with the estimate: %zu clusters matched, %zu without a box, %zu ambiguous\n",
+          round + 2, obs2->clusters_associated, obs2->clusters_without_box, obs2->clusters_ambiguous);
+      if (obs2->points_association_agrees + obs2->points_association_disagrees > 0) {
+        std::printf("  against the radar files' instance column: %zu points agree, %zu disagree\n",
+                    obs2->points_association_agrees, obs2->points_association_disagrees);
+      }
+      *obs = std::move(*obs2);
+      *r = *r2;
     }
     refined = *r;
     if (profile_half_width_ms > 0.0 && profile_step_ms > 0.0) {
