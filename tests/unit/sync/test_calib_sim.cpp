@@ -11,6 +11,8 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <tuple>
@@ -208,6 +210,71 @@ TEST_CASE("detected boxes linked into tracks, as for a sequence without ground t
   CHECK(r.distance_m < 0.1);
   CHECK(std::abs(r.offset_error_ms) < 5.0);
   CHECK(without.distance_m > 3.0 * r.distance_m);
+}
+
+// The truth turned by 2 deg (about a skew axis) and moved by 0.3 m: a prior from a drawing.
+std::vector<double> perturbed(const std::array<double, 16>& truth) {
+  Eigen::Matrix4d t = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(truth.data());
+  Eigen::Matrix4d p = Eigen::Matrix4d::Identity();
+  p.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized()).toRotationMatrix();
+  p.topRightCorner<3, 1>() = Eigen::Vector3d(0.2, -0.1, 0.2);
+  const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> prior = p * t;
+  return std::vector<double>(prior.data(), prior.data() + 16);
+}
+
+TEST_CASE("a second association with the first estimate undoes most of a wrong prior", "[calib][sim]") {
+  // The prior that projects the clusters is 2 deg / 0.3 m off: clusters near the edge of a box go to its
+  // neighbour or to none. Associating again with the first estimate (usvt-calib --reassociate 1) brings the
+  // disagreements with the instance column down (measured 2,253 -> 26) and associates more points, for gt
+  // boxes; with detected boxes the estimate meets the bounds after it (measured 0.063 -> 0.009 m).
+  const double offset_ms = 37.0;
+  const std::string root = "/tmp/usvt-calib-reassoc-" + std::to_string(::getpid());
+  const std::string name = "t-reassoc";
+  auto scenario = sim::load_scenario_text(
+      "preset: lake_day_droplets\nname: " + name +
+          "\nseed: 1\nduration_s: 20\nradar: {time_offset_ms: 37, offset_in_calibration: false, "
+          "mount_offset_m: [0.3, -0.2, -0.4]}\n",
+      "test scenario");
+  REQUIRE(scenario);
+  sim::GenerateOptions generate;
+  generate.write_images = false;
+  REQUIRE(sim::generate_sequence(*scenario, root, generate));
+
+  for (const BoxSource boxes : {BoxSource::kGroundTruth, BoxSource::kDetections}) {
+    ObservationOptions options = usvt_calib_defaults();
+    options.instance_source = InstanceSource::kBoxAssociation;
+    options.box_source = boxes;
+    options.border_margin_frac = boxes == BoxSource::kDetections ? 0.15 : 0.0;
+    auto truth = read_sequence_observations(root, name, options);
+    REQUIRE(truth);
+    options.association_prior = perturbed(truth->calibration.radar_to_camera);
+    auto first = read_sequence_observations(root, name, options);
+    REQUIRE(first);
+    const TwoStageResult once = two_stage(*first, offset_ms);
+    auto again = reassociate_and_refine(root, name, options, once.refined, RefinementConfig{});
+    REQUIRE(again);
+    const SequenceObservations& second = again->observations;
+    const auto [angle_deg, distance_m] =
+        extrinsic_difference(again->refinement.radar_to_camera, second.calibration.radar_to_camera);
+    const double offset_error_ms =
+        static_cast<double>(again->refinement.time_offset_ns) / static_cast<double>(kMs) - offset_ms;
+    INFO((boxes == BoxSource::kGroundTruth ? "gt" : "det")
+         << " boxes; once: " << describe(once) << ", disagreeing points "
+         << first->points_association_disagrees << " of "
+         << first->points_association_agrees + first->points_association_disagrees << "; again: " << angle_deg
+         << " deg, " << distance_m << " m, " << offset_error_ms << " ms, disagreeing points "
+         << second.points_association_disagrees << " of "
+         << second.points_association_agrees + second.points_association_disagrees);
+    CHECK(angle_deg < 0.5);
+    CHECK(distance_m < 0.1);
+    CHECK(std::abs(offset_error_ms) < 5.0);
+    CHECK(second.points_association_agrees > first->points_association_agrees);
+    if (boxes == BoxSource::kGroundTruth) {
+      CHECK(second.points_association_disagrees * 10 < first->points_association_disagrees);
+    }
+  }
+  REQUIRE(std::system(("rm -rf " + root).c_str()) == 0);
 }
 
 TEST_CASE("the jackknife over targets flags the sequence whose translation one near target decides",

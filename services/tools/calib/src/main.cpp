@@ -234,28 +234,21 @@ int main(int argc, char** argv) {
     }
     // The association again with this estimate instead of the prior, then the refinement from the estimate.
     for (int round = 0; obs->instances_from_association && round < reassociate_rounds; ++round) {
-      usvt::calib::ObservationOptions again = obs_options;
-      again.association_prior.assign(r->radar_to_camera.begin(), r->radar_to_camera.end());
-      auto obs2 = usvt::calib::read_sequence_observations(root, sequence, again);
-      if (!obs2) {
-        usvt::log::get().error("{}", obs2.status().to_string());
+      auto again = usvt::calib::reassociate_and_refine(root, sequence, obs_options, *r, refine_config);
+      if (!again) {
+        usvt::log::get().error("{}", again.status().to_string());
         return 1;
       }
-      auto r2 = usvt::calib::refine_waterline(obs2->footprints, obs2->boxes, obs2->calibration,
-                                              r->radar_to_camera, r->time_offset_ns, refine_config);
-      if (!r2) {
-        usvt::log::get().error("{}", r2.status().to_string());
-        return 1;
-      }
+      const usvt::calib::SequenceObservations& obs2 = again->observations;
       std::printf(
           "association %d, with the estimate: %zu clusters matched, %zu without a box, %zu ambiguous\n",
-          round + 2, obs2->clusters_associated, obs2->clusters_without_box, obs2->clusters_ambiguous);
-      if (obs2->points_association_agrees + obs2->points_association_disagrees > 0) {
+          round + 2, obs2.clusters_associated, obs2.clusters_without_box, obs2.clusters_ambiguous);
+      if (obs2.points_association_agrees + obs2.points_association_disagrees > 0) {
         std::printf("  against the radar files' instance column: %zu points agree, %zu disagree\n",
-                    obs2->points_association_agrees, obs2->points_association_disagrees);
+                    obs2.points_association_agrees, obs2.points_association_disagrees);
       }
-      *obs = std::move(*obs2);
-      *r = *r2;
+      *r = again->refinement;
+      *obs = std::move(again->observations);
     }
     refined = *r;
     if (profile_half_width_ms > 0.0 && profile_step_ms > 0.0) {

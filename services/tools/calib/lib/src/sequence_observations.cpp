@@ -379,4 +379,17 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
   return out;
 }
 
+Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root, const std::string& sequence,
+                                               const ObservationOptions& options, const Refinement& estimate,
+                                               const RefinementConfig& config) {
+  ObservationOptions again = options;
+  again.association_prior.assign(estimate.radar_to_camera.begin(), estimate.radar_to_camera.end());
+  auto obs = read_sequence_observations(dataset_root, sequence, again);
+  if (!obs) return obs.status();
+  auto refined = refine_waterline(obs->footprints, obs->boxes, obs->calibration, estimate.radar_to_camera,
+                                  estimate.time_offset_ns, config);
+  if (!refined) return refined.status();
+  return Reassociation{std::move(*obs), *refined};
+}
+
 }  // namespace usvt::calib

@@ -113,4 +113,17 @@ struct SequenceObservations {
                                                                         const std::string& sequence,
                                                                         const ObservationOptions& options);
 
+// The association again, projected with `estimate`'s extrinsic instead of the prior, then the waterline
+// refinement from `estimate` (usvt-calib --reassociate): a first estimate places the clusters better than a
+// prior that is degrees off, so fewer fall between two boxes or into the wrong one.
+struct Reassociation {
+  SequenceObservations observations;
+  Refinement refinement;
+};
+[[nodiscard]] Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root,
+                                                             const std::string& sequence,
+                                                             const ObservationOptions& options,
+                                                             const Refinement& estimate,
+                                                             const RefinementConfig& config);
+
 }  // namespace usvt::calib
