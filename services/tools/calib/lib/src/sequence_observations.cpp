@@ -173,6 +173,11 @@ Expected<std::vector<SourceBox>> read_boxes(const dataset::SequencePaths& paths,
         if (row.id < 0) continue;
         boxes.push_back({row.frame, {row.id, row.class_id, row.box}, row.score >= options.min_box_score});
       }
+      if (boxes.empty()) {
+        return error(
+            StatusCode::kInvalidArgument,
+            options.tracks_path + ": no rows with a track id (a det.txt has id -1: use the det boxes)");
+      }
       break;
     }
     case BoxSource::kDetections: {
@@ -184,6 +189,7 @@ Expected<std::vector<SourceBox>> read_boxes(const dataset::SequencePaths& paths,
       std::vector<std::vector<Detection>> per_frame(last);
       for (const auto& row : det->rows)
         per_frame[row.frame - 1].push_back({row.box, row.class_id, row.confidence});
+      if (det->rows.empty()) return error(StatusCode::kNotFound, paths.det + ": no detections");
       out.detections_read = det->rows.size();
       DetectionTrackingConfig config;
       config.frame_rate_hz = info.frame_rate_hz > 0.0 ? info.frame_rate_hz : 30.0;
