@@ -5,6 +5,9 @@
 #   calib_suite.sh TABLE BUILD_DIR OUT [usvt-calib options...]
 #
 # OUT keeps the sequences (OUT/sN) and each run's output (OUT/runs/N.txt); existing sequences are reused.
+# With PERTURBED_PRIOR=1 each sequence's association prior is its true extrinsic turned by 2 deg about the
+# axis (0.3, 1, 0.2) and moved by (0.2, -0.1, 0.2) m (OUT/sN/prior.yaml, passed as --association-prior), the
+# "perturbed" rows of docs/calibration.md (with --instances associate or --boxes det).
 set -euo pipefail
 if [[ $# -lt 3 ]]; then
   echo "usage: $0 TABLE BUILD_DIR OUT [usvt-calib options...]" >&2
@@ -33,9 +36,31 @@ while read -r n preset seed duration offset mount; do
       "$preset" "$n" "$seed" "$duration" "$offset" "$mount" > "$dir/scenario.yaml"
     "$sim" --scenario "$dir/scenario.yaml" --out "$dir/data" --no-images --log-level warn > /dev/null
   fi
+  prior=()
+  if [[ ${PERTURBED_PRIOR:-0} == 1 ]]; then
+    python3 - "$dir/data/calib/c$n.yaml" "$dir/prior.yaml" <<'PY'
+import math, re, sys
+text = open(sys.argv[1]).read()
+m = re.search(r"radar_to_camera: \[([^\]]*)\]", text)
+t = [float(v) for v in m.group(1).split(",")]
+axis = (0.3, 1.0, 0.2)
+n = math.sqrt(sum(a * a for a in axis))
+x, y, z = (a / n for a in axis)
+c, s, v = math.cos(math.radians(2.0)), math.sin(math.radians(2.0)), 1.0 - math.cos(math.radians(2.0))
+r = [[c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+     [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+     [z * x * v - y * s, z * y * v + x * s, c + z * z * v]]
+shift = (0.2, -0.1, 0.2)
+p = [r[i] + [shift[i]] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+m4 = [t[4 * i:4 * i + 4] for i in range(4)]
+out = [sum(p[i][k] * m4[k][j] for k in range(4)) for i in range(4) for j in range(4)]
+open(sys.argv[2], "w").write(text.replace(m.group(0), "radar_to_camera: [" + ", ".join(repr(v) for v in out) + "]"))
+PY
+    prior=(--association-prior "$dir/prior.yaml")
+  fi
   run=$out/runs/$n.txt
   "$calib" --dataset "$dir/data" --seq "c$n" --truth "$dir/data/calib/c$n.yaml" --truth-offset-ms "$offset" \
-    --log-level error "$@" > "$run" 2>&1 || true
+    --log-level error "${prior[@]}" "$@" > "$run" 2>&1 || true
   rows=$((rows + 1))
   line=$(grep '^against' "$run" || true)
   if [[ -z $line ]]; then
