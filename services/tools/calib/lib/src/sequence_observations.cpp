@@ -33,10 +33,10 @@ struct SourceBox {
 
 using IdPairCounts = std::map<std::pair<int, int>, std::size_t>;  // (box id, column id) -> points
 
-// Gives the points of each cluster that one gt box of the frame holds the id of that box; every other point
-// gets no instance.
-// `column_pairs`: when not null (boxes other than the gt), the associated points' (box id, column id) pairs
-// are counted there instead of being compared one to one.
+// Gives the points of each cluster that one box of the frame holds the id of that box; every other point gets
+// no instance (also the clusters whose box is an untracked detection, id -1). `column_pairs`: when not null
+// (boxes other than the gt), the associated points' (box id, column id) pairs are counted there instead of
+// being compared one to one.
 void associate_scan(std::vector<RadarPoint>& points, const std::vector<FrameBox>& boxes,
                     const geometry::CameraModel& model, const ObservationOptions& options,
                     SequenceObservations& out, IdPairCounts* column_pairs) {
