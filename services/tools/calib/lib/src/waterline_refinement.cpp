@@ -190,6 +190,23 @@ class Problem {
       tracks_.emplace(id, std::move(t));
     }
     inlier_.assign(boxes_.size(), true);
+    support_.assign(boxes_.size(), true);
+  }
+
+  // Restricts the cost to the boxes that have a prediction at every offset of `offsets_ms` (x's extrinsic),
+  // so that costs along an offset profile compare the same boxes: a box that gains or loses its bracketing
+  // scans would otherwise step the cost by the missing-box penalty. Empty: all boxes again.
+  void restrict_support(const Vector7d& x, const std::vector<double>& offsets_ms) {
+    support_.assign(boxes_.size(), true);
+    std::vector<Eigen::Vector2d> r;
+    std::vector<bool> valid;
+    for (const double d : offsets_ms) {
+      Vector7d at = x;
+      at(6) = d;
+      residuals(at, r, valid);
+      for (std::size_t i = 0; i < valid.size(); ++i)
+        support_[i] = support_[i] && valid[i];
+    }
   }
 
   std::int64_t offset_ns(const Vector7d& x) const {
@@ -230,7 +247,7 @@ class Problem {
     const double missing = 2.0 * huber(config_.outlier_sigmas, delta);
     double c = 0.0;
     for (std::size_t i = 0; i < r.size(); ++i) {
-      if (!inlier_[i]) continue;
+      if (!inlier_[i] || !support_[i]) continue;
       c += valid[i] ? huber(r[i].x() / sigma_.x(), delta) + huber(r[i].y() / sigma_.y(), delta) : missing;
     }
     return c;
@@ -424,6 +441,7 @@ class Problem {
   std::map<int, Track> tracks_;
   std::vector<const RadarFootprint*> flat_;
   std::vector<bool> inlier_;
+  std::vector<bool> support_;        // boxes that count in the cost (restrict_support)
   Eigen::Vector2d sigma_{1.0, 1.0};  // residual scale of the column and row [px]
 };
 
@@ -637,7 +655,14 @@ Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footpri
     double best_cost = problem.cost_at(x);
     const auto search = [&](double centre_ms, double half_width_ms, double step) {
       const Vector7d from = best;
-      for (double d = centre_ms - half_width_ms; d <= centre_ms + half_width_ms + 1e-9; d += step) {
+      std::vector<double> grid;
+      for (double d = centre_ms - half_width_ms; d <= centre_ms + half_width_ms + 1e-9; d += step)
+        grid.push_back(d);
+      if (config.offset_profile_common_support) {
+        problem.restrict_support(from, grid);
+        best_cost = problem.cost_at(best);
+      }
+      for (const double d : grid) {
         Vector7d candidate = from;
         candidate(6) = d;
         out.iterations += problem.solve(candidate, true);
@@ -650,6 +675,7 @@ Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footpri
     };
     search(x(6), half_ms, step_ms);
     search(best(6), step_ms, 0.25 * step_ms);
+    problem.restrict_support(best, {});
     x = best;
   }
   for (int round = 1; round < config.rounds; ++round) {

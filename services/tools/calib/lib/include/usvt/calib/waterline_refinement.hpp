@@ -64,6 +64,8 @@ struct RefinementConfig {
   // a quarter step around the best; each point solves the extrinsic with the offset held.
   std::int64_t offset_search_ns = 80'000'000;
   std::int64_t offset_search_step_ns = 8'000'000;
+  // The profile's costs count only the boxes with a prediction at every offset of its grid.
+  bool offset_profile_common_support = true;
   std::size_t min_points = 4;  // footprint points per instance and scan
   std::size_t min_boxes = 30;
   double min_depth_m = 2.0;  // footprints with a point nearer the camera than this are skipped
