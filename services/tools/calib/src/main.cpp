@@ -6,7 +6,6 @@
 // estimate when the instances come from the association.
 //   usvt-calib --dataset ROOT --seq NAME [--out calib.yaml] [--truth calib.yaml] [--method pnp|waterline]
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
