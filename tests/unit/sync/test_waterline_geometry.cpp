@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -91,6 +93,166 @@ TEST_CASE("the footprint rectangle is the hull outline of an L of returns and sh
     CHECK(std::abs(d.dot(across)) == Approx(1.8).margin(1e-6));
     CHECK(c.z() == Approx(-1.5).margin(1e-9));
   }
+}
+
+TEST_CASE("the edge-variance rectangle follows the faces of a noisy L where the smallest area need not",
+          "[calib]") {
+  // The two near faces of a 10 m x 4 m hull at 20 deg, 0.15 m of noise per return. The convex hull of an L is
+  // a triangle: its side-aligned and hypotenuse-aligned rectangles have the same area, so noise picks one.
+  const double kDeg = 3.14159265358979 / 180.0;
+  const Eigen::Vector2d along(std::cos(20.0 * kDeg), std::sin(20.0 * kDeg)), across(-along.y(), along.x());
+  const Eigen::Vector2d centre(40.0, -3.0);
+  WaterPlane plane;
+  plane.radar_height_m = 1.5;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  int area_off = 0, variance_off = 0;
+  const int draws = 20;
+  for (int draw = 0; draw < draws; ++draw) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i <= 20; ++i) {
+      const Eigen::Vector2d side = centre + (-5.0 + 0.5 * i) * along - 2.0 * across;
+      const Eigen::Vector2d end = centre - 5.0 * along + (-2.0 + 0.2 * i) * across;
+      for (const auto& q : {side, end})
+        points.emplace_back(q.x() + noise(rng), q.y() + noise(rng), -1.5);
+    }
+    // Angle between the rectangle's axes and the hull's, folded to [0, 45] deg.
+    const auto axis_error_deg = [&](const FootprintRectangle& rect) {
+      const double a = std::atan2(rect.axes[0].y(), rect.axes[0].x()) / kDeg - 20.0;
+      const double folded = std::fmod(std::fmod(a, 90.0) + 90.0, 90.0);
+      return std::min(folded, 90.0 - folded);
+    };
+    if (axis_error_deg(fit_footprint_rectangle(plane, points, true, 1.0)) > 5.0) ++area_off;
+    const FootprintRectangle rect =
+        fit_footprint_rectangle(plane, points, true, 1.0, RectangleCriterion::kEdgeVariance);
+    if (axis_error_deg(rect) > 2.0) ++variance_off;
+    // The near face (the box bottom) where it is, up to the axis error at the corner.
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& c : rect.corners())
+      nearest = std::min(nearest, (Eigen::Vector2d(c.x(), c.y()) - centre).dot(across));
+    CHECK(nearest == Approx(-2.0).margin(0.2));  // 2 deg over the 5 m half-length: 0.17 m
+  }
+  INFO("rectangles more than 5 deg off the faces: smallest area " << area_off << " of " << draws);
+  CHECK(area_off > 0);
+  CHECK(variance_off == 0);
+}
+
+// A 10 m x 4 m hull moving at (2, -1) m/s across a level water plane, seen by a radar that rolls, pitches and
+// heaves from scan to scan (15 Hz): the returns of its near side and both ends in each scan's radar frame.
+struct SwayingScene {
+  static constexpr double kPeriodS = 1.0 / 15.0;
+  std::vector<Eigen::Quaterniond> level_to_radar;
+  std::vector<double> radar_height_m;
+  Eigen::Vector2d velocity{2.0, -1.0};
+
+  explicit SwayingScene(int scans) {
+    for (int j = 0; j < scans; ++j) {
+      const double roll = 0.05 * std::sin(1.3 * j), pitch = 0.03 * std::cos(0.9 * j);
+      const Eigen::Vector3d up(std::sin(pitch), -std::sin(roll) * std::cos(pitch),
+                               std::cos(roll) * std::cos(pitch));
+      level_to_radar.push_back(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), up.normalized()));
+      radar_height_m.push_back(1.5 + 0.2 * std::sin(0.7 * j));
+    }
+  }
+  double time_s(int j) const { return j * kPeriodS; }
+  WaterPlane plane(int j) const {
+    WaterPlane p;
+    p.up = level_to_radar[j] * Eigen::Vector3d::UnitZ();
+    p.radar_height_m = radar_height_m[j];
+    return p;
+  }
+  // Levelled hull points at scan j's time.
+  std::vector<Eigen::Vector2d> hull(int j) const {
+    const Eigen::Vector2d centre = Eigen::Vector2d(30.0, 6.0) + velocity * time_s(j);
+    std::vector<Eigen::Vector2d> out;
+    for (int i = 0; i <= 10; ++i) {
+      out.push_back(centre + Eigen::Vector2d(-5.0 + i, -2.0));
+      out.push_back(centre + Eigen::Vector2d(-5.0, -2.0 + 0.4 * i));
+      out.push_back(centre + Eigen::Vector2d(5.0, -2.0 + 0.4 * i));
+    }
+    return out;
+  }
+  Eigen::Vector3d to_radar(int j, const Eigen::Vector2d& q) const {
+    return level_to_radar[j] * Eigen::Vector3d(q.x(), q.y(), -radar_height_m[j]);
+  }
+};
+
+TEST_CASE(
+    "a footprint accumulated over neighbouring scans lies on the scan's own hull through sway and motion",
+    "[calib]") {
+  const SwayingScene scene(9);
+  std::vector<ScanFootprint> scans;
+  for (int j = 0; j < 9; ++j) {
+    ScanFootprint f;
+    f.stamp_ns = static_cast<std::int64_t>(std::llround(scene.time_s(j) * 1e9));
+    f.plane = scene.plane(j);
+    for (const auto& q : scene.hull(j))
+      f.points_m.push_back(scene.to_radar(j, q));
+    scans.push_back(std::move(f));
+  }
+  const std::size_t k = 4;
+  // +-150 ms at 15 Hz: scans 2..6.
+  const auto points = accumulate_footprint(scans, k, 150'000'000);
+  REQUIRE(points.size() == 5 * scans[k].points_m.size());
+  const Eigen::Quaterniond radar_to_level = scene.level_to_radar[k].conjugate();
+  const Eigen::Vector2d centre = Eigen::Vector2d(30.0, 6.0) + scene.velocity * scene.time_s(k);
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = radar_to_level * p;
+    CHECK(q.z() == Approx(-scene.radar_height_m[k]).margin(1e-9));  // on scan k's water plane
+    // On one of the faces of the hull where it is at scan k's time.
+    const Eigen::Vector2d d = q.head<2>() - centre;
+    const double off_face = std::min(std::abs(d.y() + 2.0), std::abs(std::abs(d.x()) - 5.0));
+    CHECK(off_face == Approx(0.0).margin(1e-6));
+    CHECK(d.x() >= -5.0 - 1e-6);
+    CHECK(d.x() <= 5.0 + 1e-6);
+  }
+  // No window, or a window shorter than a scan period: the scan's own points.
+  CHECK(accumulate_footprint(scans, k, 0) == scans[k].points_m);
+  CHECK(accumulate_footprint(scans, k, 50'000'000) == scans[k].points_m);
+  // At the first scan the window holds the scans after it only.
+  CHECK(accumulate_footprint(scans, 0, 150'000'000).size() == 3 * scans[0].points_m.size());
+  CHECK(accumulate_footprint(scans, scans.size(), 150'000'000).empty());
+}
+
+TEST_CASE("a rectangle fitted to a multi-scan footprint places the near face closer than one scan's",
+          "[calib]") {
+  // Range-like noise of 0.15 m on every return; the near face (y = -2 in the hull frame) is what the box
+  // bottom sees. Median error of its fitted position over the scans, one scan against +-200 ms.
+  const SwayingScene scene(31);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  std::vector<ScanFootprint> scans;
+  for (int j = 0; j < 31; ++j) {
+    ScanFootprint f;
+    f.stamp_ns = static_cast<std::int64_t>(std::llround(scene.time_s(j) * 1e9));
+    f.plane = scene.plane(j);
+    for (auto q : scene.hull(j)) {
+      q += Eigen::Vector2d(noise(rng), noise(rng));
+      f.points_m.push_back(scene.to_radar(j, q));
+    }
+    scans.push_back(std::move(f));
+  }
+  const auto near_face_error = [&](std::size_t k, const std::vector<Eigen::Vector3d>& points) {
+    const FootprintRectangle rect = fit_footprint_rectangle(scans[k].plane, points, true, 1.0);
+    const Eigen::Quaterniond radar_to_level = scene.level_to_radar[k].conjugate();
+    const Eigen::Vector2d centre = Eigen::Vector2d(30.0, 6.0) + scene.velocity * scene.time_s(k);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& c : rect.corners())
+      lowest = std::min(lowest, (radar_to_level * c).y() - centre.y());
+    return std::abs(lowest + 2.0);
+  };
+  std::vector<double> single, window;
+  for (std::size_t k = 3; k + 3 < scans.size(); ++k) {
+    single.push_back(near_face_error(k, scans[k].points_m));
+    window.push_back(near_face_error(k, accumulate_footprint(scans, k, 200'000'000)));
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  INFO("median near-face error: one scan " << median(single) << " m, +-200 ms " << median(window) << " m");
+  CHECK(median(window) < 0.6 * median(single));
+  CHECK(median(window) < 0.07);
 }
 
 TEST_CASE("the waterline refinement refuses a sequence without footprints", "[calib]") {

@@ -103,6 +103,16 @@ int main(int argc, char** argv) {
                  "association: a box grown by this holds a cluster's projected points [px]");
   app.add_option("--single-face-m", obs_options.single_face_m,
                  "waterline rectangle: an axis thinner than this is one face [m]");
+  app.add_option("--footprint-window-ms", obs_options.footprint_window_ms,
+                 "waterline rectangle from the instance's returns of the scans within this of each scan, "
+                 "moved along its motion (0: one scan) [ms]")
+      ->check(CLI::Range(0.0, 2000.0));
+  app.add_flag("--footprint-window-columns", obs_options.footprint_window_columns,
+               "the box-centre columns from those returns too");
+  std::string rectangle_criterion = "area";
+  app.add_option("--rectangle-criterion", rectangle_criterion,
+                 "waterline rectangle orientation: area (smallest) or edge-variance (L-shape fit)")
+      ->check(CLI::IsMember({"area", "edge-variance"}));
   std::string anchor = "centroid";
   app.add_option("--anchor", anchor,
                  "centroid (radar centroid - box centre) or waterline (low radar point - box bottom)")
@@ -145,6 +155,9 @@ int main(int argc, char** argv) {
   usvt::log::init("usvt-calib", log_level);
   obs_options.anchor =
       anchor == "waterline" ? usvt::calib::Anchor::kWaterline : usvt::calib::Anchor::kCentroid;
+  obs_options.rectangle_criterion = rectangle_criterion == "edge-variance"
+                                        ? usvt::calib::RectangleCriterion::kEdgeVariance
+                                        : usvt::calib::RectangleCriterion::kMinArea;
   config.offset_min_ns = static_cast<std::int64_t>(offset_min_ms * 1e6);
   config.offset_max_ns = static_cast<std::int64_t>(offset_max_ms * 1e6);
   if (std::isnan(coarse_step_ms)) coarse_step_ms = method == "waterline" ? 20.0 : 5.0;

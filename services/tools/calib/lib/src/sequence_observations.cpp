@@ -278,6 +278,15 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     out.box_frames.push_back(row.frame);
   }
   IdPairCounts column_pairs;
+  // One instance's footprint of one scan, kept until every scan is read.
+  struct PendingFootprint {
+    std::int64_t stamp_ns = 0;
+    int instance = -1;
+    WaterPlane plane;
+    std::vector<Eigen::Vector3d> points_m;
+  };
+  std::vector<PendingFootprint> pending;
+  std::map<int, std::vector<std::size_t>> pending_index;  // instance -> its entries, in scan order
 
   for (const std::uint32_t frame : dataset::radar_frames(*paths)) {
     auto scan = dataset::read_radar_csv(paths->radar(frame), {}, &report);
@@ -330,28 +339,8 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     }
     for (auto& [instance, points] : instance_points) {
       if (points.size() < static_cast<std::size_t>(std::max(options.min_points, 1))) continue;
-      if (options.footprint_scale != 1.0) {
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-        for (const auto& q : points)
-          centre += q;
-        centre /= static_cast<double>(points.size());
-        for (auto& q : points)
-          q = centre + options.footprint_scale * (q - centre);
-      }
-      RadarFootprint fp{stamp, instance, {}, {}, points.size()};
-      if (options.waterline_from_rectangle || options.waterline_scale != 1.0) {
-        const FootprintRectangle rect =
-            fit_footprint_rectangle(*plane, points, options.waterline_from_rectangle, options.single_face_m);
-        if (options.waterline_from_rectangle) {
-          const auto c = rect.corners(options.waterline_scale);
-          fp.waterline_m.assign(c.begin(), c.end());
-        } else {
-          for (const auto& q : points)
-            fp.waterline_m.push_back(rect.centre + options.waterline_scale * (q - rect.centre));
-        }
-      }
-      fp.points_m = std::move(points);
-      out.footprints.push_back(std::move(fp));
+      pending_index[instance].push_back(pending.size());
+      pending.push_back({stamp, instance, *plane, std::move(points)});
     }
     for (const auto& [instance, sum_count] : sums) {
       if (sum_count.second < options.min_points) continue;
@@ -369,6 +358,50 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       obs.points = sum_count.second;
       out.radar.push_back(obs);
     }
+  }
+  // Footprints, after every scan is read: a multi-scan footprint needs the instance's neighbouring scans.
+  const auto half_window_ns = static_cast<std::int64_t>(std::llround(options.footprint_window_ms * 1e6));
+  std::map<int, std::vector<ScanFootprint>> by_instance;
+  for (const auto& [instance, indices] : pending_index) {
+    auto& list = by_instance[instance];
+    for (const std::size_t i : indices)
+      list.push_back({pending[i].stamp_ns, pending[i].plane, pending[i].points_m});
+  }
+  std::map<int, std::size_t> next_of_instance;
+  for (const PendingFootprint& entry : pending) {
+    const auto& scans = by_instance[entry.instance];
+    const std::size_t k = next_of_instance[entry.instance]++;
+    std::vector<Eigen::Vector3d> points = entry.points_m;
+    std::vector<Eigen::Vector3d> bottom_points =
+        half_window_ns > 0 ? accumulate_footprint(scans, k, half_window_ns) : points;
+    if (options.footprint_window_columns && half_window_ns > 0) points = bottom_points;
+    if (options.footprint_scale != 1.0) {
+      for (auto* set : {&points, &bottom_points}) {
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (const auto& q : *set)
+          centre += q;
+        centre /= static_cast<double>(set->size());
+        for (auto& q : *set)
+          q = centre + options.footprint_scale * (q - centre);
+      }
+    }
+    RadarFootprint fp{entry.stamp_ns, entry.instance, {}, {}, entry.points_m.size()};
+    if (options.waterline_from_rectangle || options.waterline_scale != 1.0) {
+      const FootprintRectangle rect =
+          fit_footprint_rectangle(entry.plane, bottom_points, options.waterline_from_rectangle,
+                                  options.single_face_m, options.rectangle_criterion);
+      if (options.waterline_from_rectangle) {
+        const auto c = rect.corners(options.waterline_scale);
+        fp.waterline_m.assign(c.begin(), c.end());
+      } else {
+        for (const auto& q : bottom_points)
+          fp.waterline_m.push_back(rect.centre + options.waterline_scale * (q - rect.centre));
+      }
+    } else if (half_window_ns > 0 && !options.footprint_window_columns) {
+      fp.waterline_m = std::move(bottom_points);
+    }
+    fp.points_m = std::move(points);
+    out.footprints.push_back(std::move(fp));
   }
   // Boxes other than the gt: a point agrees with the column when its column id is its box id's majority.
   std::map<int, std::pair<std::size_t, std::size_t>> per_box_id;  // id -> (points, of the majority column id)

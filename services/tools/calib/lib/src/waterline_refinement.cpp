@@ -530,7 +530,7 @@ std::array<Eigen::Vector3d, 4> FootprintRectangle::corners(double scale) const {
 
 FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
                                            const std::vector<Eigen::Vector3d>& points_m, bool edge_fit,
-                                           double collapse_m) {
+                                           double collapse_m, RectangleCriterion criterion) {
   constexpr int kMinEdgePoints = 3;
   FootprintRectangle rect;
   if (points_m.empty()) return rect;
@@ -544,7 +544,7 @@ FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
   for (const auto& p : points_m)
     q.emplace_back(p.dot(e1), p.dot(e2));
   struct Extent {
-    double area = std::numeric_limits<double>::infinity();
+    double cost = std::numeric_limits<double>::infinity();  // the criterion's
     double angle = 0.0;
     Eigen::Vector2d lo, hi;
   };
@@ -558,8 +558,29 @@ FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
       e.lo = e.lo.cwiseMin(c);
       e.hi = e.hi.cwiseMax(c);
     }
-    e.area = (e.hi - e.lo).prod();
+    e.cost = (e.hi - e.lo).prod();
     e.angle = angle;
+    if (criterion == RectangleCriterion::kEdgeVariance) {
+      // Distances to the nearest edge, split by the axis of that edge; the sum of the two variances.
+      std::array<double, 2> sum{0, 0}, sum2{0, 0};
+      std::array<int, 2> count{0, 0};
+      for (const auto& p : q) {
+        const Eigen::Vector2d c(a.dot(p), b.dot(p));
+        const double d1 = std::min(c.x() - e.lo.x(), e.hi.x() - c.x());
+        const double d2 = std::min(c.y() - e.lo.y(), e.hi.y() - c.y());
+        const std::size_t axis = d1 <= d2 ? 0 : 1;
+        const double d = axis == 0 ? d1 : d2;
+        sum[axis] += d;
+        sum2[axis] += d * d;
+        ++count[axis];
+      }
+      e.cost = 0.0;
+      for (std::size_t axis = 0; axis < 2; ++axis) {
+        if (count[axis] == 0) continue;
+        const double mean = sum[axis] / count[axis];
+        e.cost += sum2[axis] / count[axis] - mean * mean;
+      }
+    }
     return e;
   };
   // Coarse 2 deg grid over a quarter turn, then 0.2 deg around the best.
@@ -567,12 +588,12 @@ FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
   Extent best;
   for (int k = 0; k < 45; ++k) {
     const Extent e = extent_at(2.0 * k * kDeg);
-    if (e.area < best.area) best = e;
+    if (e.cost < best.cost) best = e;
   }
   const double coarse = best.angle;
   for (int k = -10; k <= 10; ++k) {
     const Extent e = extent_at(coarse + 0.2 * k * kDeg);
-    if (e.area < best.area) best = e;
+    if (e.cost < best.cost) best = e;
   }
   const Eigen::Vector2d a(std::cos(best.angle), std::sin(best.angle));
   const Eigen::Vector2d b(-std::sin(best.angle), std::cos(best.angle));
@@ -613,6 +634,66 @@ FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
   rect.axes = {a.x() * e1 + a.y() * e2, b.x() * e1 + b.y() * e2};
   rect.half_extent_m = {0.5 * (best.hi.x() - best.lo.x()), 0.5 * (best.hi.y() - best.lo.y())};
   return rect;
+}
+
+std::vector<Eigen::Vector3d> accumulate_footprint(const std::vector<ScanFootprint>& scans, std::size_t k,
+                                                  std::int64_t half_window_ns) {
+  if (k >= scans.size()) return {};
+  const ScanFootprint& target = scans[k];
+  std::size_t first = k, last = k;
+  while (first > 0 && target.stamp_ns - scans[first - 1].stamp_ns <= half_window_ns)
+    --first;
+  while (last + 1 < scans.size() && scans[last + 1].stamp_ns - target.stamp_ns <= half_window_ns)
+    ++last;
+  if (first == last) return target.points_m;
+  // Levelled frame of a scan: its plane normal turned onto +z (the smallest rotation, so no yaw is added).
+  const auto levelling = [](const WaterPlane& plane) {
+    return Eigen::Quaterniond::FromTwoVectors(plane.up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  };
+  struct Levelled {
+    double t_s = 0.0;
+    Eigen::Matrix3d rotation;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  };
+  std::vector<Levelled> window;
+  for (std::size_t j = first; j <= last; ++j) {
+    Levelled l;
+    l.t_s = 1e-9 * static_cast<double>(scans[j].stamp_ns - target.stamp_ns);
+    l.rotation = levelling(scans[j].plane);
+    for (const auto& p : scans[j].points_m)
+      l.centroid += (l.rotation * p).head<2>();
+    if (!scans[j].points_m.empty()) l.centroid /= static_cast<double>(scans[j].points_m.size());
+    window.push_back(l);
+  }
+  // Theil-Sen velocity: the median of the pairwise slopes, per axis (a scan whose cluster took a neighbour's
+  // points does not tilt it).
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<double> slopes;
+    for (std::size_t a = 0; a < window.size(); ++a) {
+      for (std::size_t b = a + 1; b < window.size(); ++b) {
+        const double dt = window[b].t_s - window[a].t_s;
+        if (dt > 1e-6) slopes.push_back((window[b].centroid(axis) - window[a].centroid(axis)) / dt);
+      }
+    }
+    if (slopes.empty()) continue;
+    const auto mid = slopes.begin() + static_cast<std::ptrdiff_t>(slopes.size() / 2);
+    std::nth_element(slopes.begin(), mid, slopes.end());
+    velocity(axis) = *mid;
+  }
+  const Eigen::Matrix3d back = levelling(target.plane).transpose();
+  const double height = -target.plane.radar_height_m;  // levelled z of scan k's water plane
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t j = first; j <= last; ++j) {
+    const Levelled& l = window[j - first];
+    for (const auto& p : scans[j].points_m) {
+      Eigen::Vector3d q = l.rotation * p;
+      q.head<2>() -= velocity * l.t_s;
+      q.z() = height;
+      out.push_back(back * q);
+    }
+  }
+  return out;
 }
 
 Expected<Refinement> refine_waterline(const std::vector<RadarFootprint>& footprints,

@@ -60,6 +60,12 @@ struct ObservationOptions {
   // (fit_footprint_rectangle edge_fit; the nearest return is biased towards the radar by the range noise).
   bool waterline_from_rectangle = false;
   double single_face_m = 1.0;  // rectangle axes thinner than this: one face (collapse_m)
+  RectangleCriterion rectangle_criterion = RectangleCriterion::kMinArea;
+  // Box-bottom rectangle fitted to the returns of the instance's scans within this many ms of each scan,
+  // moved along its motion (accumulate_footprint; 0 = one scan). `footprint_window_columns`: the box-centre
+  // points too.
+  double footprint_window_ms = 0.0;
+  bool footprint_window_columns = false;
 
   // With boxes other than the ground truth, kAuto associates (the column's ids are the gt's) and kRadarColumn
   // is an error.

@@ -105,9 +105,31 @@ struct FootprintRectangle {
 // edge_fit: each edge with at least 3 nearest points is moved to their mean offset (a face's position without
 // the outward bias of its extreme point); an axis thinner than collapse_m becomes the points' mean (one
 // face).
+// The rectangle's orientation: kMinArea, the smallest area; kEdgeVariance, the smallest sum of the variances
+// of the points' distances to their nearest edge, each point counted on the axis whose edge is nearer
+// (L-shape fitting). The returns of two faces (an L) have a triangle as convex hull, whose side-aligned and
+// hypotenuse-aligned rectangles have the same area, so noise decides kMinArea; the edge variance is smallest
+// with the edges along the faces.
+enum class RectangleCriterion { kMinArea, kEdgeVariance };
 FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
                                            const std::vector<Eigen::Vector3d>& points_m,
-                                           bool edge_fit = false, double collapse_m = 0.0);
+                                           bool edge_fit = false, double collapse_m = 0.0,
+                                           RectangleCriterion criterion = RectangleCriterion::kMinArea);
+
+// One instance's footprint in one scan: its points on the water plane of that scan.
+struct ScanFootprint {
+  std::int64_t stamp_ns = 0;
+  WaterPlane plane;
+  std::vector<Eigen::Vector3d> points_m;
+};
+// The footprint points of every scan of `scans` (one instance, ascending stamps) within half_window_ns of
+// scans[k], each moved to scans[k]'s time and water plane: the points are levelled with their scan's plane
+// (which removes the ego's roll and pitch), shifted along the instance's motion in the levelled plane (a
+// Theil-Sen line through the per-scan centroids over the window) and put back through scans[k]'s plane. More
+// returns per footprint average the range and azimuth noise and, as the target moves across the radar's
+// cells, its quantisation. half_window_ns 0: scans[k]'s own points.
+std::vector<Eigen::Vector3d> accumulate_footprint(const std::vector<ScanFootprint>& scans, std::size_t k,
+                                                  std::int64_t half_window_ns);
 
 // `intrinsics` supplies K, distortion and image size; `initial` holds the starting extrinsic and offset (e.g.
 // estimate()'s result). kInvalidArgument for bad config or intrinsics, kNotFound when fewer than min_boxes
