@@ -277,6 +277,45 @@ TEST_CASE("a second association with the first estimate undoes most of a wrong p
   REQUIRE(std::system(("rm -rf " + root).c_str()) == 0);
 }
 
+TEST_CASE("a refinement after the second association that spreads the residuals is refused", "[calib][sim]") {
+  // moat_day_fog seed 11 (held-out #4): three targets, the rotation weakly determined. Associated with the gt
+  // boxes, the first estimate is within bounds (measured 0.12 deg, 0.099 m); refined again after the second
+  // association, the solve drifted to 6.3 deg / 4.7 m with the column's median residual 2.5 -> 10 px, because
+  // each round re-estimates the residual scale from its own spread. That refinement is refused.
+  const double offset_ms = 37.0;
+  const std::string root = "/tmp/usvt-calib-refuse-" + std::to_string(::getpid());
+  const std::string name = "t-refuse";
+  auto scenario = sim::load_scenario_text(
+      "preset: moat_day_fog\nname: " + name +
+          "\nseed: 11\nduration_s: 30\nradar: {time_offset_ms: 37, offset_in_calibration: false, "
+          "mount_offset_m: [0.3, -0.2, -0.4]}\n",
+      "test scenario");
+  REQUIRE(scenario);
+  sim::GenerateOptions generate;
+  generate.write_images = false;
+  REQUIRE(sim::generate_sequence(*scenario, root, generate));
+
+  ObservationOptions options = usvt_calib_defaults();
+  options.instance_source = InstanceSource::kBoxAssociation;
+  auto first = read_sequence_observations(root, name, options);
+  REQUIRE(first);
+  const TwoStageResult once = two_stage(*first, offset_ms);
+  auto again = reassociate_and_refine(root, name, options, once.refined, RefinementConfig{});
+  REQUIRE(again);
+  INFO("once: " << describe(once) << "; median |residual| column, row: estimate "
+                << again->estimate_spread_px.transpose() << " px, refined again "
+                << again->refined_spread_px.transpose() << " px");
+  CHECK(again->kept_estimate);
+  CHECK(again->refined_spread_px.x() > 1.5 * again->estimate_spread_px.x());
+  CHECK(again->refinement.radar_to_camera == once.refined.radar_to_camera);
+  CHECK(again->refinement.time_offset_ns == once.refined.time_offset_ns);
+  const auto [angle_deg, distance_m] = extrinsic_difference(again->refinement.radar_to_camera,
+                                                            again->observations.calibration.radar_to_camera);
+  CHECK(angle_deg < 0.5);
+  CHECK(distance_m < 0.15);
+  REQUIRE(std::system(("rm -rf " + root).c_str()) == 0);
+}
+
 TEST_CASE("the jackknife over targets flags the sequence whose translation one near target decides",
           "[calib][sim]") {
   // wide_river_day_clear seed 3: five targets, one ship at 17-24 m whose hull differs most from the footprint

@@ -259,6 +259,18 @@ int main(int argc, char** argv) {
         std::printf("  against the radar files' instance column: %zu points agree, %zu disagree\n",
                     obs2.points_association_agrees, obs2.points_association_disagrees);
       }
+      std::printf(
+          "  median |residual| (column, row) on these boxes: previous estimate %.3f, %.3f px; refined "
+          "again %.3f, %.3f px: %s\n",
+          again->estimate_spread_px.x(), again->estimate_spread_px.y(), again->refined_spread_px.x(),
+          again->refined_spread_px.y(), again->kept_estimate ? "previous kept" : "refined kept");
+      if (again->kept_estimate) {
+        usvt::log::get().warn(
+            "{}: the refinement after association {} spreads the residuals more than 1.5 times "
+            "(column {:.3f} against {:.3f} px, row {:.3f} against {:.3f} px); the previous estimate is kept",
+            sequence, round + 2, again->refined_spread_px.x(), again->estimate_spread_px.x(),
+            again->refined_spread_px.y(), again->estimate_spread_px.y());
+      }
       *r = again->refinement;
       *obs = std::move(again->observations);
     }

@@ -418,6 +418,10 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
   return out;
 }
 
+// A new association with a better estimate should not spread the residuals; this much more is a diverged
+// solve.
+constexpr double kMaxSpreadGrowth = 1.5;
+
 Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root, const std::string& sequence,
                                                const ObservationOptions& options, const Refinement& estimate,
                                                const RefinementConfig& config) {
@@ -428,7 +432,36 @@ Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root, 
   auto refined = refine_waterline(obs->footprints, obs->boxes, obs->calibration, estimate.radar_to_camera,
                                   estimate.time_offset_ns, config);
   if (!refined) return refined.status();
-  return Reassociation{std::move(*obs), *refined};
+  auto before = waterline_residuals(obs->footprints, obs->boxes, obs->calibration, estimate.radar_to_camera,
+                                    estimate.time_offset_ns, config);
+  auto after = waterline_residuals(obs->footprints, obs->boxes, obs->calibration, refined->radar_to_camera,
+                                   refined->time_offset_ns, config);
+  if (!before) return before.status();
+  if (!after) return after.status();
+  // The median absolute residual per axis (column, row) of each.
+  const auto spread = [](const std::vector<BoxResidual>& residuals) {
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (int axis = 0; axis < 2; ++axis) {
+      std::vector<double> magnitudes;
+      for (const auto& r : residuals)
+        magnitudes.push_back(std::abs(r.residual_px(axis)));
+      if (magnitudes.empty())
+        return Eigen::Vector2d(std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::infinity());
+      const auto mid = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
+      std::nth_element(magnitudes.begin(), mid, magnitudes.end());
+      m(axis) = *mid;
+    }
+    return m;
+  };
+  Reassociation out{std::move(*obs), *refined, false, spread(*before), spread(*after)};
+  const Eigen::Vector2d limit =
+      kMaxSpreadGrowth * out.estimate_spread_px.cwiseMax(Eigen::Vector2d::Constant(0.05));
+  if (out.refined_spread_px.x() > limit.x() || out.refined_spread_px.y() > limit.y()) {
+    out.kept_estimate = true;
+    out.refinement = estimate;
+  }
+  return out;
 }
 
 }  // namespace usvt::calib

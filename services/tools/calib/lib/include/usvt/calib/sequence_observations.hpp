@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "usvt/calib/estimate.hpp"
 #include "usvt/calib/waterline_refinement.hpp"
 #include "usvt/common/status.hpp"
@@ -121,10 +123,16 @@ struct SequenceObservations {
 
 // The association again, projected with `estimate`'s extrinsic instead of the prior, then the waterline
 // refinement from `estimate` (usvt-calib --reassociate): a first estimate places the clusters better than a
-// prior that is degrees off, so fewer fall between two boxes or into the wrong one.
+// prior that is degrees off, so fewer fall between two boxes or into the wrong one. The new refinement is
+// refused, and `estimate` kept, when the median absolute residual of either axis (column, row) on the new
+// observations is more than 1.5 times `estimate`'s: a weakly determined solve (few targets) can drift to a
+// much worse fit that, with its residual scale re-estimated each round, judges itself by its own spread.
 struct Reassociation {
   SequenceObservations observations;
-  Refinement refinement;
+  Refinement refinement;  // the new refinement, or `estimate` when that was refused
+  bool kept_estimate = false;
+  Eigen::Vector2d estimate_spread_px = Eigen::Vector2d::Zero();  // median |residual| (column, row)
+  Eigen::Vector2d refined_spread_px = Eigen::Vector2d::Zero();
 };
 [[nodiscard]] Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root,
                                                              const std::string& sequence,
