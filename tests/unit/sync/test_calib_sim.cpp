@@ -49,19 +49,27 @@ struct SimulatedSequence {
   std::vector<SequenceObservations> observations;  // one per ObservationOptions asked for
 };
 
-SimulatedSequence simulate(const std::string& preset, std::uint64_t seed, double offset_ms,
-                           const std::string& mount_offset, const std::vector<ObservationOptions>& options) {
-  SimulatedSequence s;
-  s.root = "/tmp/usvt-calib-sim-" + std::to_string(::getpid()) + "-" + preset + "-" + std::to_string(seed);
-  s.name = "t-" + preset + "-" + std::to_string(seed);
-  const std::string yaml = "preset: " + preset + "\nname: " + s.name + "\nseed: " + std::to_string(seed) +
-                           "\nduration_s: 20\nradar: {time_offset_ms: " + std::to_string(offset_ms) +
+// Writes the simulated sequence `name` (no images) under root.
+void write_sequence(const std::string& root, const std::string& name, const std::string& preset,
+                    std::uint64_t seed, double duration_s, double offset_ms,
+                    const std::string& mount_offset) {
+  const std::string yaml = "preset: " + preset + "\nname: " + name + "\nseed: " + std::to_string(seed) +
+                           "\nduration_s: " + std::to_string(duration_s) +
+                           "\nradar: {time_offset_ms: " + std::to_string(offset_ms) +
                            ", offset_in_calibration: false, mount_offset_m: " + mount_offset + "}\n";
   auto scenario = sim::load_scenario_text(yaml, "test scenario");
   REQUIRE(scenario);
   sim::GenerateOptions generate;
   generate.write_images = false;
-  REQUIRE(sim::generate_sequence(*scenario, s.root, generate));
+  REQUIRE(sim::generate_sequence(*scenario, root, generate));
+}
+
+SimulatedSequence simulate(const std::string& preset, std::uint64_t seed, double offset_ms,
+                           const std::string& mount_offset, const std::vector<ObservationOptions>& options) {
+  SimulatedSequence s;
+  s.root = "/tmp/usvt-calib-sim-" + std::to_string(::getpid()) + "-" + preset + "-" + std::to_string(seed);
+  s.name = "t-" + preset + "-" + std::to_string(seed);
+  write_sequence(s.root, s.name, preset, seed, 20.0, offset_ms, mount_offset);
   for (const auto& o : options) {
     auto obs = read_sequence_observations(s.root, s.name, o);
     REQUIRE(obs);
@@ -231,15 +239,7 @@ TEST_CASE("a second association with the first estimate undoes most of a wrong p
   const double offset_ms = 37.0;
   const std::string root = "/tmp/usvt-calib-reassoc-" + std::to_string(::getpid());
   const std::string name = "t-reassoc";
-  auto scenario = sim::load_scenario_text(
-      "preset: lake_day_droplets\nname: " + name +
-          "\nseed: 1\nduration_s: 20\nradar: {time_offset_ms: 37, offset_in_calibration: false, "
-          "mount_offset_m: [0.3, -0.2, -0.4]}\n",
-      "test scenario");
-  REQUIRE(scenario);
-  sim::GenerateOptions generate;
-  generate.write_images = false;
-  REQUIRE(sim::generate_sequence(*scenario, root, generate));
+  write_sequence(root, name, "lake_day_droplets", 1, 20.0, offset_ms, "[0.3, -0.2, -0.4]");
 
   for (const BoxSource boxes : {BoxSource::kGroundTruth, BoxSource::kDetections}) {
     ObservationOptions options = usvt_calib_defaults();
@@ -285,15 +285,7 @@ TEST_CASE("a refinement after the second association that spreads the residuals 
   const double offset_ms = 37.0;
   const std::string root = "/tmp/usvt-calib-refuse-" + std::to_string(::getpid());
   const std::string name = "t-refuse";
-  auto scenario = sim::load_scenario_text(
-      "preset: moat_day_fog\nname: " + name +
-          "\nseed: 11\nduration_s: 30\nradar: {time_offset_ms: 37, offset_in_calibration: false, "
-          "mount_offset_m: [0.3, -0.2, -0.4]}\n",
-      "test scenario");
-  REQUIRE(scenario);
-  sim::GenerateOptions generate;
-  generate.write_images = false;
-  REQUIRE(sim::generate_sequence(*scenario, root, generate));
+  write_sequence(root, name, "moat_day_fog", 11, 30.0, offset_ms, "[0.3, -0.2, -0.4]");
 
   ObservationOptions options = usvt_calib_defaults();
   options.instance_source = InstanceSource::kBoxAssociation;
