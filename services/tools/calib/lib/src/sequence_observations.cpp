@@ -278,15 +278,10 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     out.box_frames.push_back(row.frame);
   }
   IdPairCounts column_pairs;
-  // One instance's footprint of one scan, kept until every scan is read.
-  struct PendingFootprint {
-    std::int64_t stamp_ns = 0;
-    int instance = -1;
-    WaterPlane plane;
-    std::vector<Eigen::Vector3d> points_m;
-  };
-  std::vector<PendingFootprint> pending;
-  std::map<int, std::vector<std::size_t>> pending_index;  // instance -> its entries, in scan order
+  // Each instance's footprints in scan order, kept until every scan is read (a multi-scan footprint needs
+  // the neighbouring scans), and the (instance, index) of each in reading order.
+  std::map<int, std::vector<ScanFootprint>> by_instance;
+  std::vector<std::pair<int, std::size_t>> reading_order;
 
   for (const std::uint32_t frame : dataset::radar_frames(*paths)) {
     auto scan = dataset::read_radar_csv(paths->radar(frame), {}, &report);
@@ -339,8 +334,9 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
     }
     for (auto& [instance, points] : instance_points) {
       if (points.size() < static_cast<std::size_t>(std::max(options.min_points, 1))) continue;
-      pending_index[instance].push_back(pending.size());
-      pending.push_back({stamp, instance, *plane, std::move(points)});
+      auto& scans = by_instance[instance];
+      reading_order.emplace_back(instance, scans.size());
+      scans.push_back({stamp, *plane, std::move(points)});
     }
     for (const auto& [instance, sum_count] : sums) {
       if (sum_count.second < options.min_points) continue;
@@ -359,18 +355,10 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
       out.radar.push_back(obs);
     }
   }
-  // Footprints, after every scan is read: a multi-scan footprint needs the instance's neighbouring scans.
   const auto half_window_ns = static_cast<std::int64_t>(std::llround(options.footprint_window_ms * 1e6));
-  std::map<int, std::vector<ScanFootprint>> by_instance;
-  for (const auto& [instance, indices] : pending_index) {
-    auto& list = by_instance[instance];
-    for (const std::size_t i : indices)
-      list.push_back({pending[i].stamp_ns, pending[i].plane, pending[i].points_m});
-  }
-  std::map<int, std::size_t> next_of_instance;
-  for (const PendingFootprint& entry : pending) {
-    const auto& scans = by_instance[entry.instance];
-    const std::size_t k = next_of_instance[entry.instance]++;
+  for (const auto& [instance, k] : reading_order) {
+    const std::vector<ScanFootprint>& scans = by_instance[instance];
+    const ScanFootprint& entry = scans[k];
     std::vector<Eigen::Vector3d> points = entry.points_m;
     std::vector<Eigen::Vector3d> bottom_points =
         half_window_ns > 0 ? accumulate_footprint(scans, k, half_window_ns) : points;
@@ -385,7 +373,7 @@ Expected<SequenceObservations> read_sequence_observations(const std::string& dat
           q = centre + options.footprint_scale * (q - centre);
       }
     }
-    RadarFootprint fp{entry.stamp_ns, entry.instance, {}, {}, entry.points_m.size()};
+    RadarFootprint fp{entry.stamp_ns, instance, {}, {}, entry.points_m.size()};
     if (options.waterline_from_rectangle || options.waterline_scale != 1.0) {
       const FootprintRectangle rect =
           fit_footprint_rectangle(entry.plane, bottom_points, options.waterline_from_rectangle,
