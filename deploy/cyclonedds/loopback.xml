@@ -20,6 +20,10 @@
     </Discovery>
     <Internal>
       <SocketReceiveBufferSize min="default"/>
+      <!-- A lockstep writer goes idle while it waits for credit. A reader that matched the writer just after
+           the first samples went out only gets them after the writer's next heartbeat, whose interval backs
+           off to 8 s by default. 100 ms bounds that stall. -->
+      <HeartbeatInterval max="100 ms">50 ms</HeartbeatInterval>
       <Watermarks>
         <WhcHigh>4MB</WhcHigh>
       </Watermarks>
