@@ -24,6 +24,8 @@
     <Internal>
       <SocketReceiveBufferSize min="8MiB"/>
       <SocketSendBufferSize min="2MiB"/>
+      <!-- Bounds the wait of a late-matching reader for a lockstep replay's first samples (docs/ingest.md). -->
+      <HeartbeatInterval max="100 ms">50 ms</HeartbeatInterval>
       <Watermarks>
         <WhcHigh>8MB</WhcHigh>
       </Watermarks>
