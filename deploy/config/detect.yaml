@@ -26,6 +26,7 @@ detect:
     water_threshold: 4.0
     water_guard: 4.0
     water_step: 2.0
+    water_step_baseline_frac: 0.004  # water_step also against the water pixel this x width back (>= 1 px)
     min_water_frac: 0.02
     leak_growth_frac: 0.2
     reference_follow: 0.3

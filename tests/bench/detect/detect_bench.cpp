@@ -80,6 +80,7 @@ void BM_Classic1080pJpegWithMotion(benchmark::State& state) {
 BENCHMARK(BM_Classic1080pJpegWithMotion)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // A real JPEG (e.g. a simulator frame) named by USVT_DETECT_BENCH_JPEG; skipped when unset or unreadable.
+// Argument: classic.water_step_baseline_frac x 1000 (0: the ramp rule against the neighbour only).
 void BM_ClassicJpegFromEnv(benchmark::State& state) {
   const char* path = std::getenv("USVT_DETECT_BENCH_JPEG");
   if (path == nullptr) {
@@ -102,9 +103,16 @@ void BM_ClassicJpegFromEnv(benchmark::State& state) {
   frame.height_px = static_cast<std::uint32_t>(decoded.rows);
   frame.data = bytes;
   cv::setNumThreads(1);
-  run_detector(state, base(usvt::detect::Backend::kClassic, false), frame);
+  auto cfg = base(usvt::detect::Backend::kClassic, false);
+  cfg.classic.water_step_baseline_frac = static_cast<double>(state.range(0)) / 1000.0;
+  run_detector(state, cfg, frame);
 }
-BENCHMARK(BM_ClassicJpegFromEnv)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_ClassicJpegFromEnv)
+    ->ArgName("baseline_permille")
+    ->Arg(0)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
 // Argument: OpenCV worker threads (cv::setNumThreads), 1 or 2 on this machine.
 void BM_OnnxTiny1080pJpeg(benchmark::State& state) {

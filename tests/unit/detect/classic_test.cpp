@@ -1,6 +1,7 @@
 // The classic (model-free) backend on synthetic water scenes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -168,6 +169,30 @@ TEST_CASE("classic backend follows a smooth glare ramp on the water without fals
     found = found || iou >= 0.5;
   }
   CHECK(found);
+}
+
+TEST_CASE("classic water does not climb a hull through its blurred edge", "[detect][classic]") {
+  // A red hull whose edges are soft (as after the 1/4 decode of a rendered frame): each pixel of the edge is
+  // a small step from the last, and only the water a few pixels back shows the hull is no ramp.
+  cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 400, {}, 14);
+  const cv::Rect hull(800, 640, 240, 48);
+  cv::rectangle(img, hull, cv::Scalar(60, 60, 150), cv::FILLED);
+  const cv::Rect around(hull.x - 64, hull.y - 64, hull.width + 128, hull.height + 128);
+  cv::GaussianBlur(img(around), img(around), cv::Size(0, 0), 8.0);
+  auto neighbour_only = classic_config();
+  neighbour_only.classic.water_step_baseline_frac = 0.0;
+  const auto [with_baseline, without] =
+      detect_under_both(classic_config(), neighbour_only, usvt::detect::test::jpeg_frame(img, 1));
+  const auto best_iou = [&](const usvt::FrameDetections& found) {
+    double best = 0.0;
+    for (const auto& d : found.detections) {
+      CAPTURE(d.box.left, d.box.top, d.box.width, d.box.height, d.score);
+      best = std::max(best, usvt::detect::box_iou(d.box, to_box(hull)));
+    }
+    return best;
+  };
+  CHECK(best_iou(with_baseline) >= 0.5);
+  CHECK(best_iou(without) < 0.5);  // the neighbour-only ramp floods it
 }
 
 TEST_CASE("classic boxes of hulls on the water end at their waterline", "[detect][classic]") {

@@ -124,6 +124,8 @@ class ClassicBackend final : public DetectorBackend {
     const float threshold = static_cast<float>(config_.water_threshold);
     const float loose = threshold * static_cast<float>(config_.water_guard);
     const float local = static_cast<float>(config_.water_step);
+    // Blur scales with the image: 2 px of a 480 px work image, 1 px (the neighbour) of a 240 px one.
+    const int baseline = std::max(1, static_cast<int>(std::lround(config_.water_step_baseline_frac * cols)));
     const int min_count = std::max(3, static_cast<int>(config_.min_water_frac * cols));
     std::vector<std::uint8_t> match(static_cast<std::size_t>(cols));
     water_top_row_ = rows;
@@ -136,6 +138,11 @@ class ClassicBackend final : public DetectorBackend {
       std::uint8_t* w = water_.ptr<std::uint8_t>(y);
       const std::uint8_t* below = y + 1 < rows ? water_.ptr<std::uint8_t>(y + 1) : nullptr;
       const std::uint8_t* p_below = y + 1 < rows ? work_.ptr<std::uint8_t>(y + 1) : nullptr;
+      // The same rows `baseline` below (clipped at the bottom): a ramp must also be gentle over that span.
+      const std::uint8_t* p_back =
+          y + 1 < rows ? work_.ptr<std::uint8_t>(std::min(rows - 1, y + baseline)) : nullptr;
+      const std::uint8_t* w_back =
+          y + 1 < rows ? water_.ptr<std::uint8_t>(std::min(rows - 1, y + baseline)) : nullptr;
       const Colour& inv = row_inv_sigma_[yi];
       // 2: matches the row's water colour; 1: within the loose guard, water if it continues a water
       // neighbour smoothly (brightness ramps of glare and haze); 0: not water.
@@ -149,6 +156,10 @@ class ClassicBackend final : public DetectorBackend {
           d = std::max(d, std::abs(static_cast<float>(a[c]) - static_cast<float>(b[c])) * inv[c]);
         return d <= local;
       };
+      // Continues the neighbour `b` and, where the pixel `back` further along that direction is water, that
+      // one too: the soft edge of a hull climbs in small steps but differs from the water a few pixels back.
+      auto ramp = [&](const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* back,
+                      bool back_water) { return continues(a, b) && (!back_water || continues(a, back)); };
       for (int x = 0; x < cols; ++x) {
         const std::uint8_t m = match[static_cast<std::size_t>(x)];
         if (m == 0) continue;
@@ -157,16 +168,21 @@ class ClassicBackend final : public DetectorBackend {
           continue;
         }
         for (int nx = std::max(0, x - 1); nx <= std::min(cols - 1, x + 1) && !w[x]; ++nx) {
-          if (below[nx] && (m == 2 || continues(p + 3 * x, p_below + 3 * nx))) w[x] = 255;
+          if (below[nx] && (m == 2 || ramp(p + 3 * x, p_below + 3 * nx, p_back + 3 * nx, w_back[nx] != 0)))
+            w[x] = 255;
         }
       }
       for (int x = 1; x < cols; ++x) {
         const std::uint8_t m = match[static_cast<std::size_t>(x)];
-        if (!w[x] && m && w[x - 1] && (m == 2 || continues(p + 3 * x, p + 3 * (x - 1)))) w[x] = 255;
+        const int xb = std::max(0, x - baseline);
+        if (!w[x] && m && w[x - 1] && (m == 2 || ramp(p + 3 * x, p + 3 * (x - 1), p + 3 * xb, w[xb] != 0)))
+          w[x] = 255;
       }
       for (int x = cols - 2; x >= 0; --x) {
         const std::uint8_t m = match[static_cast<std::size_t>(x)];
-        if (!w[x] && m && w[x + 1] && (m == 2 || continues(p + 3 * x, p + 3 * (x + 1)))) w[x] = 255;
+        const int xb = std::min(cols - 1, x + baseline);
+        if (!w[x] && m && w[x + 1] && (m == 2 || ramp(p + 3 * x, p + 3 * (x + 1), p + 3 * xb, w[xb] != 0)))
+          w[x] = 255;
       }
       std::fill(hist.begin(), hist.end(), 0);
       int count = 0;

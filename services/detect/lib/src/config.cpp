@@ -152,6 +152,9 @@ void load_classic(Checker& c, ClassicConfig& k) {
   c.require(k.water_guard >= 1.0, "classic.water_guard", "must be >= 1");
   k.water_step = c.get<double>("classic.water_step", k.water_step);
   c.require(k.water_step >= 0.0, "classic.water_step", "must be >= 0");
+  k.water_step_baseline_frac = c.get<double>("classic.water_step_baseline_frac", k.water_step_baseline_frac);
+  c.require(k.water_step_baseline_frac >= 0.0 && k.water_step_baseline_frac <= 0.05,
+            "classic.water_step_baseline_frac", "must be in [0, 0.05]");
   k.min_water_frac = c.get<double>("classic.min_water_frac", k.min_water_frac);
   c.require(k.min_water_frac >= 0.0 && k.min_water_frac < 1.0, "classic.min_water_frac", "must be in [0, 1)");
   k.leak_growth_frac = c.get<double>("classic.leak_growth_frac", k.leak_growth_frac);

@@ -61,7 +61,10 @@ struct ClassicConfig {
   double water_guard = 4.0;      // up to this times water_threshold, a pixel is water if it continues a water
                                  // neighbour within water_step (smooth glare and haze ramps)
   double water_step = 2.0;       // [sigma] neighbour-to-neighbour change still continuing the water
-  double min_water_frac = 0.02;  // the water ends at the first row with fewer water pixels than this
+  double water_step_baseline_frac = 0.004;  // the change is also held to water_step against the water pixel
+                                            // this fraction of the width back (at least 1 px), so a hull
+                                            // edge blurred over a few pixels is not a ramp
+  double min_water_frac = 0.02;      // the water ends at the first row with fewer water pixels than this
   double leak_growth_frac = 0.2;     // a row with this much more water than the narrowest row below ends it
   double reference_follow = 0.3;     // how fast the row water colour follows the rows above, in (0, 1]
   double deviation_threshold = 4.0;  // robust z-score that marks a non-water pixel as part of an object
