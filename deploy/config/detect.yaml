@@ -47,6 +47,7 @@ detect:
     box_padding_frac: 0.0
     waterline_weight: 0.8       # score x (1 - weight x share of bottom columns not on water)
     dark_water_level: 80.0      # [grey] score x min(1, water brightness / this) (0: off)
+    min_aspect_for_full_score: 1.5  # score x min(1, (width / height) / this): tall blobs are the bank (0: off)
     class: boat
   motion:
     enabled: true               # publish FrameDetections.motion (camera-motion compensation for the tracker)

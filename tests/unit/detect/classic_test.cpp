@@ -244,6 +244,36 @@ TEST_CASE("classic hulls on the water keep their score under the waterline term"
   }
 }
 
+TEST_CASE("classic scores of blobs taller than wide scale with their aspect, boxes unchanged",
+          "[detect][classic]") {
+  // A wide hull and a tall dark post of the same colour on the water.
+  const Hull wide{cv::Rect(500, 700, 160, 40), cv::Rect()};
+  const Hull tall{cv::Rect(1300, 640, 32, 96), cv::Rect()};
+  const auto frame =
+      usvt::detect::test::jpeg_frame(usvt::detect::test::water_scene(1920, 1080, 400, {wide, tall}, 15), 1);
+  auto plain = classic_config();
+  plain.classic.min_aspect_for_full_score = 0.0;
+  auto with_aspect = plain;
+  with_aspect.classic.min_aspect_for_full_score = 1.5;
+  const auto [a, b] = detect_under_both(plain, with_aspect, frame);
+  REQUIRE(a.detections.size() == b.detections.size());
+  const auto find = [](const usvt::FrameDetections& found, const cv::Rect& r) {
+    for (const auto& d : found.detections)
+      if (usvt::detect::box_iou(d.box, to_box(r)) >= 0.5) return d;
+    FAIL("no box for the rectangle at x " << r.x);
+    return usvt::Detection{};
+  };
+  const auto wide_a = find(a, wide.hull), wide_b = find(b, wide.hull);
+  const auto tall_a = find(a, tall.hull), tall_b = find(b, tall.hull);
+  CHECK(wide_b.score == Approx(wide_a.score).epsilon(1e-9));  // wider than 1.5: untouched
+  CHECK(tall_b.box.left == tall_a.box.left);
+  CHECK(tall_b.box.height == tall_a.box.height);
+  // score = 0.1 + 0.9 x terms: the part above 0.1 scales by (width / height) / 1.5.
+  const double factor = tall_a.box.width / tall_a.box.height / 1.5;
+  CHECK(factor < 0.5);
+  CHECK((tall_b.score - 0.1) == Approx(factor * (tall_a.score - 0.1)).epsilon(1e-6));
+}
+
 TEST_CASE("classic scores below the dark-water level drop by one common factor, boxes unchanged",
           "[detect][classic]") {
   const auto frame = ship_and_boat_frame();

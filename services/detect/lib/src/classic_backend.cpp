@@ -416,8 +416,12 @@ class ClassicBackend final : public DetectorBackend {
       const double contact_term = 1.0 - config_.waterline_weight * (1.0 - contact);
       const double light_term =
           config_.dark_water_level > 0.0 ? std::min(1.0, water_brightness_ / config_.dark_water_level) : 1.0;
+      const double aspect_term =
+          config_.min_aspect_for_full_score > 0.0
+              ? std::min(1.0, static_cast<double>(width) / height / config_.min_aspect_for_full_score)
+              : 1.0;
       const double score = 0.1 + 0.9 * (1.0 - std::exp(-(std::max(evidence, 1.0) - 1.0))) * size_term *
-                                     contact_term * light_term;
+                                     contact_term * light_term * aspect_term;
       usvt::log::get().trace(
           "classic: blob x {} y {} w {} h {} area {} rise {} waterline {:.2f} score {:.2f}", left, top, width,
           height, area, rise, contact, score);

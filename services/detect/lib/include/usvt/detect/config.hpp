@@ -89,6 +89,9 @@ struct ClassicConfig {
   // [grey levels] scores are multiplied by min(1, water brightness / this), the brightness being the largest
   // channel median of the bottom rows: in dark scenes the evidence is mostly lights, not hulls. 0: off.
   double dark_water_level = 80.0;
+  // Seen from the water, boats are wider than tall; tall blobs are mostly trees and buildings of the bank.
+  // Scores are multiplied by min(1, (box width / height) / this). 0: off.
+  double min_aspect_for_full_score = 1.5;
   int class_id = 1;  // published class (ship 0, boat 1, vessel 2)
 };
 
