@@ -29,11 +29,12 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Options {
-  std::string config_path;  // optional YAML with a `detect:` section
-  std::string images;       // image directory or sequence directory
-  std::string backend;      // overrides detect.backend
-  std::string model;        // overrides detect.onnx.model
-  std::string det;          // overrides detect.file.det_path
+  std::string config_path;        // optional YAML with a `detect:` section
+  std::string images;             // image directory or sequence directory
+  std::string backend;            // overrides detect.backend
+  std::string model;              // overrides detect.onnx.model
+  std::string det;                // overrides detect.file.det_path
+  std::string classic_debug_dir;  // overrides detect.classic.debug_dir
   std::string out;
   std::string log_level = "info";
   int class_numbering = 1;  // class column of the output: 1 (1/2/3, README) or 0 (0/1/2)
@@ -131,6 +132,15 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
   }
   if (!opt.model.empty()) cfg->onnx.model_path = opt.model;
   if (!opt.det.empty()) cfg->file.det_path = opt.det;
+  if (!opt.classic_debug_dir.empty()) cfg->classic.debug_dir = opt.classic_debug_dir;
+  if (!cfg->classic.debug_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(cfg->classic.debug_dir, ec);
+    if (ec) {
+      return usvt::Status(usvt::StatusCode::kInvalidArgument,
+                          "classic debug folder '" + cfg->classic.debug_dir + "': " + ec.message());
+    }
+  }
   if (cfg->file.det_path.empty()) cfg->file.det_path = source.det_path;
   if (cfg->backend == usvt::detect::Backend::kOnnx && cfg->onnx.model_path.empty()) {
     return usvt::Status(usvt::StatusCode::kInvalidArgument,
@@ -222,6 +232,9 @@ int main(int argc, char** argv) {
   app.add_option("--backend", opt.backend, "classic, onnx or file (overrides detect.backend)");
   app.add_option("--model", opt.model, "ONNX model (overrides detect.onnx.model)");
   app.add_option("--det", opt.det, "det.txt for the file backend (default: <sequence>/det/det.txt)");
+  app.add_option(
+      "--classic-debug-dir", opt.classic_debug_dir,
+      "classic backend: write each frame's water mask, shoreline and boxes as PNG into this folder");
   app.add_option("--config", opt.config_path, "YAML file with a detect: section (deploy/config/detect.yaml)");
   app.add_option("--class-numbering", opt.class_numbering, "class column numbering: 1 (1/2/3) or 0 (0/1/2)")
       ->check(CLI::IsMember({0, 1}));

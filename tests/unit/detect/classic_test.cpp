@@ -3,7 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 #include <utility>
+
+#include <unistd.h>
 
 #include "scene.hpp"
 #include "usvt/detect/detector.hpp"
@@ -272,6 +276,41 @@ TEST_CASE("classic scores of blobs taller than wide scale with their aspect, box
   const double factor = tall_a.box.width / tall_a.box.height / 1.5;
   CHECK(factor < 0.5);
   CHECK((tall_b.score - 0.1) == Approx(factor * (tall_a.score - 0.1)).epsilon(1e-6));
+}
+
+TEST_CASE("classic debug images show the water, the shoreline and the boxes, and never fail a frame",
+          "[detect][classic]") {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("usvt_classic_debug_" + std::to_string(static_cast<long>(::getpid())));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto frame = ship_and_boat_frame();
+  auto plain = classic_config();
+  auto debug = plain;
+  debug.classic.debug_dir = dir.string();
+  const auto [a, b] = detect_under_both(plain, debug, frame);
+  REQUIRE(a.detections.size() == b.detections.size());
+  for (std::size_t i = 0; i < a.detections.size(); ++i)
+    CHECK(b.detections[i].score == a.detections[i].score);
+  const cv::Mat vis = cv::imread((dir / "synthetic_000001.png").string(), cv::IMREAD_COLOR);
+  REQUIRE_FALSE(vis.empty());
+  CHECK(vis.cols == 480);  // the work image: 1920 / 4
+  CHECK(vis.rows == 270);
+  const auto count = [&](const cv::Vec3b& colour) {
+    int n = 0;
+    for (int y = 0; y < vis.rows; ++y)
+      for (int x = 0; x < vis.cols; ++x)
+        n += vis.at<cv::Vec3b>(y, x) == colour ? 1 : 0;
+    return n;
+  };
+  CHECK(count(cv::Vec3b(0, 0, 255)) > 100);  // shoreline: about one pixel per column
+  CHECK(count(cv::Vec3b(255, 0, 255)) > 0);  // box outlines
+  // A folder that cannot be written: the frame is still detected, identically.
+  auto unwritable = plain;
+  unwritable.classic.debug_dir = (dir / "missing" / "deeper").string();
+  const auto [c, d] = detect_under_both(plain, unwritable, frame);
+  CHECK(d.detections.size() == c.detections.size());
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("classic scores below the dark-water level drop by one common factor, boxes unchanged",

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "usvt/common/log.hpp"
@@ -46,7 +48,7 @@ class ClassicBackend final : public DetectorBackend {
     return config_.decode_reduction;
   }
 
-  [[nodiscard]] Expected<std::vector<Detection>> run(const CameraFrame& /*frame*/,
+  [[nodiscard]] Expected<std::vector<Detection>> run(const CameraFrame& frame,
                                                      const DecodedImage& image) override {
     double shrink = 1.0;
     if (image.bgr.cols > config_.work_width) {
@@ -65,7 +67,10 @@ class ClassicBackend final : public DetectorBackend {
     shoreline();
     candidates();
     out = blobs(image.to_full_x / shrink, image.to_full_y / shrink);
-    return nms_class_aware(std::move(out), config_.nms_iou, std::numeric_limits<int>::max());
+    out = nms_class_aware(std::move(out), config_.nms_iou, std::numeric_limits<int>::max());
+    if (!config_.debug_dir.empty())
+      write_debug_image(frame, out, shrink / image.to_full_x, shrink / image.to_full_y);
+    return out;
   }
 
   [[nodiscard]] std::string describe() const override {
@@ -437,7 +442,46 @@ class ClassicBackend final : public DetectorBackend {
     return out;
   }
 
+  // The work image with the water, object pixels, water top, shoreline and final boxes drawn on it. A failed
+  // write is logged (the first, then every 100th) and never fails the frame.
+  void write_debug_image(const CameraFrame& frame, const std::vector<Detection>& boxes, double to_work_x,
+                         double to_work_y) {
+    cv::Mat vis = work_.clone();
+    for (int y = 0; y < vis.rows; ++y) {
+      for (int x = 0; x < vis.cols; ++x) {
+        auto& px = vis.at<cv::Vec3b>(y, x);
+        const auto xi = static_cast<std::size_t>(x);
+        if (water_.at<std::uint8_t>(y, x)) px = cv::Vec3b(px[0] / 2 + 127, px[1] / 2, px[2] / 2);
+        if (mask_.at<std::uint8_t>(y, x)) px = cv::Vec3b(0, 255, 255);
+        if (xi < top_.size() && y == top_[xi]) px = cv::Vec3b(0, 255, 0);
+        if (xi < shore_.size() && y == shore_[xi]) px = cv::Vec3b(0, 0, 255);
+      }
+    }
+    for (const auto& d : boxes) {
+      const cv::Rect r(static_cast<int>(std::lround(d.box.left * to_work_x)),
+                       static_cast<int>(std::lround(d.box.top * to_work_y)),
+                       static_cast<int>(std::lround(d.box.width * to_work_x)),
+                       static_cast<int>(std::lround(d.box.height * to_work_y)));
+      cv::rectangle(vis, r, cv::Scalar(255, 0, 255), 1);
+    }
+    std::string name = frame.sequence.empty() ? "frame" : frame.sequence;
+    std::replace(name.begin(), name.end(), '/', '_');
+    char index[16];
+    std::snprintf(index, sizeof(index), "_%06u.png", frame.frame);
+    const std::string path = config_.debug_dir + "/" + name + index;
+    bool written = false;
+    try {
+      written = cv::imwrite(path, vis);
+    } catch (const cv::Exception& e) {
+      usvt::log::get().debug("classic debug image: {}", e.what());
+    }
+    if (!written && debug_failures_++ % 100 == 0)
+      usvt::log::get().warn("classic debug image '{}' not written ({} failures so far)", path,
+                            debug_failures_);
+  }
+
   ClassicConfig config_;
+  std::uint64_t debug_failures_ = 0;
   cv::Mat work_, water_, deviation_, mask_, labels_, blob_stats_, centroids_;
   std::vector<Colour> row_median_, row_inv_sigma_;
   std::vector<std::uint8_t> row_has_water_;

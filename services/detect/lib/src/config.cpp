@@ -204,6 +204,7 @@ void load_classic(Checker& c, ClassicConfig& k) {
       c.get<double>("classic.min_aspect_for_full_score", k.min_aspect_for_full_score);
   c.require(k.min_aspect_for_full_score >= 0.0 && k.min_aspect_for_full_score <= 20.0,
             "classic.min_aspect_for_full_score", "must be in [0, 20]");
+  k.debug_dir = c.get<std::string>("classic.debug_dir", k.debug_dir);
   k.dark_water_level = c.get<double>("classic.dark_water_level", k.dark_water_level);
   c.require(k.dark_water_level >= 0.0 && k.dark_water_level <= 255.0, "classic.dark_water_level",
             "must be in [0, 255]");

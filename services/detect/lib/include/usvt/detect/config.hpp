@@ -92,6 +92,10 @@ struct ClassicConfig {
   // Seen from the water, boats are wider than tall; tall blobs are mostly trees and buildings of the bank.
   // Scores are multiplied by min(1, (box width / height) / this). 0: off.
   double min_aspect_for_full_score = 1.5;
+  // Tuning aid: when set, each frame's work image is written to this folder as <sequence>_<frame>.png with
+  // the water (blue tint), object pixels (yellow), water top (green), shoreline (red) and boxes (magenta).
+  // Costs a PNG encode per frame; empty: off.
+  std::string debug_dir;
   int class_id = 1;  // published class (ship 0, boat 1, vessel 2)
 };
 
