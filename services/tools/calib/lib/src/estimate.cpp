@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "median.hpp"
 #include "usvt/common/log.hpp"
 
 namespace usvt::calib {
@@ -289,15 +290,13 @@ Expected<Estimate> estimate(const std::vector<RadarObservation>& radar,
   double sum = 0.0;
   for (std::size_t i : inliers)
     sum += r2[i];
-  std::vector<double> all = r2;
-  std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(all.size() / 2), all.end());
 
   result.radar_to_camera = to_matrix(final_pose);
   result.time_offset_ns = fine_offset;
   result.correspondences = c.radar_m.size();
   result.inliers = inliers.size();
   result.rms_reprojection_px = std::sqrt(sum / static_cast<double>(inliers.size()));
-  result.median_reprojection_px = std::sqrt(all[all.size() / 2]);
+  result.median_reprojection_px = std::sqrt(upper_median(r2));
   log::get().info("calibration estimate: offset {} ns, {} of {} pairs inliers, rms {:.3f} px", fine_offset,
                   inliers.size(), c.radar_m.size(), result.rms_reprojection_px);
   return result;

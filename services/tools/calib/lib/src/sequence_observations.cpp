@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 
+#include "median.hpp"
 #include "usvt/calib/detection_tracks.hpp"
 #include "usvt/cluster/dbscan.hpp"
 #include "usvt/common/log.hpp"
@@ -436,9 +437,7 @@ Expected<Reassociation> reassociate_and_refine(const std::string& dataset_root, 
       if (magnitudes.empty())
         return Eigen::Vector2d(std::numeric_limits<double>::infinity(),
                                std::numeric_limits<double>::infinity());
-      const auto mid = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
-      std::nth_element(magnitudes.begin(), mid, magnitudes.end());
-      m(axis) = *mid;
+      m(axis) = upper_median(std::move(magnitudes));
     }
     return m;
   };

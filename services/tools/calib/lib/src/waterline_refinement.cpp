@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "median.hpp"
 #include "usvt/common/log.hpp"
 
 namespace usvt::calib {
@@ -349,11 +350,10 @@ class Problem {
         if (valid[i] && inlier_[i]) magnitudes.push_back(std::abs(r[i](axis)));
       }
       if (magnitudes.empty()) return;
-      const auto mid = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
-      std::nth_element(magnitudes.begin(), mid, magnitudes.end());
-      threshold(axis) = std::max(config_.min_outlier_px, config_.outlier_sigmas * 1.4826 * *mid);
+      const double median = upper_median(std::move(magnitudes));
+      threshold(axis) = std::max(config_.min_outlier_px, config_.outlier_sigmas * 1.4826 * median);
       if (!reject_boxes) threshold(axis) = std::numeric_limits<double>::infinity();
-      sigma_(axis) = std::max(kMinSigmaPx, 1.4826 * *mid);
+      sigma_(axis) = std::max(kMinSigmaPx, 1.4826 * median);
     }
     for (std::size_t i = 0; i < r.size(); ++i) {
       inlier_[i] = valid[i] && std::abs(r[i].x()) <= threshold.x() && std::abs(r[i].y()) <= threshold.y();
@@ -677,9 +677,7 @@ std::vector<Eigen::Vector3d> accumulate_footprint(const std::vector<ScanFootprin
       }
     }
     if (slopes.empty()) continue;
-    const auto mid = slopes.begin() + static_cast<std::ptrdiff_t>(slopes.size() / 2);
-    std::nth_element(slopes.begin(), mid, slopes.end());
-    velocity(axis) = *mid;
+    velocity(axis) = upper_median(std::move(slopes));
   }
   const Eigen::Matrix3d back = levelling(target.plane).transpose();
   const double height = -target.plane.radar_height_m;  // levelled z of scan k's water plane
