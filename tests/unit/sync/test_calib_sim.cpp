@@ -6,7 +6,8 @@
 // bottoms better than the radar outline. Instances associated from clusters and boxes (files without an
 // instance column) give the same bounds on the first sequence, and so do the simulator's detections linked
 // into tracks with the border margin that grows with the box. The jackknife over targets tells a sequence
-// whose translation one near target decides from one with targets spread in bearing and range.
+// whose translation one near target decides from one with targets spread in bearing and range. A drive
+// made for calibration (preset calibration_drive) meets the bounds and passes usvt-calib's spread check.
 
 #include <unistd.h>
 #include <catch2/catch.hpp>
@@ -65,11 +66,12 @@ void write_sequence(const std::string& root, const std::string& name, const std:
 }
 
 SimulatedSequence simulate(const std::string& preset, std::uint64_t seed, double offset_ms,
-                           const std::string& mount_offset, const std::vector<ObservationOptions>& options) {
+                           const std::string& mount_offset, const std::vector<ObservationOptions>& options,
+                           double duration_s = 20.0) {
   SimulatedSequence s;
   s.root = "/tmp/usvt-calib-sim-" + std::to_string(::getpid()) + "-" + preset + "-" + std::to_string(seed);
   s.name = "t-" + preset + "-" + std::to_string(seed);
-  write_sequence(s.root, s.name, preset, seed, 20.0, offset_ms, mount_offset);
+  write_sequence(s.root, s.name, preset, seed, duration_s, offset_ms, mount_offset);
   for (const auto& o : options) {
     auto obs = read_sequence_observations(s.root, s.name, o);
     REQUIRE(obs);
@@ -133,6 +135,30 @@ TEST_CASE("calibration estimation recovers extrinsic and offset on a simulated s
   CHECK(r.refined.inliers > r.refined.boxes * 8 / 10);
   // The centroid-to-box-centre start is biased by the hull: the refinement is what meets the bounds.
   CHECK(r.start_distance_m > r.distance_m);
+}
+
+TEST_CASE("a calibration drive meets the bounds with a spread over targets below the warning",
+          "[calib][sim]") {
+  // The calibration_drive preset: a minute along a narrow river past moored boats on both banks (row 7 of
+  // services/tools/calib/scenarios/calibration_drive.txt: a radar clock 40 ms ahead of the camera).
+  const double offset_ms = -40.0;
+  const ObservationOptions options = usvt_calib_defaults();
+  const SimulatedSequence seq =
+      simulate("calibration_drive", 12, offset_ms, "[0.3, -0.2, -0.4]", {options}, 60.0);
+  const SequenceObservations& obs = seq.observations.front();
+  const TwoStageResult r = two_stage(obs, offset_ms);
+  auto spread =
+      jackknife_by_target(obs.footprints, obs.boxes, obs.calibration, r.refined, RefinementConfig{});
+  REQUIRE(spread);
+  INFO(describe(r) << "; jackknife sd " << spread->translation_sd_m.norm() << " m over " << spread->targets
+                   << " targets");
+  CHECK(r.angle_deg < 0.5);
+  CHECK(r.distance_m < 0.1);
+  CHECK(std::abs(r.offset_error_ms) < 5.0);
+  CHECK(spread->targets >= 6);
+  CHECK(spread->solved == spread->targets);
+  // usvt-calib warns above 0.1 m: this drive is one it accepts.
+  CHECK(spread->translation_sd_m.norm() < 0.1);
 }
 
 TEST_CASE("the hull's water line inside its radar outline fits the box bottoms better than the outline",

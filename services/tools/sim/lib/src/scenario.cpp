@@ -155,6 +155,13 @@ const std::vector<std::pair<std::string, std::string>>& preset_table() {
        "world: {waterway: lake, time_of_day: day, weather: rain, lens_droplets: 12}\n"
        "ego: {roll_amplitude_deg: 2.5, pitch_amplitude_deg: 2.0}\n"
        "targets: {ships: 2, boats: 3, vessels: 2}\n"},
+      // A recording made for usvt-calib: a minute along a narrow river past boats moored on the banks,
+      // so near targets are seen on both sides (docs/calibration.md).
+      {"calibration_drive",
+       "duration_s: 60\n"
+       "world: {waterway: narrow_river, time_of_day: day, weather: clear}\n"
+       "ego: {speed_mps: 1.0}\n"
+       "targets: {ships: 1, boats: 3, vessels: 1, moored: 4, max_range_m: 100}\n"},
   };
   return table;
 }
