@@ -5,6 +5,7 @@ add_library(usvt_common STATIC
   src/log.cpp
   src/config.cpp
   src/geometry_names.cpp
+  src/jpeg_header.cpp
 )
 add_library(usvt::common ALIAS usvt_common)
 target_include_directories(usvt_common PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -6,7 +6,6 @@ add_library(usvt_ingest STATIC
   lib/src/datagram.cpp
   lib/src/flow_window.cpp
   lib/src/io.cpp
-  lib/src/jpeg_check.cpp
   lib/src/live_camera.cpp
   lib/src/live_sources.cpp
   lib/src/nmea.cpp

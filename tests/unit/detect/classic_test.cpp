@@ -122,6 +122,55 @@ TEST_CASE("bad frames are errors that are counted, not thrown", "[detect]") {
     CHECK_THAT(result.status().message(), Catch::Contains("s:3"));
     CHECK((*detector)->health().decode_failures == 1);
   }
+  SECTION("truncated JPEG: refused before decoding, the reason named") {
+    auto frame = usvt::detect::test::jpeg_frame(cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 80, 70)), 4);
+    frame.data.resize(frame.data.size() / 2);
+    auto result = (*detector)->detect(frame);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.status().code() == usvt::StatusCode::kParseError);
+    CHECK_THAT(result.status().message(), Catch::Contains("EOI"));
+    CHECK((*detector)->health().decode_failures == 1);
+  }
+  SECTION("JPEG whose header size differs from the frame's metadata") {
+    auto frame = usvt::detect::test::jpeg_frame(cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 80, 70)), 5);
+    frame.width_px = 1920;
+    frame.height_px = 1080;
+    auto result = (*detector)->detect(frame);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.status().code() == usvt::StatusCode::kInvalidArgument);
+    CHECK_THAT(result.status().message(), Catch::Contains("64x48") && Catch::Contains("1920x1080"));
+    CHECK((*detector)->health().bad_frames == 1);
+    CHECK((*detector)->health().decode_failures == 0);
+  }
+  SECTION("JPEG header claiming a size over the limit (a decompression bomb)") {
+    auto frame = usvt::detect::test::jpeg_frame(cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 80, 70)), 6);
+    frame.width_px = 0;  // no metadata: only the header speaks
+    frame.height_px = 0;
+    bool patched = false;
+    for (std::size_t i = 2; i + 8 < frame.data.size() && !patched; ++i) {
+      if (frame.data[i] == 0xFF && frame.data[i + 1] == 0xC0) {  // SOF0: height at +5, width at +7
+        frame.data[i + 5] = frame.data[i + 6] = frame.data[i + 7] = frame.data[i + 8] = 0xFF;
+        patched = true;
+      }
+    }
+    REQUIRE(patched);
+    auto result = (*detector)->detect(frame);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.status().code() == usvt::StatusCode::kParseError);
+    CHECK_THAT(result.status().message(), Catch::Contains("65535x65535"));
+    CHECK((*detector)->health().decode_failures == 1);
+  }
+  SECTION("BGR8 frame over the size limit") {
+    usvt::CameraFrame frame;
+    frame.encoding = usvt::ImageEncoding::kBgr8;
+    frame.width_px = 0xFFFFFFFFU;  // width * height * 3 would wrap around in 64 bits
+    frame.height_px = 0xFFFFFFFFU;
+    auto result = (*detector)->detect(frame);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.status().code() == usvt::StatusCode::kInvalidArgument);
+    CHECK_THAT(result.status().message(), Catch::Contains("16384"));
+    CHECK((*detector)->health().bad_frames == 1);
+  }
   SECTION("BGR8 with the wrong byte count") {
     usvt::CameraFrame frame;
     frame.encoding = usvt::ImageEncoding::kBgr8;

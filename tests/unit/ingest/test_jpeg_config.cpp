@@ -4,18 +4,18 @@
 
 #include "sequence_fixture.hpp"
 #include "usvt/ingest/config.hpp"
-#include "usvt/ingest/jpeg_check.hpp"
+#include "usvt/common/jpeg_header.hpp"
 
 TEST_CASE("the JPEG check accepts encoder output and reads its size", "[ingest][jpeg]") {
   std::vector<std::uint8_t> jpeg;
   REQUIRE(cv::imencode(".jpg", usvt::ingest::testing::test_image(120, 34, 1), jpeg));
-  auto info = usvt::ingest::check_jpeg(jpeg.data(), jpeg.size());
+  auto info = usvt::check_jpeg(jpeg.data(), jpeg.size());
   REQUIRE(info);
   CHECK(info->width_px == 120);
   CHECK(info->height_px == 34);
   SECTION("zero padding after EOI is tolerated") {
     jpeg.resize(jpeg.size() + 16, 0);
-    CHECK(usvt::ingest::check_jpeg(jpeg.data(), jpeg.size()));
+    CHECK(usvt::check_jpeg(jpeg.data(), jpeg.size()));
   }
 }
 
@@ -24,14 +24,14 @@ TEST_CASE("the JPEG check rejects truncated and foreign bytes", "[ingest][jpeg]"
   REQUIRE(cv::imencode(".jpg", usvt::ingest::testing::test_image(32, 32, 2), jpeg));
   const std::vector<std::uint8_t> truncated(jpeg.begin(),
                                             jpeg.begin() + static_cast<std::ptrdiff_t>(jpeg.size() / 2));
-  CHECK_FALSE(usvt::ingest::check_jpeg(truncated.data(), truncated.size()));
+  CHECK_FALSE(usvt::check_jpeg(truncated.data(), truncated.size()));
   std::vector<std::uint8_t> png;
   REQUIRE(cv::imencode(".png", usvt::ingest::testing::test_image(32, 32, 2), png));
-  CHECK_FALSE(usvt::ingest::check_jpeg(png.data(), png.size()));
-  CHECK_FALSE(usvt::ingest::check_jpeg(nullptr, 0));
+  CHECK_FALSE(usvt::check_jpeg(png.data(), png.size()));
+  CHECK_FALSE(usvt::check_jpeg(nullptr, 0));
   // SOI + EOI only: complete markers but no frame header.
   const std::vector<std::uint8_t> empty = {0xFF, 0xD8, 0xFF, 0xD9};
-  CHECK_FALSE(usvt::ingest::check_jpeg(empty.data(), empty.size()));
+  CHECK_FALSE(usvt::check_jpeg(empty.data(), empty.size()));
 }
 
 TEST_CASE("the deployed ingest.yaml loads", "[ingest][config]") {

@@ -1,6 +1,7 @@
 #pragma once
 // Internal: the per-backend part of a Detector, and the decoded image it works on.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ class DetectorBackend {
                                                              const DecodedImage& image) = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
 };
+
+// Largest frame side decoded; larger sizes in a header or the metadata are refused as bad input.
+constexpr std::uint32_t kMaxImageSidePx = 16384;
 
 // Decodes a frame (JPEG at 1/reduction size, or BGR8 as given, then resized by 1/reduction). Errors as
 // Detector::detect documents; `decode_failure` tells which counter to bump.

@@ -18,7 +18,6 @@ namespace usvt::detect {
 namespace {
 
 constexpr int kBins = 256;
-constexpr float kNoStats = 1e9F;
 
 using Colour = std::array<float, 3>;
 

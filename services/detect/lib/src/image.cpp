@@ -2,6 +2,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "backend.hpp"
+#include "usvt/common/jpeg_header.hpp"
 
 namespace usvt::detect {
 
@@ -24,12 +25,21 @@ std::string where(const CameraFrame& frame) {
   return frame.sequence + ":" + std::to_string(frame.frame);
 }
 
+std::string size_text(std::uint32_t width, std::uint32_t height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
 }  // namespace
 
 Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, bool& decode_failure) {
   decode_failure = false;
   DecodedImage out;
   reduction = std::max(reduction, 1);
+  if (frame.width_px > kMaxImageSidePx || frame.height_px > kMaxImageSidePx) {
+    return Status(StatusCode::kInvalidArgument, where(frame) + ": frame size " +
+                                                    size_text(frame.width_px, frame.height_px) + " exceeds " +
+                                                    std::to_string(kMaxImageSidePx) + " px a side");
+  }
   if (frame.encoding == ImageEncoding::kBgr8) {
     const std::size_t expected = static_cast<std::size_t>(frame.width_px) * frame.height_px * 3U;
     if (frame.width_px == 0 || frame.height_px == 0 || frame.data.size() != expected) {
@@ -52,6 +62,27 @@ Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, boo
     if (frame.data.empty()) {
       decode_failure = true;
       return Status(StatusCode::kParseError, where(frame) + ": JPEG decode failed (0 bytes)");
+    }
+    // The header first: truncated or foreign bytes, and sizes that disagree with the frame's metadata, are
+    // refused before the decoder allocates anything.
+    auto header = check_jpeg(frame.data.data(), frame.data.size());
+    if (!header) {
+      decode_failure = true;
+      return Status(StatusCode::kParseError, where(frame) + ": not a complete JPEG (" +
+                                                 std::to_string(frame.data.size()) +
+                                                 " bytes): " + header.status().message());
+    }
+    if (header->height_px == 0 || header->width_px > kMaxImageSidePx || header->height_px > kMaxImageSidePx) {
+      decode_failure = true;
+      return Status(StatusCode::kParseError,
+                    where(frame) + ": JPEG header size " + size_text(header->width_px, header->height_px) +
+                        " is not decodable (1 to " + std::to_string(kMaxImageSidePx) + " px a side)");
+    }
+    if ((frame.width_px > 0 && frame.width_px != header->width_px) ||
+        (frame.height_px > 0 && frame.height_px != header->height_px)) {
+      return Status(StatusCode::kInvalidArgument,
+                    where(frame) + ": JPEG is " + size_text(header->width_px, header->height_px) +
+                        " but the frame says " + size_text(frame.width_px, frame.height_px));
     }
     const cv::Mat buffer(1, static_cast<int>(frame.data.size()), CV_8UC1,
                          const_cast<std::uint8_t*>(frame.data.data()));

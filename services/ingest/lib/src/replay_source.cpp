@@ -9,7 +9,7 @@
 #include "usvt/dataset/nav_csv.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
-#include "usvt/ingest/jpeg_check.hpp"
+#include "usvt/common/jpeg_header.hpp"
 
 namespace usvt::ingest {
 namespace {

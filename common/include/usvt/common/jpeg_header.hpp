@@ -8,7 +8,7 @@
 
 #include "usvt/common/status.hpp"
 
-namespace usvt::ingest {
+namespace usvt {
 
 struct JpegInfo {
   std::uint32_t width_px = 0;
@@ -19,4 +19,4 @@ struct JpegInfo {
 // "no SOF marker before scan data") when the bytes are not a complete JPEG.
 [[nodiscard]] Expected<JpegInfo> check_jpeg(const std::uint8_t* data, std::size_t size);
 
-}  // namespace usvt::ingest
+}  // namespace usvt

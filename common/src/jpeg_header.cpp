@@ -1,6 +1,6 @@
-#include "usvt/ingest/jpeg_check.hpp"
+#include "usvt/common/jpeg_header.hpp"
 
-namespace usvt::ingest {
+namespace usvt {
 namespace {
 
 constexpr std::uint8_t kMarkerPrefix = 0xFF;
@@ -64,4 +64,4 @@ Expected<JpegInfo> check_jpeg(const std::uint8_t* data, std::size_t size) {
   return error(StatusCode::kParseError, "no SOF marker before the scan data");
 }
 
-}  // namespace usvt::ingest
+}  // namespace usvt
