@@ -35,11 +35,15 @@ detect:
     noise_ceiling: 8.0
     shore_close_frac: 0.15
     dip_min_px: 2
+    shore_band_px: 2            # rows above the shoreline compared with the bank's colour along it (0: off)
+    shore_band_window_frac: 0.25  # half-width of the along-shore median (the bank's colour)
+    shore_band_contrast: 80.0   # [grey levels] a band column this far from the bank's colour is an object
+    shore_band_min_run_px: 3    # narrower runs are snow or glitter
     min_area_px: 6
     max_width_frac: 0.4
     max_aspect: 12.0
     despeckle: true
-    close_kernel_px: 11
+    close_kernel_px: 5
     rise_contrast: 20.0
     rise_min_fraction: 0.25
     rise_max_ratio: 0.6

@@ -2,7 +2,8 @@
 # AP50 of a detect backend per sequence and pooled per split of a simulator suite, plus the error breakdown of
 # diagnose_detections.py. Writes OUT/<split>/<seq>.txt (detections) and OUT/<split>.{eval,diag}.txt.
 #
-#   usvt-sim --suite standard --seed 1 --frames 60 --out ROOT
+#   usvt-sim --suite standard --seed 1 --frames 60 --out ROOT        (one suite), or
+#   make_seed_suites.sh ROOT BUILD_DIR                                  (seeds 1-5 joined; adds per-condition pools)
 #   eval_classic_suite.sh ROOT BUILD_DIR OUT [CONFIG.yaml] [BACKEND]
 #
 # BUILD_DIR holds services/detect/usvt-detect and services/tools/eval/usvt-eval; CONFIG defaults to
@@ -38,6 +39,13 @@ for split in train test; do
     for seq in "${seqs[@]}"; do
       echo "== $seq"
       "$eval_tool" det --gt "$root" --split "$split" --det "$out/$split" --seqs "$seq" --class-agnostic
+    done
+    # Sequences named s<seed>-<name> (make_seed_suites.sh): each condition pooled over its seeds.
+    conditions=$(printf '%s\n' "${seqs[@]}" | sed -n 's/^s[0-9][0-9]*-//p' | sort -u)
+    for condition in $conditions; do
+      echo "== $condition, all seeds"
+      "$eval_tool" det --gt "$root" --split "$split" --det "$out/$split" --class-agnostic \
+        --seqs "$(printf '%s\n' "${seqs[@]}" | grep -- "-$condition\$" | paste -sd, -)"
     done
     echo "== pooled $split"
     "$eval_tool" det --gt "$root" --split "$split" --det "$out/$split" --class-agnostic

@@ -79,13 +79,13 @@ void BM_Classic1080pJpegWithMotion(benchmark::State& state) {
 }
 BENCHMARK(BM_Classic1080pJpegWithMotion)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-// A real JPEG (e.g. a simulator frame) named by USVT_DETECT_BENCH_JPEG; skipped when unset or unreadable.
-// Argument: classic.water_step_baseline_frac x 1000 (0: the ramp rule against the neighbour only).
-void BM_ClassicJpegFromEnv(benchmark::State& state) {
+// A real JPEG (e.g. a simulator frame) named by USVT_DETECT_BENCH_JPEG, as a frame; false (and the benchmark
+// skipped) when unset or unreadable.
+bool frame_from_env(benchmark::State& state, usvt::CameraFrame& frame) {
   const char* path = std::getenv("USVT_DETECT_BENCH_JPEG");
   if (path == nullptr) {
     state.SkipWithError("USVT_DETECT_BENCH_JPEG not set");
-    return;
+    return false;
   }
   std::ifstream in(path, std::ios::binary);
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
@@ -93,15 +93,21 @@ void BM_ClassicJpegFromEnv(benchmark::State& state) {
   const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_COLOR);
   if (decoded.empty()) {
     state.SkipWithError("USVT_DETECT_BENCH_JPEG is not a readable JPEG");
-    return;
+    return false;
   }
-  usvt::CameraFrame frame;
   frame.sequence = "bench";
   frame.frame = 1;
   frame.encoding = usvt::ImageEncoding::kJpeg;
   frame.width_px = static_cast<std::uint32_t>(decoded.cols);
   frame.height_px = static_cast<std::uint32_t>(decoded.rows);
   frame.data = bytes;
+  return true;
+}
+
+// Argument: classic.water_step_baseline_frac x 1000 (0: the ramp rule against the neighbour only).
+void BM_ClassicJpegFromEnv(benchmark::State& state) {
+  usvt::CameraFrame frame;
+  if (!frame_from_env(state, frame)) return;
   cv::setNumThreads(1);
   auto cfg = base(usvt::detect::Backend::kClassic, false);
   cfg.classic.water_step_baseline_frac = static_cast<double>(state.range(0)) / 1000.0;
@@ -111,6 +117,25 @@ BENCHMARK(BM_ClassicJpegFromEnv)
     ->ArgName("baseline_permille")
     ->Arg(0)
     ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
+
+// Argument: 0 the defaults chosen on one suite (closing 11 px, no shoreline band), 1 the current defaults.
+void BM_ClassicJpegFromEnvDefaults(benchmark::State& state) {
+  usvt::CameraFrame frame;
+  if (!frame_from_env(state, frame)) return;
+  cv::setNumThreads(1);
+  auto cfg = base(usvt::detect::Backend::kClassic, false);
+  if (state.range(0) == 0) {
+    cfg.classic.close_kernel_px = 11;
+    cfg.classic.shore_band_px = 0;
+  }
+  run_detector(state, cfg, frame);
+}
+BENCHMARK(BM_ClassicJpegFromEnvDefaults)
+    ->ArgName("current")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
 

@@ -281,6 +281,34 @@ TEST_CASE("classic backend finds a boat moored in front of a bank", "[detect][cl
   CHECK(found);
 }
 
+TEST_CASE("classic backend finds a hull standing at the far bank's waterline by the shoreline band",
+          "[detect][classic]") {
+  // The hull's waterline is the bank's (no dip in the water top), so none of its pixels lie below the
+  // shoreline; only its colour against the bank's edge along the shore shows it. A thin bright post on the
+  // bank's edge (8 px, 2 px of the work image) is narrower than shore_band_min_run_px and stays unseen.
+  cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 420, {}, 16);
+  cv::rectangle(img, cv::Rect(0, 380, 1920, 40), cv::Scalar(70, 120, 90), cv::FILLED);
+  const cv::Rect hull(900, 388, 160, 32);
+  cv::rectangle(img, hull, cv::Scalar(40, 40, 170), cv::FILLED);
+  const cv::Rect post(400, 396, 8, 24);
+  cv::rectangle(img, post, cv::Scalar(240, 240, 240), cv::FILLED);
+  auto without = classic_config();
+  without.classic.shore_band_px = 0;
+  const auto [with_band, no_band] =
+      detect_under_both(classic_config(), without, usvt::detect::test::jpeg_frame(img, 1));
+  const auto best_iou = [](const usvt::FrameDetections& found, const cv::Rect& r) {
+    double best = 0.0;
+    for (const auto& d : found.detections) {
+      CAPTURE(d.box.left, d.box.top, d.box.width, d.box.height, d.score);
+      best = std::max(best, usvt::detect::box_iou(d.box, to_box(r)));
+    }
+    return best;
+  };
+  CHECK(best_iou(with_band, hull) >= 0.5);
+  CHECK(best_iou(no_band, hull) < 0.5);
+  CHECK(best_iou(with_band, post) == 0.0);
+}
+
 TEST_CASE("classic hulls on the water keep their score under the waterline term", "[detect][classic]") {
   const auto frame = ship_and_boat_frame();
   auto plain = classic_config();

@@ -287,11 +287,80 @@ class ClassicBackend final : public DetectorBackend {
       for (int y = shore + 1; y < top; ++y)
         mask_.at<std::uint8_t>(y, x) = 255;
     }
+    if (config_.shore_band_px > 0) mark_shore_band();
     if (config_.close_kernel_px > 1) {
       const cv::Mat kernel = cv::getStructuringElement(
           cv::MORPH_RECT, cv::Size(config_.close_kernel_px, config_.close_kernel_px));
       cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, kernel);
     }
+  }
+
+  // Objects standing on the shoreline (a hull moored at, or passing close to, the far bank): the rows just
+  // above the shoreline are the bank's edge, whose colour changes slowly along the shore; where a band
+  // column differs from the along-shore median of the band, something stands in front of the bank.
+  void mark_shore_band() {
+    const int rows = work_.rows;
+    const int cols = work_.cols;
+    const int band = config_.shore_band_px;
+    band_colour_.assign(static_cast<std::size_t>(cols), Colour{});
+    band_valid_.assign(static_cast<std::size_t>(cols), 0);
+    for (int x = 0; x < cols; ++x) {
+      const int shore = shore_[static_cast<std::size_t>(x)];
+      if (shore >= rows || shore - band < 0) continue;
+      Colour sum{};
+      for (int y = shore - band; y < shore; ++y) {
+        const std::uint8_t* px = work_.ptr<std::uint8_t>(y) + 3 * x;
+        for (std::size_t c = 0; c < 3; ++c)
+          sum[c] += px[c];
+      }
+      for (auto& s : sum)
+        s /= static_cast<float>(band);
+      band_colour_[static_cast<std::size_t>(x)] = sum;
+      band_valid_[static_cast<std::size_t>(x)] = 1;
+    }
+    const int half = std::max(2, static_cast<int>(config_.shore_band_window_frac * cols));
+    const float contrast = static_cast<float>(config_.shore_band_contrast);
+    std::vector<float> window;
+    for (int x = 0; x < cols; ++x) {
+      if (band_valid_[static_cast<std::size_t>(x)] == 0) continue;
+      Colour bank{};
+      for (std::size_t c = 0; c < 3; ++c) {
+        window.clear();
+        for (int nx = std::max(0, x - half); nx <= std::min(cols - 1, x + half); ++nx)
+          if (band_valid_[static_cast<std::size_t>(nx)])
+            window.push_back(band_colour_[static_cast<std::size_t>(nx)][c]);
+        auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
+        std::nth_element(window.begin(), mid, window.end());
+        bank[c] = *mid;
+      }
+      if (colour_diff_f(band_colour_[static_cast<std::size_t>(x)], bank) > contrast)
+        band_valid_[static_cast<std::size_t>(x)] = 2;
+    }
+    // Runs narrower than shore_band_min_run_px are snow, rain or glitter on the bank's edge.
+    for (int x = 0; x < cols;) {
+      if (band_valid_[static_cast<std::size_t>(x)] != 2) {
+        ++x;
+        continue;
+      }
+      int end = x;
+      while (end < cols && band_valid_[static_cast<std::size_t>(end)] == 2)
+        ++end;
+      if (end - x >= config_.shore_band_min_run_px) {
+        for (int rx = x; rx < end; ++rx) {
+          const int shore = shore_[static_cast<std::size_t>(rx)];
+          for (int y = shore - band; y <= std::min(rows - 1, shore); ++y)
+            mask_.at<std::uint8_t>(y, rx) = 255;
+        }
+      }
+      x = end;
+    }
+  }
+
+  static float colour_diff_f(const Colour& a, const Colour& b) {
+    float d = 0.0F;
+    for (std::size_t c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(a[c] - b[c]));
+    return d;
   }
 
   // Largest per-channel grey-level difference.
@@ -485,6 +554,8 @@ class ClassicBackend final : public DetectorBackend {
   std::vector<Colour> row_median_, row_inv_sigma_;
   std::vector<std::uint8_t> row_has_water_;
   std::vector<int> top_, shore_, scratch_;
+  std::vector<Colour> band_colour_;
+  std::vector<std::uint8_t> band_valid_;
   int water_top_row_ = 0;
   double water_brightness_ = 0.0;  // largest channel median of the bottom rows
 };

@@ -174,6 +174,15 @@ void load_classic(Checker& c, ClassicConfig& k) {
             "must be in [0, 1]");
   k.dip_min_px = c.get<int>("classic.dip_min_px", k.dip_min_px);
   c.require(k.dip_min_px >= 1, "classic.dip_min_px", "must be >= 1");
+  k.shore_band_px = c.get<int>("classic.shore_band_px", k.shore_band_px);
+  c.require(k.shore_band_px >= 0 && k.shore_band_px <= 32, "classic.shore_band_px", "must be in [0, 32]");
+  k.shore_band_window_frac = c.get<double>("classic.shore_band_window_frac", k.shore_band_window_frac);
+  c.require(k.shore_band_window_frac > 0.0 && k.shore_band_window_frac <= 0.5,
+            "classic.shore_band_window_frac", "must be in (0, 0.5]");
+  k.shore_band_contrast = c.get<double>("classic.shore_band_contrast", k.shore_band_contrast);
+  c.require(k.shore_band_contrast > 0.0, "classic.shore_band_contrast", "must be > 0");
+  k.shore_band_min_run_px = c.get<int>("classic.shore_band_min_run_px", k.shore_band_min_run_px);
+  c.require(k.shore_band_min_run_px >= 1, "classic.shore_band_min_run_px", "must be >= 1");
   k.min_area_px = c.get<int>("classic.min_area_px", k.min_area_px);
   c.require(k.min_area_px >= 1, "classic.min_area_px", "must be >= 1");
   k.max_width_frac = c.get<double>("classic.max_width_frac", k.max_width_frac);
