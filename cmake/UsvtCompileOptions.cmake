@@ -23,7 +23,8 @@ endif()
 # Fuzz builds instrument every library for coverage (the fuzzer targets add -fsanitize=fuzzer at link), so
 # libFuzzer is guided through the parsers, not only through the harnesses.
 if(USVT_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(USVT_SANITIZE)

@@ -1,5 +1,7 @@
 #include "usvt/common/jpeg_header.hpp"
 
+#include <string>
+
 namespace usvt {
 namespace {
 
@@ -16,6 +18,11 @@ bool is_sof(std::uint8_t marker) {
 
 bool is_standalone(std::uint8_t marker) {
   return marker == kTem || (marker >= 0xD0 && marker <= 0xD8);
+}
+
+std::string hex2(std::uint8_t value) {
+  static constexpr char kDigits[] = "0123456789ABCDEF";
+  return std::string{kDigits[value >> 4U], kDigits[value & 0x0FU]};
 }
 
 std::uint32_t be16(const std::uint8_t* p) {
@@ -37,7 +44,8 @@ Expected<JpegInfo> check_jpeg(const std::uint8_t* data, std::size_t size) {
   std::size_t pos = 2;
   while (pos + 1 < end) {
     if (data[pos] != kMarkerPrefix)
-      return error(StatusCode::kParseError, "expected a marker between segments");
+      return error(StatusCode::kParseError, "expected a marker at byte " + std::to_string(pos) + " of " +
+                                                std::to_string(size) + ", found 0x" + hex2(data[pos]));
     while (pos + 1 < end && data[pos + 1] == kMarkerPrefix)
       ++pos;  // fill bytes
     if (pos + 1 >= end) break;
@@ -49,14 +57,24 @@ Expected<JpegInfo> check_jpeg(const std::uint8_t* data, std::size_t size) {
     if (marker == kSos || marker == kEoi) break;
     if (pos + 4 > end) break;
     const std::uint32_t length = be16(data + pos + 2);
-    if (length < 2 || pos + 2 + length > end)
-      return error(StatusCode::kParseError, "segment runs past the end");
+    if (length < 2 || pos + 2 + length > end) {
+      return error(StatusCode::kParseError, "segment FF" + hex2(marker) + " at byte " + std::to_string(pos) +
+                                                " (length " + std::to_string(length) +
+                                                ") runs past the end at " + std::to_string(end));
+    }
     if (is_sof(marker)) {
-      if (length < 7) return error(StatusCode::kParseError, "SOF segment too short");
+      if (length < 7) {
+        return error(StatusCode::kParseError, "SOF segment FF" + hex2(marker) + " at byte " +
+                                                  std::to_string(pos) + " too short (length " +
+                                                  std::to_string(length) + ")");
+      }
       JpegInfo info;
       info.height_px = be16(data + pos + 5);
       info.width_px = be16(data + pos + 7);
-      if (info.width_px == 0) return error(StatusCode::kParseError, "SOF with zero width");
+      if (info.width_px == 0) {
+        return error(StatusCode::kParseError,
+                     "SOF segment at byte " + std::to_string(pos) + " gives width 0");
+      }
       return info;
     }
     pos += 2 + length;

@@ -3,7 +3,8 @@
 // sent twice, as frames 1 and 2 of a fresh sequence, so the motion estimate also runs on a pair.
 //
 // Input: byte 0 picks the encoding (even: JPEG, the rest of the input is the file; odd: BGR8, bytes 1-2 are
-// width and height in pixels, the rest the pixels); byte 0 bit 1 clears the size metadata of a JPEG.
+// width and height in pixels, the rest the pixels); byte 0 bit 1 clears the size metadata of a JPEG (or PNG),
+// bit 2 makes it one pixel wider than the header says.
 
 #include <cmath>
 #include <cstddef>
@@ -22,6 +23,7 @@ usvt::detect::DetectorConfig fuzz_config() {
   usvt::detect::DetectorConfig config;
   config.backend = usvt::detect::Backend::kClassic;
   config.motion.enabled = true;
+  config.classic.decode_reduction = 1;  // small fuzz images still reach the water, shoreline and blob steps
   return config;
 }
 
@@ -66,7 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // Metadata as ingest fills it (from the header), unless cleared.
     if ((data[0] & 2U) == 0) {
       if (auto header = usvt::check_jpeg(frame.data.data(), frame.data.size())) {
-        frame.width_px = header->width_px;
+        frame.width_px = header->width_px + ((data[0] & 4U) != 0 ? 1U : 0U);
         frame.height_px = header->height_px;
       }
     }

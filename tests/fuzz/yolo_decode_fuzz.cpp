@@ -6,7 +6,7 @@
 //
 // Input: bytes 0-1 the output shape [1, A, B] (A = 1 + byte 0 % 96, B = 1 + byte 1 % 128), byte 2 the
 // requested layout (auto / v5 / v8) and the class-map length (1-4), bytes 3-6 image and input sizes, byte 7
-// the NMS IoU; the rest are the tensor's floats (missing ones are 0).
+// the NMS IoU, bytes 8-9 the NMS and candidate caps; the rest are the tensor's floats (missing ones are 0).
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +28,7 @@ bool finite_box(const usvt::BoxTlwh& b) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using usvt::detect::YoloLayout;
-  constexpr std::size_t kHeader = 8;
+  constexpr std::size_t kHeader = 10;
   if (size < kHeader) return 0;
   const int a = 1 + data[0] % 96;
   const int b = 1 + data[1] % 128;
@@ -58,7 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.score_threshold = 0.1;
   for (int c = 0; c < classes; ++c)
     params.class_map.push_back(c == 3 ? -1 : c);  // the last of four classes is ignored
-  params.max_candidates = 1 + data[7] % 200;
+  params.max_candidates = 1 + data[9] % 200;
   const auto candidates = usvt::detect::decode_yolo(tensor.data(), *layout, params);
   USVT_FUZZ_CHECK(static_cast<int>(candidates.size()) <= params.max_candidates);
   for (const auto& d : candidates) {
@@ -67,7 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     USVT_FUZZ_CHECK(d.class_id >= 0 && d.class_id <= 2);
   }
 
-  const int max_out = 1 + data[6] % 50;
+  const int max_out = 1 + data[8] % 50;
   const auto kept = usvt::detect::nms_class_aware(candidates, iou, max_out);
   USVT_FUZZ_CHECK(static_cast<int>(kept.size()) <= max_out && kept.size() <= candidates.size());
   for (std::size_t i = 0; i < kept.size(); ++i) {

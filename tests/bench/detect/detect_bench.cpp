@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../unit/detect/scene.hpp"
+#include "usvt/common/jpeg_header.hpp"
 #include "usvt/detect/detector.hpp"
 #include "usvt/detect/motion.hpp"
 
@@ -90,16 +91,16 @@ bool frame_from_env(benchmark::State& state, usvt::CameraFrame& frame) {
   std::ifstream in(path, std::ios::binary);
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
-  const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  if (decoded.empty()) {
+  const auto header = usvt::check_jpeg(bytes.data(), bytes.size());
+  if (!header) {
     state.SkipWithError("USVT_DETECT_BENCH_JPEG is not a readable JPEG");
     return false;
   }
   frame.sequence = "bench";
   frame.frame = 1;
   frame.encoding = usvt::ImageEncoding::kJpeg;
-  frame.width_px = static_cast<std::uint32_t>(decoded.cols);
-  frame.height_px = static_cast<std::uint32_t>(decoded.rows);
+  frame.width_px = header->width_px;
+  frame.height_px = header->height_px;
   frame.data = bytes;
   return true;
 }

@@ -160,6 +160,28 @@ TEST_CASE("bad frames are errors that are counted, not thrown", "[detect]") {
     CHECK_THAT(result.status().message(), Catch::Contains("65535x65535"));
     CHECK((*detector)->health().decode_failures == 1);
   }
+  SECTION("a PNG under the JPEG encoding decodes, as the offline images folder sends it") {
+    usvt::CameraFrame frame;
+    frame.sequence = "s";
+    frame.frame = 7;
+    frame.width_px = 64;
+    frame.height_px = 48;
+    REQUIRE(cv::imencode(".png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 80, 70)), frame.data));
+    auto result = (*detector)->detect(frame);
+    REQUIRE(result.has_value());
+    CHECK((*detector)->health().frames_failed == 0);
+  }
+  SECTION("bytes that are neither JPEG nor PNG") {
+    usvt::CameraFrame frame;
+    frame.sequence = "s";
+    frame.frame = 8;
+    REQUIRE(cv::imencode(".bmp", cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 80, 70)), frame.data));
+    auto result = (*detector)->detect(frame);
+    REQUIRE_FALSE(result.has_value());
+    CHECK(result.status().code() == usvt::StatusCode::kParseError);
+    CHECK_THAT(result.status().message(), Catch::Contains("s:8") && Catch::Contains("neither a JPEG"));
+    CHECK((*detector)->health().decode_failures == 1);
+  }
   SECTION("BGR8 frame over the size limit") {
     usvt::CameraFrame frame;
     frame.encoding = usvt::ImageEncoding::kBgr8;
@@ -288,8 +310,8 @@ TEST_CASE("classic backend finds a hull standing at the far bank's waterline by 
   // bank's edge (8 px, 2 px of the work image) is narrower than shore_band_min_run_px and stays unseen.
   cv::Mat img = usvt::detect::test::water_scene(1920, 1080, 420, {}, 16);
   cv::rectangle(img, cv::Rect(0, 380, 1920, 40), cv::Scalar(70, 120, 90), cv::FILLED);
-  const cv::Rect hull(900, 388, 160, 32);
-  cv::rectangle(img, hull, cv::Scalar(40, 40, 170), cv::FILLED);
+  const cv::Rect hull(900, 388, 160, 32);  // 110 grey levels from the bank in red, 90 in green
+  cv::rectangle(img, hull, cv::Scalar(30, 30, 200), cv::FILLED);
   const cv::Rect post(400, 396, 8, 24);
   cv::rectangle(img, post, cv::Scalar(240, 240, 240), cv::FILLED);
   auto without = classic_config();

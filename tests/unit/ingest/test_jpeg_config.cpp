@@ -3,8 +3,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "sequence_fixture.hpp"
-#include "usvt/ingest/config.hpp"
 #include "usvt/common/jpeg_header.hpp"
+#include "usvt/ingest/config.hpp"
 
 TEST_CASE("the JPEG check accepts encoder output and reads its size", "[ingest][jpeg]") {
   std::vector<std::uint8_t> jpeg;
@@ -32,6 +32,19 @@ TEST_CASE("the JPEG check rejects truncated and foreign bytes", "[ingest][jpeg]"
   // SOI + EOI only: complete markers but no frame header.
   const std::vector<std::uint8_t> empty = {0xFF, 0xD8, 0xFF, 0xD9};
   CHECK_FALSE(usvt::check_jpeg(empty.data(), empty.size()));
+}
+
+TEST_CASE("the JPEG check names the segment and the byte where it fails", "[ingest][jpeg]") {
+  // SOI, then a DQT segment (FF DB) at byte 2 whose length runs past the EOI at byte 10.
+  const std::vector<std::uint8_t> bytes = {0xFF, 0xD8, 0xFF, 0xDB, 0x01, 0x00,
+                                           0x00, 0x00, 0x00, 0x00, 0xFF, 0xD9};
+  auto info = usvt::check_jpeg(bytes.data(), bytes.size());
+  REQUIRE_FALSE(info);
+  CHECK(info.status().message() == "segment FFDB at byte 2 (length 256) runs past the end at 12");
+  const std::vector<std::uint8_t> stray = {0xFF, 0xD8, 0x12, 0x34, 0xFF, 0xD9};
+  auto stray_info = usvt::check_jpeg(stray.data(), stray.size());
+  REQUIRE_FALSE(stray_info);
+  CHECK(stray_info.status().message() == "expected a marker at byte 2 of 6, found 0x12");
 }
 
 TEST_CASE("the deployed ingest.yaml loads", "[ingest][config]") {

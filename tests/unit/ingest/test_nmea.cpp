@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "usvt/ingest/nmea.hpp"
@@ -115,6 +117,27 @@ TEST_CASE("bad checksums, malformed and unsupported sentences are rejected and c
   CHECK(stream.counters().malformed == 2);
   CHECK(stream.counters().unsupported == 1);
   CHECK(stream.counters().overlong == 1);
+}
+
+TEST_CASE("GGA counts that are no whole numbers in range are malformed, not cast", "[ingest][nmea]") {
+  // A fuzzer found a satellite count of 4.4e41, whose conversion to int was undefined behaviour.
+  const auto with_counts = [](const std::string& quality, const std::string& satellites) {
+    const std::string body =
+        "GPGGA,123519,4807.038,N,01131.000,E," + quality + "," + satellites + ",0.9,545.4,M,46.9,M,,";
+    char tail[8];
+    std::snprintf(tail, sizeof(tail), "*%02X", nmea::checksum(body));
+    return nmea::parse_sentence("$" + body + tail);
+  };
+  CHECK_FALSE(with_counts("1", "08").error);
+  const auto huge = with_counts("1", "444444444444444444444444444444444444444444");
+  REQUIRE(huge.error);
+  CHECK(*huge.error == nmea::SentenceError::kMalformed);
+  CHECK(huge.detail == "GGA satellites");
+  const auto fractional = with_counts("1.5", "08");
+  REQUIRE(fractional.error);
+  CHECK(fractional.detail == "GGA fix quality");
+  CHECK(with_counts("-1", "08").error);
+  CHECK(with_counts("1", "-3").error);
 }
 
 TEST_CASE("a stream split at arbitrary bytes gives the same sentences", "[ingest][nmea]") {

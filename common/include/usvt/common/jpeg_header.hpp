@@ -15,8 +15,9 @@ struct JpegInfo {
   std::uint32_t height_px = 0;
 };
 
-// kParseError with the reason ("no SOI marker", "no EOI marker (truncated?)", "segment runs past the end",
-// "no SOF marker before scan data") when the bytes are not a complete JPEG.
+// kParseError with the reason, and where a segment is involved its marker and byte offset ("no SOI marker
+// at the start", "no EOI marker at the end (truncated?)", "segment FFC4 at byte 20 (length 418) runs past the
+// end at 300", "no SOF marker before the scan data") when the bytes are not a complete JPEG.
 [[nodiscard]] Expected<JpegInfo> check_jpeg(const std::uint8_t* data, std::size_t size);
 
 }  // namespace usvt

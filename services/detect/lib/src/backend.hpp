@@ -34,8 +34,10 @@ class DetectorBackend {
   [[nodiscard]] virtual std::string describe() const = 0;
 };
 
-// Largest frame side decoded; larger sizes in a header or the metadata are refused as bad input.
+// Largest frame decoded; larger sizes in a header or the metadata are refused as bad input (a few bytes of
+// progressive JPEG can otherwise make the decoder allocate gigabytes).
 constexpr std::uint32_t kMaxImageSidePx = 16384;
+constexpr std::uint64_t kMaxImagePixels = 1ULL << 26U;  // 67 Mpx: 8K UHD is 33
 
 // Decodes a frame (JPEG at 1/reduction size, or BGR8 as given, then resized by 1/reduction). Errors as
 // Detector::detect documents; `decode_failure` tells which counter to bump.

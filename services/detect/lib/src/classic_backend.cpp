@@ -39,6 +39,14 @@ void robust_stats(const int* hist, int total, Colour& median, Colour& sigma) {
   }
 }
 
+BoxTlwh clip_to_frame(const BoxTlwh& box, int width, int height) {
+  const double left = std::clamp(box.left, 0.0, static_cast<double>(width));
+  const double top = std::clamp(box.top, 0.0, static_cast<double>(height));
+  const double right = std::clamp(box.left + box.width, left, static_cast<double>(width));
+  const double bottom = std::clamp(box.top + box.height, top, static_cast<double>(height));
+  return BoxTlwh{left, top, right - left, bottom - top};
+}
+
 class ClassicBackend final : public DetectorBackend {
  public:
   explicit ClassicBackend(const ClassicConfig& config) : config_(config) {}
@@ -65,8 +73,11 @@ class ClassicBackend final : public DetectorBackend {
     }
     shoreline();
     candidates();
-    out = blobs(image.to_full_x / shrink, image.to_full_y / shrink);
+    // From the work image's actual size (the resize rounds it), so boxes end at the frame's edge.
+    out = blobs(image.to_full_x * image.bgr.cols / work_.cols, image.to_full_y * image.bgr.rows / work_.rows);
     out = nms_class_aware(std::move(out), config_.nms_iou, std::numeric_limits<int>::max());
+    for (auto& d : out)  // box_padding_frac may reach past the frame
+      d.box = clip_to_frame(d.box, image.full_width, image.full_height);
     if (!config_.debug_dir.empty())
       write_debug_image(frame, out, shrink / image.to_full_x, shrink / image.to_full_y);
     return out;

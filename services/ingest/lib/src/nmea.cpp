@@ -179,6 +179,12 @@ ParseResult parse_gga(const std::vector<std::string_view>& f) {
   if (!number_field(f[7], satellites)) return fail(SentenceError::kMalformed, "GGA satellites");
   if (!number_field(f[8], gga.hdop)) return fail(SentenceError::kMalformed, "GGA HDOP");
   if (!number_field(f[9], gga.altitude_m)) return fail(SentenceError::kMalformed, "GGA altitude");
+  // Small counts: a value that is not a whole number in range is no count (and would not fit an int).
+  const auto whole_in = [](const std::optional<double>& v, double max) {
+    return !v || (*v >= 0.0 && *v <= max && std::floor(*v) == *v);
+  };
+  if (!whole_in(quality, 9.0)) return fail(SentenceError::kMalformed, "GGA fix quality");
+  if (!whole_in(satellites, 999.0)) return fail(SentenceError::kMalformed, "GGA satellites");
   gga.fix_quality = quality ? static_cast<int>(*quality) : 0;
   if (satellites) gga.satellites = static_cast<int>(*satellites);
   ParseResult result;

@@ -29,8 +29,9 @@ struct DetectorHealth {
   std::uint64_t frames_in = 0;
   std::uint64_t frames_ok = 0;
   std::uint64_t frames_failed = 0;
-  std::uint64_t decode_failures = 0;     // JPEG incomplete (no SOI/SOF/EOI), undecodable, or empty
-  std::uint64_t bad_frames = 0;          // size metadata wrong: BGR8 byte count, JPEG header, > 16384 px
+  std::uint64_t decode_failures = 0;     // JPEG/PNG incomplete, foreign, header size 0 or over the limit,
+                                         // undecodable, or empty
+  std::uint64_t bad_frames = 0;          // metadata wrong: BGR8 byte count, size != header, over the limit
   std::uint64_t inference_failures = 0;  // the backend failed on a decoded image (OpenCV exception)
   std::uint64_t detections_out = 0;
   std::uint64_t motion_valid = 0;    // frames whose GlobalMotion is valid
@@ -47,12 +48,14 @@ class Detector {
   // Detections of one frame in full-resolution image pixels, sequence/frame/stamp copied from the frame,
   // sorted by decreasing score, all with score >= score_threshold. Errors (the frame is counted, never
   // thrown):
-  //   kParseError      JPEG data that is incomplete (no SOI, SOF or EOI marker: "<seq>:<frame>: not a
-  //                    complete JPEG ..."), has a header size of 0 or over 16384 px a side, or does not
+  //   kParseError      encoded data (JPEG, or PNG under the same encoding) that is incomplete
+  //   ("<seq>:<frame>:
+  //                    not a complete JPEG: <reason with marker and offset> (<n> bytes)"), neither format,
+  //                    of a header size 0 or over the limit (16384 px a side, 2^26 px), or that does not
   //                    decode ("<seq>:<frame>: JPEG decode failed (<n> bytes)")
-  //   kInvalidArgument BGR8 data whose size is not width * height * 3, zero width/height, a JPEG whose
-  //                    header size differs from the frame's width_px/height_px (where given), or a frame
-  //                    over 16384 px a side
+  //   kInvalidArgument BGR8 data whose size is not width * height * 3, zero width/height, a header size
+  //                    that differs from the frame's width_px/height_px (where given), or metadata over the
+  //                    limit
   //   kInternal        the backend failed on a decoded image
   [[nodiscard]] virtual Expected<FrameDetections> detect(const CameraFrame& frame) = 0;
 
