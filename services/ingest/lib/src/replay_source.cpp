@@ -5,11 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#include "usvt/common/jpeg_header.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/nav_csv.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
-#include "usvt/common/jpeg_header.hpp"
 
 namespace usvt::ingest {
 namespace {
