@@ -58,3 +58,19 @@ track:
     radar_keepalive: false        # beyond the paper
     keepalive_max_frames: 30
     keepalive_min_iou: 0.1
+
+  fusion:                     # radar-camera fusion beyond the paper (docs/fusion.md); --rcm fusion turns it on
+    enabled: false
+    range_gate: true          # stage 1: no pair whose detection's cluster lies at another range
+    relaxed: true             # unmatched tracks re-find their detection through their cluster (sway)
+    coast: true               # unmatched tracks coast on their cluster, boxes output (droplets, occlusion)
+    coast_max_s: 2.0          # at most this long since the camera last saw the track
+    radar_gap_s: 0.1          # coasting tracks held on their prediction between radar scans
+    image_gate: 1.0           # cluster within the predicted box grown by this x its size ...
+    image_gate_pad_px: 24.0   # ... plus this
+    range_gate_m: 4.0         # |range - predicted| <= range_gate_m + range_gate_frac x range + rate x dt
+    range_gate_frac: 0.08
+    range_gate_rate_mps: 2.0
+    relaxed_max_size_ratio: 1.6
+    offset_smoothing: 0.3
+    min_point_count: 2

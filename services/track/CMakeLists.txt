@@ -2,6 +2,7 @@
 add_library(usvt_track STATIC
   lib/src/kalman.cpp
   lib/src/rcm.cpp
+  lib/src/fusion.cpp
   lib/src/core.cpp
   lib/src/config.cpp
   lib/src/two_stage_tracker.cpp

@@ -83,7 +83,8 @@ int run_dds_node(int argc, char** argv) {
   int join_timeout_ms = 500, snapshot_every = 30, eos_grace_ms = 2000;
   app.add_option("--out", out_path, "also write MOT rows (frame,id,x,y,w,h,score,class,-1,-1) to this file");
   app.add_option("--tracker", tracker_name, "override track.tracker");
-  app.add_option("--rcm", rcm, "on, off or config")->capture_default_str();
+  app.add_option("--rcm", rcm, "off, on (the paper's RCM), fusion (RCM + docs/fusion.md) or config")
+      ->capture_default_str();
   app.add_flag("--no-radar", no_radar, "camera only: do not subscribe to radar clusters");
   app.add_option("--join-timeout-ms", join_timeout_ms, "live mode: longest wait for a frame's clusters")
       ->capture_default_str();
@@ -115,10 +116,10 @@ int run_dds_node(int argc, char** argv) {
     }
     config.kind = *kind;
   }
-  if (rcm == "on")
-    config.rcm.enabled = true;
-  else if (rcm == "off")
-    config.rcm.enabled = false;
+  if (!apply_rcm_mode(config, rcm)) {
+    logger.error("--rcm: expected off, on, fusion or config, got '{}'", rcm);
+    return 2;
+  }
   auto tracker = make_tracker(config);
   if (!tracker) {
     logger.error("{}", tracker.status().to_string());
@@ -308,7 +309,10 @@ int run_dds_node(int argc, char** argv) {
     return true;
   };
 
-  node.service().ready("tracking with " + std::string(kind_name) + (config.rcm.enabled ? " + RCM" : ""));
+  node.service().ready("tracking with " + std::string(kind_name) +
+                       (config.fusion.enabled ? " + fusion"
+                        : config.rcm.enabled  ? " + RCM"
+                                              : ""));
   while (!node.service().stop_requested()) {
     node.service().heartbeat();
     auto woke = waitset->wait(std::chrono::milliseconds(100));

@@ -41,6 +41,7 @@ struct OfflineOptions {
   std::uint32_t image_width_px = 0;
   std::uint32_t image_height_px = 0;
   bool rcm = false;
+  bool fusion = false;
   bool per_class = false;
   bool no_per_class = false;
   bool detector_order =
@@ -167,6 +168,10 @@ int run_offline(const OfflineOptions& opt) {
     config = usvt::track::make_preset(*kind, *preset);
   }
   if (opt.rcm) config.rcm.enabled = true;
+  if (opt.fusion) {
+    config.rcm.enabled = true;
+    config.fusion.enabled = true;
+  }
   if (opt.per_class) config.per_class = true;
   if (opt.no_per_class) config.per_class = false;
   if (opt.radar_dir.empty() != opt.calib_path.empty()) {
@@ -175,6 +180,8 @@ int run_offline(const OfflineOptions& opt) {
   }
   if (config.rcm.enabled && opt.radar_dir.empty())
     log.warn("--rcm without radar input: every pair uses the missing-radar distance");
+  if (config.fusion.enabled && opt.radar_dir.empty())
+    log.warn("--fusion without radar input: the tracks are the camera-only ones");
 
   auto tracker = usvt::track::make_tracker(config);
   if (!tracker) {
@@ -287,6 +294,7 @@ int main(int argc, char** argv) {
   app.add_option("--sync-config", opt.sync_config_path, "YAML with a 'sync:' section (pairing, projection)");
   app.add_option("--cluster-config", opt.cluster_config_path, "YAML with a 'cluster:' section");
   app.add_flag("--rcm", opt.rcm, "use RCM for the second association");
+  app.add_flag("--fusion", opt.fusion, "RCM and radar-camera fusion (docs/fusion.md): needs --radar-dir");
   app.add_flag("--per-class", opt.per_class, "track each class separately");
   app.add_flag("--no-per-class", opt.no_per_class, "track all classes together");
   app.add_flag(

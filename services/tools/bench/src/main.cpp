@@ -18,8 +18,12 @@ int main(int argc, char** argv) {
   std::string config_dir = "deploy/config", write_docs, chart, log_level = "warn";
   std::vector<std::string> notes;
   bool no_detection = false;
-  app.add_option("--suite", options.suite, "standard or mini")->capture_default_str();
+  app.add_option("--suite", options.suite, "standard, mini or fusion")->capture_default_str();
   app.add_option("--seed", options.seed, "simulator seed")->capture_default_str();
+  app.add_option("--seeds", options.seeds, "several seeds pooled (e.g. --seeds 4,5); data under DATA/seed<N>")
+      ->delimiter(',');
+  app.add_option("--split", options.split, "the half evaluated: test, or train to choose parameters")
+      ->capture_default_str();
   app.add_option("--data", options.data_dir,
                  "dataset folder: reused when it holds the suite, else generated");
   app.add_option("--out", options.out_dir, "output folder (tracks, results.md, chart)");
@@ -41,7 +45,9 @@ int main(int argc, char** argv) {
   }
   if (options.out_dir.empty()) options.out_dir = "out/bench-" + options.suite;
   if (options.data_dir.empty())
-    options.data_dir = options.out_dir + "/data-seed" + std::to_string(options.seed);
+    options.data_dir =
+        options.out_dir +
+        (options.seeds.size() > 1 ? std::string("/data") : "/data-seed" + std::to_string(options.seed));
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) {
@@ -66,7 +72,15 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  std::string command = "usvt-bench --suite " + options.suite + " --seed " + std::to_string(options.seed);
+  std::string command = "usvt-bench --suite " + options.suite;
+  if (options.seeds.size() > 1) {
+    command += " --seeds ";
+    for (std::size_t k = 0; k < options.seeds.size(); ++k)
+      command += (k == 0 ? "" : ",") + std::to_string(options.seeds[k]);
+  } else {
+    command += " --seed " + std::to_string(options.seed);
+  }
+  if (options.split != "test") command += " --split " + options.split;
   std::string page_path = options.out_dir + "/results.md";
   std::string chart_link = "bench_tracking.png";
   std::string chart_path = options.out_dir + "/" + chart_link;

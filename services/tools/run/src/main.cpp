@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   app.add_option("--detector", detector, "override detect.backend: classic, onnx or file");
   app.add_option("--tracker", tracker, "override track.tracker: bytetrack, ocsort, botsort, hybridsort");
   app.add_option("--preset", preset, "use a tracker preset instead of track.yaml: usvtrack or reference");
-  app.add_option("--rcm", rcm, "on, off or config")->capture_default_str();
+  app.add_option("--rcm", rcm, "off, on (the paper's RCM), fusion (RCM + docs/fusion.md) or config")
+      ->capture_default_str();
   app.add_flag("--no-radar", no_radar, "camera only: the tracker never sees radar clusters");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_option("--log-level", log_level)->capture_default_str();
@@ -70,12 +71,8 @@ int main(int argc, char** argv) {
     }
     config->track.kind = kind;
   }
-  if (rcm == "on")
-    config->track.rcm.enabled = true;
-  else if (rcm == "off")
-    config->track.rcm.enabled = false;
-  else if (rcm != "config") {
-    logger.error("--rcm: expected on, off or config, got '{}'", rcm);
+  if (!usvt::track::apply_rcm_mode(config->track, rcm)) {
+    logger.error("--rcm: expected off, on, fusion or config, got '{}'", rcm);
     return 2;
   }
   config->use_radar = !no_radar;
@@ -120,7 +117,7 @@ int main(int argc, char** argv) {
   }
 
   logger.info("tracker {} (rcm {}), detector {}, radar {}, {} sequence(s)",
-              usvt::track::to_string(config->track.kind), config->track.rcm.enabled ? "on" : "off",
+              usvt::track::to_string(config->track.kind), usvt::track::rcm_mode_name(config->track),
               usvt::detect::to_string(config->detect.backend), config->use_radar ? "on" : "off",
               selected.size());
   int failures = 0;

@@ -188,6 +188,56 @@ TrackerConfig make_preset(TrackerKind kind, Preset preset) {
   return c;
 }
 
+namespace {
+
+void validate_fusion(std::string& p, const FusionConfig& f) {
+  const auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  check(p, non_negative(f.coast_max_s), "fusion.coast_max_s", "must be >= 0");
+  check(p, non_negative(f.radar_gap_s), "fusion.radar_gap_s", "must be >= 0");
+  check(p, non_negative(f.image_gate), "fusion.image_gate", "must be >= 0");
+  check(p, non_negative(f.image_gate_pad_px), "fusion.image_gate_pad_px", "must be >= 0");
+  check(p, non_negative(f.range_gate_m), "fusion.range_gate_m", "must be >= 0");
+  check(p, non_negative(f.range_gate_frac), "fusion.range_gate_frac", "must be >= 0");
+  check(p, non_negative(f.range_gate_rate_mps), "fusion.range_gate_rate_mps", "must be >= 0");
+  check(p, std::isfinite(f.relaxed_max_size_ratio) && f.relaxed_max_size_ratio >= 1.0,
+        "fusion.relaxed_max_size_ratio", "must be >= 1");
+  check(p, unit_interval(f.offset_smoothing) && f.offset_smoothing > 0.0, "fusion.offset_smoothing",
+        "must be in (0, 1]");
+}
+
+void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at) {
+  f.enabled = r.optional<bool>(at + ".enabled", f.enabled);
+  f.range_gate = r.optional<bool>(at + ".range_gate", f.range_gate);
+  f.relaxed = r.optional<bool>(at + ".relaxed", f.relaxed);
+  f.coast = r.optional<bool>(at + ".coast", f.coast);
+  f.coast_without_radar = r.optional<bool>(at + ".coast_without_radar", f.coast_without_radar);
+  f.coast_max_s = r.optional<double>(at + ".coast_max_s", f.coast_max_s);
+  f.radar_gap_s = r.optional<double>(at + ".radar_gap_s", f.radar_gap_s);
+  f.image_gate = r.optional<double>(at + ".image_gate", f.image_gate);
+  f.image_gate_pad_px = r.optional<double>(at + ".image_gate_pad_px", f.image_gate_pad_px);
+  f.range_gate_m = r.optional<double>(at + ".range_gate_m", f.range_gate_m);
+  f.range_gate_frac = r.optional<double>(at + ".range_gate_frac", f.range_gate_frac);
+  f.range_gate_rate_mps = r.optional<double>(at + ".range_gate_rate_mps", f.range_gate_rate_mps);
+  f.relaxed_max_size_ratio = r.optional<double>(at + ".relaxed_max_size_ratio", f.relaxed_max_size_ratio);
+  f.offset_smoothing = r.optional<double>(at + ".offset_smoothing", f.offset_smoothing);
+  f.min_point_count = r.optional<unsigned>(at + ".min_point_count", f.min_point_count);
+}
+
+}  // namespace
+
+bool apply_rcm_mode(TrackerConfig& config, const std::string& mode) {
+  if (mode == "config") return true;
+  if (mode != "on" && mode != "off" && mode != "fusion") return false;
+  config.rcm.enabled = mode != "off";
+  config.fusion.enabled = mode == "fusion";
+  return true;
+}
+
+const char* rcm_mode_name(const TrackerConfig& config) {
+  if (config.fusion.enabled) return config.rcm.enabled ? "fusion" : "fusion without RCM";
+  return config.rcm.enabled ? "on" : "off";
+}
+
 Status validate(const TrackerConfig& c) {
   std::string p;
   validate_byte(p, c.bytetrack, "bytetrack");
@@ -225,6 +275,7 @@ Status validate(const TrackerConfig& c) {
   check(p, unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
   check(p, r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
   check(p, unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
+  validate_fusion(p, c.fusion);
   check(p, std::isfinite(c.cmc.radar_yaw_in_body_deg), "cmc.radar_yaw_in_body_deg", "must be finite");
   check(p, std::isfinite(c.cmc.max_rotation_deg) && c.cmc.max_rotation_deg > 0.0, "cmc.max_rotation_deg",
         "must be > 0");
@@ -297,6 +348,7 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   m.radar_keepalive = r.optional<bool>(at + ".radar_keepalive", m.radar_keepalive);
   m.keepalive_max_frames = r.optional<int>(at + ".keepalive_max_frames", m.keepalive_max_frames);
   m.keepalive_min_iou = r.optional<double>(at + ".keepalive_min_iou", m.keepalive_min_iou);
+  read_fusion(r, c.fusion, prefix + ".fusion");
   CmcConfig& cmc = c.cmc;
   const std::string mode_name =
       r.optional<std::string>(prefix + ".cmc.mode", std::string(to_string(cmc.mode)));

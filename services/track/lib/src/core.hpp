@@ -16,6 +16,7 @@
 #include "usvt/common/status.hpp"
 #include "usvt/geometry/assignment.hpp"
 #include "usvt/geometry/iou.hpp"
+#include "usvt/track/fusion.hpp"
 
 namespace usvt::track::detail {
 
@@ -179,10 +180,12 @@ inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double ra
 
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
-inline constexpr std::uint32_t kSnapshotVersion =
-    2;  // 2: TrackerStats grew (capped_frames, dropped_class_detections)
+// 2: TrackerStats grew (capped_frames, dropped_class_detections); 3: fusion counters and radar anchors.
+inline constexpr std::uint32_t kSnapshotVersion = 3;
 
 void write_votes(ByteWriter& w, const ClassVotes& votes);
+void write_anchor(ByteWriter& w, const RadarAnchor& anchor);
+bool read_anchor(ByteReader& r, RadarAnchor& anchor);
 bool read_votes(ByteReader& r, ClassVotes& votes);
 
 Status snapshot_error(const std::string& what);

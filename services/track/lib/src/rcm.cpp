@@ -43,11 +43,37 @@ double chi_quantile(int dof, double probability) {
 
 }  // namespace
 
+RadarEvidence evidence_from_cluster(const RadarCluster& cl, int index, const RcmConfig& config) {
+  RadarEvidence ev;
+  if (!usable_cluster(cl, config)) return ev;
+  const double min_var = config.min_velocity_std_mps * config.min_velocity_std_mps;
+  ev.valid = true;
+  ev.cluster_index = index;
+  ev.image_box = cl.image_box;
+  if (!has_2d_velocity(cl)) {
+    ev.radial_only = true;
+    ev.line_of_sight = Eigen::Vector2d(cl.centroid_x_m, cl.centroid_y_m).normalized();
+    ev.radial_velocity_mps = cl.radial_velocity_mps;
+    ev.radial_variance = min_var;
+    ev.velocity_mps = ev.radial_velocity_mps * ev.line_of_sight;
+    ev.covariance = Eigen::Matrix2d::Identity() * min_var;
+    return ev;
+  }
+  ev.velocity_mps << cl.velocity_x_mps, cl.velocity_y_mps;
+  ev.covariance << cl.velocity_cov[0], cl.velocity_cov[1], cl.velocity_cov[1], cl.velocity_cov[2];
+  if (!ev.covariance.allFinite()) ev.covariance.setZero();
+  ev.covariance(0, 0) = std::max(ev.covariance(0, 0), min_var);
+  ev.covariance(1, 1) = std::max(ev.covariance(1, 1), min_var);
+  // Keep it positive definite: limit the correlation.
+  const double limit = 0.99 * std::sqrt(ev.covariance(0, 0) * ev.covariance(1, 1));
+  ev.covariance(0, 1) = ev.covariance(1, 0) = std::clamp(ev.covariance(0, 1), -limit, limit);
+  return ev;
+}
+
 std::vector<RadarEvidence> associate_radar_evidence(const std::vector<BoxTlwh>& boxes,
                                                     const std::vector<RadarCluster>& clusters,
                                                     const RcmConfig& config) {
   std::vector<RadarEvidence> out(boxes.size());
-  const double min_var = config.min_velocity_std_mps * config.min_velocity_std_mps;
   // Usable clusters sorted by image-box centre x, so each box scans only the clusters whose centre x is
   // inside it.
   std::vector<std::pair<double, std::size_t>> by_x;
@@ -82,28 +108,7 @@ std::vector<RadarEvidence> associate_radar_evidence(const std::vector<BoxTlwh>& 
       }
     }
     if (best < 0) continue;
-    const RadarCluster& cl = clusters[static_cast<std::size_t>(best)];
-    RadarEvidence& ev = out[d];
-    ev.valid = true;
-    ev.cluster_index = best;
-    ev.image_box = cl.image_box;
-    if (!has_2d_velocity(cl)) {
-      ev.radial_only = true;
-      ev.line_of_sight = Eigen::Vector2d(cl.centroid_x_m, cl.centroid_y_m).normalized();
-      ev.radial_velocity_mps = cl.radial_velocity_mps;
-      ev.radial_variance = min_var;
-      ev.velocity_mps = ev.radial_velocity_mps * ev.line_of_sight;
-      ev.covariance = Eigen::Matrix2d::Identity() * min_var;
-      continue;
-    }
-    ev.velocity_mps << cl.velocity_x_mps, cl.velocity_y_mps;
-    ev.covariance << cl.velocity_cov[0], cl.velocity_cov[1], cl.velocity_cov[1], cl.velocity_cov[2];
-    if (!ev.covariance.allFinite()) ev.covariance.setZero();
-    ev.covariance(0, 0) = std::max(ev.covariance(0, 0), min_var);
-    ev.covariance(1, 1) = std::max(ev.covariance(1, 1), min_var);
-    // Keep it positive definite: limit the correlation.
-    const double limit = 0.99 * std::sqrt(ev.covariance(0, 0) * ev.covariance(1, 1));
-    ev.covariance(0, 1) = ev.covariance(1, 0) = std::clamp(ev.covariance(0, 1), -limit, limit);
+    out[d] = evidence_from_cluster(clusters[static_cast<std::size_t>(best)], best, config);
   }
   return out;
 }

@@ -11,6 +11,7 @@
 
 #include "core.hpp"
 #include "trackers.hpp"
+#include "usvt/track/fusion.hpp"
 #include "usvt/track/kalman.hpp"
 #include "usvt/track/rcm.hpp"
 
@@ -48,6 +49,7 @@ struct SortTrack {
   bool radar_supported = false;
   ClassVotes votes;
   RadarVelocityState radar;
+  RadarAnchor anchor;
   // Hybrid-SORT: detection confidence of the last two observations, and the summed corner directions
   // (left-top, x1/y2, x2/y1, right-bottom).
   double confidence = 0.0;
@@ -90,6 +92,7 @@ class SortTracker final : public Tracker {
         params_(config.kind == TrackerKind::kHybridSort ? config.hybridsort.base : config.ocsort),
         hybrid_(config.hybridsort),
         rcm_(config.rcm),
+        fusion_(config.fusion),
         ids_(std::move(ids)),
         class_filter_(class_filter),
         seconds_(config.time_base == TimeBase::kSeconds),
@@ -127,7 +130,28 @@ class SortTracker final : public Tracker {
     }
     return m;
   }
-  void observe(Track& t, const Det& det);
+  // A camera observation; `camera` false: a radar-placed box (coasting), no class vote or radar evidence.
+  void observe(Track& t, const Det& det, bool camera = true);
+  // Fusion after the BYTE and recovery stages (docs/fusion.md): unmatched trackers re-find a detection
+  // through their cluster (taken out of `unmatched_dets` / marked in `low_used`), coast on the cluster, or
+  // are held between scans; returns the trackers left unmatched.
+  std::vector<int> fuse_unmatched(const std::vector<int>& unmatched_trks,
+                                  const std::vector<geometry::BoxTlbr>& trks, const FrameInput& input,
+                                  const std::vector<Det>& dets, std::vector<int>& unmatched_dets,
+                                  const std::vector<Det>& dets_second, std::vector<char>& low_used,
+                                  const std::vector<std::pair<int, int>>& matches);
+  [[nodiscard]] bool range_forbidden(const Track& t, const Det& det) const {
+    if (!fusion_.enabled || !fusion_.range_gate) return false;
+    const RadarCluster* cl = cluster_of(evidence_of(det));
+    return cl != nullptr &&
+           !anchor_range_consistent(t.anchor, cl->range_m, frame_count_, params_.frame_rate_hz, fusion_);
+  }
+  const RadarCluster* cluster_of(const RadarEvidence* ev) const {
+    if (ev == nullptr || clusters_ == nullptr || ev->cluster_index < 0 ||
+        static_cast<std::size_t>(ev->cluster_index) >= clusters_->size())
+      return nullptr;
+    return &(*clusters_)[static_cast<std::size_t>(ev->cluster_index)];
+  }
   Obs previous_observation(const Track& t) const;
   [[nodiscard]] double overlap(const geometry::BoxTlbr& a, const geometry::BoxTlbr& b) const {
     return kHybrid && hybrid_.height_modulated_iou ? geometry::iou_height_modulated(a, b)
@@ -206,6 +230,7 @@ class SortTracker final : public Tracker {
   OcSortConfig params_;
   HybridSortConfig hybrid_;
   RcmConfig rcm_;
+  FusionConfig fusion_;
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
   std::uint32_t frame_count_ = 0;
@@ -219,6 +244,7 @@ class SortTracker final : public Tracker {
   geometry::Assignment assignment_;
   LimitedAssignment limited_;
   std::vector<RadarEvidence> evidence_;
+  const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
 };
 
 template <int M>
@@ -232,7 +258,7 @@ Obs SortTracker<M>::previous_observation(const Track& t) const {
 }
 
 template <int M>
-void SortTracker<M>::observe(Track& t, const Det& det) {
+void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   const Obs& bbox = det.obs;
   if (kHybrid && sum(t.last_observation) >= 0.0) {
     // Directions of the four corners from each of the last delta_t observations, summed.
@@ -288,6 +314,10 @@ void SortTracker<M>::observe(Track& t, const Det& det) {
   ++t.hits;
   ++t.hit_streak;
   t.kf.update(measurement(bbox));
+  if (!camera) {
+    t.radar_supported = true;
+    return;
+  }
   if constexpr (kHybrid) {
     t.confidence_pre = t.confidence;
     t.has_confidence_pre = true;
@@ -298,6 +328,152 @@ void SortTracker<M>::observe(Track& t, const Det& det) {
   const RadarEvidence* ev = evidence_of(det);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
+  if (fusion_.enabled)
+    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), cluster_of(ev), frame_count_,
+                          params_.frame_rate_hz, fusion_);
+}
+
+template <int M>
+std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatched_trks,
+                                                const std::vector<geometry::BoxTlbr>& trks,
+                                                const FrameInput& input, const std::vector<Det>& dets,
+                                                std::vector<int>& unmatched_dets,
+                                                const std::vector<Det>& dets_second,
+                                                std::vector<char>& low_used,
+                                                const std::vector<std::pair<int, int>>& matches) {
+  const double rate = params_.frame_rate_hz;
+  std::vector<int> rest;
+  std::vector<int> asking;
+  for (int k : unmatched_trks) {
+    Track& t = *trackers_[static_cast<std::size_t>(k)];
+    // Only trackers being output (an unbroken hit streak) coast; tentative ones never start on radar alone.
+    const bool confirmed = t.hit_streak >= params_.min_hits;
+    if (!confirmed || !anchor_may_coast(t.anchor, frame_count_, rate, fusion_) ||
+        (!fusion_.coast_without_radar && !t.anchor.valid)) {
+      rest.push_back(k);
+    } else {
+      asking.push_back(k);
+    }
+  }
+  // Held: the prediction is taken as the observation (no information, the tracker stays on output).
+  auto hold = [&](int k) {
+    Track& t = *trackers_[static_cast<std::size_t>(k)];
+    Det pseudo{{trks[static_cast<std::size_t>(k)].x1, trks[static_cast<std::size_t>(k)].y1,
+                trks[static_cast<std::size_t>(k)].x2, trks[static_cast<std::size_t>(k)].y2, t.confidence},
+               0,
+               -1};
+    observe(t, pseudo, false);
+    ++stats_.fusion_coast_frames;
+  };
+  if (fusion_.coast_without_radar) {
+    for (int k : asking)
+      hold(k);
+    return rest;
+  }
+  if (asking.empty()) return rest;
+  if (!input.radar_available) {
+    for (int k : asking) {
+      if (anchor_may_hold(trackers_[static_cast<std::size_t>(k)]->anchor, frame_count_, rate, fusion_)) {
+        hold(k);
+      } else {
+        rest.push_back(k);
+      }
+    }
+    return rest;
+  }
+  std::vector<char> free_det(input.detections.size(), 0);
+  for (int d : unmatched_dets)
+    free_det[static_cast<std::size_t>(dets[static_cast<std::size_t>(d)].input_index)] = 1;
+  // A tracker started a moment ago (between two scans, when the confirmed one could not re-find its box)
+  // gives its detection up to the confirmed tracker whose cluster explains it.
+  const int young_steps = fusion_steps(fusion_.radar_gap_s, rate) + 1;
+  std::vector<std::pair<int, int>> young;  // (det, tracker)
+  for (const auto& [d, k] : matches) {
+    const Track& t = *trackers_[static_cast<std::size_t>(k)];
+    if (t.hit_streak < params_.min_hits && t.age <= young_steps) {
+      young.emplace_back(d, k);
+      free_det[static_cast<std::size_t>(dets[static_cast<std::size_t>(d)].input_index)] = 1;
+    }
+  }
+  for (std::size_t d = 0; d < dets_second.size(); ++d)
+    if (low_used[d] == 0) free_det[static_cast<std::size_t>(dets_second[d].input_index)] = 1;
+  std::vector<char> taken(input.clusters.size(), 0);
+  for (std::size_t k = 0; k < evidence_.size(); ++k)
+    if (evidence_[k].valid && free_det[k] == 0 && input.detections[k].score > params_.low_thresh)
+      taken[static_cast<std::size_t>(evidence_[k].cluster_index)] = 1;
+  std::vector<AnchorQuery> queries;
+  for (int k : asking) {
+    const Track& t = *trackers_[static_cast<std::size_t>(k)];
+    queries.push_back({geometry::to_tlwh(trks[static_cast<std::size_t>(k)]), &t.anchor,
+                       t.radar.valid ? &t.radar : nullptr});
+  }
+  const std::vector<int> found =
+      match_anchor_clusters(queries, input.clusters, taken, frame_count_, rate, fusion_, rcm_);
+  for (std::size_t q = 0; q < asking.size(); ++q) {
+    const int k = asking[q];
+    Track& t = *trackers_[static_cast<std::size_t>(k)];
+    if (found[q] < 0) {
+      rest.push_back(k);
+      continue;
+    }
+    if (fusion_.relaxed) {
+      const Det* hit = nullptr;
+      for (auto it = unmatched_dets.begin(); it != unmatched_dets.end() && hit == nullptr; ++it) {
+        const Det& d = dets[static_cast<std::size_t>(*it)];
+        const RadarEvidence* ev = evidence_of(d);
+        if (ev != nullptr && ev->cluster_index == found[q] &&
+            relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), queries[q].predicted, fusion_)) {
+          hit = &d;
+          unmatched_dets.erase(it);
+          break;
+        }
+      }
+      for (std::size_t d = 0; d < dets_second.size() && hit == nullptr; ++d) {
+        const RadarEvidence* ev = evidence_of(dets_second[d]);
+        if (low_used[d] == 0 && ev != nullptr && ev->cluster_index == found[q] &&
+            relaxed_size_compatible(geometry::to_tlwh(corners(dets_second[d].obs)), queries[q].predicted,
+                                    fusion_)) {
+          hit = &dets_second[d];
+          low_used[d] = 1;
+        }
+      }
+      for (std::size_t y = 0; y < young.size() && hit == nullptr; ++y) {
+        const Det& d = dets[static_cast<std::size_t>(young[y].first)];
+        const RadarEvidence* ev = evidence_of(d);
+        Track& other = *trackers_[static_cast<std::size_t>(young[y].second)];
+        if (other.time_since_update <= max_age_ && ev != nullptr && ev->cluster_index == found[q] &&
+            relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), queries[q].predicted, fusion_)) {
+          hit = &d;
+          other.time_since_update = max_age_ + 1;  // merged: removed at the end of this update, never output
+          other.hit_streak = 0;
+        }
+      }
+      if (hit != nullptr) {
+        // The prediction is moved to the box first (the displacement is the camera's), then updated.
+        const geometry::BoxTlbr hb = corners(hit->obs);
+        const BoxTlwh& p = queries[q].predicted;
+        t.kf.x()(kSortCx) += 0.5 * (hb.x1 + hb.x2) - p.center_x();
+        t.kf.x()(kSortCy) += 0.5 * (hb.y1 + hb.y2) - p.center_y();
+        observe(t, *hit);
+        ++stats_.fusion_relaxed_matches;
+        continue;
+      }
+    }
+    if (!fusion_.coast) {
+      rest.push_back(k);
+      continue;
+    }
+    const RadarCluster& cluster = input.clusters[static_cast<std::size_t>(found[q])];
+    const geometry::BoxTlbr box = geometry::to_tlbr(
+        anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(trks[static_cast<std::size_t>(k)])));
+    observe(t, Det{{box.x1, box.y1, box.x2, box.y2, t.confidence}, 0, -1}, false);
+    anchor_observe_radar(t.anchor, cluster, frame_count_, rate, fusion_);
+    const RadarEvidence ev = evidence_from_cluster(cluster, found[q], rcm_);
+    if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
+    ++stats_.fusion_coast_frames;
+  }
+  std::sort(rest.begin(), rest.end());
+  return rest;
 }
 
 template <int M>
@@ -446,8 +622,9 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
           ? 0
           : static_cast<int>(std::min<std::uint32_t>(frame_count_ - previous_frame - 1,
                                                      static_cast<std::uint32_t>(std::max(0, max_age_)) + 1U));
-  const bool use_radar = input.radar_available && rcm_.enabled;
+  const bool use_radar = input.radar_available && (rcm_.enabled || fusion_.enabled);
   evidence_.clear();
+  clusters_ = use_radar ? &input.clusters : nullptr;
   if (use_radar) {
     std::vector<BoxTlwh> boxes;
     for (const auto& d : input.detections)
@@ -542,6 +719,10 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     // Cost -(IoU + direction term) of a pair, the reference's operation order.
     auto pair_cost = [&](int d, int t, double& iou_out) {
       const Track& trk = *trackers_[static_cast<std::size_t>(t)];
+      if (range_forbidden(trk, dets[static_cast<std::size_t>(d)])) {
+        iou_out = 0.0;
+        return 0.0;
+      }
       const TrackCue& c = cues[static_cast<std::size_t>(t)];
       const Obs& o = dets[static_cast<std::size_t>(d)].obs;
       double angle_cost = 0.0;
@@ -630,7 +811,8 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       for (const auto& [d, t] : matched) {
         const double iou_v =
             overlap(corners(dets[static_cast<std::size_t>(d)].obs), trks[static_cast<std::size_t>(t)]);
-        if (iou_v < params_.iou_thresh) {
+        if (iou_v < params_.iou_thresh ||
+            range_forbidden(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)])) {
           unmatched_dets.push_back(d);
           unmatched_trks.push_back(t);
         } else {
@@ -643,6 +825,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     observe(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
 
   // BYTE: unmatched trackers (predicted boxes) vs low detections; RCM replaces its cost when enabled.
+  std::vector<char> low_used(dets_second.size(), 0);
   if (params_.use_byte && !dets_second.empty() && !unmatched_trks.empty()) {
     const int nr = static_cast<int>(dets_second.size());
     const int nc = static_cast<int>(unmatched_trks.size());
@@ -654,6 +837,13 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       cols_box[static_cast<std::size_t>(k)] =
           trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
     ScoreTable iou_left = overlap_table(rows_box, cols_box);
+    if (fusion_.enabled && fusion_.range_gate) {
+      iou_left.for_each([&](int d, int k, double& v) {
+        if (range_forbidden(*trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])],
+                            dets_second[static_cast<std::size_t>(d)]))
+          v = 0.0;
+      });
+    }
     std::vector<int> removed;
     if (rcm_.enabled) {
       std::vector<CostEntry> entries;
@@ -670,6 +860,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       for (const auto& [d, k] : r.matches) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
         observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        low_used[static_cast<std::size_t>(d)] = 1;
         removed.push_back(t);
         ++stats_.rcm_matches;
       }
@@ -687,6 +878,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
         const int t = unmatched_trks[static_cast<std::size_t>(k)];
         if (iou_left.at(d, k) < params_.iou_thresh) continue;
         observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
+        low_used[static_cast<std::size_t>(d)] = 1;
         removed.push_back(t);
       }
       unmatched_trks = setdiff(unmatched_trks, removed);
@@ -705,7 +897,14 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     for (int b = 0; b < nc; ++b)
       cols_box[static_cast<std::size_t>(b)] = corners(
           trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]->last_observation);
-    const ScoreTable iou_left = overlap_table(rows_box, cols_box);
+    ScoreTable iou_left = overlap_table(rows_box, cols_box);
+    if (fusion_.enabled && fusion_.range_gate) {
+      iou_left.for_each([&](int a, int b, double& v) {
+        if (range_forbidden(*trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])],
+                            dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])]))
+          v = 0.0;
+      });
+    }
     if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
       std::vector<int> removed_d, removed_t;
       for (const auto& [a, b] : assign_max(iou_left)) {
@@ -721,6 +920,9 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     }
   }
 
+  if (fusion_.enabled)
+    unmatched_trks =
+        fuse_unmatched(unmatched_trks, trks, input, dets, unmatched_dets, dets_second, low_used, matches);
   for (int t : unmatched_trks) {
     Track& trk = *trackers_[static_cast<std::size_t>(t)];
     trk.kf.update_missing();
@@ -764,10 +966,14 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     const RadarEvidence* ev = evidence_of(det);
     t.radar_supported = ev != nullptr;
     if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
+    if (fusion_.enabled)
+      anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(det.obs)), cluster_of(ev), frame_count_,
+                            params_.frame_rate_hz, fusion_);
     ++stats_.tracks_created;
     trackers_.push_back(std::make_unique<Track>(std::move(t)));
   }
 
+  clusters_ = nullptr;
   std::vector<TrackOutput> out;
   for (std::size_t i = trackers_.size(); i-- > 0;) {
     const Track& trk = *trackers_[i];
@@ -865,6 +1071,7 @@ std::vector<std::uint8_t> SortTracker<M>::snapshot() const {
     w.put_matrix(t.radar.covariance);
     w.put(t.radar.last_update_frame);
     w.put(t.radar.updates);
+    write_anchor(w, t.anchor);
     w.put(t.confidence);
     w.put(static_cast<std::uint8_t>(t.has_confidence_pre));
     w.put(t.confidence_pre);
@@ -913,7 +1120,7 @@ Status SortTracker<M>::restore(const std::vector<std::uint8_t>& bytes) {
     ok = ok && r.get(has_velocity) && r.get(t.velocity_y) && r.get(t.velocity_x) && r.get(t.start_frame) &&
          r.get(t.score) && r.get(supported) && read_votes(r, t.votes) && r.get(radar_valid) &&
          r.get_matrix(t.radar.velocity_mps) && r.get_matrix(t.radar.covariance) &&
-         r.get(t.radar.last_update_frame) && r.get(t.radar.updates);
+         r.get(t.radar.last_update_frame) && r.get(t.radar.updates) && read_anchor(r, t.anchor);
     std::uint8_t has_pre = 0, has_corner = 0;
     ok = ok && r.get(t.confidence) && r.get(has_pre) && r.get(t.confidence_pre) && r.get(has_corner);
     for (Direction& d : t.corner_velocity)

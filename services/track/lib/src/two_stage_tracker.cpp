@@ -10,6 +10,7 @@
 
 #include "core.hpp"
 #include "trackers.hpp"
+#include "usvt/track/fusion.hpp"
 #include "usvt/track/kalman.hpp"
 #include "usvt/track/rcm.hpp"
 
@@ -32,6 +33,7 @@ struct StTrack {
   bool radar_supported = false;  // radar evidence in the last update
   ClassVotes votes;
   RadarVelocityState radar;
+  RadarAnchor anchor;
 };
 using TrackPtr = std::shared_ptr<StTrack>;
 
@@ -89,6 +91,7 @@ class TwoStageTracker final : public Tracker {
         params_(config.kind == TrackerKind::kBotSort ? config.botsort.base : config.bytetrack),
         cmc_(config.kind == TrackerKind::kBotSort && config.botsort.camera_motion_compensation),
         rcm_(config.rcm),
+        fusion_(config.fusion),
         kalman_(config.kind == TrackerKind::kBotSort ? BoxModel::kXywh : BoxModel::kXyah),
         ids_(std::move(ids)),
         class_filter_(class_filter),
@@ -128,6 +131,18 @@ class TwoStageTracker final : public Tracker {
   std::vector<CostEntry> iou_costs(const std::vector<TrackPtr>& tracks, const std::vector<Det>& dets,
                                    bool fuse) const;
   bool radar_keeps_alive(StTrack& t, const FrameInput& input) const;
+  // Fusion after the second stage: unmatched tracked tracks re-find a detection through their cluster
+  // (removed from `high_left` / `low_left`), coast on it, or are held between scans; the rest are returned.
+  std::vector<TrackPtr> fuse_unmatched(const std::vector<TrackPtr>& unmatched, const FrameInput& input,
+                                       std::vector<Det>& high_left, std::vector<Det>& low_left,
+                                       std::vector<TrackPtr>& activated);
+  void coast(StTrack& t, const RadarCluster& cluster);
+  const RadarCluster* cluster_of(const RadarEvidence* ev) const {
+    if (ev == nullptr || clusters_ == nullptr || ev->cluster_index < 0 ||
+        static_cast<std::size_t>(ev->cluster_index) >= clusters_->size())
+      return nullptr;
+    return &(*clusters_)[static_cast<std::size_t>(ev->cluster_index)];
+  }
   const RadarEvidence* evidence_of(const Det& d) const {
     if (evidence_.empty()) return nullptr;
     const RadarEvidence& ev = evidence_[static_cast<std::size_t>(d.input_index)];
@@ -138,6 +153,7 @@ class TwoStageTracker final : public Tracker {
   ByteTrackConfig params_;
   bool cmc_;
   RcmConfig rcm_;
+  FusionConfig fusion_;
   BoxKalman8 kalman_;
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
@@ -152,7 +168,8 @@ class TwoStageTracker final : public Tracker {
   std::unordered_set<std::uint64_t> removed_ids_;
   TrackerStats stats_;
   LimitedAssignment assignment_;
-  std::vector<RadarEvidence> evidence_;  // per input detection, this frame
+  std::vector<RadarEvidence> evidence_;                  // per input detection, this frame
+  const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
 };
 
 void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev, bool reactivate) {
@@ -171,6 +188,109 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   t.votes.add(det.class_id, det.score);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
+  if (fusion_.enabled)
+    anchor_observe_camera(t.anchor, det.tlwh, cluster_of(ev), frame_id_, params_.frame_rate_hz, fusion_);
+}
+
+void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
+  const BoxTlwh box = anchor_coast_box(t.anchor, cluster, kalman_.box(t.kf.mean));
+  kalman_.update(t.kf, kalman_.measure(box));
+  anchor_observe_radar(t.anchor, cluster, frame_id_, params_.frame_rate_hz, fusion_);
+  t.frame_id = frame_id_;
+  t.radar_supported = true;
+  ++stats_.fusion_coast_frames;
+}
+
+std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr>& unmatched,
+                                                      const FrameInput& input, std::vector<Det>& high_left,
+                                                      std::vector<Det>& low_left,
+                                                      std::vector<TrackPtr>& activated) {
+  const double rate = params_.frame_rate_hz;
+  std::vector<TrackPtr> rest;
+  std::vector<TrackPtr> asking;
+  for (const auto& t : unmatched) {
+    if (fusion_.coast_without_radar) {
+      // Ablation control: held on the prediction alone while the camera gap is short.
+      if (anchor_may_coast(t->anchor, frame_id_, rate, fusion_)) {
+        ++stats_.fusion_coast_frames;
+        continue;
+      }
+      rest.push_back(t);
+    } else if (t->anchor.valid && anchor_may_coast(t->anchor, frame_id_, rate, fusion_)) {
+      asking.push_back(t);
+    } else {
+      rest.push_back(t);
+    }
+  }
+  if (asking.empty()) return rest;
+  if (!input.radar_available) {
+    // Between scans (radar slower than the camera): held on the prediction for radar_gap_s.
+    for (const auto& t : asking) {
+      if (anchor_may_hold(t->anchor, frame_id_, rate, fusion_)) {
+        ++stats_.fusion_coast_frames;
+      } else {
+        rest.push_back(t);
+      }
+    }
+    return rest;
+  }
+  // Clusters already explaining a matched detection are not for coasting.
+  std::vector<char> taken(input.clusters.size(), 0);
+  std::vector<char> free_det(input.detections.size(), 0);
+  for (const Det& d : high_left)
+    free_det[static_cast<std::size_t>(d.input_index)] = 1;
+  for (const Det& d : low_left)
+    free_det[static_cast<std::size_t>(d.input_index)] = 1;
+  for (std::size_t k = 0; k < evidence_.size(); ++k)
+    if (evidence_[k].valid && free_det[k] == 0 && (input.detections[k].score > params_.low_thresh))
+      taken[static_cast<std::size_t>(evidence_[k].cluster_index)] = 1;
+  std::vector<AnchorQuery> queries;
+  for (const auto& t : asking)
+    queries.push_back({kalman_.box(t->kf.mean), &t->anchor, t->radar.valid ? &t->radar : nullptr});
+  const std::vector<int> found =
+      match_anchor_clusters(queries, input.clusters, taken, frame_id_, rate, fusion_, rcm_);
+  for (std::size_t q = 0; q < asking.size(); ++q) {
+    StTrack& t = *asking[q];
+    if (found[q] < 0) {
+      rest.push_back(asking[q]);
+      continue;
+    }
+    const RadarCluster& cluster = input.clusters[static_cast<std::size_t>(found[q])];
+    if (fusion_.relaxed) {
+      // A leftover detection explained by the same cluster, of a compatible size: the camera still sees it.
+      bool matched = false;
+      for (auto* list : {&high_left, &low_left}) {
+        for (auto it = list->begin(); it != list->end() && !matched; ++it) {
+          const RadarEvidence* ev = evidence_of(*it);
+          if (ev == nullptr || ev->cluster_index != found[q] ||
+              !relaxed_size_compatible(it->tlwh, queries[q].predicted, fusion_))
+            continue;
+          // The radar says the object is where the box is: the prediction is moved there first (the
+          // displacement is the camera's, as a wave slam or a heading change), then updated.
+          const BoxTlwh& p = queries[q].predicted;
+          GlobalMotion shift;
+          shift.valid = true;
+          shift.affine = {1.0, 0.0, it->tlwh.center_x() - p.center_x(),
+                          0.0, 1.0, it->tlwh.center_y() - p.center_y()};
+          kalman_.apply_affine(t.kf, shift);
+          absorb(t, *it, ev, false);
+          activated.push_back(asking[q]);
+          ++stats_.fusion_relaxed_matches;
+          list->erase(it);
+          matched = true;
+          break;
+        }
+        if (matched) break;
+      }
+      if (matched) continue;
+    }
+    if (fusion_.coast) {
+      coast(t, cluster);
+    } else {
+      rest.push_back(asking[q]);
+    }
+  }
+  return rest;
 }
 
 std::vector<CostEntry> TwoStageTracker::iou_costs(const std::vector<TrackPtr>& tracks,
@@ -229,8 +349,9 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
       !seconds_ || previous_frame == 0
           ? 1U
           : std::min(frame_id_ - previous_frame, static_cast<std::uint32_t>(max_time_lost_) + 2U);
-  const bool use_radar = input.radar_available && (rcm_.enabled || rcm_.stage1_radar_gate);
+  const bool use_radar = input.radar_available && (rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled);
   evidence_.clear();
+  clusters_ = use_radar ? &input.clusters : nullptr;
   if (use_radar) {
     std::vector<BoxTlwh> boxes;
     boxes.reserve(input.detections.size());
@@ -310,6 +431,17 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
                                }),
                 costs.end());
   }
+  if (fusion_.enabled && fusion_.range_gate && use_radar) {
+    costs.erase(std::remove_if(
+                    costs.begin(), costs.end(),
+                    [&](const CostEntry& e) {
+                      const RadarCluster* cl = cluster_of(evidence_of(dets[static_cast<std::size_t>(e.col)]));
+                      return cl != nullptr &&
+                             !anchor_range_consistent(pool[static_cast<std::size_t>(e.row)]->anchor,
+                                                      cl->range_m, frame_id_, params_.frame_rate_hz, fusion_);
+                    }),
+                costs.end());
+  }
   MatchResult first = assignment_.solve(static_cast<int>(pool.size()), static_cast<int>(dets.size()), costs,
                                         params_.match_thresh);
   for (const auto& [it, id] : first.matches) {
@@ -354,8 +486,19 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     (was_tracked ? activated : refind).push_back(remaining[static_cast<std::size_t>(it)]);
     if (rcm_now) ++stats_.rcm_matches;
   }
-  for (int i : second.unmatched_rows) {
-    const TrackPtr& t = remaining[static_cast<std::size_t>(i)];
+  std::vector<TrackPtr> unmatched_tracked;
+  for (int i : second.unmatched_rows)
+    unmatched_tracked.push_back(remaining[static_cast<std::size_t>(i)]);
+  std::vector<Det> left;
+  for (int j : first.unmatched_cols)
+    left.push_back(dets[static_cast<std::size_t>(j)]);
+  if (fusion_.enabled) {
+    std::vector<Det> low_left;
+    for (int j : second.unmatched_cols)
+      low_left.push_back(dets_second[static_cast<std::size_t>(j)]);
+    unmatched_tracked = fuse_unmatched(unmatched_tracked, input, left, low_left, activated);
+  }
+  for (const TrackPtr& t : unmatched_tracked) {
     if (t->state != StState::kLost) {
       t->state = StState::kLost;
       t->radar_supported = false;
@@ -364,9 +507,6 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   }
 
   // Unconfirmed tracks vs the high detections left.
-  std::vector<Det> left;
-  for (int j : first.unmatched_cols)
-    left.push_back(dets[static_cast<std::size_t>(j)]);
   MatchResult third =
       assignment_.solve(static_cast<int>(unconfirmed.size()), static_cast<int>(left.size()),
                         iou_costs(unconfirmed, left, params_.fuse_score), params_.unconfirmed_match_thresh);
@@ -398,6 +538,8 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     const RadarEvidence* ev = evidence_of(det);
     t->radar_supported = ev != nullptr;
     if (ev != nullptr) t->radar.update(*ev, frame_id_, rcm_);
+    if (fusion_.enabled)
+      anchor_observe_camera(t->anchor, det.tlwh, cluster_of(ev), frame_id_, params_.frame_rate_hz, fusion_);
     ++stats_.tracks_created;
     activated.push_back(t);
   }
@@ -449,6 +591,10 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
       if (!(distance < params_.duplicate_iou_distance)) continue;
       const StTrack& tp = *tracked_[static_cast<std::size_t>(p)];
       const StTrack& tq = *lost_[static_cast<std::size_t>(q)];
+      // Overlapping boxes at ranges the radar tells apart are two objects, not one tracked twice.
+      if (fusion_.enabled && fusion_.range_gate && tp.anchor.valid && tp.anchor.radar_frame == frame_id_ &&
+          !anchor_range_consistent(tq.anchor, tp.anchor.range_m, frame_id_, params_.frame_rate_hz, fusion_))
+        continue;
       const auto time_p = static_cast<std::int64_t>(tp.frame_id) - static_cast<std::int64_t>(tp.start_frame);
       const auto time_q = static_cast<std::int64_t>(tq.frame_id) - static_cast<std::int64_t>(tq.start_frame);
       if (time_p > time_q) {
@@ -476,6 +622,7 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     }
   }
 
+  clusters_ = nullptr;
   std::vector<TrackOutput> out;
   for (const auto& t : tracked_) {
     if (!t->activated) continue;
@@ -518,6 +665,7 @@ void write_track(ByteWriter& w, const StTrack& t) {
   w.put_matrix(t.radar.covariance);
   w.put(t.radar.last_update_frame);
   w.put(t.radar.updates);
+  write_anchor(w, t.anchor);
 }
 
 bool read_track(ByteReader& r, StTrack& t) {
@@ -526,7 +674,8 @@ bool read_track(ByteReader& r, StTrack& t) {
             r.get(activated) && r.get(t.score) && r.get(t.frame_id) && r.get(t.start_frame) &&
             r.get(t.tracklet_len) && r.get(t.hits) && r.get(t.keepalive_frames) && r.get(supported) &&
             read_votes(r, t.votes) && r.get(radar_valid) && r.get_matrix(t.radar.velocity_mps) &&
-            r.get_matrix(t.radar.covariance) && r.get(t.radar.last_update_frame) && r.get(t.radar.updates);
+            r.get_matrix(t.radar.covariance) && r.get(t.radar.last_update_frame) && r.get(t.radar.updates) &&
+            read_anchor(r, t.anchor);
   if (!ok || state > 3) return false;
   t.state = static_cast<StState>(state);
   t.activated = activated != 0;

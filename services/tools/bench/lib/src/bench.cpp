@@ -56,7 +56,8 @@ Expected<pipeline::PipelineConfig> variant_config(const Variant& variant,
   pipeline::PipelineConfig config = base;
   config.track.kind = variant.kind;
   config.track.rcm.enabled = variant.rcm;
-  if (variant.adjust_rcm) variant.adjust_rcm(config.track.rcm);
+  config.track.fusion.enabled = false;
+  if (variant.adjust) variant.adjust(config.track);
   config.use_radar = variant.use_radar;
   config.detect.backend = detect::Backend::kFile;
   // Camera motion costs a JPEG decode per frame; only BoT-SORT's compensation uses it.
@@ -80,16 +81,16 @@ RunOutcome run_one(const BenchSequence& sequence, const Variant& variant,
   auto result = pipeline::run_sequence(sequence.paths, config);
   if (!result) {
     outcome.status = Status(result.status().code(),
-                            variant.name + " on " + sequence.paths.name + ": " + result.status().message());
+                            variant.name + " on " + sequence.label + ": " + result.status().message());
     return outcome;
   }
   outcome.stats = result->stats;
-  std::string source = variant.name + "/" + sequence.paths.name;
+  std::string source = variant.name + "/" + sequence.label;
   if (!tracks_dir.empty()) {
     const std::string dir = tracks_dir + "/" + file_safe(variant.name);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    source = dir + "/" + sequence.paths.name + ".txt";
+    source = dir + "/" + sequence.label + ".txt";
     if (auto s = dataset::write_tracks(source, result->tracks); !s.is_ok()) {
       outcome.status = s;
       return outcome;
@@ -116,8 +117,27 @@ bool sequence_is_current(const dataset::SequencePaths& paths, const sim::Scenari
 
 }  // namespace
 
+namespace {
+
+std::string tracker_label(track::TrackerKind kind) {
+  switch (kind) {
+    case track::TrackerKind::kByteTrack:
+      return "ByteTrack";
+    case track::TrackerKind::kOcSort:
+      return "OC-SORT";
+    case track::TrackerKind::kBotSort:
+      return "BoT-SORT";
+    case track::TrackerKind::kHybridSort:
+      return "Hybrid-SORT";
+  }
+  return "?";
+}
+
+}  // namespace
+
 std::vector<Variant> default_variants() {
   using track::TrackerKind;
+  const auto enable_fusion = [](track::TrackerConfig& c) { c.fusion.enabled = true; };
   std::vector<Variant> v;
   const std::vector<std::pair<TrackerKind, std::string>> trackers{{TrackerKind::kByteTrack, "ByteTrack"},
                                                                   {TrackerKind::kOcSort, "OC-SORT"},
@@ -127,29 +147,52 @@ std::vector<Variant> default_variants() {
     const std::string id = track::to_string(kind);
     v.push_back({id, label, kind, false, true, false, "", {}});
     v.push_back({id + "+rcm", "+ RCM", kind, true, true, false, id, {}});
+    v.push_back({id + "+fusion", "+ fusion", kind, true, true, false, id, enable_fusion});
+  }
+  // The fusion's parts, one off at a time, and its controls (docs/fusion.md), for every tracker.
+  for (const auto& [kind, label] : trackers) {
+    const std::string id = track::to_string(kind);
+    const auto part = [&, kind = kind, label = label](const std::string& suffix, const std::string& what,
+                                                      std::function<void(track::TrackerConfig&)> adjust,
+                                                      bool use_radar = true) {
+      v.push_back({id + "+fusion/" + suffix, label + " + fusion, " + what, kind, true, use_radar, true, id,
+                   [adjust](track::TrackerConfig& c) {
+                     c.fusion.enabled = true;
+                     if (adjust) adjust(c);
+                   }});
+    };
+    part("no-rcm", "camera second stage (no RCM)", [](track::TrackerConfig& c) { c.rcm.enabled = false; });
+    part("no-range-gate", "no range gate", [](track::TrackerConfig& c) { c.fusion.range_gate = false; });
+    part("no-relaxed", "no relaxed association", [](track::TrackerConfig& c) { c.fusion.relaxed = false; });
+    part("no-coast", "no coasting", [](track::TrackerConfig& c) { c.fusion.coast = false; });
+    part("coast-prediction", "coasting on the prediction alone (control)",
+         [](track::TrackerConfig& c) { c.fusion.coast_without_radar = true; });
+    part("noradar", "without radar input (control)", {}, false);
   }
   const auto ablation = [&](const std::string& suffix, const std::string& label,
-                            std::function<void(track::RcmConfig&)> adjust, bool use_radar = true) {
+                            std::function<void(track::TrackerConfig&)> adjust, bool use_radar = true) {
     v.push_back({"bytetrack+rcm/" + suffix, label, TrackerKind::kByteTrack, true, use_radar, true,
                  "bytetrack", std::move(adjust)});
   };
   ablation("missing0.3", "RCM, missing_radar_distance 0.3",
-           [](track::RcmConfig& r) { r.missing_radar_distance = 0.3; });
+           [](track::TrackerConfig& c) { c.rcm.missing_radar_distance = 0.3; });
   ablation("missing0.7", "RCM, missing_radar_distance 0.7",
-           [](track::RcmConfig& r) { r.missing_radar_distance = 0.7; });
+           [](track::TrackerConfig& c) { c.rcm.missing_radar_distance = 0.7; });
   ablation("velstd0.5", "RCM, min_velocity_std_mps 0.5",
-           [](track::RcmConfig& r) { r.min_velocity_std_mps = 0.5; });
+           [](track::TrackerConfig& c) { c.rcm.min_velocity_std_mps = 0.5; });
   ablation("procnoise0.2", "RCM, velocity_process_noise_mps 0.2",
-           [](track::RcmConfig& r) { r.velocity_process_noise_mps = 0.2; });
+           [](track::TrackerConfig& c) { c.rcm.velocity_process_noise_mps = 0.2; });
   ablation("noradial", "RCM, no radial-only evidence",
-           [](track::RcmConfig& r) { r.radial_evidence = false; });
+           [](track::TrackerConfig& c) { c.rcm.radial_evidence = false; });
   ablation("unscaled", "RCM, unscaled Mahalanobis D_radar",
-           [](track::RcmConfig& r) { r.radar_gate_probability = 0.0; });
-  ablation("stage1gate", "RCM + stage-1 radar gate", [](track::RcmConfig& r) { r.stage1_radar_gate = true; });
-  ablation("keepalive", "RCM + radar keep-alive", [](track::RcmConfig& r) { r.radar_keepalive = true; });
-  ablation("gate+keepalive", "RCM + gate + keep-alive", [](track::RcmConfig& r) {
-    r.stage1_radar_gate = true;
-    r.radar_keepalive = true;
+           [](track::TrackerConfig& c) { c.rcm.radar_gate_probability = 0.0; });
+  ablation("stage1gate", "RCM + stage-1 radar gate",
+           [](track::TrackerConfig& c) { c.rcm.stage1_radar_gate = true; });
+  ablation("keepalive", "RCM + radar keep-alive",
+           [](track::TrackerConfig& c) { c.rcm.radar_keepalive = true; });
+  ablation("gate+keepalive", "RCM + gate + keep-alive", [](track::TrackerConfig& c) {
+    c.rcm.stage1_radar_gate = true;
+    c.rcm.radar_keepalive = true;
   });
   ablation("noradar", "RCM without radar input (control)", {}, false);
   // The SORT family's camera-only BYTE stage admits IoU >= iou_thresh (0.3 / 0.25), RCM only IoU >= 1 -
@@ -157,9 +200,10 @@ std::vector<Variant> default_variants() {
   // largest ungated cost).
   const auto sort_gate = [&](TrackerKind kind, const std::string& id, const std::string& label,
                              double iou_min) {
-    v.push_back({id + "+rcm/byte-iou", label, kind, true, true, true, id, [iou_min](track::RcmConfig& r) {
-                   r.theta_iou = 1.0 - iou_min;
-                   r.assignment_thresh = r.alpha * r.theta_rcm + (1.0 - r.alpha) * r.theta_iou;
+    v.push_back({id + "+rcm/byte-iou", label, kind, true, true, true, id, [iou_min](track::TrackerConfig& c) {
+                   c.rcm.theta_iou = 1.0 - iou_min;
+                   c.rcm.assignment_thresh =
+                       c.rcm.alpha * c.rcm.theta_rcm + (1.0 - c.rcm.alpha) * c.rcm.theta_iou;
                  }});
   };
   sort_gate(TrackerKind::kOcSort, "ocsort", "OC-SORT + RCM, theta_iou 0.7 (BYTE's IoU 0.3)", 0.3);
@@ -168,40 +212,59 @@ std::vector<Variant> default_variants() {
   return v;
 }
 
+namespace {
+
+std::vector<std::uint64_t> bench_seeds(const BenchOptions& options) {
+  return options.seeds.empty() ? std::vector<std::uint64_t>{options.seed} : options.seeds;
+}
+
+}  // namespace
+
 Expected<std::vector<BenchSequence>> prepare_suite(const BenchOptions& options, bool& generated,
                                                    const ProgressSink& progress) {
   generated = false;
+  if (options.split != "test" && options.split != "train")
+    return Status(StatusCode::kInvalidArgument, "split must be test or train, got '" + options.split + "'");
   auto entries = sim::suite(options.suite);
   if (!entries) return entries.status();
-  auto scenarios = sim::suite_scenarios(options.suite, options.seed);
-  if (!scenarios) return scenarios.status();
   std::map<std::string, std::string> preset_of;
   for (const auto& e : *entries)
     preset_of[e.sequence] = e.preset;
+  const std::vector<std::uint64_t> seeds = bench_seeds(options);
+  const bool pooled = seeds.size() > 1;
+  const dataset::Split split = options.split == "test" ? dataset::Split::kTest : dataset::Split::kTrain;
 
   std::vector<BenchSequence> sequences;
-  for (const auto& scenario : *scenarios) {
-    if (scenario.split != "test") continue;
-    BenchSequence seq;
-    seq.paths = dataset::SequencePaths::make(options.data_dir, dataset::Split::kTest, scenario.name);
-    if (!sequence_is_current(seq.paths, scenario)) {
-      if (progress) progress("generating " + scenario.name);
-      sim::GenerateOptions gen;
-      gen.threads = options.sim_threads;
-      auto report = sim::generate_sequence(scenario, options.data_dir, gen);
-      if (!report) return report.status();
-      generated = true;
+  for (const std::uint64_t seed : seeds) {
+    auto scenarios = sim::suite_scenarios(options.suite, seed);
+    if (!scenarios) return scenarios.status();
+    const std::string root = pooled ? options.data_dir + "/seed" + std::to_string(seed) : options.data_dir;
+    for (const auto& scenario : *scenarios) {
+      if (scenario.split != options.split) continue;
+      BenchSequence seq;
+      seq.seed = seed;
+      seq.paths = dataset::SequencePaths::make(root, split, scenario.name);
+      seq.label = pooled ? "s" + std::to_string(seed) + "-" + scenario.name : scenario.name;
+      if (!sequence_is_current(seq.paths, scenario)) {
+        if (progress) progress("generating " + seq.label);
+        sim::GenerateOptions gen;
+        gen.threads = options.sim_threads;
+        auto report = sim::generate_sequence(scenario, root, gen);
+        if (!report) return report.status();
+        generated = true;
+      }
+      seq.preset = preset_of[scenario.name];
+      seq.groups = condition_groups(scenario, options.conditions);
+      auto truth = load_truth(seq.label, seq.paths.seqinfo, seq.paths.gt);
+      if (!truth) return truth.status();
+      seq.frames = static_cast<std::uint32_t>(truth->num_frames);
+      seq.truth = std::move(*truth);
+      sequences.push_back(std::move(seq));
     }
-    seq.preset = preset_of[scenario.name];
-    seq.groups = condition_groups(scenario, options.conditions);
-    auto truth = load_truth(scenario.name, seq.paths.seqinfo, seq.paths.gt);
-    if (!truth) return truth.status();
-    seq.frames = static_cast<std::uint32_t>(truth->num_frames);
-    seq.truth = std::move(*truth);
-    sequences.push_back(std::move(seq));
   }
   if (sequences.empty()) {
-    return Status(StatusCode::kInvalidArgument, "suite '" + options.suite + "' has no test sequences");
+    return Status(StatusCode::kInvalidArgument,
+                  "suite '" + options.suite + "' has no " + options.split + " sequences");
   }
   return sequences;
 }
@@ -217,7 +280,7 @@ Expected<VariantResult> run_variant_on(const std::vector<BenchSequence>& sequenc
     outcomes[i] = run_one(sequences[i], variant, *config, tracks_dir);
     if (progress) {
       const std::lock_guard<std::mutex> lock(mutex);
-      progress(variant.name + " " + sequences[i].paths.name);
+      progress(variant.name + " " + sequences[i].label);
     }
   });
   VariantResult result;
@@ -268,6 +331,8 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
   BenchResult result;
   result.suite = options.suite;
   result.seed = options.seed;
+  result.seeds = bench_seeds(options);
+  result.split = options.split;
   const auto gen_start = Clock::now();
   auto sequences = prepare_suite(options, result.generated, progress);
   if (!sequences) return sequences.status();
@@ -312,8 +377,8 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
       ++done;
       char line[256];
       std::snprintf(line, sizeof line, "[%zu/%zu] %-28s %-30s %5u frames %6.1f s", done, order.size(),
-                    variants[v].name.c_str(), result.sequences[s].paths.name.c_str(),
-                    result.sequences[s].frames, outcomes[item].stats.seconds);
+                    variants[v].name.c_str(), result.sequences[s].label.c_str(), result.sequences[s].frames,
+                    outcomes[item].stats.seconds);
       progress(line);
     }
   });
@@ -361,7 +426,7 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
       if (progress) {
         const std::lock_guard<std::mutex> lock(mutex);
         progress("detection " + backends[item / num_seq].first + " " +
-                 result.sequences[item % num_seq].paths.name);
+                 result.sequences[item % num_seq].label);
       }
     });
     std::vector<const SequenceTruth*> truths;
@@ -402,13 +467,23 @@ std::vector<TrackingRow> tracking_rows(const BenchResult& result, bool ablations
     by_name[v.variant.name] = scores_of(combine(parts));
   }
   for (const auto& v : result.variants) {
-    const bool main_bytetrack = v.variant.name == "bytetrack" || v.variant.name == "bytetrack+rcm";
-    if (ablations ? !(v.variant.ablation || main_bytetrack) : v.variant.ablation) continue;
-    const auto it = by_name.find(v.variant.name);
+    const std::string& name = v.variant.name;
+    const auto ends_with = [&name](const std::string& tail) {
+      return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    // The ablation table also shows what its rows are measured against: ByteTrack with and without RCM,
+    // and every tracker's full fusion.
+    const bool main_row = name == "bytetrack" || name == "bytetrack+rcm" || ends_with("+fusion");
+    if (ablations ? !(v.variant.ablation || main_row) : v.variant.ablation) continue;
+    const auto it = by_name.find(name);
     if (it == by_name.end()) continue;
     TrackingRow row;
-    row.label = ablations && !v.variant.ablation ? (v.variant.rcm ? "ByteTrack + RCM" : "ByteTrack")
-                                                 : v.variant.label;
+    row.label = v.variant.label;
+    if (ablations && !v.variant.ablation) {
+      row.label = tracker_label(v.variant.kind) + (ends_with("+fusion") ? " + fusion"
+                                                   : ends_with("+rcm")  ? " + RCM"
+                                                                        : "");
+    }
     row.modalities = v.variant.rcm && v.variant.use_radar ? "C + R" : "C";
     row.scores = it->second;
     const auto base = by_name.find(v.variant.baseline);

@@ -17,13 +17,18 @@ const char* to_string(ConditionGroup group) {
       return "droplets";
     case ConditionGroup::kBridge:
       return "bridge";
+    case ConditionGroup::kSway:
+      return "sway";
+    case ConditionGroup::kCrossings:
+      return "crossings";
   }
   return "?";
 }
 
 std::vector<ConditionGroup> all_condition_groups() {
-  return {ConditionGroup::kClear, ConditionGroup::kNight, ConditionGroup::kWeather, ConditionGroup::kDroplets,
-          ConditionGroup::kBridge};
+  return {ConditionGroup::kClear,    ConditionGroup::kNight,  ConditionGroup::kWeather,
+          ConditionGroup::kDroplets, ConditionGroup::kBridge, ConditionGroup::kSway,
+          ConditionGroup::kCrossings};
 }
 
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, const ConditionConfig& config) {
@@ -45,6 +50,11 @@ std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, cons
       break;
     }
   }
+  if (scenario.ego.jolts_per_minute > 0.0 || scenario.ego.roll_amplitude_deg >= config.sway_roll_deg)
+    groups.push_back(ConditionGroup::kSway);
+  const auto& t = scenario.targets;
+  if (t.ships + t.boats + t.vessels >= config.crossings_min_targets)
+    groups.push_back(ConditionGroup::kCrossings);
   if (groups.empty()) groups.push_back(ConditionGroup::kClear);
   return groups;
 }

@@ -22,7 +22,7 @@ std::string join_groups(const std::vector<ConditionGroup>& groups) {
 std::vector<std::string> sequences_in(const BenchResult& result, ConditionGroup group) {
   std::vector<std::string> names;
   for (const auto& s : result.sequences) {
-    if (std::find(s.groups.begin(), s.groups.end(), group) != s.groups.end()) names.push_back(s.paths.name);
+    if (std::find(s.groups.begin(), s.groups.end(), group) != s.groups.end()) names.push_back(s.label);
   }
   return names;
 }
@@ -50,6 +50,18 @@ std::vector<Scope> main_scopes(const BenchResult& result) {
 
 }  // namespace
 
+namespace {
+
+std::string seed_words(const BenchResult& result) {
+  if (result.seeds.size() <= 1) return "seed " + std::to_string(result.seed);
+  std::string words = "seeds ";
+  for (std::size_t k = 0; k < result.seeds.size(); ++k)
+    words += (k == 0 ? "" : ", ") + std::to_string(result.seeds[k]);
+  return words + " pooled";
+}
+
+}  // namespace
+
 std::string format_results_markdown(const BenchResult& result, const std::string& chart_path,
                                     const std::string& command_line) {
   std::ostringstream out;
@@ -58,8 +70,9 @@ std::string format_results_markdown(const BenchResult& result, const std::string
     frames += s.frames;
   out << "# Benchmark results: the paper's Tables III and IV on the simulated suite\n\n";
   out << "Written by `usvt-bench` (services/tools/bench); every number below was measured by it. Suite `"
-      << result.suite << "`, seed " << result.seed << ", test half: " << result.sequences.size()
-      << " sequences, " << frames << " camera frames. Command:\n\n    " << command_line << "\n\n";
+      << result.suite << "`, " << seed_words(result) << ", " << result.split
+      << " half: " << result.sequences.size() << " sequences, " << frames
+      << " camera frames. Command:\n\n    " << command_line << "\n\n";
   out << "The same suite, seed and configuration give this page byte for byte (tested on the mini suite). "
          "docs/evaluation.md (\"Benchmark and pictures\") explains the method and discusses the figures.\n\n";
   out << "Setup: the in-process pipeline (usvt::pipeline: replay, sync, DBSCAN clustering, tracking) with "
@@ -78,7 +91,7 @@ std::string format_results_markdown(const BenchResult& result, const std::string
 
   out << "## Sequences and condition groups\n\n| sequence | preset | frames | groups |\n|---|---|---:|---|\n";
   for (const auto& s : result.sequences) {
-    out << "| " << s.paths.name << " | " << s.preset << " | " << s.frames << " | " << join_groups(s.groups)
+    out << "| " << s.label << " | " << s.preset << " | " << s.frames << " | " << join_groups(s.groups)
         << " |\n";
   }
   out << "\nGroups overlap (a night rain sequence with droplets is in three); `clear` holds the sequences in "

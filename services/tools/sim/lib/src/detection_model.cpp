@@ -15,6 +15,20 @@ double smoothstep(double lo, double hi, double v) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+// The fraction of the box the droplet's disk covers, on a 8 x 8 grid of sample points.
+double covered_fraction(const BoxTlwh& box, const Droplet& d) {
+  constexpr int kGrid = 8;
+  int inside = 0;
+  for (int i = 0; i < kGrid; ++i) {
+    for (int j = 0; j < kGrid; ++j) {
+      const double u = box.left + (i + 0.5) / kGrid * box.width;
+      const double v = box.top + (j + 0.5) / kGrid * box.height;
+      if (std::hypot(u - d.u_px, v - d.v_px) < d.radius_px) ++inside;
+    }
+  }
+  return static_cast<double>(inside) / (kGrid * kGrid);
+}
+
 }  // namespace
 
 std::vector<dataset::DetRow> simulate_detections(const Scenario& s, const FrameView& view,
@@ -39,6 +53,10 @@ std::vector<dataset::DetRow> simulate_detections(const Scenario& s, const FrameV
     double droplet_term = 1.0;
     for (const Droplet& d : droplets) {
       if (view.frame < d.first_frame || view.frame > d.last_frame) continue;
+      if (dm.droplet_occlusion > 0.0) {
+        droplet_term *= 1.0 - dm.droplet_occlusion * covered_fraction(tv.box, d);
+        continue;
+      }
       const double cx = std::max(tv.box.left, std::min(d.u_px, tv.box.right()));
       const double cy = std::max(tv.box.top, std::min(d.v_px, tv.box.bottom()));
       if (std::hypot(cx - d.u_px, cy - d.v_px) < d.radius_px) droplet_term = std::min(droplet_term, 0.45);

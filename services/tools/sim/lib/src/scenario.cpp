@@ -155,6 +155,33 @@ const std::vector<std::pair<std::string, std::string>>& preset_table() {
        "world: {waterway: lake, time_of_day: day, weather: rain, lens_droplets: 12}\n"
        "ego: {roll_amplitude_deg: 2.5, pitch_amplitude_deg: 2.0}\n"
        "targets: {ships: 2, boats: 3, vessels: 2}\n"},
+      // Camera failures for the fusion suite (docs/simulator.md, "Camera failures"): large droplets that
+      // hide what is behind them for 1-5 s, wave slams, many boats crossing at different ranges.
+      {"river_heavy_droplets",
+       "world: {waterway: wide_river, time_of_day: day, weather: rain, lens_droplets: 5,\n"
+       "        droplet_radius_frac: [0.04, 0.1], droplet_life_s: [1, 5]}\n"
+       "targets: {ships: 2, boats: 3, vessels: 2}\n"
+       "detections: {droplet_occlusion: 0.9}\n"},
+      {"canal_heavy_droplets",
+       "world: {waterway: canal, time_of_day: day, weather: overcast, lens_droplets: 4,\n"
+       "        droplet_radius_frac: [0.04, 0.1], droplet_life_s: [1, 5]}\n"
+       "targets: {ships: 1, boats: 3, vessels: 1, max_range_m: 160}\n"
+       "detections: {droplet_occlusion: 0.9}\n"},
+      {"lake_wave_slams",
+       "world: {waterway: lake, time_of_day: day, weather: clear}\n"
+       "ego: {roll_amplitude_deg: 2.0, pitch_amplitude_deg: 1.5, jolts_per_minute: 12, jolt_amplitude_deg: "
+       "3.0}\n"
+       "targets: {ships: 2, boats: 3, vessels: 2}\n"},
+      {"narrow_river_wave_slams",
+       "world: {waterway: narrow_river, time_of_day: day, weather: overcast}\n"
+       "ego: {speed_mps: 1.0, jolts_per_minute: 10, jolt_amplitude_deg: 2.5}\n"
+       "targets: {ships: 1, boats: 3, vessels: 1, max_range_m: 150}\n"},
+      {"river_crossings",
+       "world: {waterway: wide_river, time_of_day: day, weather: clear}\n"
+       "targets: {ships: 1, boats: 6, vessels: 3, max_range_m: 160}\n"},
+      {"dock_crossings",
+       "world: {waterway: dock, time_of_day: day, weather: overcast}\n"
+       "targets: {ships: 2, boats: 5, vessels: 2, moored: 2, max_range_m: 160}\n"},
       // A recording made for usvt-calib: a minute along a narrow river past boats moored on the banks,
       // so near targets are seen on both sides (docs/calibration.md).
       {"calibration_drive",
@@ -236,6 +263,13 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   w.fog_visibility_m = positive(reader, "world.fog_visibility_m", base.world.fog_visibility_m);
   w.glare = reader.optional<bool>("world.glare", base.world.glare);
   w.lens_droplets = count(reader, "world.lens_droplets", base.world.lens_droplets, 64);
+  w.droplet_radius_frac = read_array(reader, "world.droplet_radius_frac", base.world.droplet_radius_frac);
+  if (!(w.droplet_radius_frac[0] > 0.0 && w.droplet_radius_frac[1] >= w.droplet_radius_frac[0] &&
+        w.droplet_radius_frac[1] <= 0.5))
+    reader.reject("world.droplet_radius_frac", "expected [min, max] with 0 < min <= max <= 0.5");
+  w.droplet_life_s = read_array(reader, "world.droplet_life_s", base.world.droplet_life_s);
+  if (!(w.droplet_life_s[0] > 0.0 && w.droplet_life_s[1] >= w.droplet_life_s[0]))
+    reader.reject("world.droplet_life_s", "expected [min, max] with 0 < min <= max");
 
   auto& e = s.ego;
   e.speed_mps = non_negative(reader, "ego.speed_mps", base.ego.speed_mps);
@@ -245,6 +279,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   e.heave_amplitude_m = non_negative(reader, "ego.heave_amplitude_m", base.ego.heave_amplitude_m);
   e.yaw_wander_deg = non_negative(reader, "ego.yaw_wander_deg", base.ego.yaw_wander_deg);
   e.lateral_offset_m = reader.optional<double>("ego.lateral_offset_m", base.ego.lateral_offset_m);
+  e.jolts_per_minute = non_negative(reader, "ego.jolts_per_minute", base.ego.jolts_per_minute);
+  e.jolt_amplitude_deg = non_negative(reader, "ego.jolt_amplitude_deg", base.ego.jolt_amplitude_deg);
 
   auto& t = s.targets;
   t.ships = count(reader, "targets.ships", base.targets.ships, 40);
@@ -306,6 +342,7 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   d.jitter_fraction = non_negative(reader, "detections.jitter_fraction", db.jitter_fraction);
   d.confidence_noise = non_negative(reader, "detections.confidence_noise", db.confidence_noise);
   d.min_confidence = probability(reader, "detections.min_confidence", db.min_confidence);
+  d.droplet_occlusion = probability(reader, "detections.droplet_occlusion", db.droplet_occlusion);
   return s;
 }
 
@@ -382,12 +419,15 @@ std::string to_yaml(const Scenario& s) {
       << "\n  bridge_deck_height_m: " << w.bridge_deck_height_m << "\n  bridge_spans: " << w.bridge_spans
       << "\n  time_of_day: " << to_string(w.time_of_day) << "\n  weather: " << to_string(w.weather)
       << "\n  fog_visibility_m: " << w.fog_visibility_m << "\n  glare: " << (w.glare ? "true" : "false")
-      << "\n  lens_droplets: " << w.lens_droplets << "\n";
+      << "\n  lens_droplets: " << w.lens_droplets
+      << "\n  droplet_radius_frac: " << list(w.droplet_radius_frac.data(), 2)
+      << "\n  droplet_life_s: " << list(w.droplet_life_s.data(), 2) << "\n";
   const auto& e = s.ego;
   out << "ego:\n  speed_mps: " << e.speed_mps << "\n  roll_amplitude_deg: " << e.roll_amplitude_deg
       << "\n  pitch_amplitude_deg: " << e.pitch_amplitude_deg << "\n  sway_period_s: " << e.sway_period_s
       << "\n  heave_amplitude_m: " << e.heave_amplitude_m << "\n  yaw_wander_deg: " << e.yaw_wander_deg
-      << "\n  lateral_offset_m: " << e.lateral_offset_m << "\n";
+      << "\n  lateral_offset_m: " << e.lateral_offset_m << "\n  jolts_per_minute: " << e.jolts_per_minute
+      << "\n  jolt_amplitude_deg: " << e.jolt_amplitude_deg << "\n";
   const auto& t = s.targets;
   out << "targets:\n  ships: " << t.ships << "\n  boats: " << t.boats << "\n  vessels: " << t.vessels
       << "\n  moored: " << t.moored << "\n  min_range_m: " << t.min_range_m
@@ -421,12 +461,13 @@ std::string to_yaml(const Scenario& s) {
   out << "detections:\n  miss_probability: " << d.miss_probability
       << "\n  false_positives_per_frame: " << d.false_positives_per_frame
       << "\n  jitter_fraction: " << d.jitter_fraction << "\n  confidence_noise: " << d.confidence_noise
-      << "\n  min_confidence: " << d.min_confidence << "\n";
+      << "\n  min_confidence: " << d.min_confidence << "\n  droplet_occlusion: " << d.droplet_occlusion
+      << "\n";
   return out.str();
 }
 
 std::vector<std::string> suite_names() {
-  return {"standard", "mini"};
+  return {"standard", "mini", "fusion"};
 }
 
 Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
@@ -457,7 +498,27 @@ Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
         {"mini-lake-glare", "lake_day_glare", "test", 4.0, 960, 540},
     };
   }
-  return error(StatusCode::kNotFound, "unknown suite '" + name + "' (known: standard, mini)");
+  if (name == "fusion") {
+    // 14 sequences of 30 s, 7 train and 7 test, one of each condition group per split (docs/fusion.md):
+    // clear, night, fog/rain/snow, droplets, bridge, sway, crossings; other waterways on the test side.
+    return std::vector<SuiteEntry>{
+        {"fus-wide-river-day", "wide_river_day_clear", "train", 30.0},
+        {"fus-dock-night", "dock_night", "train", 30.0},
+        {"fus-wide-river-fog", "wide_river_fog", "train", 30.0},
+        {"fus-river-droplets", "river_heavy_droplets", "train", 30.0},
+        {"fus-canal-bridge-rain", "canal_bridge_rain", "train", 30.0},
+        {"fus-lake-slams", "lake_wave_slams", "train", 30.0},
+        {"fus-river-crossings", "river_crossings", "train", 30.0},
+        {"fus-narrow-river-overcast", "narrow_river_overcast", "test", 30.0},
+        {"fus-narrow-river-night-rain", "narrow_river_night_rain", "test", 30.0},
+        {"fus-moat-fog", "moat_day_fog", "test", 30.0},
+        {"fus-canal-droplets", "canal_heavy_droplets", "test", 30.0},
+        {"fus-moat-bridge", "moat_nightfall", "test", 30.0},
+        {"fus-narrow-river-slams", "narrow_river_wave_slams", "test", 30.0},
+        {"fus-dock-crossings", "dock_crossings", "test", 30.0},
+    };
+  }
+  return error(StatusCode::kNotFound, "unknown suite '" + name + "' (known: standard, mini, fusion)");
 }
 
 }  // namespace usvt::sim

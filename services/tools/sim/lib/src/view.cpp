@@ -314,8 +314,10 @@ std::vector<Droplet> draw_droplets(const Scenario& s, Rng& rng) {
       Droplet d;
       d.u_px = rng.uniform(0.05, 0.95) * w;
       d.v_px = rng.uniform(0.05, 0.95) * h;
-      d.radius_px = rng.uniform(0.015, 0.05) * w;
-      const auto life = static_cast<std::uint32_t>(rng.uniform(2.0, 9.0) * s.camera.fps);
+      d.radius_px = rng.uniform(s.world.droplet_radius_frac[0], s.world.droplet_radius_frac[1]) * w;
+      const auto life = std::max<std::uint32_t>(
+          1U, static_cast<std::uint32_t>(rng.uniform(s.world.droplet_life_s[0], s.world.droplet_life_s[1]) *
+                                         s.camera.fps));
       // Slots start at random points of a droplet's life so they do not all vanish together.
       const std::uint32_t age = initial ? static_cast<std::uint32_t>(rng.uniform(0.0, 1.0) * life) : 0;
       d.first_frame = first;

@@ -197,6 +197,19 @@ World World::build(const Scenario& s, Rng& rng) {
   world.phase_heave_ = rng.uniform(0.0, 2.0 * kPi);
   world.phase_yaw_ = rng.uniform(0.0, 2.0 * kPi);
   world.phase_lateral_ = rng.uniform(0.0, 2.0 * kPi);
+  if (s.ego.jolts_per_minute > 0.0) {
+    Rng jolt_rng(mix_seed(s.seed, 0x6a6f6c74));  // "jolt"
+    const double mean_gap_s = 60.0 / s.ego.jolts_per_minute;
+    for (double t = jolt_rng.uniform(0.0, mean_gap_s); t < world.duration_s_;
+         t += mean_gap_s * jolt_rng.uniform(0.4, 1.6)) {
+      Jolt j;
+      j.t_s = t;
+      const double a = s.ego.jolt_amplitude_deg * kDegToRad * jolt_rng.uniform(0.6, 1.2);
+      j.pitch_rad = jolt_rng.uniform() < 0.5 ? -a : a;
+      j.roll_rad = 0.5 * (jolt_rng.uniform() < 0.5 ? -a : a);
+      world.jolts_.push_back(j);
+    }
+  }
 
   for (double d : s.world.bridge_distances_m) {
     Bridge b;
@@ -358,7 +371,23 @@ EgoState World::ego_at(double t) const {
   const double d2y = -lateral_amp * wl * wl * std::sin(wl * t + phase_lateral_);
   const double dcourse = v * d2y / (v * v + dy * dy);
   const double dyaw = dcourse + ay * wy * std::cos(wy * t + phase_yaw_);
-  e.angular_velocity_radps = {droll, -dpitch, dyaw};  // small-angle body rates
+  // Wave slams: a * g(tau), g = (tau / rise) exp(1 - tau / rise), peak 1 at tau = rise.
+  constexpr double kRiseS = 0.1;
+  double jolt_roll = 0.0, jolt_pitch = 0.0, jolt_droll = 0.0, jolt_dpitch = 0.0;
+  for (const Jolt& j : jolts_) {
+    const double tau = t - j.t_s;
+    if (tau < 0.0 || tau > 30.0 * kRiseS) continue;
+    const double x = tau / kRiseS;
+    const double g = x * std::exp(1.0 - x);
+    const double dg = std::exp(1.0 - x) * (1.0 - x) / kRiseS;
+    jolt_pitch += j.pitch_rad * g;
+    jolt_roll += j.roll_rad * g;
+    jolt_dpitch += j.pitch_rad * dg;
+    jolt_droll += j.roll_rad * dg;
+  }
+  e.pose.roll_rad += jolt_roll;
+  e.pose.pitch_rad += jolt_pitch;
+  e.angular_velocity_radps = {droll + jolt_droll, -(dpitch + jolt_dpitch), dyaw};  // small-angle body rates
   return e;
 }
 

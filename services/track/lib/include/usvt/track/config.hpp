@@ -105,6 +105,26 @@ struct RcmConfig {
   double keepalive_min_iou = 0.1;  // cluster image box vs predicted box
 };
 
+// Radar-camera fusion beyond the paper (docs/fusion.md), used by every tracker family when `enabled`
+// (`--rcm fusion`). Times are seconds, converted to steps of the tracker clock at its frame_rate_hz.
+struct FusionConfig {
+  bool enabled = false;
+  bool range_gate = true;            // stage 1: no pair whose detection's cluster lies at another range
+  bool relaxed = true;               // unmatched tracks re-find their detection through their cluster
+  bool coast = true;                 // unmatched tracks coast on their cluster, boxes output
+  bool coast_without_radar = false;  // ablation control: coast on the prediction alone, no cluster needed
+  double coast_max_s = 2.0;          // at most this long since the last camera update
+  double radar_gap_s = 0.1;          // a coasting track is held on its prediction between scans this long
+  double image_gate = 1.0;           // cluster centre within the predicted box grown by this x its size ...
+  double image_gate_pad_px = 24.0;   // ... plus this
+  double range_gate_m = 4.0;         // |range - predicted range| <= range_gate_m + frac x range + rate x dt
+  double range_gate_frac = 0.08;
+  double range_gate_rate_mps = 2.0;
+  double relaxed_max_size_ratio = 1.6;  // relaxed pairs: detection vs predicted box, width and height
+  double offset_smoothing = 0.3;        // weight of a new camera-vs-cluster offset sample
+  unsigned min_point_count = 2;         // clusters with fewer points anchor nothing
+};
+
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies
 // the motion (botsort.camera_motion_compensation); the choice is made by CameraMotionSelector (cmc.hpp).
 //   off             no compensation
@@ -135,18 +155,25 @@ struct TrackerConfig {
   OcSortConfig ocsort;
   HybridSortConfig hybridsort;
   RcmConfig rcm;
+  FusionConfig fusion;
   CmcConfig cmc;
 };
 
 TrackerConfig make_preset(TrackerKind kind, Preset preset);
+
+// The command lines' --rcm: "off" (camera-only second stage), "on" (the paper's RCM), "fusion" (RCM and the
+// fusion of docs/fusion.md), "config" (as configured). False for any other word.
+[[nodiscard]] bool apply_rcm_mode(TrackerConfig& config, const std::string& mode);
+// "off", "on" or "fusion", as the configuration stands.
+const char* rcm_mode_name(const TrackerConfig& config);
 
 // kInvalidArgument naming the field for values out of range.
 [[nodiscard]] Status validate(const TrackerConfig& config);
 
 // Reads `<prefix>.tracker` (name), `<prefix>.preset`, then overrides from `<prefix>.per_class`,
 // `<prefix>.bytetrack.*`, `<prefix>.botsort.*`, `<prefix>.ocsort.*`, `<prefix>.hybridsort.*`,
-// `<prefix>.rcm.*`, `<prefix>.cmc.*`. Problems are recorded in the reader (keys named); the caller calls
-// reader.finish().
+// `<prefix>.rcm.*`, `<prefix>.fusion.*`, `<prefix>.cmc.*`. Problems are recorded in the reader (keys named);
+// the caller calls reader.finish().
 TrackerConfig load_tracker_config(config::ConfigReader& reader, const std::string& prefix = "track");
 
 }  // namespace usvt::track

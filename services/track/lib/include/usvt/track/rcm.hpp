@@ -35,6 +35,10 @@ struct RadarEvidence {
   [[nodiscard]] int degrees_of_freedom() const { return radial_only ? 1 : 2; }
 };
 
+// The evidence one cluster gives (2-D velocity, or radial-only with rcm.radial_evidence); invalid when the
+// cluster is not usable (no image box or velocity, fewer than min_point_count points).
+RadarEvidence evidence_from_cluster(const RadarCluster& cluster, int index, const RcmConfig& config);
+
 // For each box, the usable cluster (velocity and image box valid, enough points; with rcm.radial_evidence
 // also clusters with only an ego-compensated radial velocity) whose image-box centre lies in the box;
 // several: the largest IoU with the box wins, then the most points, then the lower index.

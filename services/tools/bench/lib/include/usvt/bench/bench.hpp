@@ -26,16 +26,20 @@ struct Variant {
   bool use_radar = true;
   bool ablation = false;
   std::string baseline;  // name of the variant the deltas are taken against ("" = none)
-  std::function<void(track::RcmConfig&)> adjust_rcm;
+  std::function<void(track::TrackerConfig&)> adjust;  // applied after rcm.enabled is set
 };
 
-// The four trackers without and with RCM, then the ByteTrack RCM ablations of docs/rcm.md.
+// The four trackers camera-only, with RCM and with fusion; the ByteTrack RCM ablations of docs/rcm.md; the
+// fusion ablations of docs/fusion.md for every tracker.
 std::vector<Variant> default_variants();
 
 struct BenchOptions {
   std::string suite = "standard";
   std::uint64_t seed = 1;
-  std::string data_dir;           // reused when it holds the suite's test sequences, else generated there
+  // Several seeds pooled (empty: `seed` alone); each seed's data under <data_dir>/seed<N>.
+  std::vector<std::uint64_t> seeds;
+  std::string split = "test";     // the half evaluated: test, or train (for choosing parameters)
+  std::string data_dir;           // reused when it holds the suite's sequences, else generated there
   std::string out_dir;            // tracks/<variant>/<seq>.txt
   int jobs = 2;                   // worker threads over (variant, sequence) items
   bool detection = true;          // the Table III part (file and classic backends)
@@ -47,6 +51,8 @@ struct BenchOptions {
 
 struct BenchSequence {
   dataset::SequencePaths paths;
+  std::string label;  // the name shown and used for track files: the sequence, with "s<seed>-" when pooled
+  std::uint64_t seed = 0;
   std::string preset;
   std::vector<ConditionGroup> groups;
   SequenceTruth truth;
@@ -66,6 +72,8 @@ struct VariantResult {
 struct BenchResult {
   std::string suite;
   std::uint64_t seed = 0;
+  std::vector<std::uint64_t> seeds;  // every seed pooled (seed alone when one)
+  std::string split = "test";
   std::vector<BenchSequence> sequences;
   std::vector<VariantResult> variants;
   std::vector<DetectionScores> detection;

@@ -13,10 +13,10 @@
 
 namespace usvt::bench {
 
-enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge };
-constexpr int kNumConditionGroups = 5;
+enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge, kSway, kCrossings };
+constexpr int kNumConditionGroups = 7;
 
-// "clear", "night", "fog/rain/snow", "droplets", "bridge".
+// "clear", "night", "fog/rain/snow", "droplets", "bridge", "sway", "crossings".
 const char* to_string(ConditionGroup group);
 std::vector<ConditionGroup> all_condition_groups();
 
@@ -24,12 +24,18 @@ struct ConditionConfig {
   // A sequence is in "bridge" when the ego comes within this distance of a bridge (the bridge then covers a
   // large part of the image and occludes targets) [m].
   double bridge_near_m = 80.0;
+  // "sway": wave slams (ego.jolts_per_minute > 0) or a roll amplitude of at least this [deg].
+  double sway_roll_deg = 3.0;
+  // "crossings": at least this many moving targets (boats crossing and meeting at different ranges).
+  int crossings_min_targets = 9;
 };
 
 // night:          time of day night or nightfall
 // fog/rain/snow:  weather fog, rain or snow
 // droplets:       lens droplets > 0
 // bridge:         min distance from the ego to a bridge during the sequence <= bridge_near_m
+// sway:           wave slams, or roll amplitude >= sway_roll_deg
+// crossings:      ships + boats + vessels >= crossings_min_targets
 // clear:          none of the above (day, clear or overcast, possibly glare)
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario,
                                              const ConditionConfig& config = {});

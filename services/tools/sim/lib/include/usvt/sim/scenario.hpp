@@ -10,8 +10,9 @@
 //   world:   waterway (wide_river|narrow_river|lake|canal|moat|dock) width_m bank_height_m
 //            bridge_distances_m[] bridge_deck_height_m bridge_spans time_of_day (day|nightfall|night)
 //            weather (clear|overcast|rain|snow|fog) fog_visibility_m glare lens_droplets
+//            droplet_radius_frac[2] droplet_life_s[2]
 //   ego:     speed_mps roll_amplitude_deg pitch_amplitude_deg sway_period_s heave_amplitude_m yaw_wander_deg
-//            lateral_offset_m
+//            lateral_offset_m jolts_per_minute jolt_amplitude_deg
 //   targets: ships boats vessels min_range_m max_range_m lit_fraction_at_night mean_speed_mps[3] moored
 //   radar:   rate_hz max_range_m hfov_deg vfov_deg range_resolution_m velocity_resolution_mps
 //            angle_resolution_deg range_noise_m angle_noise_deg velocity_noise_mps power_noise_db
@@ -21,7 +22,7 @@
 //   nav:     gps_rate_hz gps_noise_m imu_rate_hz origin_latitude_deg origin_longitude_deg altitude_m
 //            waterway_heading_deg magnetic_declination_deg
 //   detections: miss_probability false_positives_per_frame jitter_fraction confidence_noise
-//               min_confidence
+//               min_confidence droplet_occlusion
 // Per-class arrays are ordered ship, boat, vessel.
 
 #include <array>
@@ -64,6 +65,8 @@ struct WorldConfig {
   double fog_visibility_m = 180.0;  // distance at which contrast falls to 1/e (fog only)
   bool glare = false;               // low sun ahead: bloom, flare and a sun path on the water
   int lens_droplets = 0;            // water droplets on the lens at any time
+  std::array<double, 2> droplet_radius_frac{0.015, 0.05};  // droplet radius range, fraction of the width
+  std::array<double, 2> droplet_life_s{2.0, 9.0};          // how long one droplet stays on the lens
 };
 
 struct EgoConfig {
@@ -74,6 +77,10 @@ struct EgoConfig {
   double heave_amplitude_m = 0.05;
   double yaw_wander_deg = 2.0;
   double lateral_offset_m = 0.0;  // start offset from the centre line, positive left [m]
+  // Wave slams: sudden pitch (and half as much roll) jolts that rise in 0.1 s and die out in about 0.5 s,
+  // at random times (0: none). They move boxes by tens of pixels between two frames.
+  double jolts_per_minute = 0.0;
+  double jolt_amplitude_deg = 3.0;
 };
 
 struct TargetsConfig {
@@ -130,6 +137,10 @@ struct DetectionModelConfig {
   double jitter_fraction = 0.03;  // box noise as a fraction of the box size (good conditions)
   double confidence_noise = 0.06;
   double min_confidence = 0.05;  // detections below this are not written
+  // Lens droplets: 0 = a droplet touching the box scales its quality by 0.45; > 0 = by
+  // (1 - droplet_occlusion x the fraction of the box the droplet covers), so a droplet over the whole box
+  // hides the object from the detector for as long as it stays.
+  double droplet_occlusion = 0.0;
 };
 
 struct Scenario {

@@ -108,6 +108,12 @@ class World {
   EgoConfig ego_;
   double ego_start_y_m_ = 0.0;
   double phase_roll_ = 0.0, phase_pitch_ = 0.0, phase_heave_ = 0.0, phase_yaw_ = 0.0, phase_lateral_ = 0.0;
+  // Wave slams (ego.jolts_per_minute), drawn from their own stream so other draws stay as they were.
+  struct Jolt {
+    double t_s = 0.0;
+    double pitch_rad = 0.0, roll_rad = 0.0;
+  };
+  std::vector<Jolt> jolts_;
 };
 
 // Default width and bank height of a waterway type.

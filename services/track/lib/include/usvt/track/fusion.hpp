@@ -1,0 +1,84 @@
+#pragma once
+// Radar-camera fusion beyond the paper's RCM (docs/fusion.md): a track keeps a radar anchor (the range of the
+// cluster behind its boxes, and where that cluster projects relative to the box), so that radar can
+//   - refuse first-stage pairs whose detection lies at another range (two boats whose boxes overlap),
+//   - re-find a track's detection through the cluster when the boxes moved apart (camera sway), and
+//   - coast a track through a camera failure (droplets, glare, occlusion) on the cluster alone, with its box
+//     placed by the cluster's projection and sized by the range ratio.
+// The trackers call these helpers at the same points of their own steps; nothing here knows a tracker.
+
+#include <cstdint>
+#include <vector>
+
+#include "usvt/track/config.hpp"
+#include "usvt/track/rcm.hpp"
+#include "usvt/types/perception.hpp"
+
+namespace usvt::track {
+
+// Per-track radar anchor. Frames are tracker clock steps.
+struct RadarAnchor {
+  bool valid = false;              // a cluster was seen with this track
+  std::uint32_t radar_frame = 0;   // last step a cluster was associated (camera or coasting)
+  std::uint32_t camera_frame = 0;  // last camera update
+  double range_m = 0.0;            // range of that cluster
+  double range_rate_mps = 0.0;     // smoothed change of the range
+  double azimuth_deg = 0.0;
+  double x_m = 0.0, y_m = 0.0;  // cluster centroid in the radar frame
+  bool offset_valid = false;
+  double offset_u_px = 0.0;  // camera box centre minus cluster image-box centre (smoothed)
+  double offset_v_px = 0.0;
+  double camera_range_m = 0.0;  // range at the camera update the size below comes from (0: unknown)
+  double camera_width_px = 0.0, camera_height_px = 0.0;
+  std::uint32_t coast_steps = 0;  // radar-only updates since the last camera update
+};
+
+// Steps of the tracker clock in `seconds` at `rate_hz` (at least 1 for a positive time).
+int fusion_steps(double seconds, double rate_hz);
+
+// A camera update with `box`; `cluster` is the detection's radar evidence cluster (nullptr: none).
+void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
+                           std::uint32_t frame, double rate_hz, const FusionConfig& config);
+// A radar-only update (coasting).
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame,
+                          double rate_hz, const FusionConfig& config);
+
+// The anchor's range predicted to `frame`, and whether `range_m` is within the range gate there. True when
+// the anchor is not valid or older than coast_max_s (nothing to compare with).
+bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uint32_t frame, double rate_hz,
+                             const FusionConfig& config);
+
+// May the track coast at `frame`: camera last seen at most coast_max_s ago.
+bool anchor_may_coast(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                      const FusionConfig& config);
+// May a coasting track be held on its prediction in a frame without a radar scan: a cluster was associated
+// at most radar_gap_s ago.
+bool anchor_may_hold(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                     const FusionConfig& config);
+
+// One track asking for its cluster.
+struct AnchorQuery {
+  BoxTlwh predicted;                             // the track's predicted box this frame
+  const RadarAnchor* anchor = nullptr;           // must be valid
+  const RadarVelocityState* velocity = nullptr;  // may be nullptr
+};
+
+// For each query, the index of its cluster in `clusters`, or -1. A cluster qualifies when it has an image box
+// and min_point_count points, is not `taken`, its image-box centre shifted by the track's offset lies in the
+// predicted box grown by image_gate times its size plus image_gate_pad_px, its range passes the range gate,
+// and (both sides with velocity) its velocity is consistent with the track's at RCM's gate θ_rcm. Each
+// cluster goes to at most one query: the pairs are taken by increasing normalised distance (ties: lower
+// query, then lower cluster index).
+std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
+                                       const std::vector<RadarCluster>& clusters,
+                                       const std::vector<char>& taken, std::uint32_t frame, double rate_hz,
+                                       const FusionConfig& fusion, const RcmConfig& rcm);
+
+// Where the track's box is, by the cluster: centred at the cluster's image-box centre plus the track's
+// offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
+BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);
+
+// A detection box whose size is within relaxed_max_size_ratio of the predicted box (both sides).
+bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config);
+
+}  // namespace usvt::track

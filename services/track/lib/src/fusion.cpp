@@ -1,0 +1,185 @@
+#include "usvt/track/fusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace usvt::track {
+namespace {
+
+bool anchor_cluster_usable(const RadarCluster& cl, const FusionConfig& config) {
+  return (cl.flags & kClusterImageBoxValid) != 0 && cl.point_count >= config.min_point_count &&
+         std::isfinite(cl.range_m) && cl.range_m > 0.0 && std::isfinite(cl.image_box.center_x()) &&
+         std::isfinite(cl.image_box.center_y());
+}
+
+double steps_to_seconds(std::uint32_t steps, double rate_hz) {
+  return rate_hz > 0.0 ? static_cast<double>(steps) / rate_hz : static_cast<double>(steps);
+}
+
+std::uint32_t since(std::uint32_t frame, std::uint32_t then) {
+  return frame > then ? frame - then : 0U;
+}
+
+void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, std::uint32_t frame, double rate_hz,
+                           const FusionConfig& config) {
+  if (a.valid && frame > a.radar_frame) {
+    const double dt = steps_to_seconds(frame - a.radar_frame, rate_hz);
+    if (dt > 0.0 && dt <= config.coast_max_s + 1e-9) {
+      const double rate = (cl.range_m - a.range_m) / dt;
+      // Smoothed like the offset; a single noisy pair of ranges moves it little.
+      a.range_rate_mps += config.offset_smoothing * (rate - a.range_rate_mps);
+    } else {
+      a.range_rate_mps = 0.0;
+    }
+  } else if (!a.valid) {
+    a.range_rate_mps = 0.0;
+  }
+  a.valid = true;
+  a.radar_frame = frame;
+  a.range_m = cl.range_m;
+  a.azimuth_deg = cl.azimuth_deg;
+  a.x_m = cl.centroid_x_m;
+  a.y_m = cl.centroid_y_m;
+}
+
+}  // namespace
+
+int fusion_steps(double seconds, double rate_hz) {
+  if (!(seconds > 0.0)) return 0;
+  const double steps = std::round(seconds * (rate_hz > 0.0 ? rate_hz : 1.0));
+  return steps > 1.0e9 ? 1000000000 : std::max(1, static_cast<int>(steps));
+}
+
+void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
+                           std::uint32_t frame, double rate_hz, const FusionConfig& config) {
+  anchor.camera_frame = frame;
+  anchor.coast_steps = 0;
+  anchor.camera_width_px = box.width;
+  anchor.camera_height_px = box.height;
+  if (cluster == nullptr || !anchor_cluster_usable(*cluster, config)) {
+    // The size belongs to a range only when the same update measured it.
+    anchor.camera_range_m = 0.0;
+    return;
+  }
+  take_cluster_position(anchor, *cluster, frame, rate_hz, config);
+  anchor.camera_range_m = cluster->range_m;
+  const double du = box.center_x() - cluster->image_box.center_x();
+  const double dv = box.center_y() - cluster->image_box.center_y();
+  if (!anchor.offset_valid) {
+    anchor.offset_u_px = du;
+    anchor.offset_v_px = dv;
+    anchor.offset_valid = true;
+  } else {
+    anchor.offset_u_px += config.offset_smoothing * (du - anchor.offset_u_px);
+    anchor.offset_v_px += config.offset_smoothing * (dv - anchor.offset_v_px);
+  }
+}
+
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame,
+                          double rate_hz, const FusionConfig& config) {
+  take_cluster_position(anchor, cluster, frame, rate_hz, config);
+  ++anchor.coast_steps;
+}
+
+bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uint32_t frame, double rate_hz,
+                             const FusionConfig& config) {
+  if (!anchor.valid || !std::isfinite(range_m)) return true;
+  const double dt = steps_to_seconds(since(frame, anchor.radar_frame), rate_hz);
+  if (dt > config.coast_max_s + 1e-9) return true;
+  const double predicted = anchor.range_m + anchor.range_rate_mps * dt;
+  const double gate =
+      config.range_gate_m + config.range_gate_frac * predicted + config.range_gate_rate_mps * dt;
+  return std::abs(range_m - predicted) <= gate;
+}
+
+bool anchor_may_coast(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                      const FusionConfig& config) {
+  return anchor.camera_frame > 0 && since(frame, anchor.camera_frame) <=
+                                        static_cast<std::uint32_t>(fusion_steps(config.coast_max_s, rate_hz));
+}
+
+bool anchor_may_hold(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                     const FusionConfig& config) {
+  return anchor.valid && anchor_may_coast(anchor, frame, rate_hz, config) &&
+         since(frame, anchor.radar_frame) <=
+             static_cast<std::uint32_t>(fusion_steps(config.radar_gap_s, rate_hz));
+}
+
+std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
+                                       const std::vector<RadarCluster>& clusters,
+                                       const std::vector<char>& taken, std::uint32_t frame, double rate_hz,
+                                       const FusionConfig& fusion, const RcmConfig& rcm) {
+  std::vector<int> out(queries.size(), -1);
+  // (normalised distance, query, cluster) of every admissible pair.
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const AnchorQuery& query = queries[q];
+    if (query.anchor == nullptr || !query.anchor->valid) continue;
+    const RadarAnchor& a = *query.anchor;
+    const double cx = query.predicted.center_x();
+    const double cy = query.predicted.center_y();
+    const double half_u =
+        0.5 * query.predicted.width + fusion.image_gate * query.predicted.width + fusion.image_gate_pad_px;
+    const double half_v =
+        0.5 * query.predicted.height + fusion.image_gate * query.predicted.height + fusion.image_gate_pad_px;
+    const double dt = steps_to_seconds(since(frame, a.radar_frame), rate_hz);
+    const double predicted_range = a.range_m + a.range_rate_mps * dt;
+    const double range_gate =
+        fusion.range_gate_m + fusion.range_gate_frac * predicted_range + fusion.range_gate_rate_mps * dt;
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      const RadarCluster& cl = clusters[c];
+      if ((c < taken.size() && taken[c] != 0) || !anchor_cluster_usable(cl, fusion)) continue;
+      const double du = cl.image_box.center_x() + (a.offset_valid ? a.offset_u_px : 0.0) - cx;
+      const double dv = cl.image_box.center_y() + (a.offset_valid ? a.offset_v_px : 0.0) - cy;
+      if (std::abs(du) > half_u || std::abs(dv) > half_v) continue;
+      const double dr = std::abs(cl.range_m - predicted_range);
+      if (dr > range_gate) continue;
+      double velocity_term = 0.0;
+      if (query.velocity != nullptr) {
+        const RadarEvidence ev = evidence_from_cluster(cl, static_cast<int>(c), rcm);
+        const double d = ev.valid ? radar_mahalanobis(*query.velocity, ev, frame, rcm) : -1.0;
+        if (d >= 0.0 && std::isfinite(d)) {
+          velocity_term = normalize_radar_distance(d, ev.degrees_of_freedom(), rcm);
+          if (velocity_term > rcm.theta_rcm) continue;  // radar-inconsistent: refused
+        }
+      }
+      const double cost = (du / half_u) * (du / half_u) + (dv / half_v) * (dv / half_v) +
+                          (dr / range_gate) * (dr / range_gate) + velocity_term;
+      pairs.emplace_back(cost, q, c);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> used(clusters.size(), 0);
+  for (const auto& [cost, q, c] : pairs) {
+    (void)cost;
+    if (out[q] >= 0 || used[c] != 0) continue;
+    out[q] = static_cast<int>(c);
+    used[c] = 1;
+  }
+  return out;
+}
+
+BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted) {
+  double w = predicted.width;
+  double h = predicted.height;
+  if (anchor.camera_range_m > 0.0 && cluster.range_m > 0.0 && anchor.camera_width_px > 0.0) {
+    const double ratio = std::clamp(anchor.camera_range_m / cluster.range_m, 0.5, 2.0);
+    w = anchor.camera_width_px * ratio;
+    h = anchor.camera_height_px * ratio;
+  }
+  const double cx = cluster.image_box.center_x() + (anchor.offset_valid ? anchor.offset_u_px : 0.0);
+  const double cy = cluster.image_box.center_y() + (anchor.offset_valid ? anchor.offset_v_px : 0.0);
+  return {cx - 0.5 * w, cy - 0.5 * h, w, h};
+}
+
+bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config) {
+  const double r = config.relaxed_max_size_ratio;
+  if (!(detection.width > 0.0 && detection.height > 0.0 && predicted.width > 0.0 && predicted.height > 0.0))
+    return false;
+  const double rw = detection.width / predicted.width;
+  const double rh = detection.height / predicted.height;
+  return rw <= r && rw >= 1.0 / r && rh <= r && rh >= 1.0 / r;
+}
+
+}  // namespace usvt::track

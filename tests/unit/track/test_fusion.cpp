@@ -1,0 +1,331 @@
+// Radar-camera fusion (docs/fusion.md): coasting through a camera blackout, the range gate, the relaxed
+// association under sway, and the helpers, for every tracker family.
+#include <catch2/catch.hpp>
+
+#include <functional>
+#include <map>
+#include <set>
+
+#include "test_util.hpp"
+#include "usvt/track/fusion.hpp"
+
+using namespace usvt::track;
+using namespace usvt::track::test;
+
+namespace {
+
+constexpr double kRate = 30.0;
+
+// A boat seen by the camera (box) and the radar (cluster), moving at constant image and range rates.
+struct Boat {
+  double x0 = 100.0, y = 300.0, w = 60.0, h = 30.0;
+  double vx_px = 2.0;  // per frame
+  double range0_m = 80.0;
+  double range_rate_mps = 0.0;
+  double vx_mps = 1.0, vy_mps = 0.0;
+  [[nodiscard]] usvt::BoxTlwh box(std::uint32_t frame) const { return {x0 + vx_px * (frame - 1), y, w, h}; }
+  [[nodiscard]] double range(std::uint32_t frame) const {
+    return range0_m + range_rate_mps * (frame - 1) / kRate;
+  }
+};
+
+usvt::RadarCluster cluster_of(const Boat& b, std::uint32_t frame, double shift_u = 0.0) {
+  usvt::RadarCluster c;
+  const usvt::BoxTlwh box = b.box(frame);
+  // The points cover the lower part of the hull: the cluster's image box is smaller and lower.
+  c.image_box = {box.left + 0.2 * box.width + shift_u, box.top + 0.4 * box.height, 0.6 * box.width,
+                 0.5 * box.height};
+  c.range_m = b.range(frame);
+  c.centroid_x_m = c.range_m;
+  c.velocity_x_mps = b.vx_mps;
+  c.velocity_y_mps = b.vy_mps;
+  c.velocity_cov = {0.05, 0.0, 0.05};
+  c.point_count = 20;
+  c.flags = usvt::kClusterVelocityValid | usvt::kClusterImageBoxValid;
+  return c;
+}
+
+struct Scene {
+  std::vector<Boat> boats;
+  // Whether the camera detects boat b in frame f (default: always).
+  std::function<bool(std::size_t, std::uint32_t)> camera = [](std::size_t, std::uint32_t) { return true; };
+  // Image shift of everything in frame f (camera sway), applied to boxes and clusters alike.
+  std::function<double(std::uint32_t)> sway = [](std::uint32_t) { return 0.0; };
+  // The range a boat's cluster reports (default: its own).
+  std::function<double(std::size_t, std::uint32_t)> range;
+  bool radar_every_frame = false;  // default: 15 Hz radar, 30 Hz camera
+};
+
+FrameInput scene_frame(const Scene& s, std::uint32_t f) {
+  FrameInput in;
+  in.frame = f;
+  in.stamp_ns = 1'000'000'000LL + static_cast<std::int64_t>((f - 1) * 1e9 / kRate);
+  in.radar_available = s.radar_every_frame || f % 2 == 1;
+  for (std::size_t b = 0; b < s.boats.size(); ++b) {
+    const double shift = s.sway(f);
+    if (s.camera(b, f)) {
+      usvt::BoxTlwh box = s.boats[b].box(f);
+      box.left += shift;
+      in.detections.push_back(det(box.left, box.top, box.width, box.height, 0.9));
+    }
+    if (in.radar_available) {
+      usvt::RadarCluster c = cluster_of(s.boats[b], f, shift);
+      if (s.range) c.range_m = s.range(b, f);
+      in.clusters.push_back(c);
+    }
+  }
+  return in;
+}
+
+TrackerConfig fusion_config(TrackerKind kind, bool fusion) {
+  TrackerConfig c = make_preset(kind, Preset::kUsvtrack);
+  c.per_class = false;
+  c.rcm.enabled = fusion;
+  c.fusion.enabled = fusion;
+  return c;
+}
+
+// Outputs per frame: id -> box.
+using Outputs = std::map<std::uint32_t, std::map<std::uint64_t, usvt::BoxTlwh>>;
+
+Outputs run(const Scene& s, const TrackerConfig& config, std::uint32_t frames) {
+  auto tracker = make(config);
+  Outputs out;
+  for (std::uint32_t f = 1; f <= frames; ++f) {
+    for (const usvt::TrackOutput& o : tracker->update(scene_frame(s, f)))
+      out[f][o.id] = o.box;
+  }
+  return out;
+}
+
+// The id output nearest to `box` in frame f (0: none within half a box width).
+std::uint64_t id_near(const Outputs& out, std::uint32_t f, const usvt::BoxTlwh& box) {
+  const auto it = out.find(f);
+  if (it == out.end()) return 0;
+  std::uint64_t best = 0;
+  double best_d = 0.5 * box.width;
+  for (const auto& [id, b] : it->second) {
+    const double d = std::hypot(b.center_x() - box.center_x(), b.center_y() - box.center_y());
+    if (d <= best_d) {
+      best_d = d;
+      best = id;
+    }
+  }
+  return best;
+}
+
+const TrackerKind kKinds[] = {TrackerKind::kByteTrack, TrackerKind::kOcSort, TrackerKind::kBotSort,
+                              TrackerKind::kHybridSort};
+
+}  // namespace
+
+TEST_CASE("Fusion coasts a track through a 2 s camera blackout: same id, boxes output", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  // Frames 31-90 (2 s): a droplet hides the boat from the camera; the radar still sees it.
+  s.camera = [](std::size_t, std::uint32_t f) { return f < 31 || f > 90; };
+  const Outputs fused = run(s, fusion_config(kind, true), 120);
+  const std::uint64_t id = id_near(fused, 30, s.boats[0].box(30));
+  REQUIRE(id != 0);
+  for (std::uint32_t f = 31; f <= 90; ++f) {
+    CAPTURE(f);
+    const usvt::BoxTlwh truth = s.boats[0].box(f);
+    REQUIRE(id_near(fused, f, truth) == id);
+    const usvt::BoxTlwh& b = fused.at(f).at(id);
+    CHECK(b.width == Approx(truth.width).epsilon(0.2));
+    CHECK(std::abs(b.center_x() - truth.center_x()) < 0.25 * truth.width);
+  }
+  CHECK(id_near(fused, 120, s.boats[0].box(120)) == id);
+
+  SECTION("camera-only outputs nothing during the blackout") {
+    const Outputs camera = run(s, fusion_config(kind, false), 120);
+    std::size_t output_frames = 0;
+    for (std::uint32_t f = 31; f <= 90; ++f)
+      output_frames += id_near(camera, f, s.boats[0].box(f)) != 0 ? 1U : 0U;
+    CHECK(output_frames == 0);
+  }
+}
+
+TEST_CASE("Fusion stops coasting after coast_max_s and without radar", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  s.camera = [](std::size_t, std::uint32_t f) { return f <= 30; };
+  TrackerConfig config = fusion_config(kind, true);
+  config.fusion.coast_max_s = 1.0;
+  const Outputs fused = run(s, config, 100);
+  CHECK(id_near(fused, 55, s.boats[0].box(55)) != 0);  // 0.8 s after the camera's last box
+  CHECK(id_near(fused, 70, s.boats[0].box(70)) == 0);  // past coast_max_s
+
+  SECTION("the radar gone too: no box a scan period after the last cluster") {
+    Scene dark = s;
+    dark.boats[0].range0_m = 80.0;
+    auto tracker = make(config);
+    std::size_t late = 0;
+    for (std::uint32_t f = 1; f <= 60; ++f) {
+      FrameInput in = scene_frame(dark, f);
+      if (f > 30) in.clusters.clear();  // radar loses it with the camera
+      const auto out = tracker->update(in);
+      if (f >= 34) late += out.size();
+    }
+    CHECK(late == 0);
+  }
+}
+
+TEST_CASE("Fusion keeps both ids when two boats cross at different ranges", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  Boat near_boat;
+  near_boat.x0 = 100.0;
+  near_boat.vx_px = 4.0;
+  near_boat.range0_m = 40.0;
+  Boat far_boat = near_boat;
+  far_boat.x0 = 500.0;
+  far_boat.vx_px = -4.0;
+  far_boat.y = 305.0;
+  far_boat.range0_m = 120.0;
+  far_boat.vx_mps = -1.0;
+  s.boats = {near_boat, far_boat};
+  // The far boat is hidden behind the near one while they overlap (frames 45-58).
+  s.camera = [](std::size_t b, std::uint32_t f) { return b == 0 || f < 45 || f > 58; };
+  const Outputs fused = run(s, fusion_config(kind, true), 100);
+  const std::uint64_t near_id = id_near(fused, 30, near_boat.box(30));
+  const std::uint64_t far_id = id_near(fused, 30, far_boat.box(30));
+  REQUIRE(near_id != 0);
+  REQUIRE(far_id != 0);
+  REQUIRE(near_id != far_id);
+  CHECK(id_near(fused, 100, near_boat.box(100)) == near_id);
+  CHECK(id_near(fused, 100, far_boat.box(100)) == far_id);
+}
+
+TEST_CASE("Fusion refuses a first-stage pair whose detection's cluster lies at another range",
+          "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  // From frame 41 the boat at the track's place reports 160 m instead of 80 m: another object.
+  s.range = [](std::size_t, std::uint32_t f) { return f <= 40 ? 80.0 : 160.0; };
+  s.radar_every_frame = true;
+  const Outputs camera = run(s, fusion_config(kind, false), 50);
+  const Outputs fused = run(s, fusion_config(kind, true), 50);
+  const std::uint64_t id = id_near(fused, 40, s.boats[0].box(40));
+  REQUIRE(id != 0);
+  // Camera-only: the same id goes on. Fusion: the pair is refused, the detection gets another id.
+  CHECK(id_near(camera, 50, s.boats[0].box(50)) == id_near(camera, 40, s.boats[0].box(40)));
+  for (std::uint32_t f = 41; f <= 50; ++f) {
+    CAPTURE(f);
+    CHECK(id_near(fused, f, s.boats[0].box(f)) != id);
+  }
+  CHECK(id_near(fused, 50, s.boats[0].box(50)) != 0);
+}
+
+TEST_CASE("Fusion re-finds a detection through its cluster after a sway jump beyond IoU", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  // A wave slam: from frame 41 everything sits 90 px (1.5 box widths) to the right, for 5 frames.
+  s.sway = [](std::uint32_t f) { return f >= 41 && f <= 45 ? 90.0 : 0.0; };
+  const Outputs fused = run(s, fusion_config(kind, true), 60);
+  const Outputs camera = run(s, fusion_config(kind, false), 60);
+  const std::uint64_t id = id_near(fused, 39, s.boats[0].box(39));
+  REQUIRE(id != 0);
+  usvt::BoxTlwh jumped = s.boats[0].box(41);
+  jumped.left += 90.0;
+  CHECK(id_near(fused, 41, jumped) == id);
+  CHECK(id_near(fused, 60, s.boats[0].box(60)) == id);
+  SECTION("camera-only gives the jumped box another id") {
+    const std::uint64_t camera_id = id_near(camera, 39, s.boats[0].box(39));
+    CHECK(id_near(camera, 42, jumped) != camera_id);
+  }
+}
+
+TEST_CASE("Fusion without radar input gives the camera-only tracks", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  Scene s;
+  s.boats.push_back(Boat{});
+  s.camera = [](std::size_t, std::uint32_t f) { return f % 7 != 0; };
+  auto a = make(fusion_config(kind, true));
+  auto b = make(fusion_config(kind, false));
+  for (std::uint32_t f = 1; f <= 80; ++f) {
+    FrameInput in = scene_frame(s, f);
+    in.radar_available = false;
+    in.clusters.clear();
+    const auto oa = a->update(in);
+    const auto ob = b->update(in);
+    REQUIRE(oa.size() == ob.size());
+    for (std::size_t k = 0; k < oa.size(); ++k) {
+      CHECK(oa[k].id == ob[k].id);
+      CHECK(oa[k].box.left == ob[k].box.left);
+    }
+  }
+}
+
+TEST_CASE("Fusion state survives snapshot and restore mid-coast", "[track][fusion][snapshot]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  s.camera = [](std::size_t, std::uint32_t f) { return f < 31 || f > 60; };
+  const TrackerConfig config = fusion_config(kind, true);
+  auto whole = make(config);
+  auto first = make(config);
+  for (std::uint32_t f = 1; f <= 45; ++f) {
+    (void)whole->update(scene_frame(s, f));
+    (void)first->update(scene_frame(s, f));
+  }
+  auto second = make(config);
+  REQUIRE(second->restore(first->snapshot()).is_ok());
+  for (std::uint32_t f = 46; f <= 80; ++f) {
+    const auto a = whole->update(scene_frame(s, f));
+    const auto b = second->update(scene_frame(s, f));
+    REQUIRE(a.size() == b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      CHECK(a[k].id == b[k].id);
+      CHECK(a[k].box.left == b[k].box.left);
+    }
+  }
+  CHECK(whole->stats().fusion_coast_frames > 0);
+}
+
+TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[track][fusion]") {
+  FusionConfig fc;
+  RcmConfig rc;
+  RadarAnchor a;
+  usvt::RadarCluster cl = cluster_of(Boat{}, 1);
+  anchor_observe_camera(a, Boat{}.box(1), &cl, 1, kRate, fc);
+  REQUIRE(a.valid);
+  CHECK(a.offset_valid);
+  SECTION("range gate") {
+    CHECK(anchor_range_consistent(a, 82.0, 2, kRate, fc));
+    CHECK_FALSE(anchor_range_consistent(a, 100.0, 2, kRate, fc));
+  }
+  SECTION("coasting window and the hold between scans") {
+    CHECK(anchor_may_coast(a, 1 + 60, kRate, fc));
+    CHECK_FALSE(anchor_may_coast(a, 1 + 61, kRate, fc));
+    CHECK(anchor_may_hold(a, 4, kRate, fc));
+    CHECK_FALSE(anchor_may_hold(a, 5, kRate, fc));
+  }
+  SECTION("the consistent cluster is matched, a taken or far one is not") {
+    const usvt::BoxTlwh predicted = Boat{}.box(3);
+    std::vector<usvt::RadarCluster> clusters{cluster_of(Boat{}, 3), cluster_of(Boat{}, 3)};
+    clusters[1].range_m = 150.0;
+    std::vector<AnchorQuery> q{{predicted, &a, nullptr}};
+    CHECK(match_anchor_clusters(q, clusters, {}, 3, kRate, fc, rc) == std::vector<int>{0});
+    CHECK(match_anchor_clusters(q, clusters, {1, 0}, 3, kRate, fc, rc) == std::vector<int>{-1});
+  }
+  SECTION("the coast box sits where the cluster puts it, sized by the range ratio") {
+    Boat closer;
+    closer.range0_m = 40.0;
+    usvt::RadarCluster near_cluster = cluster_of(Boat{}, 1);
+    near_cluster.range_m = 40.0;
+    const usvt::BoxTlwh b = anchor_coast_box(a, near_cluster, Boat{}.box(1));
+    CHECK(b.width == Approx(120.0));
+    CHECK(b.center_x() == Approx(Boat{}.box(1).center_x()));
+  }
+}
