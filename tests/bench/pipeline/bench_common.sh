@@ -20,3 +20,6 @@ bench_simulate() {
     --height "${2#*x}" --seed 7 --out "$work/data" --quiet >/dev/null
   ls "$work/data/images/"*/ | head -1
 }
+
+# calc EXPR: EXPR (numbers, + - * / and parentheses) evaluated in floating point by awk, 9 decimals.
+calc() { awk "BEGIN { printf \"%.9f\\n\", $1 }"; }

@@ -15,7 +15,7 @@ config=$(bench_config_dir)
 seq_name=$(bench_simulate "$frames" "$size")
 jpeg_kb=$(du -k "$work/data/images/"*/"$seq_name"/img1 | awk -v n="$frames" '{printf "%.0f", $1 / n}')
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
-now() { date +%s.%N; }
+now() { date +%s%N; }  # [ns]
 
 inproc=() lockstep=() p50=() p99=() in50=() in99=() drops=()
 for r in $(seq 1 "$runs"); do
@@ -23,7 +23,7 @@ for r in $(seq 1 "$runs"); do
   "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
     --config-dir "$config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
   t1=$(now)
-  inproc+=("$(echo "$frames / ($t1 - $t0)" | bc -l)")
+  inproc+=("$(calc "$frames * 1e9 / $((t1 - t0))")")
 
   t0=$(now)
   "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline-lockstep.yaml" --config-dir "$config" --domain "$domain" \
@@ -31,7 +31,7 @@ for r in $(seq 1 "$runs"); do
     --var out="$work/lockstep.txt" 2>"$work/lockstep.log"
   t1=$(now)
   cmp -s "$work/lockstep.txt" "$work/inproc/$seq_name.txt" || { echo "lockstep tracks differ from usvt-run"; exit 1; }
-  lockstep+=("$(echo "$frames / ($t1 - $t0)" | bc -l)")
+  lockstep+=("$(calc "$frames * 1e9 / $((t1 - t0))")")
 
   "$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --config-dir "$config" --domain "$domain" --exit-when ingest \
     --log-level warn --no-table --var dataset="$work/data" --var seq="$seq_name" --var out="$work/rt.txt" \
@@ -41,7 +41,8 @@ for r in $(seq 1 "$runs"); do
   p99+=("$(echo "$line" | sed -E 's/.*, latency p50 ([0-9.]+) ms p99 ([0-9.]+) ms.*/\2/')")
   in50+=("$(echo "$line" | sed -E 's/.*input latency p50 ([0-9.]+) ms.*/\1/')")
   in99+=("$(echo "$line" | sed -E 's/.*input latency p50 [0-9.]+ ms p99 ([0-9.]+) ms.*/\1/')")
-  drops+=("$(grep -E "^  " "$work/rt.log" | sed -E 's/.*dropped ([0-9]+),.*/\1/' | paste -sd+ | bc)")
+  drops+=("$(grep -E "^  " "$work/rt.log" | sed -E 's/.*dropped ([0-9]+),.*/\1/' |
+    awk '{ s += $1 } END { if (NR) print s }')")
 done
 m_in=$(printf '%s\n' "${inproc[@]}" | median)
 m_ls=$(printf '%s\n' "${lockstep[@]}" | median)
@@ -49,7 +50,7 @@ printf 'sequence: %s frames at %s, JPEG %s kB/frame, %s runs, median of each, mo
   "$size" "$jpeg_kb" "$runs" "$([ -n "${NO_MOTION:-}" ] && echo off || echo on)"
 printf 'in-process usvt-run:          %8.1f frames/s (baseline)\n' "$m_in"
 printf 'five processes, lockstep:     %8.1f frames/s = %.1fx real time (30 Hz), %.2fx the in-process run; tracks identical\n' \
-  "$m_ls" "$(echo "$m_ls / 30" | bc -l)" "$(echo "$m_ls / $m_in" | bc -l)"
+  "$m_ls" "$(calc "$m_ls / 30")" "$(calc "$m_ls / $m_in")"
 printf 'five processes, real time:    tracks latency since the camera image p50 %s ms, p99 %s ms; since the newest input p50 %s ms, p99 %s ms (medians over runs); dropped samples %s\n' \
   "$(printf '%s\n' "${p50[@]}" | median)" "$(printf '%s\n' "${p99[@]}" | median)" \
   "$(printf '%s\n' "${in50[@]}" | median)" "$(printf '%s\n' "${in99[@]}" | median)" "$(printf '%s\n' "${drops[@]}" | paste -sd, )"

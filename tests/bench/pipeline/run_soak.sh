@@ -30,7 +30,7 @@ sed -e "s/--flow-window, \"{flow_window}\", --quiet\]/--flow-window, \"{flow_win
 grep -q -- "--passes" "$work/pipeline.yaml" || { echo "could not add --passes to the pipeline file"; exit 1; }
 
 stages=(ingest sync detect cluster track)
-t0=$(date +%s.%N)
+t0=$(date +%s%N)  # [ns]
 "$build/services/tools/launch/usvt-launch" "$work/pipeline.yaml" --config-dir "$config" \
   --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" --log-level warn --log-dir "$work/logs" \
   --exit-when track --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" \
@@ -55,7 +55,7 @@ while kill -0 "$launch_pid" 2>/dev/null; do
   find_pids
   n=$(published)
   if [ -n "$n" ] && [ ${#pid_of[@]} -eq 5 ]; then
-    row="$(echo "$(date +%s.%N) - $t0" | bc),$n"
+    row="$(calc "$(($(date +%s%N) - t0)) / 1e9"),$n"
     complete=1
     for s in "${stages[@]}"; do
       r=$(rss_kb "${pid_of[$s]}")
@@ -72,14 +72,14 @@ wait "$launch_pid"
 rc=$?
 set -e
 launch_pid=
-t1=$(date +%s.%N)
+t1=$(date +%s%N)
 [ -n "${SAMPLES:-}" ] && cp "$work/samples.csv" "$SAMPLES"
 [ $rc -eq 0 ] || { echo "usvt-launch exited with $rc"; cat "$work/launch.log"; tail -n 20 "$work"/logs/*.log; exit 1; }
 
-wall=$(echo "$t1 - $t0" | bc -l)
+wall=$(calc "$((t1 - t0)) / 1e9")
 printf 'soak: %d frames (%d passes of %s at %s, motion estimate %s) in %.0f s = %.0f frames/s; %.2f h at 30 Hz\n' \
   "$total" "$passes" "$seq_frames" "$size" "$([ -n "${NO_MOTION:-}" ] && echo off || echo on)" "$wall" \
-  "$(echo "$total / $wall" | bc -l)" "$(echo "$total / 30 / 3600" | bc -l)"
+  "$(calc "$total / $wall")" "$(calc "$total / 30 / 3600")"
 grep -E "^  (ingest|sync|detect|cluster|track) " "$work/launch.log" | sed 's/^/  /'
 printf '%-8s %12s %12s %18s %22s   (%s samples)\n' stage "RSS start" "RSS end" "slope all" "slope after 10 %" \
   "$(($(wc -l <"$work/samples.csv") - 1))"

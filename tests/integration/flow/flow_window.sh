@@ -45,7 +45,10 @@ reported=${BASH_REMATCH[1]} max=${BASH_REMATCH[2]} timeouts=${BASH_REMATCH[3]} u
 [ "$max" -ge 1 ] && [ "$max" -le "$window" ] || fail "$max frames in flight with a window of $window"
 [ "$timeouts" -eq 0 ] || fail "$timeouts credit timeouts"
 [ "$uncredited" -eq 0 ] || fail "$uncredited frames went out without credit"
-drops=$(grep -E "^  " "$work/launch.log" | sed -E 's/.*dropped ([0-9]+),.*/\1/' | paste -sd+ | bc)
+# The sum of the stages' drop counters (a summary line without one is an error, not a zero).
+drops=$(grep -E "^  " "$work/launch.log" | sed -E 's/.*dropped ([0-9]+),.*/\1/' |
+  awk '/^[0-9]+$/ { sum += $1; next } { exit 1 } END { print sum + 0 }') ||
+  fail "a summary line without a drop counter"
 [ "$drops" -eq 0 ] || fail "$drops samples dropped"
 
 if [ "$passes" -eq 1 ]; then
