@@ -43,7 +43,7 @@ usvt_add_test(usvt_integration_ingest_live_tests
   LABELS integration)
 add_dependencies(usvt_integration_ingest_live_tests usvt_test_ingest_live_subscriber usvt-ingest usvt-sensor-send)
 # Boat and shore in two network namespaces over a link with Cyclone-injected loss (issue #12): 0 and 50 per mille.
-# Needs root or CAP_NET_ADMIN for `ip netns`; skipped (exit 77) otherwise.
+# Needs root or CAP_NET_ADMIN for `ip netns`, and / a mount point for `ip netns exec`; skipped (exit 77) otherwise.
 foreach(case IN ITEMS "50;0" "51;50")
   list(GET case 0 domain)
   list(GET case 1 loss)

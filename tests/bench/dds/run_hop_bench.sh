@@ -2,7 +2,8 @@
 # Runs the usvt DDS hop benchmark on the loopback config and on the iceoryx shared-memory config in the same run,
 # plus ddsperf ping/pong (the floor) on loopback. Starts and stops its own RouDi for the shm runs (skipped when
 # iox-roudi is not installed). As root it runs everything in a private network and mount namespace, so the UDP
-# datagram counts it prints belong to the benchmark alone and its RouDi cannot meet another one.
+# datagram counts it prints belong to the benchmark alone and its RouDi cannot meet another one (where namespaces
+# cannot be made, e.g. in a chroot, it runs in the host's and says so).
 # Usage: tests/bench/dds/run_hop_bench.sh BUILD_DIR [ROUNDS] [REPEATS]
 set -euo pipefail
 build=$(cd "${1:?build dir}" && pwd)
@@ -13,7 +14,9 @@ deploy="$here/../../../deploy/cyclonedds"
 bench="$build/tests/bench/dds/usvt-bench-dds-hop"
 [ -x "$bench" ] || { echo "run_hop_bench: $bench not built (target usvt-bench-dds-hop)" >&2; exit 1; }
 
-if [ -z "${USVT_HOP_ISOLATED:-}" ] && [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null && command -v ip >/dev/null; then
+# The namespaces are tried first: unshare --mount fails where / is not a mount point (a chroot, many containers).
+if [ -z "${USVT_HOP_ISOLATED:-}" ] && [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null &&
+  command -v ip >/dev/null && unshare --net --mount true 2>/dev/null; then
   exec unshare --net --mount env USVT_HOP_ISOLATED=1 bash "$0" "$build" "$rounds" "$repeats"
 fi
 if [ -n "${USVT_HOP_ISOLATED:-}" ]; then

@@ -7,7 +7,8 @@
 # reliable TrackList arrives with exactly the tracker's own rows, best-effort images arrive in part at least.
 # Prints per topic what was published on the boat and what the shore received.
 # Usage: two_host.sh BUILD_DIR SOURCE_DIR DOMAIN_ID LOSS_PERMILLE
-# Exit 77 (skipped) when network namespaces cannot be created (not root, no CAP_NET_ADMIN).
+# Exit 77 (skipped) when network namespaces cannot be created or entered (not root, no CAP_NET_ADMIN, / not a
+# mount point as in a chroot).
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; loss=${4:?loss per mille}
 readonly prefix=usvtnet
@@ -46,10 +47,27 @@ for ns in $(ip netns list 2>/dev/null | awk '{print $1}' | grep "^$prefix-" || t
   kill -0 "$creator" 2>/dev/null || ip netns del "$ns" 2>/dev/null || true
 done
 
-if ! ip netns add "$boat_ns" 2>"$work/netns.err"; then
-  echo "SKIP: cannot create network namespaces ($(cat "$work/netns.err")): needs root or CAP_NET_ADMIN"
+# netns_unusable: prints why network namespaces cannot be used here, nothing when they can. Creating one needs root
+# or CAP_NET_ADMIN; running in one (`ip netns exec`) remounts / as a slave, which fails where / is not a mount
+# point (a chroot, many containers). Both are tried on a scratch namespace.
+netns_unusable() {
+  local probe=$prefix-$$-probe err
+  command -v ip >/dev/null || { echo "no \`ip\` command (package iproute2)"; return; }
+  if ! err=$(ip netns add "$probe" 2>&1); then
+    echo "cannot create a network namespace ($err): needs root or CAP_NET_ADMIN"
+    return
+  fi
+  if ! err=$(ip netns exec "$probe" true 2>&1); then
+    echo "cannot run in a network namespace ($err): \`ip netns exec\` needs / to be a mount point (not in a chroot)"
+  fi
+  ip netns del "$probe" 2>/dev/null || true
+}
+reason=$(netns_unusable)
+if [ -n "$reason" ]; then
+  echo "SKIP: $reason"
   exit 77
 fi
+ip netns add "$boat_ns"
 ip netns add "$shore_ns"
 ip link add "$boat_if" type veth peer name "$shore_if"
 ip link set "$boat_if" netns "$boat_ns"
