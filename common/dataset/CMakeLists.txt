@@ -2,6 +2,7 @@
 # calibration). No DDS, no OpenCV. Format reference: docs/dataset.md.
 add_library(usvt_dataset STATIC
   src/text_util.cpp
+  src/fields.cpp
   src/parse_report.cpp
   src/classes.cpp
   src/seqinfo.cpp

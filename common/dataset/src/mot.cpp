@@ -6,6 +6,7 @@
 
 #include "text_util.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/dataset/fields.hpp"
 
 namespace usvt::dataset {
 
@@ -19,38 +20,34 @@ struct Pending {
   std::size_t line = 0;
 };
 
-// Reads field `index` as a finite double; on failure records why in `why`.
+constexpr std::int64_t kIntMin = std::numeric_limits<int>::min();
+constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
+
+// Reads field `index` (0-based) as a finite double; on failure records why in `why`, naming the column.
 bool number_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
                   double& out, std::string& why) {
   if (!detail::parse_double(fields[index], out)) {
-    why = std::string(name) + ": '" + std::string(fields[index]) + "' is not a number";
+    why = column_label(name, index + 1) + ": '" + std::string(fields[index]) + "' is not a number";
     return false;
   }
   if (!std::isfinite(out)) {
-    why = std::string(name) + ": non-finite value '" + std::string(fields[index]) + "'";
+    why = column_label(name, index + 1) + ": non-finite value '" + std::string(fields[index]) + "'";
     return false;
   }
   return true;
 }
 
+// Reads field `index` as an integer in [min, max] (integral decimals such as "1.000000" accepted).
 bool int_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name, int& out,
-               std::string& why) {
-  if (!detail::parse_int(fields[index], out)) {
-    why = std::string(name) + ": '" + std::string(fields[index]) + "' is not an integer";
-    return false;
-  }
-  return true;
+               std::string& why, std::int64_t min = kIntMin, std::int64_t max = kIntMax) {
+  return read_integral(fields[index], IntegralColumn{name, index + 1, min, max}, out, why);
 }
 
 // frame, id and the box: the first six fields every MOT row has.
 bool common_fields(const std::vector<std::string_view>& fields, std::uint32_t& frame, int& id, BoxTlwh& box,
                    std::string& why) {
   int frame_value = 0;
-  if (!int_field(fields, 0, "frame", frame_value, why)) return false;
-  if (frame_value < 1) {
-    why = "frame " + std::to_string(frame_value) + " < 1";
-    return false;
-  }
+  if (!int_field(fields, 0, "frame", frame_value, why, 1)) return false;
   frame = static_cast<std::uint32_t>(frame_value);
   if (!int_field(fields, 1, "id", id, why)) return false;
   if (!number_field(fields, 2, "bb_left", box.left, why) ||

@@ -32,7 +32,30 @@ Status parse_dimension(std::string_view value, const std::string& key, const std
   return Status::ok();
 }
 
+// "; keys not recognised: 'a', 'b'" for the keys kept in `extra`, or nothing.
+std::string unrecognised_keys(const SeqInfo& info) {
+  if (info.extra.empty()) return "";
+  std::string out = "; keys not recognised: ";
+  for (std::size_t i = 0; i < info.extra.size(); ++i)
+    out += (i > 0 ? ", '" : "'") + info.extra[i].first + "'";
+  return out;
+}
+
 }  // namespace
+
+std::string seqinfo_key(std::string_view key) {
+  std::string out;
+  out.reserve(key.size());
+  for (const char c : key) {
+    if (c == ' ' || c == '\t' || c == '_' || c == '-') continue;
+    out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  }
+  return out;
+}
+
+std::size_t seqinfo_separator(std::string_view line) {
+  return line.find_first_of("=:");
+}
 
 Expected<SeqInfo> parse_seqinfo(std::string_view text, const std::string& source) {
   SeqInfo info;
@@ -54,14 +77,14 @@ Expected<SeqInfo> parse_seqinfo(std::string_view text, const std::string& source
       seen_section = seen_section || in_sequence;
       continue;
     }
-    const std::size_t eq = t.find('=');
+    const std::size_t eq = seqinfo_separator(t);
     if (eq == std::string_view::npos)
       return bad(source, line, "expected key=value, got '" + std::string(t) + "'");
     const std::string key_text(detail::trim(t.substr(0, eq)));
     const std::string_view value = detail::trim(t.substr(eq + 1));
     if (key_text.empty()) return bad(source, line, "empty key");
     if (!in_sequence) continue;  // other sections are not ours
-    const std::string key = lower(key_text);
+    const std::string key = seqinfo_key(key_text);
     if (std::find(seen_keys.begin(), seen_keys.end(), key) != seen_keys.end()) {
       return bad(source, line, "duplicate key '" + key_text + "'");
     }
@@ -98,7 +121,8 @@ Expected<SeqInfo> parse_seqinfo(std::string_view text, const std::string& source
   }
   const char* missing = !has_name ? "name" : !has_rate ? "frameRate" : !has_length ? "seqLength" : nullptr;
   if (missing != nullptr) {
-    return error(StatusCode::kParseError, source + ": missing required key '" + missing + "' in [Sequence]");
+    return error(StatusCode::kParseError,
+                 source + ": missing required key '" + missing + "' in [Sequence]" + unrecognised_keys(info));
   }
   return info;
 }

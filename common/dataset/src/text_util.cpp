@@ -10,6 +10,8 @@
 #include <cstring>
 #include <limits>
 
+#include "usvt/dataset/fields.hpp"
+
 namespace usvt::dataset::detail {
 
 Expected<std::string> read_text_file(const std::string& path) {
@@ -199,23 +201,16 @@ bool parse_double(std::string_view s, double& out) {
 }
 
 bool parse_int64(std::string_view s, std::int64_t& out) {
-  if (s.empty()) return false;
-  const char* begin = s.data();
-  const char* end = s.data() + s.size();
-  if (*begin == '+') ++begin;
-  const auto result = std::from_chars(begin, end, out);
-  if (result.ec == std::errc() && result.ptr == end) return true;
-  double value = 0.0;
-  if (!parse_double(s, value) || !std::isfinite(value) || value != std::floor(value)) return false;
-  if (value < -9.2e18 || value > 9.2e18) return false;
-  out = static_cast<std::int64_t>(value);
-  return true;
+  return parse_integral(s, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max(),
+                        out) == IntegralStatus::kOk;
 }
 
 bool parse_int(std::string_view s, int& out) {
   std::int64_t value = 0;
-  if (!parse_int64(s, value)) return false;
-  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) return false;
+  if (parse_integral(s, std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), value) !=
+      IntegralStatus::kOk) {
+    return false;
+  }
   out = static_cast<int>(value);
   return true;
 }

@@ -46,7 +46,8 @@ void split_tokens(std::string_view line, std::vector<std::string_view>& tokens);
 // and trailing garbage. Exact for up to 19 significant digits with |exponent| <= 22 (fast path), strtod
 // otherwise.
 bool parse_double(std::string_view s, double& out);
-// Integer, also accepting an integral decimal such as "3.0" (as pandas writes integer columns holding NaN).
+// Integer, also accepting an integral decimal such as "3.0" (as pandas writes integer columns holding NaN);
+// parse_integral of usvt/dataset/fields.hpp over the type's whole range.
 bool parse_int64(std::string_view s, std::int64_t& out);
 bool parse_int(std::string_view s, int& out);
 

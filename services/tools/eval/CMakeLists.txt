@@ -8,7 +8,7 @@ add_library(usvt_eval STATIC
 )
 add_library(usvt::eval ALIAS usvt_eval)
 target_include_directories(usvt_eval PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
-target_link_libraries(usvt_eval PUBLIC usvt::common usvt::geometry PRIVATE usvt::warnings)
+target_link_libraries(usvt_eval PUBLIC usvt::common usvt::geometry PRIVATE usvt::dataset usvt::warnings)
 # Keep a*b+c as two roundings, as numpy computes it (parity with TrackEval to the last bit).
 target_compile_options(usvt_eval PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 set_target_properties(usvt_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)

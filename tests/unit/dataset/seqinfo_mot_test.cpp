@@ -205,10 +205,10 @@ TEST_CASE("MOT readers skip and report malformed rows", "[dataset][mot]") {
   const auto& m = report.messages();
   REQUIRE(m.size() == 7);
   CHECK(m[0] == "gt.txt:2: expected at least 6 fields, got 4");
-  CHECK(m[1] == "gt.txt:3: frame: 'x' is not an integer");
-  CHECK(m[2] == "gt.txt:4: bb_top: 'abc' is not a number");
-  CHECK(m[3] == "gt.txt:5: bb_width: non-finite value 'nan'");
-  CHECK(m[4] == "gt.txt:6: frame 0 < 1");
+  CHECK(m[1] == "gt.txt:3: frame (column 1): 'x' is not a number");
+  CHECK(m[2] == "gt.txt:4: bb_top (column 4): 'abc' is not a number");
+  CHECK(m[3] == "gt.txt:5: bb_width (column 5): non-finite value 'nan'");
+  CHECK(m[4] == "gt.txt:6: frame (column 1): '0' is out of range 1..2147483647");
   CHECK(m[5] == "gt.txt:8: negative box size");
   CHECK(m[6] == "gt.txt:7: class_id 9 is not a class in one_based numbering");
 

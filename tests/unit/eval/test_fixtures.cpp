@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -50,8 +51,10 @@ void flatten(const std::string& cls, const std::string& seq, const MetricSet& m,
   }
 }
 
-void check_fixture(const std::string& name) {
+// `inputs`: a folder with the fixture's gt/ and tracker/ in another form (default: the fixture's own).
+void check_fixture(const std::string& name, const std::string& inputs = "") {
   const std::string dir = data_dir(name);
+  const std::string input_dir = inputs.empty() ? dir : inputs;
   const auto config = read_config(dir + "/config.txt");
   REQUIRE(config.count("benchmark") == 1);
   const std::string benchmark = config.at("benchmark");
@@ -62,7 +65,7 @@ void check_fixture(const std::string& name) {
   usvt::eval::EvalOptions options;
   options.preprocessing = config.at("preprocessing") == "1";
 
-  auto paths = usvt::eval::discover_sequences(dir + "/gt", dir + "/tracker");
+  auto paths = usvt::eval::discover_sequences(input_dir + "/gt", input_dir + "/tracker");
   REQUIRE(paths.has_value());
   auto sequences = usvt::eval::load_sequences(*paths);
   REQUIRE(sequences.has_value());
@@ -106,7 +109,55 @@ void check_fixture(const std::string& name) {
   CHECK(worst <= 1e-9);
 }
 
+// Every integer field as BoxMOT writes it ("7" -> "7.000000").
+std::string as_floats(const std::string& line) {
+  std::string out;
+  std::stringstream fields(line);
+  std::string field;
+  while (std::getline(fields, field, ',')) {
+    const bool integer = !field.empty() && field.find_first_not_of("-0123456789") == std::string::npos;
+    if (!out.empty()) out += ',';
+    out += integer ? field + ".000000" : field;
+  }
+  return out;
+}
+
+// A copy of a fixture's gt/ and tracker/ under the build tree with float columns and seqinfo.ini's
+// "seqLength" written "seq length".
+std::string float_copy(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path from = data_dir(name);
+  const fs::path to = fs::path(USVT_BINARY_DIR) / "test-scratch" / "eval" / (name + "_floats");
+  fs::remove_all(to);
+  for (const auto& entry : fs::recursive_directory_iterator(from)) {
+    const fs::path relative = fs::relative(entry.path(), from);
+    const std::string top = relative.begin()->string();
+    if (!entry.is_regular_file() || (top != "gt" && top != "tracker")) continue;
+    fs::create_directories((to / relative).parent_path());
+    std::ifstream in(entry.path());
+    std::ofstream out(to / relative);
+    const bool seqinfo = entry.path().filename() == "seqinfo.ini";
+    for (std::string line; std::getline(in, line);) {
+      if (seqinfo && line.rfind("seqLength=", 0) == 0) line = "seq length = " + line.substr(10);
+      out << (seqinfo ? line : as_floats(line)) << '\n';
+    }
+  }
+  return to.string();
+}
+
 }  // namespace
+
+TEST_CASE("fixtures written with BoxMOT's float columns give TrackEval's values", "[eval][parity][input]") {
+  for (const char* name : {"mot17_preprocessed", "usvtrack_one_based"}) {
+    INFO(name);
+    const std::string copy = float_copy(name);
+    std::ifstream gt(copy + "/gt/seq00/gt/gt.txt");
+    std::string first;
+    REQUIRE(std::getline(gt, first));
+    CHECK_THAT(first, Catch::Contains(".000000,"));
+    check_fixture(name, copy);
+  }
+}
 
 TEST_CASE("MOT17 preprocessing fixture equals TrackEval on every field", "[eval][parity]") {
   check_fixture("mot17_preprocessed");

@@ -37,11 +37,38 @@ TEST_CASE("an id given twice in one frame is an error at its second line", "[eva
   CHECK_THAT(message, Catch::StartsWith("seq/gt.txt:3:") && Catch::Contains("first at line 2"));
 }
 
-TEST_CASE("frames outside 1..seqLength or not written as plain integers are errors", "[eval][input]") {
+TEST_CASE("frames outside 1..seqLength or not integral are errors naming the column", "[eval][input]") {
   CHECK_THAT(error_of("6,1,0,0,10,10,1,1,1\n"), Catch::Contains("beyond seqLength 5"));
-  CHECK_THAT(error_of("0,1,0,0,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:1:"));
-  CHECK_THAT(error_of("01,1,0,0,10,10,1,1,1\n"), Catch::Contains("leading zeros"));
-  CHECK_THAT(error_of("1.0,1,0,0,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:1:"));
+  CHECK(error_of("0,1,0,0,10,10,1,1,1\n") ==
+        "seq/gt.txt:1: frame (column 1): '0' is out of range 1..2147483647");
+  CHECK(error_of("1.5,1,0,0,10,10,1,1,1\n") == "seq/gt.txt:1: frame (column 1): '1.5' is not an integer");
+  // 4294967297 = 2^32 + 1 must not wrap to frame 1.
+  CHECK(error_of("1,1,0,0,10,10,1,1,1\n4294967297,1,0,0,10,10,1,1,1\n") ==
+        "seq/gt.txt:2: frame (column 1): '4294967297' is out of range 1..2147483647");
+  CHECK(error_of("4294967297.000000,1,0,0,10,10,1,1,1\n") ==
+        "seq/gt.txt:1: frame (column 1): '4294967297.000000' is out of range 1..2147483647");
+  CHECK_THAT(error_of("x,1,0,0,10,10,1,1,1\n"), Catch::EndsWith("frame (column 1): 'x' is not a number"));
+}
+
+TEST_CASE("integral columns written as floats are read as TrackEval reads them", "[eval][input]") {
+  // BoxMOT writes every column as a float; TrackEval takes the frame as int(float(text)).
+  auto file = parse_mot_file(
+      "1.000000,1.000000,137.38,42.50,20.00,10.00,1.000000,2.000000,1.000000\n"
+      "01,2,0,0,10,10,0.000000,1e0,1\n",
+      "seq/gt.txt", 1, MotFileKind::kGroundTruth);
+  REQUIRE(file.has_value());
+  REQUIRE(file->frames[0].ids.size() == 2);
+  CHECK(file->frames[0].ids[0] == 1);
+  CHECK(file->frames[0].classes[0] == 2);
+  CHECK(file->frames[0].zero_marked[0] == 1);
+  CHECK(file->frames[0].boxes[0].left == 137.38);
+  CHECK(file->frames[0].zero_marked[1] == 0);
+  CHECK(file->frames[0].classes[1] == 1);
+  auto tracker = parse_mot_file("1.000000,3.000000,5.0,6.0,10.0,10.0,0.9,1.000000,-1.000000,-1.000000\n",
+                                "t.txt", 1, MotFileKind::kTracker);
+  REQUIRE(tracker.has_value());
+  CHECK(tracker->frames[0].ids[0] == 3);
+  CHECK(tracker->frames[0].classes[0] == 1);
 }
 
 TEST_CASE("negative ids are rejected except in detection files", "[eval][input]") {
@@ -62,12 +89,13 @@ TEST_CASE("spaces, CRLF, blank lines, trailing commas and whitespace separators 
   CHECK(file->has_class_column);
 }
 
-TEST_CASE("ids, active flags and classes truncate like numpy's astype(int)", "[eval][input]") {
-  auto file = parse_mot_file("1,3.7,0,0,10,10,0.5,1.9,1\n", "g", 1, MotFileKind::kGroundTruth);
-  REQUIRE(file.has_value());
-  CHECK(file->frames[0].ids[0] == 3);
-  CHECK(file->frames[0].zero_marked[0] == 0);
-  CHECK(file->frames[0].classes[0] == 1);
+TEST_CASE("non-integral ids, active flags and classes are refused, not truncated", "[eval][input]") {
+  CHECK(error_of("1,3.7,0,0,10,10,1,1,1\n") == "seq/gt.txt:1: id (column 2): '3.7' is not an integer");
+  CHECK(error_of("1,3,0,0,10,10,0.5,1,1\n") == "seq/gt.txt:1: active (column 7): '0.5' is not an integer");
+  CHECK(error_of("1,3,0,0,10,10,1,1.9,1\n") == "seq/gt.txt:1: class (column 8): '1.9' is not an integer");
+  CHECK(error_of("1,3,0,0,10,10,0.9,1.5\n", MotFileKind::kTracker) ==
+        "seq/gt.txt:1: class (column 8): '1.5' is not an integer");
+  CHECK(error_of("1,3,0,x,10,10,1,1,1\n") == "seq/gt.txt:1: bb_top (column 4): 'x' is not a finite number");
 }
 
 TEST_CASE("tracker files without a class column get class 1", "[eval][input]") {
@@ -88,6 +116,23 @@ TEST_CASE("seqLength is read from the Sequence section, case-insensitively", "[e
   auto bad = usvt::eval::parse_seq_length("[Sequence]\nseqLength=ten\n", "c/seqinfo.ini");
   REQUIRE_FALSE(bad.has_value());
   CHECK_THAT(bad.status().message(), Catch::StartsWith("c/seqinfo.ini:2:"));
+}
+
+TEST_CASE("seqLength keys as other tools write them are read, or the keys there are named", "[eval][input]") {
+  for (const char* key : {"seqLength", "SeqLength", "seq length", "Seq_Length"}) {
+    INFO(key);
+    auto length =
+        usvt::eval::parse_seq_length(std::string("[sequence]\nname=a\n") + key + ": 7.000000\n", "s");
+    REQUIRE(length.has_value());
+    CHECK(*length == 7);
+  }
+  auto fractional = usvt::eval::parse_seq_length("[Sequence]\nseqLength=7.5\n", "s");
+  REQUIRE_FALSE(fractional.has_value());
+  CHECK(fractional.status().message() == "s:2: seqLength '7.5' is not a non-negative integer");
+  auto missing = usvt::eval::parse_seq_length("[Sequence]\nname=a\nlength=7\n", "s");
+  REQUIRE_FALSE(missing.has_value());
+  CHECK(missing.status().message() ==
+        "s: no seqLength in a [Sequence] section (keys there: 'name', 'length')");
 }
 
 TEST_CASE("sequence discovery finds the USVTrack layout and reports missing tracker files", "[eval][input]") {

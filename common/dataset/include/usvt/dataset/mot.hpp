@@ -4,9 +4,12 @@
 //   det.txt     frame,-1,bb_left,bb_top,bb_width,bb_height,conf,x,y,z[,class_id]
 //   results     frame,id,bb_left,bb_top,bb_width,bb_height,score,class_id,-1,-1
 // Readers tolerate extra trailing fields, spaces around fields, CRLF, blank lines and '#' comment lines.
-// Missing trailing fields take the defaults below (gt: at least 6 fields, det and results: at least 7). A row
-// with too few fields, a non-numeric or non-finite field, frame < 1, or a class id not valid in the numbering
-// is skipped and reported ("file:line: what"). An empty file is valid and yields no rows.
+// Missing trailing fields take the defaults below (gt: at least 6 fields, det and results: at least 7).
+// Integer fields (frame, id, active, class) also accept integral decimals ("1.000000", "1e0"; the rule of
+// usvt/dataset/fields.hpp). A row with too few fields, a non-numeric or non-finite field, a non-integral or
+// out-of-range integer field (frame 1..2^31-1), or a class id not valid in the numbering is skipped and
+// reported ("file:line: column: what", e.g. "gt.txt:3: frame (column 1): '1.5' is not an integer"). An empty
+// file is valid and yields no rows.
 // det.txt class: an optional 11th field after the MOT columns, in the README's one-based numbering (-1 or
 // absent: no class), so that MOT tools reading the first 7 or 10 columns are not affected. It is written only
 // when some row has a class.

@@ -7,8 +7,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <utility>
+
+#include "usvt/dataset/fields.hpp"
+#include "usvt/dataset/seqinfo.hpp"
 
 namespace usvt::eval {
 namespace {
@@ -60,12 +64,20 @@ bool parse_double(std::string_view token, double& out) {
   return end == buffer + token.size() && errno != ERANGE && std::isfinite(out);
 }
 
-// numpy's astype(int) truncates toward zero.
-bool parse_truncated_int(std::string_view token, int& out) {
-  double value = 0;
-  if (!parse_double(token, value) || std::fabs(value) >= 2147483648.0) return false;
-  out = static_cast<int>(std::trunc(value));
-  return true;
+// An integral column (frame, id, flag, class): usvt::dataset's rule, shared by every MOT reader.
+bool integral_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
+                    std::int64_t min, int& out, std::string& why) {
+  return dataset::read_integral(
+      fields[index], dataset::IntegralColumn{name, index + 1, min, std::numeric_limits<int>::max()}, out,
+      why);
+}
+
+bool finite_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
+                  double& out, std::string& why) {
+  if (parse_double(fields[index], out)) return true;
+  why = dataset::column_label(name, index + 1) + ": '" + std::string(fields[index]) +
+        "' is not a finite number";
+  return false;
 }
 
 Status line_error(const std::string& source, std::size_t line, const std::string& what) {
@@ -81,6 +93,76 @@ Expected<std::string> read_text(const std::string& path) {
   return text.str();
 }
 
+// One row of a MOT file, as read.
+struct Row {
+  int frame = 0;
+  int id = 0;
+  BoxTlwh box;
+  int cls = 1;
+  int zero_marked = 1;
+  double confidence = 1.0;
+};
+
+constexpr std::int64_t kAnyInt = std::numeric_limits<int>::min();
+
+// The fields of one row (at least the kind's minimum); false with `why` naming the column.
+bool parse_row(const std::vector<std::string_view>& fields, int seq_length, MotFileKind kind, Row& row,
+               std::string& why) {
+  if (!integral_field(fields, 0, "frame", 1, row.frame, why)) return false;
+  if (row.frame > seq_length) {
+    why = "frame " + std::to_string(row.frame) + " beyond seqLength " + std::to_string(seq_length);
+    return false;
+  }
+  if (!integral_field(fields, 1, "id", kAnyInt, row.id, why)) return false;
+  if (kind != MotFileKind::kDetection && row.id < 0) {
+    why = "negative id " + std::to_string(row.id);
+    return false;
+  }
+  static constexpr const char* kBoxNames[4] = {"bb_left", "bb_top", "bb_width", "bb_height"};
+  double box[4];
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (!finite_field(fields, 2 + k, kBoxNames[k], box[k], why)) return false;
+  }
+  row.box = BoxTlwh{box[0], box[1], box[2], box[3]};
+  if (fields.size() >= 8 && !integral_field(fields, 7, "class", kAnyInt, row.cls, why)) return false;
+  if (kind == MotFileKind::kGroundTruth)
+    return integral_field(fields, 6, "active", kAnyInt, row.zero_marked, why);
+  return fields.size() < 7 || finite_field(fields, 6, "confidence", row.confidence, why);
+}
+
+void add_row(MotFile& file, const Row& row, std::size_t line_number) {
+  MotFrame& f = file.frames[static_cast<std::size_t>(row.frame - 1)];
+  f.ids.push_back(row.id);
+  f.classes.push_back(row.cls);
+  f.boxes.push_back(row.box);
+  f.zero_marked.push_back(row.zero_marked);
+  f.confidences.push_back(row.confidence);
+  f.lines.push_back(static_cast<int>(line_number));
+  ++file.rows;
+}
+
+// An id twice in one frame: reported at its second line.
+Status check_unique_ids(const MotFile& file) {
+  std::vector<std::pair<int, int>> id_lines;
+  for (std::size_t t = 0; t < file.frames.size(); ++t) {
+    const MotFrame& f = file.frames[t];
+    if (f.ids.size() < 2) continue;
+    id_lines.clear();
+    for (std::size_t k = 0; k < f.ids.size(); ++k)
+      id_lines.emplace_back(f.ids[k], f.lines[k]);
+    std::sort(id_lines.begin(), id_lines.end());
+    for (std::size_t k = 1; k < id_lines.size(); ++k) {
+      if (id_lines[k].first == id_lines[k - 1].first) {
+        return line_error(file.source, static_cast<std::size_t>(id_lines[k].second),
+                          "id " + std::to_string(id_lines[k].first) + " appears twice in frame " +
+                              std::to_string(t + 1) + " (first at line " +
+                              std::to_string(id_lines[k - 1].second) + ")");
+      }
+    }
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Expected<MotFile> parse_mot_file(std::string_view text, const std::string& source, int seq_length,
@@ -93,19 +175,16 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
   file.frames.resize(static_cast<std::size_t>(seq_length));
   file.has_class_column = true;
   std::vector<std::string_view> fields;
+  std::string why;
   std::size_t line_number = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
+  for (std::size_t pos = 0; pos < text.size();) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (trim(line).empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
+    if (trim(line).empty()) continue;
     split_fields(line, fields);
     if (fields.size() < min_fields) {
       return line_error(source, line_number,
@@ -114,85 +193,13 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
                             (is_gt ? " (frame,id,left,top,width,height,active,class)"
                                    : " (frame,id,left,top,width,height)"));
     }
-    const std::string_view frame_token = fields[0];
-    const bool canonical = !frame_token.empty() && frame_token.size() <= 9 && frame_token[0] != '0' &&
-                           std::all_of(frame_token.begin(), frame_token.end(), [](char c) {
-                             return std::isdigit(static_cast<unsigned char>(c)) != 0;
-                           });
-    if (!canonical) {
-      return line_error(
-          source, line_number,
-          "frame '" + std::string(frame_token) + "' is not a positive integer without leading zeros");
-    }
-    const int frame = std::atoi(std::string(frame_token).c_str());
-    if (frame > seq_length) {
-      return line_error(source, line_number,
-                        "frame " + std::to_string(frame) + " beyond seqLength " + std::to_string(seq_length));
-    }
-    int id = 0;
-    if (!parse_truncated_int(fields[1], id)) {
-      return line_error(source, line_number, "id '" + std::string(fields[1]) + "' is not a number");
-    }
-    const bool check_ids = kind != MotFileKind::kDetection;
-    if (check_ids && id < 0) return line_error(source, line_number, "negative id " + std::to_string(id));
-    double box[4];
-    for (int k = 0; k < 4; ++k) {
-      if (!parse_double(fields[static_cast<std::size_t>(2 + k)], box[k])) {
-        return line_error(source, line_number,
-                          "box field " + std::to_string(3 + k) + " '" +
-                              std::string(fields[static_cast<std::size_t>(2 + k)]) +
-                              "' is not a finite number");
-      }
-    }
-    MotFrame& f = file.frames[static_cast<std::size_t>(frame - 1)];
-    int cls = 1;
-    if (fields.size() >= 8) {
-      if (!parse_truncated_int(fields[7], cls)) {
-        return line_error(source, line_number, "class '" + std::string(fields[7]) + "' is not a number");
-      }
-    } else {
-      file.has_class_column = false;
-    }
-    int zero_marked = 1;
-    double confidence = 1.0;
-    if (is_gt) {
-      if (!parse_truncated_int(fields[6], zero_marked)) {
-        return line_error(source, line_number,
-                          "active flag '" + std::string(fields[6]) + "' is not a number");
-      }
-    } else if (fields.size() >= 7 && !parse_double(fields[6], confidence)) {
-      return line_error(source, line_number, "confidence '" + std::string(fields[6]) + "' is not a number");
-    }
-    f.ids.push_back(id);
-    f.classes.push_back(cls);
-    f.boxes.push_back(BoxTlwh{box[0], box[1], box[2], box[3]});
-    f.zero_marked.push_back(zero_marked);
-    f.confidences.push_back(confidence);
-    f.lines.push_back(static_cast<int>(line_number));
-    ++file.rows;
-    if (end == text.size()) break;
+    Row row;
+    if (!parse_row(fields, seq_length, kind, row, why)) return line_error(source, line_number, why);
+    if (fields.size() < 8) file.has_class_column = false;
+    add_row(file, row, line_number);
   }
   if (file.rows == 0) file.has_class_column = false;
-  if (kind != MotFileKind::kDetection) {
-    // An id twice in one frame: reported at its second line.
-    std::vector<std::pair<int, int>> id_lines;
-    for (std::size_t t = 0; t < file.frames.size(); ++t) {
-      const MotFrame& f = file.frames[t];
-      if (f.ids.size() < 2) continue;
-      id_lines.clear();
-      for (std::size_t k = 0; k < f.ids.size(); ++k)
-        id_lines.emplace_back(f.ids[k], f.lines[k]);
-      std::sort(id_lines.begin(), id_lines.end());
-      for (std::size_t k = 1; k < id_lines.size(); ++k) {
-        if (id_lines[k].first == id_lines[k - 1].first) {
-          return line_error(source, static_cast<std::size_t>(id_lines[k].second),
-                            "id " + std::to_string(id_lines[k].first) + " appears twice in frame " +
-                                std::to_string(t + 1) + " (first at line " +
-                                std::to_string(id_lines[k - 1].second) + ")");
-        }
-      }
-    }
-  }
+  if (kind != MotFileKind::kDetection) USVT_RETURN_IF_ERROR(check_unique_ids(file));
   return file;
 }
 
@@ -202,8 +209,28 @@ Expected<MotFile> read_mot_file(const std::string& path, int seq_length, MotFile
   return parse_mot_file(*text, path, seq_length, kind);
 }
 
+namespace {
+
+bool is_sequence_section(std::string_view line) {
+  if (line.size() < 2 || line.back() != ']') return false;
+  return dataset::seqinfo_key(trim(line.substr(1, line.size() - 2))) == "sequence";
+}
+
+// The seqLength value of a [Sequence] line, or a message naming file:line.
+Expected<int> seq_length_value(std::string_view value, const std::string& source, std::size_t line_number) {
+  std::int64_t length = 0;
+  if (dataset::parse_integral(value, 0, 100000000, length) != dataset::IntegralStatus::kOk) {
+    return line_error(source, line_number,
+                      "seqLength '" + std::string(value) + "' is not a non-negative integer");
+  }
+  return static_cast<int>(length);
+}
+
+}  // namespace
+
 Expected<int> parse_seq_length(std::string_view text, const std::string& source) {
   bool in_sequence = false;
+  std::string keys;  // the keys of [Sequence], for the message when seqLength is absent
   std::size_t line_number = 0;
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -214,24 +241,19 @@ Expected<int> parse_seq_length(std::string_view text, const std::string& source)
     ++line_number;
     if (line.empty() || line[0] == '#' || line[0] == ';') continue;
     if (line.front() == '[') {
-      in_sequence = line == "[Sequence]";
+      in_sequence = is_sequence_section(line);
       continue;
     }
-    if (!in_sequence) continue;
-    const std::size_t sep = line.find_first_of("=:");
-    if (sep == std::string_view::npos) continue;
-    std::string key(trim(line.substr(0, sep)));
-    std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (key != "seqlength") continue;
-    const std::string value(trim(line.substr(sep + 1)));
-    char* parse_end = nullptr;
-    const long length = std::strtol(value.c_str(), &parse_end, 10);
-    if (value.empty() || *parse_end != '\0' || length < 0 || length > 100000000) {
-      return line_error(source, line_number, "seqLength '" + value + "' is not a non-negative integer");
+    const std::size_t sep = dataset::seqinfo_separator(line);
+    if (!in_sequence || sep == std::string_view::npos) continue;
+    const std::string_view key = trim(line.substr(0, sep));
+    if (dataset::seqinfo_key(key) == "seqlength") {
+      return seq_length_value(trim(line.substr(sep + 1)), source, line_number);
     }
-    return static_cast<int>(length);
+    keys += (keys.empty() ? "'" : ", '") + std::string(key) + "'";
   }
-  return error(StatusCode::kParseError, source + ": no seqLength in a [Sequence] section");
+  return error(StatusCode::kParseError, source + ": no seqLength in a [Sequence] section" +
+                                            (keys.empty() ? std::string() : " (keys there: " + keys + ")"));
 }
 
 Expected<int> read_seq_length(const std::string& path) {

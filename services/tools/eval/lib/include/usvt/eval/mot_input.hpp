@@ -4,10 +4,11 @@
 //   gt.txt:       frame,id,bb_left,bb_top,bb_width,bb_height,zero_marked,class,visibility   (>= 8 fields)
 //   tracker.txt:  frame,id,bb_left,bb_top,bb_width,bb_height,conf[,class,...]             (>= 6 fields)
 // Fields are separated by commas and/or whitespace; blank lines and a trailing separator are ignored. The
-// frame must be an integer 1..seqLength written without sign or leading zeros (TrackEval matches it as the
-// text str(t+1)). Ids, the zero_marked flag and classes are truncated to integers as numpy's astype(int)
-// does. Every problem is a kParseError "file:line: what": malformed or non-finite fields, too few fields,
-// frames outside 1..seqLength, negative ids, an id given twice in one frame.
+// frame (1..seqLength), id, zero_marked flag and class are integers, also written as integral decimals
+// ("1.000000", "1e0", as BoxMOT writes them; TrackEval reads the frame as int(float(text))): the rule of
+// usvt/dataset/fields.hpp, shared with usvt::dataset's readers. A non-integral value ("1.5") is refused, not
+// truncated. Every problem is a kParseError "file:line: what" naming the column: malformed or non-finite
+// fields, too few fields, frames outside 1..seqLength, negative ids, an id given twice in one frame.
 
 #include <string>
 #include <string_view>
@@ -43,7 +44,9 @@ enum class MotFileKind { kGroundTruth, kTracker, kDetection };
 // kNotFound naming the path when it cannot be opened.
 [[nodiscard]] Expected<MotFile> read_mot_file(const std::string& path, int seq_length, MotFileKind kind);
 
-// seqLength from the [Sequence] section of a seqinfo.ini (keys case-insensitive, as Python's configparser).
+// seqLength from the [Sequence] section of a seqinfo.ini. Keys match as usvt::dataset matches them (case,
+// spaces, '_' and '-' ignored: "seq length", "SeqLength"); '=' or ':' separates. Without the key, the message
+// lists the keys that the section has.
 [[nodiscard]] Expected<int> parse_seq_length(std::string_view text, const std::string& source);
 [[nodiscard]] Expected<int> read_seq_length(const std::string& path);
 
