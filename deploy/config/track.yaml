@@ -61,12 +61,12 @@ track:
 
   fusion:                     # radar-camera fusion beyond the paper (docs/fusion.md); --rcm fusion turns it on
     enabled: false
-    range_gate: true          # stage 1: no pair whose detection's cluster lies at another range
+    range_gate: false         # stage 1: no pair whose detection's cluster lies at another range (measured, not kept)
     relaxed: true             # unmatched tracks re-find their detection through their cluster (sway)
     coast: true               # unmatched tracks coast on their cluster, boxes output (droplets, occlusion)
     coast_max_s: 2.0          # at most this long since the camera last saw the track
     radar_gap_s: 0.1          # coasting tracks held on their prediction between radar scans
-    image_gate: 1.0           # cluster within the predicted box grown by this x its size ...
+    image_gate: 0.5           # cluster within the predicted box grown by this x its size ...
     image_gate_pad_px: 24.0   # ... plus this
     range_gate_m: 4.0         # |range - predicted| <= range_gate_m + range_gate_frac x range + rate x dt
     range_gate_frac: 0.08

@@ -425,6 +425,11 @@ void to_message(const std::vector<TrackOutput>& tracks, const std::string& seque
     o.radar_supported = t.radar_supported;
     o.age_frames = t.age_frames;
     o.hits = t.hits;
+    o.radar_position_valid = t.radar_position_valid;
+    o.range_m = t.range_m;
+    o.bearing_deg = t.bearing_deg;
+    o.radar_x_m = t.radar_x_m;
+    o.radar_y_m = t.radar_y_m;
   }
   borrow(out.msg.tracks, out.tracks);
 }
@@ -446,6 +451,11 @@ std::vector<TrackOutput> from_message(const usvt_msg_TrackList& msg) {
     t.radar_supported = o.radar_supported;
     t.age_frames = o.age_frames;
     t.hits = o.hits;
+    t.radar_position_valid = o.radar_position_valid;
+    t.range_m = o.range_m;
+    t.bearing_deg = o.bearing_deg;
+    t.radar_x_m = o.radar_x_m;
+    t.radar_y_m = o.radar_y_m;
     tracks.push_back(t);
   }
   return tracks;

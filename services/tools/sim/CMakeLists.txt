@@ -9,6 +9,7 @@ add_library(usvt_sim STATIC
   lib/src/detection_model.cpp
   lib/src/generator.cpp
   lib/src/stats.cpp
+  lib/src/failures.cpp
 )
 add_library(usvt::sim ALIAS usvt_sim)
 target_include_directories(usvt_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")

@@ -1,5 +1,6 @@
 // Time per frame of each tracker on a synthetic scene of N moving objects (fixed seed): 90 % detected per
-// frame, 20 % of those with a low score, a few clutter boxes, and one radar cluster per detected object. The
+// frame, 20 % of those with a low score, a few clutter boxes, and one radar cluster per detected object
+// (undetected objects have none, so fusion's coasting queries find no cluster: its search is timed in full). The
 // scene area grows with N so the density (and thus the size of the gated assignment problems) stays that of a
 // busy harbour.
 
@@ -26,12 +27,12 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
   const double width = 1920.0 * scale;
   const double height = 1080.0 * scale;
   struct Obj {
-    double x, y, vx, vy, w, h, score;
+    double x, y, vx, vy, w, h, score, range;
   };
   std::vector<Obj> objs(static_cast<std::size_t>(objects));
   for (auto& o : objs) {
-    o = {unit(rng) * width,    unit(rng) * height,  noise(rng) * 3.0,      noise(rng) * 1.0,
-         40 + unit(rng) * 160, 20 + unit(rng) * 80, 0.3 + unit(rng) * 0.65};
+    o = {unit(rng) * width,    unit(rng) * height,  noise(rng) * 3.0,           noise(rng) * 1.0,
+         40 + unit(rng) * 160, 20 + unit(rng) * 80, 0.3 + unit(rng) * 0.65, 20 + unit(rng) * 180};
   }
   std::vector<FrameInput> frames(kFrames);
   for (int f = 0; f < kFrames; ++f) {
@@ -56,6 +57,8 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
       c.velocity_y_mps = o.vy * 0.5 + 0.1 * noise(rng);
       c.velocity_cov = {0.05, 0.0, 0.05};
       c.point_count = 20;
+      c.range_m = o.range;
+      c.centroid_x_m = o.range;
       c.flags = usvt::kClusterVelocityValid | usvt::kClusterImageBoxValid;
       in.clusters.push_back(c);
     }
@@ -70,12 +73,15 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
   return frames;
 }
 
-void run(benchmark::State& state, TrackerKind kind, bool rcm) {
+enum class Radar { kOff, kRcm, kFusion };
+
+void run(benchmark::State& state, TrackerKind kind, Radar radar) {
   const int objects = static_cast<int>(state.range(0));
   const std::vector<FrameInput> frames = make_scene(objects, 42);
   usvt::track::TrackerConfig config = usvt::track::make_preset(kind, usvt::track::Preset::kUsvtrack);
   config.per_class = false;
-  config.rcm.enabled = rcm;
+  config.rcm.enabled = radar != Radar::kOff;
+  config.fusion.enabled = radar == Radar::kFusion;
   auto make = [&config]() { return usvt::track::make_tracker(config).value(); };
   auto tracker = make();
   // Warm up into the steady state (tracks confirmed, lost lists filled).
@@ -102,28 +108,40 @@ void run(benchmark::State& state, TrackerKind kind, bool rcm) {
 }
 
 void bytetrack(benchmark::State& s) {
-  run(s, TrackerKind::kByteTrack, false);
+  run(s, TrackerKind::kByteTrack, Radar::kOff);
 }
 void bytetrack_rcm(benchmark::State& s) {
-  run(s, TrackerKind::kByteTrack, true);
+  run(s, TrackerKind::kByteTrack, Radar::kRcm);
+}
+void bytetrack_fusion(benchmark::State& s) {
+  run(s, TrackerKind::kByteTrack, Radar::kFusion);
 }
 void ocsort(benchmark::State& s) {
-  run(s, TrackerKind::kOcSort, false);
+  run(s, TrackerKind::kOcSort, Radar::kOff);
 }
 void ocsort_rcm(benchmark::State& s) {
-  run(s, TrackerKind::kOcSort, true);
+  run(s, TrackerKind::kOcSort, Radar::kRcm);
+}
+void ocsort_fusion(benchmark::State& s) {
+  run(s, TrackerKind::kOcSort, Radar::kFusion);
 }
 void botsort(benchmark::State& s) {
-  run(s, TrackerKind::kBotSort, false);
+  run(s, TrackerKind::kBotSort, Radar::kOff);
 }
 void botsort_rcm(benchmark::State& s) {
-  run(s, TrackerKind::kBotSort, true);
+  run(s, TrackerKind::kBotSort, Radar::kRcm);
+}
+void botsort_fusion(benchmark::State& s) {
+  run(s, TrackerKind::kBotSort, Radar::kFusion);
 }
 void hybridsort(benchmark::State& s) {
-  run(s, TrackerKind::kHybridSort, false);
+  run(s, TrackerKind::kHybridSort, Radar::kOff);
 }
 void hybridsort_rcm(benchmark::State& s) {
-  run(s, TrackerKind::kHybridSort, true);
+  run(s, TrackerKind::kHybridSort, Radar::kRcm);
+}
+void hybridsort_fusion(benchmark::State& s) {
+  run(s, TrackerKind::kHybridSort, Radar::kFusion);
 }
 
 }  // namespace
@@ -132,11 +150,15 @@ void hybridsort_rcm(benchmark::State& s) {
   BENCHMARK(fn)->Arg(10)->Arg(20)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond)
 USVT_TRACK_BENCH(bytetrack);
 USVT_TRACK_BENCH(bytetrack_rcm);
+USVT_TRACK_BENCH(bytetrack_fusion);
 USVT_TRACK_BENCH(ocsort);
 USVT_TRACK_BENCH(ocsort_rcm);
+USVT_TRACK_BENCH(ocsort_fusion);
 USVT_TRACK_BENCH(botsort);
 USVT_TRACK_BENCH(botsort_rcm);
+USVT_TRACK_BENCH(botsort_fusion);
 USVT_TRACK_BENCH(hybridsort);
 USVT_TRACK_BENCH(hybridsort_rcm);
+USVT_TRACK_BENCH(hybridsort_fusion);
 
 BENCHMARK_MAIN();

@@ -202,7 +202,7 @@ TEST_CASE("Fusion keeps both ids when two boats cross at different ranges", "[tr
   CHECK(id_near(fused, 100, far_boat.box(100)) == far_id);
 }
 
-TEST_CASE("Fusion refuses a first-stage pair whose detection's cluster lies at another range",
+TEST_CASE("Fusion with the range gate refuses a first-stage pair whose detection's cluster lies elsewhere",
           "[track][fusion]") {
   const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
   CAPTURE(to_string(kind));
@@ -211,13 +211,17 @@ TEST_CASE("Fusion refuses a first-stage pair whose detection's cluster lies at a
   // From frame 41 the boat at the track's place reports 160 m instead of 80 m: another object.
   s.range = [](std::size_t, std::uint32_t f) { return f <= 40 ? 80.0 : 160.0; };
   s.radar_every_frame = true;
+  TrackerConfig gated = fusion_config(kind, true);
+  gated.fusion.range_gate = true;  // off by default (docs/fusion.md)
   const Outputs camera = run(s, fusion_config(kind, false), 50);
-  const Outputs fused = run(s, fusion_config(kind, true), 50);
+  const Outputs fused = run(s, gated, 50);
   const std::uint64_t id = id_near(fused, 40, s.boats[0].box(40));
   REQUIRE(id != 0);
   // Camera-only: the same id goes on. Fusion: the pair is refused, the detection gets another id.
   CHECK(id_near(camera, 50, s.boats[0].box(50)) == id_near(camera, 40, s.boats[0].box(40)));
-  for (std::uint32_t f = 41; f <= 50; ++f) {
+  // (The old track is held on its prediction for radar_gap_s, as through a radar miss, then dropped.)
+  for (std::uint32_t f = 41 + 1 + static_cast<std::uint32_t>(fusion_steps(gated.fusion.radar_gap_s, kRate));
+       f <= 50; ++f) {
     CAPTURE(f);
     CHECK(id_near(fused, f, s.boats[0].box(f)) != id);
   }
@@ -229,14 +233,14 @@ TEST_CASE("Fusion re-finds a detection through its cluster after a sway jump bey
   CAPTURE(to_string(kind));
   Scene s;
   s.boats.push_back(Boat{});
-  // A wave slam: from frame 41 everything sits 90 px (1.5 box widths) to the right, for 5 frames.
-  s.sway = [](std::uint32_t f) { return f >= 41 && f <= 45 ? 90.0 : 0.0; };
+  // A wave slam: from frame 41 everything sits 70 px (more than a box width: IoU 0) to the right, 5 frames.
+  s.sway = [](std::uint32_t f) { return f >= 41 && f <= 45 ? 70.0 : 0.0; };
   const Outputs fused = run(s, fusion_config(kind, true), 60);
   const Outputs camera = run(s, fusion_config(kind, false), 60);
   const std::uint64_t id = id_near(fused, 39, s.boats[0].box(39));
   REQUIRE(id != 0);
   usvt::BoxTlwh jumped = s.boats[0].box(41);
-  jumped.left += 90.0;
+  jumped.left += 70.0;
   CHECK(id_near(fused, 41, jumped) == id);
   CHECK(id_near(fused, 60, s.boats[0].box(60)) == id);
   SECTION("camera-only gives the jumped box another id") {
@@ -298,7 +302,7 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
   RcmConfig rc;
   RadarAnchor a;
   usvt::RadarCluster cl = cluster_of(Boat{}, 1);
-  anchor_observe_camera(a, Boat{}.box(1), &cl, 1, kRate, fc);
+  anchor_observe_camera(a, Boat{}.box(1), &cl, 1, fc);
   REQUIRE(a.valid);
   CHECK(a.offset_valid);
   SECTION("range gate") {
@@ -312,6 +316,7 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
     CHECK_FALSE(anchor_may_hold(a, 5, kRate, fc));
   }
   SECTION("the consistent cluster is matched, a taken or far one is not") {
+    fc.image_gate = 1.0;
     const usvt::BoxTlwh predicted = Boat{}.box(3);
     std::vector<usvt::RadarCluster> clusters{cluster_of(Boat{}, 3), cluster_of(Boat{}, 3)};
     clusters[1].range_m = 150.0;

@@ -120,6 +120,12 @@ struct TrackOutput {
   bool radar_supported = false;
   std::uint32_t age_frames = 0;
   std::uint32_t hits = 0;
+  // Where the radar puts the object (fusion mode: the last cluster associated with the track, at most
+  // fusion.coast_max_s old), radar frame: x forward, y left; bearing counter-clockwise from x.
+  bool radar_position_valid = false;
+  double range_m = 0.0;
+  double bearing_deg = 0.0;
+  double radar_x_m = 0.0, radar_y_m = 0.0;
 };
 
 }  // namespace usvt

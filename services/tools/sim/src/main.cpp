@@ -4,6 +4,7 @@
 //   usvt-sim --preset canal_bridge_rain --out DIR [--duration S | --frames N] [--width W --height H]
 //   usvt-sim --scenario my.yaml --out DIR
 //   usvt-sim stats DIR [--split train|test]               statistics in the paper's Table format (markdown)
+//   usvt-sim failures DIR [--split train|test]            camera failures and radar returns per sequence
 //   usvt-sim figure DIR --sequence NAME --frame N --out FILE.jpg
 //   usvt-sim presets [--export DIR]                       list presets, or write them as YAML files
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "usvt/common/log.hpp"
+#include "usvt/sim/failures.hpp"
 #include "usvt/sim/generator.hpp"
 #include "usvt/sim/scenario.hpp"
 #include "usvt/sim/stats.hpp"
@@ -54,6 +56,13 @@ int main(int argc, char** argv) {
   stats_cmd->add_option("dir", stats_dir, "dataset root")->required();
   stats_cmd->add_option("--split", stats_split, "train | test (default both)");
 
+  auto* failures_cmd = app.add_subcommand(
+      "failures",
+      "per sequence: gt boxes without or with only low-score detections, gt jumps, radar returns");
+  std::string failures_dir, failures_split;
+  failures_cmd->add_option("dir", failures_dir, "dataset root")->required();
+  failures_cmd->add_option("--split", failures_split, "train | test (default both)");
+
   auto* figure_cmd =
       app.add_subcommand("figure", "image with gt boxes and radar points (colour range, size power)");
   std::string figure_dir, figure_seq, figure_out;
@@ -77,6 +86,16 @@ int main(int argc, char** argv) {
     auto stats = usvt::sim::compute_stats(stats_dir, stats_split, &report);
     if (!stats) return fail(stats.status());
     std::printf("%s", usvt::sim::format_stats_markdown(*stats).c_str());
+    if (!report.clean()) usvt::log::get().warn("parse problems: {}", report.summary());
+    return 0;
+  }
+  if (*failures_cmd) {
+    usvt::dataset::ParseReport report;
+    auto failures = usvt::sim::compute_failures(failures_dir, failures_split, 0.5, &report);
+    if (!failures) return fail(failures.status());
+    if (failures->empty())
+      return fail(usvt::Status(usvt::StatusCode::kNotFound, "no sequences in " + failures_dir));
+    std::printf("%s", usvt::sim::format_failures_markdown(*failures).c_str());
     if (!report.clean()) usvt::log::get().warn("parse problems: {}", report.summary());
     return 0;
   }

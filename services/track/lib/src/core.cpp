@@ -179,7 +179,7 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
   w.put(static_cast<std::uint8_t>(a.valid));
   w.put(a.radar_frame);
   w.put(a.camera_frame);
-  for (double v : {a.range_m, a.range_rate_mps, a.azimuth_deg, a.x_m, a.y_m})
+  for (double v : {a.range_m, a.azimuth_deg, a.x_m, a.y_m})
     w.put(v);
   w.put(static_cast<std::uint8_t>(a.offset_valid));
   for (double v : {a.offset_u_px, a.offset_v_px, a.camera_range_m, a.camera_width_px, a.camera_height_px})
@@ -190,10 +190,9 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
 bool read_anchor(ByteReader& r, RadarAnchor& a) {
   std::uint8_t valid = 0, offset_valid = 0;
   const bool ok = r.get(valid) && r.get(a.radar_frame) && r.get(a.camera_frame) && r.get(a.range_m) &&
-                  r.get(a.range_rate_mps) && r.get(a.azimuth_deg) && r.get(a.x_m) && r.get(a.y_m) &&
-                  r.get(offset_valid) && r.get(a.offset_u_px) && r.get(a.offset_v_px) &&
-                  r.get(a.camera_range_m) && r.get(a.camera_width_px) && r.get(a.camera_height_px) &&
-                  r.get(a.coast_steps);
+                  r.get(a.azimuth_deg) && r.get(a.x_m) && r.get(a.y_m) && r.get(offset_valid) &&
+                  r.get(a.offset_u_px) && r.get(a.offset_v_px) && r.get(a.camera_range_m) &&
+                  r.get(a.camera_width_px) && r.get(a.camera_height_px) && r.get(a.coast_steps);
   a.valid = valid != 0;
   a.offset_valid = offset_valid != 0;
   return ok;

@@ -21,20 +21,10 @@ std::uint32_t since(std::uint32_t frame, std::uint32_t then) {
   return frame > then ? frame - then : 0U;
 }
 
-void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, std::uint32_t frame, double rate_hz,
-                           const FusionConfig& config) {
-  if (a.valid && frame > a.radar_frame) {
-    const double dt = steps_to_seconds(frame - a.radar_frame, rate_hz);
-    if (dt > 0.0 && dt <= config.coast_max_s + 1e-9) {
-      const double rate = (cl.range_m - a.range_m) / dt;
-      // Smoothed like the offset; a single noisy pair of ranges moves it little.
-      a.range_rate_mps += config.offset_smoothing * (rate - a.range_rate_mps);
-    } else {
-      a.range_rate_mps = 0.0;
-    }
-  } else if (!a.valid) {
-    a.range_rate_mps = 0.0;
-  }
+// The range is not extrapolated: differences of cluster ranges one frame apart are dominated by which part
+// of a hull the points came from (a first version smoothed them into a rate and broke tracks of long ships);
+// the gate grows with the time since the last cluster instead.
+void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, std::uint32_t frame) {
   a.valid = true;
   a.radar_frame = frame;
   a.range_m = cl.range_m;
@@ -52,7 +42,7 @@ int fusion_steps(double seconds, double rate_hz) {
 }
 
 void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
-                           std::uint32_t frame, double rate_hz, const FusionConfig& config) {
+                           std::uint32_t frame, const FusionConfig& config) {
   anchor.camera_frame = frame;
   anchor.coast_steps = 0;
   anchor.camera_width_px = box.width;
@@ -62,7 +52,7 @@ void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarC
     anchor.camera_range_m = 0.0;
     return;
   }
-  take_cluster_position(anchor, *cluster, frame, rate_hz, config);
+  take_cluster_position(anchor, *cluster, frame);
   anchor.camera_range_m = cluster->range_m;
   const double du = box.center_x() - cluster->image_box.center_x();
   const double dv = box.center_y() - cluster->image_box.center_y();
@@ -76,9 +66,8 @@ void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarC
   }
 }
 
-void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame,
-                          double rate_hz, const FusionConfig& config) {
-  take_cluster_position(anchor, cluster, frame, rate_hz, config);
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame) {
+  take_cluster_position(anchor, cluster, frame);
   ++anchor.coast_steps;
 }
 
@@ -87,7 +76,7 @@ bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uin
   if (!anchor.valid || !std::isfinite(range_m)) return true;
   const double dt = steps_to_seconds(since(frame, anchor.radar_frame), rate_hz);
   if (dt > config.coast_max_s + 1e-9) return true;
-  const double predicted = anchor.range_m + anchor.range_rate_mps * dt;
+  const double predicted = anchor.range_m;
   const double gate =
       config.range_gate_m + config.range_gate_frac * predicted + config.range_gate_rate_mps * dt;
   return std::abs(range_m - predicted) <= gate;
@@ -124,7 +113,7 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
     const double half_v =
         0.5 * query.predicted.height + fusion.image_gate * query.predicted.height + fusion.image_gate_pad_px;
     const double dt = steps_to_seconds(since(frame, a.radar_frame), rate_hz);
-    const double predicted_range = a.range_m + a.range_rate_mps * dt;
+    const double predicted_range = a.range_m;
     const double range_gate =
         fusion.range_gate_m + fusion.range_gate_frac * predicted_range + fusion.range_gate_rate_mps * dt;
     for (std::size_t c = 0; c < clusters.size(); ++c) {
@@ -171,6 +160,18 @@ BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster,
   const double cx = cluster.image_box.center_x() + (anchor.offset_valid ? anchor.offset_u_px : 0.0);
   const double cy = cluster.image_box.center_y() + (anchor.offset_valid ? anchor.offset_v_px : 0.0);
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};
+}
+
+void anchor_fill_output(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                        const FusionConfig& config, TrackOutput& out) {
+  if (!anchor.valid || since(frame, anchor.radar_frame) >
+                           static_cast<std::uint32_t>(fusion_steps(config.coast_max_s, rate_hz)))
+    return;
+  out.radar_position_valid = true;
+  out.range_m = anchor.range_m;
+  out.bearing_deg = anchor.azimuth_deg;
+  out.radar_x_m = anchor.x_m;
+  out.radar_y_m = anchor.y_m;
 }
 
 bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config) {

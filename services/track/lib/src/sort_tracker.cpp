@@ -329,8 +329,7 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
   if (fusion_.enabled)
-    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), cluster_of(ev), frame_count_,
-                          params_.frame_rate_hz, fusion_);
+    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), cluster_of(ev), frame_count_, fusion_);
 }
 
 template <int M>
@@ -413,7 +412,12 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatche
     const int k = asking[q];
     Track& t = *trackers_[static_cast<std::size_t>(k)];
     if (found[q] < 0) {
-      rest.push_back(k);
+      // A scan without the track's cluster: held while the last cluster is at most radar_gap_s old.
+      if (fusion_.coast && anchor_may_hold(t.anchor, frame_count_, rate, fusion_)) {
+        hold(k);
+      } else {
+        rest.push_back(k);
+      }
       continue;
     }
     if (fusion_.relaxed) {
@@ -467,7 +471,7 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatche
     const geometry::BoxTlbr box = geometry::to_tlbr(
         anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(trks[static_cast<std::size_t>(k)])));
     observe(t, Det{{box.x1, box.y1, box.x2, box.y2, t.confidence}, 0, -1}, false);
-    anchor_observe_radar(t.anchor, cluster, frame_count_, rate, fusion_);
+    anchor_observe_radar(t.anchor, cluster, frame_count_);
     const RadarEvidence ev = evidence_from_cluster(cluster, found[q], rcm_);
     if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
     ++stats_.fusion_coast_frames;
@@ -968,7 +972,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
     if (fusion_.enabled)
       anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(det.obs)), cluster_of(ev), frame_count_,
-                            params_.frame_rate_hz, fusion_);
+                            fusion_);
     ++stats_.tracks_created;
     trackers_.push_back(std::make_unique<Track>(std::move(t)));
   }
@@ -1001,6 +1005,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
       o.radar_supported = trk.radar_supported;
       o.age_frames = static_cast<std::uint32_t>(trk.age);
       o.hits = static_cast<std::uint32_t>(trk.hits);
+      if (fusion_.enabled) anchor_fill_output(trk.anchor, frame_count_, params_.frame_rate_hz, fusion_, o);
       out.push_back(o);
     }
   }

@@ -188,14 +188,13 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   t.votes.add(det.class_id, det.score);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
-  if (fusion_.enabled)
-    anchor_observe_camera(t.anchor, det.tlwh, cluster_of(ev), frame_id_, params_.frame_rate_hz, fusion_);
+  if (fusion_.enabled) anchor_observe_camera(t.anchor, det.tlwh, cluster_of(ev), frame_id_, fusion_);
 }
 
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
   const BoxTlwh box = anchor_coast_box(t.anchor, cluster, kalman_.box(t.kf.mean));
   kalman_.update(t.kf, kalman_.measure(box));
-  anchor_observe_radar(t.anchor, cluster, frame_id_, params_.frame_rate_hz, fusion_);
+  anchor_observe_radar(t.anchor, cluster, frame_id_);
   t.frame_id = frame_id_;
   t.radar_supported = true;
   ++stats_.fusion_coast_frames;
@@ -252,7 +251,13 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
   for (std::size_t q = 0; q < asking.size(); ++q) {
     StTrack& t = *asking[q];
     if (found[q] < 0) {
-      rest.push_back(asking[q]);
+      // A scan without the track's cluster (the radar misses small or far boats now and then): held on
+      // the prediction while the last cluster is at most radar_gap_s old.
+      if (fusion_.coast && anchor_may_hold(t.anchor, frame_id_, rate, fusion_)) {
+        ++stats_.fusion_coast_frames;
+      } else {
+        rest.push_back(asking[q]);
+      }
       continue;
     }
     const RadarCluster& cluster = input.clusters[static_cast<std::size_t>(found[q])];
@@ -538,8 +543,7 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     const RadarEvidence* ev = evidence_of(det);
     t->radar_supported = ev != nullptr;
     if (ev != nullptr) t->radar.update(*ev, frame_id_, rcm_);
-    if (fusion_.enabled)
-      anchor_observe_camera(t->anchor, det.tlwh, cluster_of(ev), frame_id_, params_.frame_rate_hz, fusion_);
+    if (fusion_.enabled) anchor_observe_camera(t->anchor, det.tlwh, cluster_of(ev), frame_id_, fusion_);
     ++stats_.tracks_created;
     activated.push_back(t);
   }
@@ -641,6 +645,7 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     o.radar_supported = t->radar_supported;
     o.age_frames = frame_id_ - t->start_frame;
     o.hits = t->hits;
+    if (fusion_.enabled) anchor_fill_output(t->anchor, frame_id_, params_.frame_rate_hz, fusion_, o);
     out.push_back(o);
   }
   return out;

@@ -102,8 +102,9 @@ std::string format_results_markdown(const BenchResult& result, const std::string
   if (!chart_path.empty())
     out << "![HOTA per tracker without and with RCM, per condition group](" << chart_path << ")\n\n";
 
-  out << "## RCM effect per condition group\n\nΔHOTA / ΔIDF1 / ΔIDSW of each tracker with RCM against "
-         "without; `=` marks identical results (RCM changed nothing measurable).\n\n| tracker |";
+  out << "## Radar effect per condition group\n\nΔHOTA / ΔIDF1 / ΔIDSW of each tracker with RCM (and with "
+         "fusion, docs/fusion.md) against camera-only; `=` marks identical results (radar changed nothing "
+         "measurable).\n\n| tracker |";
   for (const auto& sc : scopes)
     out << " " << sc.name << " |";
   out << "\n|---|";
@@ -113,7 +114,11 @@ std::string format_results_markdown(const BenchResult& result, const std::string
   std::vector<std::string> no_help;
   for (std::size_t r = 0; r < scopes[0].rows.size(); ++r) {
     if (!scopes[0].rows[r].has_baseline) continue;
-    const std::string tracker = scopes[0].rows[r - 1].label;
+    // The camera-only row this one is measured against is the last row above it without a baseline.
+    std::size_t base = r;
+    while (base > 0 && scopes[0].rows[base].has_baseline)
+      --base;
+    const std::string tracker = scopes[0].rows[base].label + " " + scopes[0].rows[r].label;
     out << "| " << tracker << " |";
     for (const auto& sc : scopes) {
       if (r >= sc.rows.size()) {
@@ -123,7 +128,7 @@ std::string format_results_markdown(const BenchResult& result, const std::string
       const auto& row = sc.rows[r];
       if (same_scores(row.scores, row.baseline)) {
         out << " = |";
-        no_help.push_back(tracker + ", " + sc.name + ": identical with and without RCM");
+        no_help.push_back(tracker + ", " + sc.name + ": identical to camera-only");
         continue;
       }
       const double dh = row.scores.hota - row.baseline.hota;
@@ -144,7 +149,7 @@ std::string format_results_markdown(const BenchResult& result, const std::string
     }
     out << "\n";
   }
-  out << "\n### Where RCM does not help (HOTA or IDF1 not higher, or IDSW not lower)\n\n";
+  out << "\n### Where radar does not help (HOTA or IDF1 not higher, or IDSW not lower)\n\n";
   if (no_help.empty()) out << "Nowhere in these runs.\n";
   for (const auto& line : no_help)
     out << "- " << line << "\n";

@@ -109,13 +109,13 @@ struct RcmConfig {
 // (`--rcm fusion`). Times are seconds, converted to steps of the tracker clock at its frame_rate_hz.
 struct FusionConfig {
   bool enabled = false;
-  bool range_gate = true;            // stage 1: no pair whose detection's cluster lies at another range
-  bool relaxed = true;               // unmatched tracks re-find their detection through their cluster
-  bool coast = true;                 // unmatched tracks coast on their cluster, boxes output
+  bool range_gate = false;  // stage 1: no pair whose detection's cluster lies at another range (not kept)
+  bool relaxed = true;      // unmatched tracks re-find their detection through their cluster
+  bool coast = true;        // unmatched tracks coast on their cluster, boxes output
   bool coast_without_radar = false;  // ablation control: coast on the prediction alone, no cluster needed
   double coast_max_s = 2.0;          // at most this long since the last camera update
   double radar_gap_s = 0.1;          // a coasting track is held on its prediction between scans this long
-  double image_gate = 1.0;           // cluster centre within the predicted box grown by this x its size ...
+  double image_gate = 0.5;           // cluster centre within the predicted box grown by this x its size ...
   double image_gate_pad_px = 24.0;   // ... plus this
   double range_gate_m = 4.0;         // |range - predicted range| <= range_gate_m + frac x range + rate x dt
   double range_gate_frac = 0.08;

@@ -22,7 +22,6 @@ struct RadarAnchor {
   std::uint32_t radar_frame = 0;   // last step a cluster was associated (camera or coasting)
   std::uint32_t camera_frame = 0;  // last camera update
   double range_m = 0.0;            // range of that cluster
-  double range_rate_mps = 0.0;     // smoothed change of the range
   double azimuth_deg = 0.0;
   double x_m = 0.0, y_m = 0.0;  // cluster centroid in the radar frame
   bool offset_valid = false;
@@ -38,12 +37,11 @@ int fusion_steps(double seconds, double rate_hz);
 
 // A camera update with `box`; `cluster` is the detection's radar evidence cluster (nullptr: none).
 void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
-                           std::uint32_t frame, double rate_hz, const FusionConfig& config);
+                           std::uint32_t frame, const FusionConfig& config);
 // A radar-only update (coasting).
-void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame,
-                          double rate_hz, const FusionConfig& config);
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame);
 
-// The anchor's range predicted to `frame`, and whether `range_m` is within the range gate there. True when
+// Whether `range_m` is within the range gate of the anchor's last range at `frame`. True when
 // the anchor is not valid or older than coast_max_s (nothing to compare with).
 bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uint32_t frame, double rate_hz,
                              const FusionConfig& config);
@@ -77,6 +75,10 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
 // Where the track's box is, by the cluster: centred at the cluster's image-box centre plus the track's
 // offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);
+
+// The radar position of a track's output: its anchor's last cluster, when at most coast_max_s old.
+void anchor_fill_output(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                        const FusionConfig& config, TrackOutput& out);
 
 // A detection box whose size is within relaxed_max_size_ratio of the predicted box (both sides).
 bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config);
