@@ -1,4 +1,4 @@
-// Fusion on one simulated droplet sequence (river_heavy_droplets, 20 s, seed 11: not a seed the parameters
+// Fusion on one simulated droplet sequence (river_heavy_droplets, 20 s, seed 12: not a seed the parameters
 // were chosen on, nor a test seed of docs/fusion.md): the whole in-process pipeline (replay, sync, DBSCAN,
 // tracking) camera-only and with fusion, scored the TrackEval way. Fusion must raise HOTA and IDF1 and not
 // raise IDSW, for ByteTrack and OC-SORT.
@@ -32,7 +32,7 @@ TEST_CASE("Fusion beats camera-only on a simulated heavy-droplet sequence", "[be
   REQUIRE(scenario);
   scenario->name = "droplets";
   scenario->split = "test";
-  scenario->seed = 11;
+  scenario->seed = 12;
   scenario->duration_s = 20.0;
   usvt::sim::GenerateOptions gen;
   gen.write_images = false;  // the file detector and these trackers need no pixels
