@@ -255,6 +255,13 @@ Expected<CameraFrame> read_camera_frame(const SequencePaths& paths, const SeqInf
                                         std::int64_t stamp_ns) {
   auto bytes = read_file_bytes(paths.image_in(info, frame));
   if (!bytes) return bytes.status();
+  CameraFrame out = camera_frame_without_pixels(paths, info, frame, stamp_ns);
+  out.data = std::move(*bytes);
+  return out;
+}
+
+CameraFrame camera_frame_without_pixels(const SequencePaths& paths, const SeqInfo& info, std::uint32_t frame,
+                                        std::int64_t stamp_ns) {
   CameraFrame out;
   out.sequence = paths.name;
   out.frame = frame;
@@ -262,8 +269,11 @@ Expected<CameraFrame> read_camera_frame(const SequencePaths& paths, const SeqInf
   out.encoding = ImageEncoding::kJpeg;
   out.width_px = info.im_width_px;
   out.height_px = info.im_height_px;
-  out.data = std::move(*bytes);
   return out;
+}
+
+std::vector<std::uint32_t> image_frames(const SequencePaths& paths, const SeqInfo& info) {
+  return numbered_files(paths.sequence_dir + "/" + info.im_dir, info.im_ext);
 }
 
 }  // namespace usvt::dataset

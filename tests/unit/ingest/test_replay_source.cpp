@@ -120,6 +120,39 @@ TEST_CASE("camera frames carry the JPEG bytes exactly as on disk", "[ingest][rep
   CHECK(checked == 10);
 }
 
+TEST_CASE("without camera pixels, frames come from seqinfo.ini and the stamps, no image read",
+          "[ingest][replay]") {
+  const auto seq = fixture::write_sequence(fixture::fresh_dir("no_pixels"), {});
+  const auto with_images = replay(seq.paths);
+  // A dataset as public detections are shipped: no images at all.
+  for (std::uint32_t f = 1; f <= seq.info.seq_length; ++f)
+    std::filesystem::remove(seq.paths.image_in(seq.info, f));
+  ReplayOptions options;
+  options.camera_pixels = false;
+  auto source = ReplaySource::open(seq.paths, options);
+  REQUIRE(source);
+  const auto events = drain(**source);
+  CHECK(signature(events) == signature(with_images));
+  std::size_t frames = 0;
+  for (const auto& e : events) {
+    if (const auto* frame = std::get_if<usvt::CameraFrame>(&e)) {
+      CHECK(frame->data.empty());
+      CHECK(frame->sequence == "seq01");
+      CHECK(frame->stamp_ns == seq.camera_stamps[frame->frame - 1]);
+      CHECK(frame->width_px == 64);
+      CHECK(frame->height_px == 48);
+      ++frames;
+    }
+  }
+  CHECK(frames == 10);
+  const auto counters = (*source)->counters();
+  CHECK(counters.missing_files == 0);
+  CHECK(counters.bytes_read == 0);
+  CHECK(counters.camera_frames == 10);
+  // With pixels, the same dataset skips every frame (and says so per frame).
+  CHECK(count_kind(replay(seq.paths), 0) == 0);
+}
+
 TEST_CASE("corrupt JPEGs, corrupt CSV rows and missing files are counted and skipped", "[ingest][replay]") {
   const auto seq = fixture::write_sequence(fixture::fresh_dir("corrupt"), {});
   const auto& info = seq.info;

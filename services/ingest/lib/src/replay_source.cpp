@@ -376,28 +376,8 @@ std::optional<ReplayEvent> ReplaySource::produce() {
       case kCamera: {
         const auto frame = static_cast<std::uint32_t>(s.camera_next + 1);
         ++s.camera_next;
-        auto read = dataset::read_camera_frame(plan_.paths, plan_.info, frame, base_stamp + offset);
-        if (!read) {
-          logger.warn("replay {}: camera frame {} skipped: {}", plan_.info.name, frame,
-                      read.status().to_string());
-          count(read.status().code() == StatusCode::kNotFound ? &ReplayCounters::missing_files
-                                                              : &ReplayCounters::bad_files);
-          continue;
-        }
-        count(&ReplayCounters::bytes_read, read->data.size());
-        if (options_.verify_jpeg && is_jpeg_extension(plan_.info.im_ext)) {
-          auto jpeg = check_jpeg(read->data.data(), read->data.size());
-          if (!jpeg) {
-            logger.warn("replay {}: camera frame skipped: {}: {}", plan_.info.name,
-                        plan_.paths.image_in(plan_.info, frame), jpeg.status().message());
-            count(&ReplayCounters::corrupt_images);
-            continue;
-          }
-          read->width_px = jpeg->width_px;
-          read->height_px = jpeg->height_px;
-        }
-        read->sequence = plan_.info.name;
-        read->frame = frame;
+        auto read = camera_frame(frame, base_stamp + offset);
+        if (!read) continue;
         s.pass_summary.last_frame = std::max(s.pass_summary.last_frame, frame);
         ++s.pass_summary.camera_frames;
         event = ReplayEvent(std::move(*read));
@@ -431,6 +411,41 @@ std::optional<ReplayEvent> ReplaySource::produce() {
     return event;
   }
   return std::nullopt;
+}
+
+std::optional<CameraFrame> ReplaySource::camera_frame(std::uint32_t frame, std::int64_t stamp_ns) {
+  if (!options_.camera_pixels) {
+    CameraFrame header = dataset::camera_frame_without_pixels(plan_.paths, plan_.info, frame, stamp_ns);
+    header.sequence = plan_.info.name;
+    return header;
+  }
+  auto& logger = usvt::log::get();
+  const auto count = [&](std::uint64_t ReplayCounters::*field, std::uint64_t n = 1) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    counters_.*field += n;
+  };
+  auto read = dataset::read_camera_frame(plan_.paths, plan_.info, frame, stamp_ns);
+  if (!read) {
+    logger.warn("replay {}: camera frame {} skipped: {}", plan_.info.name, frame, read.status().to_string());
+    count(read.status().code() == StatusCode::kNotFound ? &ReplayCounters::missing_files
+                                                        : &ReplayCounters::bad_files);
+    return std::nullopt;
+  }
+  count(&ReplayCounters::bytes_read, read->data.size());
+  if (options_.verify_jpeg && is_jpeg_extension(plan_.info.im_ext)) {
+    auto jpeg = check_jpeg(read->data.data(), read->data.size());
+    if (!jpeg) {
+      logger.warn("replay {}: camera frame skipped: {}: {}", plan_.info.name,
+                  plan_.paths.image_in(plan_.info, frame), jpeg.status().message());
+      count(&ReplayCounters::corrupt_images);
+      return std::nullopt;
+    }
+    read->width_px = jpeg->width_px;
+    read->height_px = jpeg->height_px;
+  }
+  read->sequence = plan_.info.name;
+  read->frame = frame;
+  return std::move(*read);
 }
 
 }  // namespace usvt::ingest

@@ -108,5 +108,11 @@ Status write_file_bytes(const std::string& path, const std::vector<std::uint8_t>
 // `stamp_ns`).
 Expected<CameraFrame> read_camera_frame(const SequencePaths& paths, const SeqInfo& info, std::uint32_t frame,
                                         std::int64_t stamp_ns);
+// The same frame without pixels (data empty, nothing read): for consumers that need only the frame index,
+// stamp and size, such as the file detector (det.txt boxes per frame).
+CameraFrame camera_frame_without_pixels(const SequencePaths& paths, const SeqInfo& info, std::uint32_t frame,
+                                        std::int64_t stamp_ns);
+// Frame indices (sorted) that have an image NNNNNN<imExt> in imDir; empty if there is none (or no directory).
+std::vector<std::uint32_t> image_frames(const SequencePaths& paths, const SeqInfo& info);
 
 }  // namespace usvt::dataset

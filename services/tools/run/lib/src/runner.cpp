@@ -26,6 +26,46 @@ Status load_file(const std::string& path, Load&& load) {
   return Status::ok();
 }
 
+// Whether the tracker applies the detector's image-based camera motion (BoT-SORT's compensation, when the
+// selector passes the image estimate on): the only use of pixels besides detection itself.
+bool uses_image_motion(const PipelineConfig& config) {
+  const track::TrackerConfig& t = config.track;
+  return config.detect.motion.enabled && t.kind == track::TrackerKind::kBotSort &&
+         t.botsort.camera_motion_compensation &&
+         (t.cmc.mode == track::CmcMode::kImage || t.cmc.mode == track::CmcMode::kImageThenImu);
+}
+
+// Whether camera frames must carry their images. The file detector needs none, unless image camera motion is
+// used; then a sequence without images is run without it (said once).
+bool needs_pixels(const dataset::SequencePaths& paths, const PipelineConfig& config) {
+  if (config.detect.backend != detect::Backend::kFile) return true;
+  if (!uses_image_motion(config)) {
+    log::get().info("{}: file detector: frames from seqinfo.ini and the camera stamps, images not read",
+                    paths.name);
+    return false;
+  }
+  auto info = dataset::read_seqinfo(paths.seqinfo);
+  if (!info) return true;  // the replay reports it
+  if (!dataset::image_frames(paths, *info).empty()) return true;
+  log::get().warn(
+      "{}: no images ({}/{}/NNNNNN{}): BoT-SORT runs without camera-motion compensation from "
+      "pixels; frames from seqinfo.ini and the camera stamps",
+      paths.name, paths.sequence_dir, info->im_dir, info->im_ext);
+  return false;
+}
+
+// Every camera frame failed (none reached the tracker with its detections): an error, never an empty output.
+Status check_some_frame_detected(const dataset::SequencePaths& paths, const ingest::ReplayPlan& plan,
+                                 const SequenceStats& stats) {
+  if (plan.camera_frames == 0 || stats.frames_detected > 0) return Status::ok();
+  return error(StatusCode::kInvalidArgument,
+               "every camera frame failed: " + std::to_string(stats.camera_frames) + " of " +
+                   std::to_string(plan.camera_frames) + " read from " + paths.sequence_dir + "/" +
+                   plan.info.im_dir + " (the warnings above name the missing or corrupt images), " +
+                   std::to_string(stats.frames_tracked) + " synchronised, " +
+                   std::to_string(stats.detector_failures) + " detector failures; no tracks written");
+}
+
 }  // namespace
 
 Expected<PipelineConfig> load_pipeline_config(const std::string& config_dir) {
@@ -59,6 +99,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   const auto started = std::chrono::steady_clock::now();
   ingest::ReplayOptions replay_options;
   replay_options.streams.radar = config.use_radar;
+  replay_options.camera_pixels = needs_pixels(paths, config);
   auto replay = ingest::ReplaySource::open(paths, replay_options);
   if (!replay) return replay.status();
   const auto& plan = (*replay)->plan();
@@ -74,6 +115,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
 
   detect::DetectorConfig detect_config = config.detect;
   if (detect_config.backend == detect::Backend::kFile) detect_config.file.det_path = paths.det;
+  if (!replay_options.camera_pixels) detect_config.motion.enabled = false;  // nothing to estimate it from
   auto detector = detect::make_detector(detect_config);
   if (!detector) return detector.status();
   cluster::Clusterer clusterer(config.cluster);
@@ -102,6 +144,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
       if (image != images.end()) {
         auto dets = (*detector)->detect(image->second);
         if (dets) {
+          ++result.stats.frames_detected;
           input.detections = std::move(dets->detections);
           input.motion = dets->motion;
         } else {
@@ -174,6 +217,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         motion.imu_rejected);
   }
   result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  USVT_RETURN_IF_ERROR(check_some_frame_detected(paths, plan, result.stats));
   return result;
 }
 

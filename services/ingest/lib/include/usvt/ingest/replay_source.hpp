@@ -15,7 +15,8 @@
 // backwards. Camera/radar frame indices repeat per pass. An EndOfSequence follows every pass (final = true
 // after the last). Files are read lazily on a reader thread, at most `read_ahead` samples ahead. Bad input
 // never stops the replay: a missing or unreadable file, a truncated/corrupt JPEG (SOI/EOI/SOF check), a
-// corrupt CSV row is logged with file (and line), counted, and skipped.
+// corrupt CSV row is logged with file (and line), counted, and skipped. With camera_pixels off no image is
+// read: camera frames come from seqinfo.ini and the camera stamps alone.
 
 #include <atomic>
 #include <condition_variable>
@@ -70,6 +71,9 @@ struct ReplayOptions {
   std::uint32_t passes = 1;     // 0: loop forever
   std::size_t read_ahead = 8;   // samples queued ahead by the reader thread; 0: read in next() (no thread)
   bool verify_jpeg = true;      // SOI/EOI/SOF check of camera files
+  // false: camera frames are published without reading their images (data empty, size from seqinfo.ini),
+  // for consumers that need no pixels (the file detector without image camera motion).
+  bool camera_pixels = true;
 };
 
 [[nodiscard]] Status validate(const ReplayOptions& options);
@@ -134,6 +138,8 @@ class ReplaySource {
   struct Streams;
   ReplaySource(ReplayPlan plan, ReplayOptions options, std::unique_ptr<Streams> streams);
   std::optional<ReplayEvent> produce();  // reader side: the next event in order
+  // A camera frame as published (read and checked unless camera_pixels is off); nullopt when skipped.
+  std::optional<CameraFrame> camera_frame(std::uint32_t frame, std::int64_t stamp_ns);
   void reader_loop();
 
   ReplayPlan plan_;

@@ -35,6 +35,7 @@ struct SequenceStats {
   std::uint64_t camera_frames = 0;
   std::uint64_t radar_scans = 0;
   std::uint64_t frames_tracked = 0;
+  std::uint64_t frames_detected = 0;  // tracked frames whose detector run succeeded
   std::uint64_t radar_less_frames = 0;
   std::uint64_t detections = 0;
   std::uint64_t clusters = 0;
@@ -58,8 +59,11 @@ struct SequenceResult {
 using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
 
 // Runs one sequence. The file detector reads the sequence's own det/det.txt (the configured det_path is
-// replaced). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that
-// cannot be built.
+// replaced) and needs no images: frames come from seqinfo.ini and the camera stamps, and images are read only
+// when BoT-SORT compensates camera motion from pixels (a sequence without images then runs without it, with a
+// warning). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that
+// cannot be built, and a sequence whose every camera frame failed (missing or corrupt images, detector
+// errors), so that a broken input never gives an empty result.
 Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const PipelineConfig& config,
                                       const Progress& progress = {});
 
