@@ -84,14 +84,21 @@ Expected<Dataset> Dataset::open(const std::string& root) {
     const fs::path split_dir = images / to_string(split);
     if (!fs::is_directory(split_dir, ec)) continue;
     std::vector<std::string> names;
+    std::vector<std::string> missing;
     for (fs::directory_iterator it(split_dir, ec), end; !ec && it != end; it.increment(ec)) {
-      if (it->is_directory(ec) && fs::is_regular_file(it->path() / "seqinfo.ini", ec)) {
+      if (!it->is_directory(ec)) continue;
+      const fs::path seqinfo = it->path() / "seqinfo.ini";
+      if (fs::is_regular_file(seqinfo, ec)) {
         names.push_back(it->path().filename().string());
+      } else {
+        missing.push_back(seqinfo.string());
       }
     }
     std::sort(names.begin(), names.end());
+    std::sort(missing.begin(), missing.end());
     for (const auto& name : names)
       dataset.sequences_.push_back(SequencePaths::make(root, split, name));
+    dataset.missing_seqinfo_.insert(dataset.missing_seqinfo_.end(), missing.begin(), missing.end());
   }
   return dataset;
 }
@@ -107,6 +114,13 @@ std::vector<SequencePaths> Dataset::sequences(Split split) const {
 Expected<SequencePaths> Dataset::sequence(const std::string& name) const {
   for (const auto& s : sequences_) {
     if (s.name == name) return s;
+  }
+  for (const auto& seqinfo : missing_seqinfo_) {
+    if (fs::path(seqinfo).parent_path().filename() == name) {
+      return error(StatusCode::kNotFound, "sequence '" + name + "': '" + seqinfo +
+                                              "' is missing (the folder exists, but a sequence needs "
+                                              "its seqinfo.ini)");
+    }
   }
   return error(StatusCode::kNotFound, "no sequence '" + name + "' under '" + root_ + "/images/{train,test}'");
 }

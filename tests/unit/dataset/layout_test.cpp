@@ -57,6 +57,18 @@ TEST_CASE("a dataset on disk is listed and its files found", "[dataset][layout]"
   CHECK(dataset->sequences(Split::kTest).at(0).name == "dock-02");
   REQUIRE(dataset->sequence("dock-02").has_value());
   CHECK(dataset->sequence("nope").status().code() == StatusCode::kNotFound);
+  CHECK(dataset->sequence("nope").status().message() ==
+        "no sequence 'nope' under '" + root + "/images/{train,test}'");
+  // A folder without seqinfo.ini is not a sequence, and asking for it names the missing file.
+  const std::string no_seqinfo =
+      (std::filesystem::path(root) / "images/train/not-a-sequence/seqinfo.ini").string();
+  CHECK(dataset->missing_seqinfo() == std::vector<std::string>{no_seqinfo});
+  const auto incomplete = dataset->sequence("not-a-sequence");
+  REQUIRE_FALSE(incomplete.has_value());
+  CHECK(incomplete.status().code() == StatusCode::kNotFound);
+  CHECK(incomplete.status().message() == "sequence 'not-a-sequence': '" + no_seqinfo +
+                                             "' is missing (the folder exists, but a sequence needs its "
+                                             "seqinfo.ini)");
   CHECK(radar_frames(train) == std::vector<std::uint32_t>{1, 3});
   CHECK(radar_frames(test).empty());
 

@@ -169,6 +169,18 @@ TEST_CASE("the USVTrack dataset layout images/<split>/<seq> is found", "[eval][i
   CHECK_FALSE(ambiguous);
   auto none = usvt::eval::discover_sequences(root.string(), (root / "results").string(), "train");
   CHECK_FALSE(none.has_value());
+  // A sequence folder without gt: the message names the missing file.
+  fs::create_directories(root / "images" / "test" / "harbour02");
+  auto no_gt =
+      usvt::eval::discover_sequences(root.string(), (root / "results").string(), "test", {"harbour02"});
+  REQUIRE_FALSE(no_gt.has_value());
+  CHECK(no_gt.status().message() == "sequence harbour02: '" +
+                                        (root / "images" / "test" / "harbour02" / "gt" / "gt.txt").string() +
+                                        "' is missing");
+  fs::remove(seq / "seqinfo.ini");
+  auto no_seqinfo = usvt::eval::load_sequences(*found);
+  REQUIRE_FALSE(no_seqinfo.has_value());
+  CHECK_THAT(no_seqinfo.status().message(), Catch::Contains((seq / "seqinfo.ini").string()));
   fs::remove_all(root);
 }
 

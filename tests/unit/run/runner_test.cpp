@@ -211,3 +211,16 @@ TEST_CASE("usvt-run exits non-zero when every frame of a sequence failed", "[run
   CHECK_THAT(failed, Catch::Contains("detonly: invalid argument: every camera frame failed"));
   CHECK_FALSE(fs::exists(root + "/out/detonly.txt"));
 }
+
+TEST_CASE("usvt-run names a missing seqinfo.ini of a sequence folder", "[run][cli]") {
+  const std::string root = scratch("cli_no_seqinfo");
+  const SequencePaths paths = write_sequence(root);
+  fs::remove(paths.seqinfo);
+  const std::string base = std::string(USVT_RUN) + " --dataset " + root + " --config-dir " + USVT_SOURCE_DIR +
+                           "/deploy/config --detector file --quiet --out " + root + "/out";
+  const std::string log = root + "/log.txt";
+  CHECK(std::system((base + " --seq detonly > " + log + " 2>&1").c_str()) != 0);
+  CHECK_THAT(read_all(log), Catch::Contains("sequence 'detonly': '" + paths.seqinfo + "' is missing"));
+  CHECK(std::system((base + " > " + log + " 2>&1").c_str()) != 0);
+  CHECK_THAT(read_all(log), Catch::Contains("not a sequence, skipped: '" + paths.seqinfo + "' is missing"));
+}

@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
     logger.error("{}", dataset.status().to_string());
     return 2;
   }
+  if (sequences.empty()) {  // a split is listed: say which folders are not sequences
+    for (const auto& seqinfo : dataset->missing_seqinfo())
+      logger.warn("not a sequence, skipped: '{}' is missing", seqinfo);
+  }
   std::vector<usvt::dataset::SequencePaths> selected;
   if (!sequences.empty()) {
     for (const auto& name : sequences) {

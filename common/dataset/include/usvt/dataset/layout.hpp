@@ -67,18 +67,21 @@ struct SequencePaths {
 class Dataset {
  public:
   // kNotFound if root/images does not exist. Sequences are the directories of images/train and images/test
-  // that contain a seqinfo.ini, sorted by name.
+  // that contain a seqinfo.ini, sorted by name; the others are listed by missing_seqinfo().
   static Expected<Dataset> open(const std::string& root);
 
   [[nodiscard]] const std::string& root() const { return root_; }
   [[nodiscard]] const std::vector<SequencePaths>& sequences() const { return sequences_; }
   [[nodiscard]] std::vector<SequencePaths> sequences(Split split) const;
-  // kNotFound naming the sequence.
+  // kNotFound naming the sequence; when its folder exists without a seqinfo.ini, naming that file.
   [[nodiscard]] Expected<SequencePaths> sequence(const std::string& name) const;
+  // The seqinfo.ini paths of the folders of images/train and images/test that lack one (not sequences).
+  [[nodiscard]] const std::vector<std::string>& missing_seqinfo() const { return missing_seqinfo_; }
 
  private:
   std::string root_;
   std::vector<SequencePaths> sequences_;
+  std::vector<std::string> missing_seqinfo_;
 };
 
 // Frame indices (sorted) that have a radar file radar/<seq>/NNNNNN.csv. Other files are ignored. Empty if the

@@ -294,9 +294,12 @@ Expected<std::vector<SequencePaths>> discover_sequences(const std::string& gt_ro
   }
   if (!only.empty()) {
     for (const std::string& wanted : only) {
-      if (std::find(names.begin(), names.end(), wanted) == names.end()) {
-        return error(StatusCode::kNotFound, "sequence " + wanted + " not found under " + root.string());
+      if (std::find(names.begin(), names.end(), wanted) != names.end()) continue;
+      if (fs::is_directory(root / wanted, ec)) {  // the folder is there: name the file it lacks
+        return error(StatusCode::kNotFound, "sequence " + wanted + ": '" +
+                                                (root / wanted / "gt" / "gt.txt").string() + "' is missing");
       }
+      return error(StatusCode::kNotFound, "sequence " + wanted + " not found under " + root.string());
     }
     names = only;
     std::sort(names.begin(), names.end());
