@@ -9,6 +9,7 @@
 // tracker has published every frame of the pass, so no stage ever joins frames of two passes.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <memory>
@@ -371,10 +372,13 @@ int main(int argc, char** argv) {
     flow->report();
     logger.info("flow control: {}", flow->summary());
   }
-  // Let reliable readers fetch everything before the writers go away.
+  // Let reliable readers fetch everything before the writers go away: at most 10 s in all at the end of the
+  // replay, 1 s when stopped (a killed reader stays matched until its lease expires and never acknowledges).
+  const std::int64_t acks_deadline_ns =
+      usvt::runtime::monotonic_ns() + (service.stop_requested() ? 1'000'000'000LL : 10'000'000'000LL);
   for (dds_entity_t w : {writers->camera.handle(), writers->radar.handle(), writers->gps.handle(),
                          writers->imu.handle(), writers->eos.handle()}) {
-    (void)dds_wait_for_acks(w, DDS_SECS(10));
+    (void)dds_wait_for_acks(w, std::max<std::int64_t>(0, acks_deadline_ns - usvt::runtime::monotonic_ns()));
   }
   logger.info(
       "published {} camera frames, {} radar scans, {} GPS fixes, {} IMU samples; skipped: {} missing, {} "

@@ -7,3 +7,20 @@ foreach(stage IN ITEMS ingest sync detect cluster track)
   set_tests_properties(launch_kill_restart_${stage} PROPERTIES LABELS integration TIMEOUT 150)
   math(EXPR fault_domain "${fault_domain} + 1")
 endforeach()
+
+# usvt-launch's exit status (shell stages, domain 17): budget used up, restart: never, Ctrl-C / SIGTERM before
+# the --exit-when stage finished, normal completion, and random stage mixes.
+add_test(NAME launch_exit_codes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 17)
+set_tests_properties(launch_exit_codes PROPERTIES LABELS integration TIMEOUT 240)
+
+# The shipped lockstep pipeline (no restarts) with one stage SIGKILLed mid-replay: usvt-launch stops and exits 1
+# naming the stage, within a bound. Domains 18-20, 22.
+foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest")
+  list(GET case 0 domain)
+  list(GET case 1 stage)
+  add_test(NAME launch_shipped_lockstep_kill_${stage}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_lockstep_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${stage})
+  set_tests_properties(launch_shipped_lockstep_kill_${stage} PROPERTIES LABELS integration TIMEOUT 150)
+endforeach()

@@ -157,3 +157,65 @@ TEST_CASE("supervisor: a missing executable is reported before anything starts",
   CHECK_THAT(s.message(), Catch::Contains("ghost") && Catch::Contains("usvt-no-such-stage"));
   CHECK(supervisor.find("ok")->pid == -1);
 }
+
+namespace {
+
+StageRuntime stage_in(const std::string& name, StageStatus status, int code, RestartPolicy policy,
+                      bool optional = false) {
+  StageRuntime s;
+  s.spec = {name, {"/bin/true"}, policy, optional};
+  s.status = status;
+  s.last_exit_code = code;
+  s.last_exit_text = code == 0 ? "exit 0" : "exit " + std::to_string(code);
+  if (status == StageStatus::kGaveUp) s.gave_up_text = "restart budget of 0 used up";
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("run end: a stage failed for good stops the run, naming it", "[launch]") {
+  const auto running = stage_in("track", StageStatus::kRunning, 0, RestartPolicy::kOnFailure);
+  SECTION("restart budget used up") {
+    const auto gave_up = stage_in("sync", StageStatus::kGaveUp, 137, RestartPolicy::kOnFailure);
+    const auto end = run_end({gave_up, running}, "track", false);
+    REQUIRE(end);
+    CHECK(end->exit_code == kExitStageFailed);
+    CHECK_THAT(end->reason, Catch::Contains("'sync'") && Catch::Contains("restart budget of 0 used up"));
+  }
+  SECTION("failed under restart: never") {
+    const auto never = stage_in("ingest", StageStatus::kExited, 3, RestartPolicy::kNever);
+    const auto end = run_end({running, never}, "track", false);
+    REQUIRE(end);
+    CHECK(end->exit_code == kExitStageFailed);
+    CHECK_THAT(end->reason, Catch::Contains("'ingest'") && Catch::Contains("restart: never"));
+  }
+  SECTION("the --exit-when stage failing for good exits with its own status") {
+    const auto track = stage_in("track", StageStatus::kGaveUp, 137, RestartPolicy::kOnFailure);
+    CHECK(run_end({track}, "track", false)->exit_code == 137);
+  }
+  SECTION("an optional stage's failure does not") {
+    const auto opt = stage_in("viz", StageStatus::kGaveUp, 1, RestartPolicy::kOnFailure, true);
+    CHECK_FALSE(run_end({opt, running}, "track", false));
+  }
+  SECTION("a failure wins over a stop request") {
+    const auto gave_up = stage_in("cluster", StageStatus::kGaveUp, 137, RestartPolicy::kOnFailure);
+    CHECK(run_end({gave_up, running}, "track", true)->exit_code == kExitStageFailed);
+  }
+}
+
+TEST_CASE("run end: stop requests, the --exit-when stage and completion", "[launch]") {
+  const auto running = stage_in("track", StageStatus::kRunning, 0, RestartPolicy::kOnFailure);
+  const auto backing_off = stage_in("track", StageStatus::kBackingOff, 137, RestartPolicy::kOnFailure);
+  const auto finished = stage_in("track", StageStatus::kExited, 0, RestartPolicy::kOnFailure);
+  const auto ingest_done = stage_in("ingest", StageStatus::kExited, 0, RestartPolicy::kNever);
+  CHECK_FALSE(run_end({running, ingest_done}, "track", false));
+  CHECK_FALSE(run_end({backing_off}, "track", false));  // a restart is pending
+  CHECK(run_end({running}, "track", true)->exit_code == kExitInterrupted);
+  CHECK(run_end({backing_off}, "track", true)->exit_code == kExitInterrupted);
+  CHECK_THAT(run_end({running}, "track", true)->reason, Catch::Contains("before stage 'track' finished"));
+  CHECK(run_end({running}, "", true)->exit_code == 0);        // a live run ends with Ctrl-C
+  CHECK(run_end({finished}, "track", true)->exit_code == 0);  // finished first: the stop changes nothing
+  CHECK(run_end({finished, ingest_done}, "track", false)->exit_code == 0);
+  CHECK_FALSE(run_end({running, ingest_done}, "", false));
+  CHECK(run_end({finished, ingest_done}, "", false)->exit_code == 0);
+}

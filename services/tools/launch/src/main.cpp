@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "usvt/common/log.hpp"
@@ -109,6 +110,38 @@ struct FaultPlan {
   double at_s = 0;
   bool done = false;
 };
+
+void inject_faults(std::vector<FaultPlan>& plan, usvt::launch::Supervisor& supervisor,
+                   std::int64_t since_ns) {
+  for (auto& f : plan) {
+    if (f.done || since_ns < static_cast<std::int64_t>(f.at_s * 1e9)) continue;
+    f.done = true;
+    const auto* stage = supervisor.find(f.stage);
+    usvt::log::get().warn("fault injection: SIGKILL to {} (pid {}) at {:.2f} s", f.stage,
+                          stage ? stage->pid : -1, since_ns / 1e9);
+    if (auto s = supervisor.signal(f.stage, SIGKILL); !s.is_ok()) usvt::log::get().warn("{}", s.to_string());
+  }
+}
+
+void log_event(const usvt::launch::SupervisorEvent& e, const usvt::launch::Supervisor& supervisor,
+               usvt::dds::Node& node, std::uint64_t& total_restarts) {
+  using Kind = usvt::launch::SupervisorEvent::Kind;
+  auto& logger = usvt::log::get();
+  if (e.kind == Kind::kExited) {
+    const auto* stage = supervisor.find(e.stage);
+    if (stage != nullptr && stage->last_exit_code == 0) {
+      logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
+    } else {
+      logger.warn("{} (pid {}) {}", e.stage, e.pid, e.text);
+      node.health().add_error();
+    }
+  } else if (e.kind == Kind::kStarted) {
+    logger.warn("{} started again (pid {}, {})", e.stage, e.pid, e.text);
+    node.health().set("restarts", ++total_restarts);
+  } else {
+    logger.warn("{}: {}", e.stage, e.text);
+  }
+}
 
 }  // namespace
 
@@ -234,56 +267,29 @@ int main(int argc, char** argv) {
   std::map<pid_t, LatestHealth> health;
   const std::int64_t t0 = usvt::runtime::monotonic_ns();
   std::int64_t last_table = t0;
-  int exit_code = 0;
   std::uint64_t total_restarts = 0;
-  while (!node.service().stop_requested()) {
+  std::optional<usvt::launch::RunEnd> end;
+  while (!end) {
     node.service().heartbeat();
     (void)node.service().wait_for_stop(std::chrono::milliseconds(50));
     const std::int64_t now = usvt::runtime::monotonic_ns();
-    for (auto& f : plan) {
-      if (f.done || now - t0 < static_cast<std::int64_t>(f.at_s * 1e9)) continue;
-      f.done = true;
-      const auto* stage = supervisor.find(f.stage);
-      logger.warn("fault injection: SIGKILL to {} (pid {}) at {:.2f} s", f.stage, stage ? stage->pid : -1,
-                  (now - t0) / 1e9);
-      if (auto s = supervisor.signal(f.stage, SIGKILL); !s.is_ok()) logger.warn("{}", s.to_string());
-    }
-    for (const auto& e : supervisor.poll(now)) {
-      using Kind = usvt::launch::SupervisorEvent::Kind;
-      if (e.kind == Kind::kExited) {
-        const auto* stage = supervisor.find(e.stage);
-        const bool expected = stage != nullptr && stage->last_exit_code == 0;
-        if (expected) {
-          logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
-        } else {
-          logger.warn("{} (pid {}) {}", e.stage, e.pid, e.text);
-          node.health().add_error();
-        }
-      } else if (e.kind == Kind::kStarted) {
-        logger.warn("{} started again (pid {}, {})", e.stage, e.pid, e.text);
-        node.health().set("restarts", ++total_restarts);
-      } else {
-        logger.warn("{}: {}", e.stage, e.text);
-      }
-    }
+    inject_faults(plan, supervisor, now - t0);
+    for (const auto& e : supervisor.poll(now))
+      log_event(e, supervisor, node, total_restarts);
     take_health(*reader, health);
-    if (!exit_when.empty()) {
-      // The stage's job is over once it exited for good (not while a restart is pending).
-      const auto* stage = supervisor.find(exit_when);
-      if (stage->status == StageStatus::kExited || stage->status == StageStatus::kGaveUp) {
-        exit_code = stage->last_exit_code;
-        break;
-      }
-    }
-    if (supervisor.all_done()) {
-      exit_code = supervisor.failed() ? 1 : 0;
-      break;
-    }
-    if (spec->health_period_s > 0 &&
+    // The --exit-when stage's job is over once it exited for good (not while a restart is pending).
+    end = usvt::launch::run_end(supervisor.stages(), exit_when, node.service().stop_requested());
+    if (!end && spec->health_period_s > 0 &&
         now - last_table > static_cast<std::int64_t>(spec->health_period_s * 1e9)) {
       last_table = now;
       print_table(supervisor, health);
     }
+  }
+  const int exit_code = end->exit_code;
+  if (exit_code != 0) {
+    logger.error("{}: stopping the pipeline, exit {}", end->reason, exit_code);
+  } else {
+    logger.info("{}: stopping the pipeline", end->reason);
   }
   node.service().status("stopping the stages");
   for (const auto& e : supervisor.stop())
@@ -326,5 +332,6 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99,
         input_latency, flow);
   }
+  std::fprintf(stderr, "usvt-launch: %s (exit %d)\n", end->reason.c_str(), exit_code);
   return exit_code;
 }

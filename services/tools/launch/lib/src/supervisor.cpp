@@ -216,17 +216,14 @@ void Supervisor::on_exit(StageRuntime& stage, int wait_status, std::int64_t now_
   const bool failure = stage.last_exit_code != 0;
   const bool restart = stage.spec.restart == RestartPolicy::kAlways ||
                        (stage.spec.restart == RestartPolicy::kOnFailure && failure);
-  if (!restart) {
-    if (failure && stage.spec.restart != RestartPolicy::kNever) stage.status = StageStatus::kGaveUp;
-    return;
-  }
+  if (!restart) return;
   if (now_ns - stage.started_ns > static_cast<std::int64_t>(spec_.stable_after_s * 1e9)) {
     stage.consecutive_failures = 0;
   }
   if (stage.restarts >= spec_.max_restarts) {
     stage.status = StageStatus::kGaveUp;
-    events.push_back({SupervisorEvent::Kind::kGaveUp, stage.spec.name, pid,
-                      "restart budget of " + std::to_string(spec_.max_restarts) + " used up"});
+    stage.gave_up_text = "restart budget of " + std::to_string(spec_.max_restarts) + " used up";
+    events.push_back({SupervisorEvent::Kind::kGaveUp, stage.spec.name, pid, stage.gave_up_text});
     return;
   }
   ++stage.consecutive_failures;
@@ -254,6 +251,7 @@ std::vector<SupervisorEvent> Supervisor::poll(std::int64_t now_ns) {
       ++stage.restarts;
       if (Status s = spawn(stage, now_ns); !s.is_ok()) {
         stage.status = StageStatus::kGaveUp;
+        stage.gave_up_text = "restart failed: " + s.message();
         events.push_back({SupervisorEvent::Kind::kStartFailed, stage.spec.name, -1, s.message()});
       } else {
         events.push_back({SupervisorEvent::Kind::kStarted, stage.spec.name, stage.pid,
@@ -293,6 +291,49 @@ std::vector<SupervisorEvent> Supervisor::stop() {
     }
   }
   return events;
+}
+
+bool failed_for_good(const StageRuntime& stage) {
+  if (stage.spec.optional) return false;
+  return stage.status == StageStatus::kGaveUp ||
+         (stage.status == StageStatus::kExited && stage.last_exit_code != 0 &&
+          stage.spec.restart == RestartPolicy::kNever);
+}
+
+namespace {
+
+std::string failure_reason(const StageRuntime& stage) {
+  const std::string why = stage.status == StageStatus::kGaveUp ? stage.gave_up_text : "restart: never";
+  return "stage '" + stage.spec.name + "' failed (" + stage.last_exit_text + ", " + why + ")";
+}
+
+}  // namespace
+
+std::optional<RunEnd> run_end(const std::vector<StageRuntime>& stages, const std::string& exit_when,
+                              bool stop_requested) {
+  for (const auto& stage : stages) {
+    if (!failed_for_good(stage)) continue;
+    const bool own = stage.spec.name == exit_when && stage.last_exit_code != 0;
+    return RunEnd{own ? stage.last_exit_code : kExitStageFailed, failure_reason(stage)};
+  }
+  const auto target = std::find_if(stages.begin(), stages.end(),
+                                   [&](const StageRuntime& s) { return s.spec.name == exit_when; });
+  const bool target_done = target != stages.end() &&
+                           (target->status == StageStatus::kExited || target->status == StageStatus::kGaveUp);
+  if (target_done) {
+    return RunEnd{target->last_exit_code,
+                  "stage '" + exit_when + "' finished (" + target->last_exit_text + ")"};
+  }
+  if (stop_requested) {
+    if (target != stages.end())
+      return RunEnd{kExitInterrupted, "stopped on request before stage '" + exit_when + "' finished"};
+    return RunEnd{0, "stopped on request"};
+  }
+  const bool all_done = std::none_of(stages.begin(), stages.end(), [](const StageRuntime& s) {
+    return s.status == StageStatus::kRunning || s.status == StageStatus::kBackingOff;
+  });
+  if (all_done) return RunEnd{0, "every stage finished"};
+  return std::nullopt;
 }
 
 Status Supervisor::signal(const std::string& stage_name, int signal_number) {

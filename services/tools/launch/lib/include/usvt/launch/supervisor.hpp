@@ -10,6 +10,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct StageRuntime {
   unsigned consecutive_failures = 0;
   int last_exit_code = 0;      // exit status, or 128 + signal
   std::string last_exit_text;  // "exit 0", "killed by SIGKILL"
+  std::string gave_up_text;    // why it is not restarted: "restart budget of 0 used up", a start error
   std::int64_t started_ns = 0;
   std::int64_t restart_due_ns = 0;
 };
@@ -82,5 +84,23 @@ class Supervisor {
 };
 
 [[nodiscard]] const char* to_string(StageStatus status);
+
+// True when a non-optional stage will not run again after a failure: its restart budget is used up (or its
+// restart failed), or it failed under `restart: never`. The pipeline cannot finish without it.
+[[nodiscard]] bool failed_for_good(const StageRuntime& stage);
+
+// How a run ends, and the launcher's exit status.
+struct RunEnd {
+  int exit_code = 0;
+  std::string reason;  // names the stage that decided it
+};
+constexpr int kExitStageFailed = 1;    // a stage failed for good (not the --exit-when stage)
+constexpr int kExitInterrupted = 130;  // stopped (SIGINT/SIGTERM) before the --exit-when stage finished
+
+// Decides whether the run is over: a stage failed for good (exit 1, or the --exit-when stage's own status),
+// a stop was requested (130 if `exit_when` names a stage that has not finished, else 0), the `exit_when`
+// stage exited (its status), or every stage is done (0). nullopt while the run goes on.
+[[nodiscard]] std::optional<RunEnd> run_end(const std::vector<StageRuntime>& stages,
+                                            const std::string& exit_when, bool stop_requested);
 
 }  // namespace usvt::launch
