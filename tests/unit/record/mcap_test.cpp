@@ -150,6 +150,49 @@ TEST_CASE("indexed read seeks to a start time and filters channels", "[mcap]") {
   std::remove(path.c_str());
 }
 
+TEST_CASE("indexed read keeps file order for messages with equal log times, within and across chunks",
+          "[mcap]") {
+  // A recorder takes a batch of samples at one instant and gives them one log time: frames 32 and 33 must
+  // play back as 32, 33. Groups of 1-7 messages share a log time on two channels; small chunks split groups.
+  const std::string path = temp_path("equal_times.mcap");
+  usvt::mcap::WriterOptions options;
+  options.chunk_size_bytes = 120;
+  auto writer = usvt::mcap::Writer::open(path, options);
+  REQUIRE(writer);
+  const auto schema =
+      writer->add_schema({0, "usvt::msg::Thing", "omgidl", "module usvt { struct T { long a; }; };"});
+  REQUIRE(schema);
+  const auto a = writer->add_channel({0, *schema, "usvt/a", "cdr", {}});
+  const auto b = writer->add_channel({0, *schema, "usvt/b", "cdr", {}});
+  REQUIRE(a);
+  REQUIRE(b);
+  std::uint32_t next = 0;
+  std::uint64_t t = 1000000000ULL;
+  for (std::uint32_t group = 0; group < 60; ++group, t += 1000000ULL) {
+    for (std::uint32_t k = 0; k < 1 + (group * 5) % 7; ++k, ++next) {
+      const auto data = payload(next, 12);
+      REQUIRE(writer->write(next % 3 == 0 ? *b : *a, t, t, data.data(), data.size(), next).is_ok());
+    }
+  }
+  REQUIRE(writer->close().is_ok());
+  auto reader = usvt::mcap::Reader::open(path);
+  REQUIRE(reader);
+  REQUIRE(reader->has_summary());
+  CHECK(reader->chunk_indexes().size() > 20);
+  ReadReport report;
+  const auto got = read_all(*reader, true, report);
+  CHECK(report.issues.empty());
+  REQUIRE(got.size() == next);
+  std::vector<std::uint32_t> sequences;
+  for (const auto& m : got)
+    sequences.push_back(m.sequence);
+  std::vector<std::uint32_t> expected(next);
+  for (std::uint32_t i = 0; i < next; ++i)
+    expected[i] = i;
+  CHECK(sequences == expected);
+  std::remove(path.c_str());
+}
+
 TEST_CASE("a file without the magic is rejected naming file and offset", "[mcap]") {
   const std::string path = temp_path("nomagic.mcap");
   put_bytes(path, std::vector<std::uint8_t>(64, 0x42), 64);

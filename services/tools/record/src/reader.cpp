@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <deque>
+#include <tuple>
 
 #include "bytes.hpp"
 
@@ -509,6 +510,17 @@ Status Reader::read_sequential(const ReadOptions& options, const MessageCallback
   return Status::ok();
 }
 
+namespace {
+
+// A message of a loaded chunk waiting in the indexed read's merge, with its place in the file.
+struct PendingMessage {
+  Message message;
+  std::uint64_t chunk_offset = 0;
+  std::size_t index = 0;  // its place among the chunk's messages
+};
+
+}  // namespace
+
 Status Reader::read_indexed(const ReadOptions& options, const MessageCallback& callback, ReadReport& report) {
   Impl& r = *impl_;
   if (!r.summary)
@@ -530,13 +542,19 @@ Status Reader::read_indexed(const ReadOptions& options, const MessageCallback& c
   std::stable_sort(chunks.begin(), chunks.end(), [](const ChunkIndex* a, const ChunkIndex* b) {
     return a->message_start_time < b->message_start_time;
   });
-  // Merge: messages of loaded chunks wait until no later chunk can hold an earlier one.
-  std::vector<Message> pending;
-  auto by_time = [](const Message& a, const Message& b) { return a.log_time > b.log_time; };  // min-heap
-  auto emit_before = [&](std::uint64_t limit) {
-    while (!pending.empty() && pending.front().log_time < limit) {
-      std::pop_heap(pending.begin(), pending.end(), by_time);
-      Message m = std::move(pending.back());
+  // Merge: messages of loaded chunks wait until no later chunk can hold an earlier one. Equal log times keep
+  // file order (the chunk's offset, then the message's place in it), so a recorder's batch taken at one
+  // instant plays back in the order it was recorded.
+  std::vector<PendingMessage> pending;
+  const auto later = [](const PendingMessage& a, const PendingMessage& b) {  // min-heap
+    return std::tie(a.message.log_time, a.chunk_offset, a.index) >
+           std::tie(b.message.log_time, b.chunk_offset, b.index);
+  };
+  auto emit_before = [&](std::uint64_t limit, bool inclusive) {
+    while (!pending.empty() && (pending.front().message.log_time < limit ||
+                                (inclusive && pending.front().message.log_time == limit))) {
+      std::pop_heap(pending.begin(), pending.end(), later);
+      Message m = std::move(pending.back().message);
       pending.pop_back();
       ++report.messages;
       if (!callback(r.channels.at(m.channel_id), m)) return false;
@@ -546,7 +564,7 @@ Status Reader::read_indexed(const ReadOptions& options, const MessageCallback& c
   std::vector<std::uint8_t> rec;
   std::vector<std::uint8_t> records;
   for (const ChunkIndex* c : chunks) {
-    if (!emit_before(c->message_start_time)) return Status::ok();
+    if (!emit_before(c->message_start_time, false)) return Status::ok();
     if (c->chunk_length < kRecordPrefixSize) {
       report.issues.push_back(r.issue(c->chunk_start_offset, "chunk index names an empty chunk"));
       ++report.chunks_skipped;
@@ -567,18 +585,12 @@ Status Reader::read_indexed(const ReadOptions& options, const MessageCallback& c
     ++report.chunks_read;
     std::vector<Message> loaded;
     r.parse_chunk_records(records, c->chunk_start_offset, options, callback, report, &loaded);
-    for (auto& m : loaded) {
-      pending.push_back(std::move(m));
-      std::push_heap(pending.begin(), pending.end(), by_time);
+    for (std::size_t k = 0; k < loaded.size(); ++k) {
+      pending.push_back({std::move(loaded[k]), c->chunk_start_offset, k});
+      std::push_heap(pending.begin(), pending.end(), later);
     }
   }
-  emit_before(std::numeric_limits<std::uint64_t>::max());
-  if (!pending.empty()) {  // only a message at the maximum time is left
-    for (auto& m : pending) {
-      ++report.messages;
-      if (!callback(r.channels.at(m.channel_id), m)) break;
-    }
-  }
+  emit_before(std::numeric_limits<std::uint64_t>::max(), true);
   return Status::ok();
 }
 
