@@ -3,18 +3,15 @@
 // without --det it is the DDS process.
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "dds_node.hpp"
+#include "det_file.hpp"
 #include "usvt/cluster/cluster_config.hpp"
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
@@ -50,75 +47,21 @@ struct OfflineOptions {
   double min_score = -1.0;
 };
 
-struct DetFile {
-  std::map<std::uint32_t, std::vector<usvt::Detection>> frames;
-  std::uint32_t last_frame = 0;
-  std::size_t rows = 0;
-  std::size_t skipped = 0;
-};
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::stringstream ss(line);
-  while (std::getline(ss, field, ','))
-    fields.push_back(field);
-  return fields;
-}
-
-bool parse_double(const std::string& text, double& out) {
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  if (end == text.c_str()) return false;
-  while (*end == ' ' || *end == '\t' || *end == '\r')
-    ++end;
-  return *end == '\0' && std::isfinite(out);
-}
-
-usvt::Expected<DetFile> read_det(const std::string& path, int class_column) {
-  std::ifstream in(path);
-  if (!in) return usvt::error(usvt::StatusCode::kNotFound, "cannot open detections '" + path + "'");
-  DetFile file;
-  std::string line;
-  std::size_t line_no = 0;
+// Logs what reading the det.txt found; false (nothing to track) when no row is usable.
+bool report_det(const usvt::track::DetFile& dets, const std::string& path) {
+  constexpr std::size_t kShown = 20;
   auto& log = usvt::log::get();
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
-      continue;
-    const std::vector<std::string> f = split_fields(line);
-    double v[7] = {};
-    bool ok = f.size() >= 7;
-    for (std::size_t k = 0; ok && k < 7; ++k)
-      ok = parse_double(f[k], v[k]);
-    double cls = 0.0;
-    if (ok && class_column > 0) {
-      ok = static_cast<std::size_t>(class_column) <= f.size() &&
-           parse_double(f[static_cast<std::size_t>(class_column - 1)], cls);
-    } else if (ok && f.size() > 10) {
-      // The det.txt class field (11th, one-based ship 1 / boat 2 / vessel 3, -1 none).
-      double file_class = -1.0;
-      ok = parse_double(f[10], file_class) &&
-           (file_class == -1.0 || file_class == 1.0 || file_class == 2.0 || file_class == 3.0);
-      if (file_class >= 1.0) cls = file_class - 1.0;
-    }
-    if (!ok || v[0] < 1.0 || v[0] != std::floor(v[0])) {
-      ++file.skipped;
-      log.warn("{}:{}: skipped detection row (need frame>=1,id,x,y,w,h,conf{} as numbers)", path, line_no,
-               class_column > 0 ? " and the class column" : ", an 11th field a class 1-3 or -1");
-      continue;
-    }
-    usvt::Detection d;
-    d.box = {v[2], v[3], v[4], v[5]};
-    d.score = v[6];
-    d.class_id = static_cast<int>(cls);
-    const auto frame = static_cast<std::uint32_t>(v[0]);
-    file.frames[frame].push_back(d);
-    file.last_frame = std::max(file.last_frame, frame);
-    ++file.rows;
+  for (std::size_t i = 0; i < dets.problems.size() && i < kShown; ++i)
+    log.error("{}; row refused", dets.problems[i]);
+  if (dets.refused > kShown) log.error("{}: {} more rows refused", path, dets.refused - kShown);
+  if (dets.duplicates > 0) {
+    log.warn("{}: {} exact duplicate rows (first: {}); tracked as given, each one a detection", path,
+             dets.duplicates, dets.first_duplicate);
   }
-  return file;
+  if (dets.rows > 0) return true;
+  log.error("{}: no detection rows{}: nothing to track", path,
+            dets.refused > 0 ? " usable (" + std::to_string(dets.refused) + " refused)" : " (empty file)");
+  return false;
 }
 
 // Reads a YAML file's section with `load` (unknown and bad keys named); an empty path keeps the defaults.
@@ -188,11 +131,12 @@ int run_offline(const OfflineOptions& opt) {
     log.error("{}", tracker.status().to_string());
     return 2;
   }
-  auto dets = read_det(opt.det_path, opt.class_column);
+  auto dets = usvt::track::read_det_file(opt.det_path, opt.class_column);
   if (!dets) {
     log.error("{}", dets.status().to_string());
     return 2;
   }
+  if (!report_det(*dets, opt.det_path)) return 1;
   std::unique_ptr<usvt::track::OfflineRadar> radar;
   if (!opt.radar_dir.empty()) {
     usvt::track::OfflineRadarOptions radar_options;
@@ -258,9 +202,10 @@ int run_offline(const OfflineOptions& opt) {
   }
   const auto& st = (*tracker)->stats();
   log.info(
-      "{}: {} detection rows ({} skipped), {} frames, {} track rows, {} tracks, {} invalid boxes dropped",
-      usvt::track::to_string(config.kind), dets->rows, dets->skipped, dets->last_frame, rows,
-      st.tracks_created, st.invalid_detections);
+      "{}: {} detection rows ({} refused, {} duplicates), {} frames, {} track rows, {} tracks, {} invalid "
+      "boxes dropped",
+      usvt::track::to_string(config.kind), dets->rows, dets->refused, dets->duplicates, dets->last_frame,
+      rows, st.tracks_created, st.invalid_detections);
   if (radar) {
     const auto& rc = radar->counters();
     log.info("radar: {} files ({} unreadable, {} bad rows), {} radar-less frames, {} clusters",

@@ -1,0 +1,6 @@
+# The tracker process's own pieces (services/track/src), without DDS: the offline det.txt reader.
+usvt_add_test(usvt_unit_track_process_tests
+  SOURCES det_file_test.cpp
+  LIBS usvt::track_process
+  LABELS unit)
+add_dependencies(usvt_unit_track_process_tests usvt-track)
