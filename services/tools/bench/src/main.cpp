@@ -93,7 +93,10 @@ int main(int argc, char** argv) {
   }
   if (!chart.empty()) {
     chart_path = chart;
-    chart_link = std::filesystem::path(chart).filename().string();
+    // The page links the chart relative to where the page is written.
+    const auto page_dir = std::filesystem::path(write_docs.empty() ? page_path : write_docs).parent_path();
+    chart_link = std::filesystem::relative(chart, page_dir.empty() ? "." : page_dir, ec).string();
+    if (ec || chart_link.empty()) chart_link = std::filesystem::path(chart).filename().string();
   }
   if (auto s = usvt::bench::write_chart_png(*result, chart_path); !s.is_ok()) {
     logger.error("{}", s.to_string());
