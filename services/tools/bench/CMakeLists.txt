@@ -3,6 +3,7 @@
 add_library(usvt_bench STATIC
   lib/src/conditions.cpp
   lib/src/scoring.cpp
+  lib/src/radar_error.cpp
   lib/src/bench.cpp
   lib/src/report.cpp
 )

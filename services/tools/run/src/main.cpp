@@ -146,6 +146,15 @@ int main(int argc, char** argv) {
       ++failures;
       continue;
     }
+    if (config->track.fusion.enabled) {
+      // Fusion: where the radar puts each track (docs/fusion.md), beside the MOT file.
+      const std::string radar_out = out_dir + "/" + paths.name + ".radar.csv";
+      if (auto s = usvt::pipeline::write_track_radar(radar_out, result->radar); !s.is_ok()) {
+        logger.error("{}", s.to_string());
+        ++failures;
+        continue;
+      }
+    }
     const auto& st = result->stats;
     logger.info(
         "{}: {} frames ({} radar-less), {} detections, {} clusters, {} track rows, {:.1f} frames/s -> {}",

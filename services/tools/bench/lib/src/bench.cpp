@@ -73,6 +73,7 @@ struct RunOutcome {
   Status status;
   SequenceMetrics metrics;
   pipeline::SequenceStats stats;
+  RadarErrors radar_errors;
 };
 
 RunOutcome run_one(const BenchSequence& sequence, const Variant& variant,
@@ -85,6 +86,7 @@ RunOutcome run_one(const BenchSequence& sequence, const Variant& variant,
     return outcome;
   }
   outcome.stats = result->stats;
+  outcome.radar_errors = radar_errors(result->tracks, result->radar, sequence.gt_rows, sequence.radar_truth);
   std::string source = variant.name + "/" + sequence.label;
   if (!tracks_dir.empty()) {
     const std::string dir = tracks_dir + "/" + file_safe(variant.name);
@@ -259,6 +261,14 @@ Expected<std::vector<BenchSequence>> prepare_suite(const BenchOptions& options, 
       if (!truth) return truth.status();
       seq.frames = static_cast<std::uint32_t>(truth->num_frames);
       seq.truth = std::move(*truth);
+      auto radar_truth = load_radar_truth(sim::radar_truth_path(seq.paths));
+      if (!radar_truth) return radar_truth.status();
+      seq.radar_truth = std::move(*radar_truth);
+      if (seq.radar_truth.present) {
+        auto gt_rows = dataset::read_gt(seq.paths.gt);
+        if (!gt_rows) return gt_rows.status();
+        seq.gt_rows = std::move(gt_rows->rows);
+      }
       sequences.push_back(std::move(seq));
     }
   }
@@ -293,6 +303,7 @@ Expected<VariantResult> run_variant_on(const std::vector<BenchSequence>& sequenc
     result.detections += o.stats.detections;
     result.problems += o.stats.replay_errors + o.stats.detector_failures;
     result.seconds += o.stats.seconds;
+    result.radar_errors.append(o.radar_errors);
   }
   return result;
 }

@@ -62,6 +62,44 @@ std::string seed_words(const BenchResult& result) {
 
 }  // namespace
 
+namespace {
+
+// Medians of the fusion tracks' radar position and range errors against the simulator's truth, by true range.
+std::string format_radar_errors(const BenchResult& result) {
+  std::ostringstream out;
+  bool any = false;
+  for (const auto& v : result.variants) {
+    for (const auto& bin : v.radar_errors.position_m)
+      any = any || !bin.empty();
+  }
+  if (!any) return "";
+  out << "## Radar position of the tracks (fusion)\n\nMedian distance [m] between a track's radar position "
+         "(its last cluster's centroid) and the true hull centre of the gt object it overlaps (IoU >= 0.5), "
+         "then the median range error [m], by true range; in brackets the track rows measured.\n\n"
+         "| variant | 0-50 m | 50-100 m | 100-150 m | >= 150 m |\n|---|---|---|---|---|\n";
+  for (const auto& v : result.variants) {
+    const RadarErrors& e = v.radar_errors;
+    bool has = false;
+    for (const auto& bin : e.position_m)
+      has = has || !bin.empty();
+    if (!has) continue;
+    out << "| " << v.variant.name << " |";
+    for (std::size_t b = 0; b < kRadarErrorBins; ++b) {
+      if (e.position_m[b].empty()) {
+        out << " |";
+        continue;
+      }
+      out << " " << fixed3(median(e.position_m[b])) << " / " << fixed3(median(e.range_m[b])) << " ("
+          << e.position_m[b].size() << ") |";
+    }
+    out << "\n";
+  }
+  out << "\n";
+  return out.str();
+}
+
+}  // namespace
+
 std::string format_results_markdown(const BenchResult& result, const std::string& chart_path,
                                     const std::string& command_line) {
   std::ostringstream out;
@@ -228,6 +266,7 @@ std::string format_results_markdown(const BenchResult& result, const std::string
     out << "\n";
   }
 
+  out << format_radar_errors(result);
   out << "## Counts\n\nProblems: replay errors (missing or bad files and rows) and detector failures the "
          "pipeline counted.\n\n| variant | track rows | detections | clusters | problems |\n"
          "|---|---:|---:|---:|---:|\n";

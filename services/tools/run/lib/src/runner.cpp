@@ -1,6 +1,8 @@
 #include "usvt/pipeline/runner.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <map>
 
 #include "usvt/cluster/clusterer.hpp"
@@ -171,6 +173,10 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         row.score = t.score;
         row.class_id = t.class_id;
         result.tracks.push_back(row);
+        if (t.radar_position_valid) {
+          result.radar.push_back({synced.frame, t.id, t.range_m, t.bearing_deg, t.radar_x_m, t.radar_y_m,
+                                  t.radar_velocity_x_mps, t.radar_velocity_y_mps});
+        }
       }
       ++result.stats.frames_tracked;
       if (progress) progress(result.stats.frames_tracked, plan.camera_frames);
@@ -219,6 +225,22 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   USVT_RETURN_IF_ERROR(check_some_frame_detected(paths, plan, result.stats));
   return result;
+}
+
+Status write_track_radar(const std::string& path, const std::vector<TrackRadarRow>& rows) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return Status(StatusCode::kIoError, "cannot open " + path + " for writing");
+  out << "frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps\n";
+  char line[256];
+  for (const TrackRadarRow& r : rows) {
+    std::snprintf(line, sizeof line, "%u,%llu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", r.frame,
+                  static_cast<unsigned long long>(r.id), r.range_m, r.bearing_deg, r.x_m, r.y_m,
+                  r.velocity_x_mps, r.velocity_y_mps);
+    out << line;
+  }
+  out.flush();
+  if (!out) return Status(StatusCode::kIoError, "writing " + path + " failed");
+  return Status::ok();
 }
 
 }  // namespace usvt::pipeline

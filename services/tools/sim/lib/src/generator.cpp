@@ -54,7 +54,30 @@ Status write_text(const std::string& path, const std::string& text) {
   return Status::ok();
 }
 
+// Where each annotated target really is, in the radar frame of its frame (hull centre on the waterline):
+// gt/radar_truth.csv, to measure the trackers' radar positions against (docs/fusion.md).
+std::string radar_truth_csv(const std::vector<FrameView>& views, const World& world, const SensorRig& rig) {
+  std::string out = "frame,id,x_m,y_m,range_m,bearing_deg\n";
+  char line[160];
+  for (const FrameView& view : views) {
+    const Eigen::Isometry3d w_to_r = rig.world_to_radar(view.ego.pose);
+    for (const TargetView& tv : view.targets) {
+      if (!tv.annotated) continue;
+      const Target& target = world.targets()[tv.target_index];
+      const Eigen::Vector3d p = w_to_r * world.target_pose(target, view.t_s).position_m;
+      std::snprintf(line, sizeof line, "%u,%d,%.3f,%.3f,%.3f,%.3f\n", view.frame, tv.id, p.x(), p.y(),
+                    std::hypot(p.x(), p.y()), std::atan2(p.y(), p.x()) * 180.0 / 3.14159265358979323846);
+      out += line;
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string radar_truth_path(const dataset::SequencePaths& paths) {
+  return (std::filesystem::path(paths.gt).parent_path() / "radar_truth.csv").string();
+}
 
 Expected<SequenceReport> generate_sequence(const Scenario& s, const std::string& root,
                                            const GenerateOptions& options) {
@@ -106,6 +129,7 @@ Expected<SequenceReport> generate_sequence(const Scenario& s, const std::string&
   }
   report.gt_rows = gt.size();
   USVT_RETURN_IF_ERROR(dataset::write_gt(paths.gt, gt, dataset::ClassNumbering::kOneBased));
+  USVT_RETURN_IF_ERROR(write_text(radar_truth_path(paths), radar_truth_csv(views, world, rig)));
 
   Rng det_rng(mix_seed(s.seed, kDetStream));
   std::vector<dataset::DetRow> det;

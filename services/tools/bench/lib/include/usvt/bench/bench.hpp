@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "usvt/bench/conditions.hpp"
+#include "usvt/bench/radar_error.hpp"
 #include "usvt/bench/scoring.hpp"
 #include "usvt/common/status.hpp"
 #include "usvt/pipeline/runner.hpp"
@@ -57,6 +58,8 @@ struct BenchSequence {
   std::vector<ConditionGroup> groups;
   SequenceTruth truth;
   std::uint32_t frames = 0;
+  RadarTruth radar_truth;               // gt/radar_truth.csv (simulated sequences)
+  std::vector<dataset::GtRow> gt_rows;  // read only when radar_truth is present
 };
 
 struct VariantResult {
@@ -67,6 +70,7 @@ struct VariantResult {
   std::uint64_t detections = 0;
   std::uint64_t problems = 0;  // replay errors and detector failures reported by the pipeline
   double seconds = 0.0;        // sum of the sequence runs (not part of the results page)
+  RadarErrors radar_errors;    // fusion variants on sequences with radar truth
 };
 
 struct BenchResult {

@@ -50,8 +50,17 @@ struct SequenceStats {
   double seconds = 0.0;
 };
 
+// A track's radar position in one frame (fusion mode, TrackOutput::radar_position_valid).
+struct TrackRadarRow {
+  std::uint32_t frame = 0;
+  std::uint64_t id = 0;
+  double range_m = 0.0, bearing_deg = 0.0, x_m = 0.0, y_m = 0.0;  // radar frame: x forward, y left
+  double velocity_x_mps = 0.0, velocity_y_mps = 0.0;              // ego-compensated radar velocity
+};
+
 struct SequenceResult {
   std::vector<dataset::TrackRow> tracks;  // MOT rows in frame order
+  std::vector<TrackRadarRow> radar;       // radar positions of those rows that have one
   SequenceStats stats;
 };
 
@@ -64,6 +73,10 @@ using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
 // warning). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that
 // cannot be built, and a sequence whose every camera frame failed (missing or corrupt images, detector
 // errors), so that a broken input never gives an empty result.
+// CSV with a header line: frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps. kIoError
+// naming the file when it cannot be written completely.
+[[nodiscard]] Status write_track_radar(const std::string& path, const std::vector<TrackRadarRow>& rows);
+
 Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const PipelineConfig& config,
                                       const Progress& progress = {});
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "usvt/common/status.hpp"
+#include "usvt/dataset/layout.hpp"
 #include "usvt/sim/scenario.hpp"
 
 namespace usvt::sim {
@@ -29,6 +30,10 @@ struct SequenceReport {
   double seconds = 0.0;        // wall time of the whole sequence
   double image_seconds = 0.0;  // wall time of rendering + encoding + writing images
 };
+
+// gt/radar_truth.csv beside gt.txt: frame,id,x_m,y_m,range_m,bearing_deg of every gt row's target (hull
+// centre on the waterline) in that frame's radar frame (x forward, y left).
+std::string radar_truth_path(const dataset::SequencePaths& paths);
 
 // kIoError naming the file that could not be written; kInvalidArgument for a scenario the rig rejects.
 [[nodiscard]] Expected<SequenceReport> generate_sequence(const Scenario& scenario, const std::string& root,
