@@ -23,7 +23,7 @@ launch:
     track:
       command: [usvt-track, --dds-config, "{security_dir}/track/cyclonedds.xml", --config,
                 "{config_dir}/track.yaml", --tracker, "{tracker}", --rcm, "{rcm}", --out, "{out}",
-                --exit-after-sequence]
+                --state-file, "{out}.state", --run-id, "{run_id}", --exit-after-sequence]
     ingest:
       command: [usvt-ingest, --dds-config, "{security_dir}/ingest/cyclonedds.xml", --config,
                 "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}", --eos-readers, "2", --quiet]

@@ -18,8 +18,10 @@ launch:
     cluster:
       command: [usvt-cluster, --config, "{config_dir}/cluster.yaml"]
     track:
+      # The state file ({out}.state, of this run only: {run_id}) keeps track ids unique if the tracker is
+      # restarted (max_restarts above); the tracks file is appended frame by frame.
       command: [usvt-track, --config, "{config_dir}/track.yaml", --tracker, "{tracker}", --rcm, "{rcm}",
-                --out, "{out}", --exit-after-sequence]
+                --out, "{out}", --state-file, "{out}.state", --run-id, "{run_id}", --exit-after-sequence]
     ingest:
       command: [usvt-ingest, --config, "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}",
                 --eos-readers, "2", --flow-window, "{flow_window}", --quiet]

@@ -1,6 +1,7 @@
 # usvt-launch: the five stage processes on one host, replaying a dataset sequence in real time.
 #   usvt-launch deploy/pipeline.yaml --var dataset=out/demo/data --var seq=mini-lake-glare --var out=tracks.txt
-# Variables: {config_dir} {dds_config} {domain} {log_level} {deploy_dir} from the command line; the rest below
+# Variables: {config_dir} {dds_config} {domain} {log_level} {deploy_dir} from the command line, {run_id} (this
+# launch) and {replay_epoch_ns} (2 s after it) from the launcher; the rest below
 # or --var NAME=VALUE. Stages start in `order` and stop in reverse (SIGTERM, SIGKILL after stop_timeout_s).
 launch:
   order: [sync, detect, cluster, track, ingest]
@@ -19,9 +20,10 @@ launch:
     cluster:
       command: [usvt-cluster, --config, "{config_dir}/cluster.yaml"]
     track:
-      # The state file keeps track ids unique across a restart of this stage.
+      # The state file keeps track ids unique across a restart of this stage (resumed only by this run:
+      # {run_id}); a restarted tracker appends to {out}.
       command: [usvt-track, --config, "{config_dir}/track.yaml", --tracker, "{tracker}", --rcm, "{rcm}",
-                --out, "{out}", --state-file, "{out}.state", --snapshot-every, "10"]
+                --out, "{out}", --state-file, "{out}.state", --run-id, "{run_id}", --snapshot-every, "10"]
     ingest:
       # Finishing the replay is the end of its job: not restarted after a clean exit.
       command: [usvt-ingest, --config, "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}",

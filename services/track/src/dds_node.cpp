@@ -7,10 +7,11 @@
 // tracked camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
 #include "dds_node.hpp"
 
+#include "tracker_files.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <vector>
@@ -31,9 +32,6 @@ namespace {
 
 using dds::make_input;
 using dds::take_all;
-
-// Track rows buffered before an append to the tracks file when no state file sets the rhythm.
-constexpr std::size_t kRowsPerAppend = 4096;
 
 struct PendingFrame {
   FrameDetections detections;
@@ -72,13 +70,144 @@ class LatencyWindow {
   std::size_t next_ = 0;
 };
 
+// Logs the first failure of a kind and then every 100th, so a full disk does not flood the journal.
+bool worth_logging(std::uint64_t failures) {
+  return failures == 1 || failures % 100 == 0;
+}
+
+// The tracks file and the state file of one tracker process (tracker_files.hpp). With a state file, a
+// snapshot is saved before a frame's tracks are published whenever the tracker handed out an id since the
+// last one, so a restarted tracker never hands an id out again; a restarted tracker appends to the tracks
+// file.
+class Persistence {
+ public:
+  Persistence(std::string out_path, std::string state_file, std::string run_id, runtime::Health& health)
+      : out_path_(std::move(out_path)),
+        state_file_(std::move(state_file)),
+        run_id_(std::move(run_id)),
+        health_(health) {}
+
+  // Restores `tracker` from the state file when it may, opens the tracks file. False: cannot go on.
+  bool start(Tracker& tracker, std::int64_t now_ns) {
+    StartDecision d{StartDecision::Mode::kFresh, "no --state-file", {}};
+    if (!state_file_.empty()) d = decide_start(read_whole_file(state_file_), run_id_);
+    if (d.mode == StartDecision::Mode::kResume) resume(tracker, d);
+    if (d.mode == StartDecision::Mode::kFreshKeepOld) {
+      log::get().error("{}: {}: starting fresh, ids from 1", state_file_, d.why);
+      health_.add_error();
+    } else if (d.mode == StartDecision::Mode::kFresh && !state_file_.empty()) {
+      log::get().info("{}: {}: starting fresh", state_file_, d.why);
+    }
+    last_snapshot_id_ = tracker.last_id();
+    return open_tracks(d.mode, now_ns);
+  }
+
+  // Before frame `frame`'s tracks are published: saves a snapshot when `periodic` or when ids were handed out
+  // since the last one. Returns the snapshot (empty when none was taken) for the latched DDS topic.
+  std::vector<std::uint8_t> before_publish(const Tracker& tracker, const std::string& sequence,
+                                           std::uint32_t frame, bool periodic, std::int64_t now_ns) {
+    const bool new_ids = !state_file_.empty() && tracker.last_id() > last_snapshot_id_;
+    if (!periodic && !new_ids) return {};
+    std::vector<std::uint8_t> bytes = tracker.snapshot();
+    last_snapshot_id_ = tracker.last_id();
+    if (!state_file_.empty()) write_state({run_id_, sequence, frame, bytes, true}, now_ns);
+    return bytes;
+  }
+
+  // Appends one frame's rows (before they are published).
+  void append(const std::vector<dataset::TrackRow>& rows, std::int64_t now_ns) {
+    if (!tracks_) return;
+    report(tracks_->append(rows, now_ns));
+  }
+  // Writes what is queued and fsyncs (end of a sequence, stop).
+  void sync(std::int64_t now_ns) {
+    if (tracks_) report(tracks_->sync(now_ns));
+  }
+
+  [[nodiscard]] std::uint64_t rows_written() const { return tracks_ ? tracks_->counters().rows_written : 0; }
+  [[nodiscard]] bool resumed() const { return resumed_; }
+  // Where the predecessor stopped: its sequence and the newest frame in its snapshot or tracks file.
+  [[nodiscard]] const std::string& resumed_sequence() const { return resumed_sequence_; }
+  [[nodiscard]] std::uint32_t resumed_frame() const { return resumed_frame_; }
+
+ private:
+  void resume(Tracker& tracker, StartDecision& d) {
+    if (auto s = tracker.restore(d.state.snapshot); !s.is_ok()) {
+      d = {StartDecision::Mode::kFreshKeepOld, s.to_string(), {}};
+      return;
+    }
+    resumed_ = true;
+    resumed_sequence_ = d.state.sequence;
+    resumed_frame_ = d.state.frame;
+    log::get().info("resumed from {}: last id {}, sequence '{}' frame {}", state_file_, tracker.last_id(),
+                    d.state.sequence, d.state.frame);
+  }
+
+  bool open_tracks(StartDecision::Mode mode, std::int64_t now_ns) {
+    if (out_path_.empty()) return true;
+    if (mode == StartDecision::Mode::kFreshKeepOld) {
+      auto moved = move_aside(out_path_);
+      if (!moved) {
+        log::get().error("{}", moved.status().to_string());
+        return false;
+      }
+      if (!moved->empty()) log::get().warn("{}: the old tracks moved to {}", out_path_, *moved);
+    }
+    auto opened = TracksFile::open(out_path_, mode != StartDecision::Mode::kResume, now_ns);
+    if (!opened) {
+      log::get().error("{}", opened.status().to_string());
+      return false;
+    }
+    tracks_.emplace(std::move(*opened));
+    const auto& c = tracks_->counters();
+    if (c.torn_bytes_cut > 0)
+      log::get().warn("{}: cut a torn last line ({} bytes)", out_path_, c.torn_bytes_cut);
+    resumed_frame_ = std::max(resumed_frame_, tracks_->last_frame_at_open());
+    if (resumed_) log::get().info("appending to {} after frame {}", out_path_, resumed_frame_);
+    return true;
+  }
+
+  void write_state(const TrackerState& state, std::int64_t now_ns) {
+    const bool durable = now_ns - last_state_sync_ns_ >= TracksFile::kSyncPeriodNs;
+    if (auto s = replace_file(state_file_, encode_state(state), durable); !s.is_ok()) {
+      health_.add("snapshot_failures");
+      health_.add_error();
+      if (worth_logging(++snapshot_failures_))
+        log::get().error("snapshot not saved ({} so far): {}", snapshot_failures_, s.to_string());
+      return;
+    }
+    if (durable) last_state_sync_ns_ = now_ns;
+    health_.add("snapshots_saved");
+  }
+
+  void report(const Status& s) {
+    const auto& c = tracks_->counters();
+    health_.set("track_rows_written", c.rows_written);
+    health_.set("tracks_write_errors", c.write_errors + c.fsync_errors);
+    health_.set("track_rows_dropped", c.rows_dropped);
+    if (s.is_ok()) return;
+    health_.add_error();
+    if (worth_logging(c.write_errors + c.fsync_errors))
+      log::get().error("{} ({} rows dropped so far)", s.to_string(), c.rows_dropped);
+  }
+
+  std::string out_path_, state_file_, run_id_;
+  runtime::Health& health_;
+  std::optional<TracksFile> tracks_;
+  std::uint64_t last_snapshot_id_ = 0, snapshot_failures_ = 0;
+  std::int64_t last_state_sync_ns_ = 0;
+  bool resumed_ = false;
+  std::string resumed_sequence_;
+  std::uint32_t resumed_frame_ = 0;
+};
+
 }  // namespace
 
 int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-track: multi-object tracking with RCM (DDS process)"};
   dds::NodeOptions options;
   dds::add_node_options(app, options);
-  std::string out_path, tracker_name, rcm = "config", state_file;
+  std::string out_path, tracker_name, rcm = "config", state_file, run_id;
   bool no_radar = false, exit_after_sequence = false;
   int join_timeout_ms = 500, snapshot_every = 30, eos_grace_ms = 2000;
   app.add_option("--out", out_path, "also write MOT rows (frame,id,x,y,w,h,score,class,-1,-1) to this file");
@@ -91,7 +220,9 @@ int run_dds_node(int argc, char** argv) {
   app.add_option("--snapshot-every", snapshot_every, "publish the restart snapshot every N frames (0: never)")
       ->capture_default_str();
   app.add_option("--state-file", state_file,
-                 "also keep the snapshot in this file and resume from it at start");
+                 "also keep the snapshot in this file and resume from it at start (then append to --out)");
+  app.add_option("--run-id", run_id,
+                 "resume from --state-file only if it was written with this run id (usvt-launch: {run_id})");
   app.add_flag("--exit-after-sequence", exit_after_sequence, "exit once a replayed sequence is complete");
   app.add_option("--eos-grace-ms", eos_grace_ms,
                  "live mode: after the end-of-sequence marker, frames still missing are given up after this "
@@ -125,19 +256,8 @@ int run_dds_node(int argc, char** argv) {
     logger.error("{}", tracker.status().to_string());
     return 2;
   }
-  bool resumed = false;
-  if (!state_file.empty()) {
-    std::ifstream in(state_file, std::ios::binary);
-    if (in) {
-      std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (auto s = (*tracker)->restore(bytes); s.is_ok()) {
-        resumed = true;
-        logger.info("resumed from {}: last id {}", state_file, (*tracker)->last_id());
-      } else {
-        logger.error("{}: {} (starting fresh)", state_file, s.to_string());
-      }
-    }
-  }
+  Persistence persistence(out_path, state_file, run_id, node.health());
+  if (!persistence.start(**tracker, runtime::monotonic_ns())) return 2;
   if (!node.start().is_ok()) return 3;
 
   const auto& p = node.participant();
@@ -202,30 +322,10 @@ int run_dds_node(int argc, char** argv) {
   auto& health = node.health();
   const char* kind_name = to_string(config.kind);
 
-  // The tracks file grows by appending; a resumed tracker continues the file its predecessor left, which
-  // holds exactly the rows up to its last snapshot (rows and snapshot are written together).
-  std::uint64_t rows_written = 0;
-  if (!out_path.empty() && !resumed) {
-    if (auto s = dataset::write_tracks(out_path, {}); !s.is_ok()) {
-      logger.error("{}", s.to_string());
-      return 2;
-    }
-  }
-  const auto write_output = [&] {
-    if (out_path.empty() || rows.empty()) return;
-    std::FILE* f = std::fopen(out_path.c_str(), "ab");
-    const std::string text = dataset::format_tracks(rows);
-    if (f == nullptr || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0) {
-      logger.error("{}: cannot append {} track rows", out_path, rows.size());
-      health.add_error();
-    } else {
-      rows_written += rows.size();
-    }
-    if (f != nullptr) std::fclose(f);
-    rows.clear();
-  };
-  const auto save_snapshot = [&](std::uint32_t frame) {
-    const auto bytes = (*tracker)->snapshot();
+  const auto save_snapshot = [&](std::uint32_t frame, bool periodic) {
+    const auto bytes =
+        persistence.before_publish(**tracker, sequence, frame, periodic, runtime::monotonic_ns());
+    if (bytes.empty()) return;
     usvt_msg_TrackerSnapshot msg{};
     dds::fill_header(msg.header, sequence, frame, 0, {++snapshot_seq, runtime::wall_time_ns()});
     dds::copy_string(msg.tracker, kind_name);
@@ -235,15 +335,6 @@ int run_dds_node(int argc, char** argv) {
     msg.state._length = msg.state._maximum = static_cast<uint32_t>(bytes.size());
     msg.state._release = false;
     if (auto s = state_writer->write(msg); !s.is_ok()) logger.warn("snapshot: {}", s.to_string());
-    if (!state_file.empty()) {
-      write_output();
-      const std::string tmp = state_file + ".tmp";
-      {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-      }
-      std::rename(tmp.c_str(), state_file.c_str());
-    }
   };
   const auto publish_input_latency = [&] {
     health.set("input_latency_p50_us", input_latency.percentile_us(0.50));
@@ -275,6 +366,7 @@ int run_dds_node(int argc, char** argv) {
       input.clusters = radar->clusters;
     }
     const auto outputs = (*tracker)->update(input);
+    rows.clear();
     for (const auto& t : outputs) {
       if (out_path.empty()) break;  // rows are kept only for the tracks file
       dataset::TrackRow row;
@@ -285,11 +377,11 @@ int run_dds_node(int argc, char** argv) {
       row.class_id = t.class_id;
       rows.push_back(row);
     }
-    // Without a state file no snapshot bounds the buffered rows: append them in batches.
-    if (state_file.empty() && rows.size() >= kRowsPerAppend) write_output();
     ++frames_done;
-    if (snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0)
-      save_snapshot(input.frame);  // before publishing: an id others saw is never handed out again
+    // Before publishing: an id others saw is never handed out again, and the rows are on disk first.
+    save_snapshot(input.frame,
+                  snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0);
+    persistence.append(rows, runtime::monotonic_ns());
     dds::TrackListMessage message;
     dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name,
                     config.rcm.enabled, radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns},
@@ -389,7 +481,7 @@ int run_dds_node(int argc, char** argv) {
     const bool given_up = !options.lockstep && now - last_input_ns > eos_grace_ms * 1'000'000LL;
     if (end && pending_dets.empty() && (frames_done >= end->camera_frames || given_up)) {
       publish_input_latency();
-      write_output();
+      persistence.sync(runtime::monotonic_ns());
       if (frames_done < end->camera_frames) {
         health.set("frames_missing_at_end", end->camera_frames - frames_done);
         logger.warn(
@@ -398,7 +490,7 @@ int run_dds_node(int argc, char** argv) {
             end->sequence_name, frames_done, end->camera_frames);
       }
       logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence_name, frames_done,
-                  rows_written, out_path.empty() ? "" : " -> " + out_path);
+                  persistence.rows_written(), out_path.empty() ? "" : " -> " + out_path);
       node.service().status("sequence " + std::string(end->sequence_name) + " done");
       end.reset();
       if (exit_after_sequence) {
@@ -407,7 +499,7 @@ int run_dds_node(int argc, char** argv) {
       }
     }
   }
-  write_output();
+  persistence.sync(runtime::monotonic_ns());
   logger.info("stopping after {} frames", frames_done);
   return 0;
 }

@@ -15,12 +15,24 @@ add_test(NAME launch_exit_codes
 set_tests_properties(launch_exit_codes PROPERTIES LABELS integration TIMEOUT 240)
 
 # The shipped lockstep pipeline (no restarts) with one stage SIGKILLed mid-replay: usvt-launch stops and exits 1
-# naming the stage, within a bound. Domains 18-20, 22.
-foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest")
+# naming the stage, within a bound; a killed tracker leaves a prefix of the undisturbed run's tracks holding every
+# frame it published. Domains 18-20, 22-23.
+foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest" "23;track")
   list(GET case 0 domain)
   list(GET case 1 stage)
   add_test(NAME launch_shipped_lockstep_kill_${stage}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_lockstep_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${stage})
   set_tests_properties(launch_shipped_lockstep_kill_${stage} PROPERTIES LABELS integration TIMEOUT 150)
+endforeach()
+
+# The shipped real-time pipeline with one stage SIGKILLed mid-replay and restarted: the sequence ends, no
+# (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. Domain 24.
+foreach(case IN ITEMS "24;track")
+  list(GET case 0 domain)
+  list(GET case 1 stage)
+  add_test(NAME launch_shipped_realtime_kill_${stage}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_realtime_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${stage})
+  set_tests_properties(launch_shipped_realtime_kill_${stage} PROPERTIES LABELS integration TIMEOUT 180)
 endforeach()

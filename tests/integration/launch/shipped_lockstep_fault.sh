@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The shipped lockstep pipeline (deploy/pipeline-lockstep.yaml: max_restarts 0, ingest restart: never) with one
-# stage SIGKILLed mid-replay: the run cannot finish, so usvt-launch stops every stage and exits 1 within a bounded
-# time, naming the stage (it used to wait forever for the tracker and exit 0 on Ctrl-C).
+# stage SIGKILLed mid-replay: the run cannot finish, so usvt-launch stops every stage and exits within a bounded
+# time, naming the stage: 1, or 137 (the --exit-when stage's own status) for the tracker (it used to wait forever
+# for the tracker and exit 0 on Ctrl-C). A killed tracker leaves its tracks file as a prefix of the undisturbed
+# run's (usvt-run, byte for byte) that holds every frame whose tracks were published (it used to be empty).
 # Usage: shipped_lockstep_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}
@@ -53,10 +55,27 @@ rc=0
 wait_bounded "$launch_pid" 60 || rc=$?
 launch_pid=
 took=$((SECONDS - killed_s))
+expected=1
+[ "$stage" = track ] && expected=137
 [ $rc -ne 124 ] || fail "usvt-launch still ran 60 s after $stage was killed"
-[ $rc -eq 1 ] || fail "usvt-launch exited $rc after $stage was killed (expected 1)"
+[ $rc -eq $expected ] || fail "usvt-launch exited $rc after $stage was killed (expected $expected)"
 grep -q "stage '$stage' failed (killed by SIGKILL, " "$work/launch.log" || fail "the launcher did not name $stage"
 grep -q "stage 'track' finished" "$work/launch.log" && fail "the replay ended before the kill"
 grep -q "usvt-launch: summary" "$work/launch.log" || fail "no summary"
-echo "shipped lockstep pipeline, SIGKILL to $stage: usvt-launch exit 1 after ${took} s:" \
+if [ "$stage" = track ]; then
+  "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
+    --config-dir "$src/deploy/config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
+  reference="$work/inproc/$seq_name.txt"
+  size=$(stat -c %s "$work/tracks.txt")
+  [ "$size" -gt 0 ] || fail "the killed tracker left an empty tracks file"
+  cmp -n "$size" "$work/tracks.txt" "$reference" || fail "the tracks file is not a prefix of the undisturbed run's"
+  seen=$(sed -n 's/^\([0-9][0-9]*\)$/\1/p' "$work/spy.txt" | sort -n | tail -1)
+  [ -n "$seen" ] || fail "no frame numbers from the spy: $(head -3 "$work/spy.txt")"
+  need=$(awk -F, -v f="$seen" '$1 + 0 <= f' "$reference" | wc -l)
+  have=$(wc -l <"$work/tracks.txt")
+  [ "$have" -ge "$need" ] || fail "$have rows on disk, but the $need rows up to frame $seen were published"
+  echo "killed tracker: $have rows on disk (a prefix of the undisturbed run's $(wc -l <"$reference")), the $need" \
+    "up to frame $seen seen on the bus among them"
+fi
+echo "shipped lockstep pipeline, SIGKILL to $stage: usvt-launch exit $rc after ${took} s:" \
   "$(grep -o "stage '$stage' failed.*" "$work/launch.log" | tail -1)"

@@ -1,5 +1,6 @@
 // usvt-launch: starts the stage processes of a pipeline file, shows their health, restarts crashed stages and
 // stops them all cleanly on Ctrl-C / SIGTERM.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -184,6 +185,8 @@ int main(int argc, char** argv) {
       // A real-time replay started with --wall-epoch-ns {replay_epoch_ns} begins 2 s after the launch and a
       // restarted ingest skips what it missed.
       {"replay_epoch_ns", std::to_string(usvt::runtime::wall_time_ns() + 2'000'000'000LL)},
+      // This launch, for state that only a restart within it may resume (usvt-track --run-id).
+      {"run_id", std::to_string(::getpid()) + "-" + std::to_string(usvt::runtime::wall_time_ns())},
   };
   for (const auto& v : vars) {
     const auto eq = v.find('=');

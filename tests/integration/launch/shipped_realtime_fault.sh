@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# The shipped real-time pipeline (deploy/pipeline.yaml) with one stage SIGKILLed mid-replay: usvt-launch restarts
+# it, the tracker ends the sequence, and the tracks file has no (frame, id) twice, no frame going back and no id
+# handed out again (a restarted tracker resumes from its state file and appends). Prints what the fault cost.
+# Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES]
+set -euo pipefail
+build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
+work=$(mktemp -d)
+launch_pid= spy_pid=
+cleanup() {
+  for p in $spy_pid $launch_pid; do kill -9 "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+"$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames "$frames" --width 320 --height 180 \
+  --seed 7 --out "$work/data" --quiet >/dev/null
+seq_name=$(ls "$work/data/images/"*/ | head -1)
+fail() {
+  echo "FAIL: $*"
+  cat "$work/launch.log"
+  for log in "$work"/logs/*.log; do [ -s "$log" ] && { echo "--- $(basename "$log")"; tail -n 15 "$log"; }; done
+  exit 1
+}
+# wait_bounded PID SECONDS: the exit status; 124 (after SIGKILL) if the process outlives SECONDS.
+wait_bounded() {
+  local pid=$1 deadline=$((SECONDS + $2))
+  while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.05; done
+  if kill -0 "$pid" 2>/dev/null; then
+    kill -9 "$pid"
+    wait "$pid" 2>/dev/null || true
+    return 124
+  fi
+  wait "$pid"
+}
+# The event the kill waits for: 60 track lists on the bus (about 2 s into the replay).
+"$build/services/tools/spy/usvt-spy" --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" \
+  --timeout-ms 60000 echo usvt/track/tracks --count 60 --field header.frame >"$work/spy.txt" 2>"$work/spy.log" &
+spy_pid=$!
+"$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --no-table \
+  --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" --log-level info --log-dir "$work/logs" \
+  --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" 2>"$work/launch.log" &
+launch_pid=$!
+rc=0
+wait_bounded "$spy_pid" 60 || rc=$?
+spy_pid=
+[ $rc -eq 0 ] || fail "no 60 track lists within 60 s (spy exit $rc)"
+pid=$(sed -n "s/.*started $stage (pid \([0-9]*\)).*/\1/p" "$work/launch.log" | head -1)
+[ -n "$pid" ] || fail "no pid of $stage in the launcher's log"
+kill -9 "$pid"
+# The end: the tracker's "end of sequence" (it gives up frames still missing 2 s after the input went quiet).
+deadline=$((SECONDS + 90))
+until grep -q "end of sequence" "$work/logs/track.log" 2>/dev/null || [ $SECONDS -ge $deadline ]; do sleep 0.1; done
+grep -q "end of sequence" "$work/logs/track.log" || fail "the tracker did not end the sequence within 90 s"
+kill -INT "$launch_pid"
+rc=0
+wait_bounded "$launch_pid" 60 || rc=$?
+launch_pid=
+[ $rc -eq 0 ] || fail "usvt-launch exited $rc on Ctrl-C after the sequence"
+grep -q "$stage started again" "$work/launch.log" || fail "$stage was not restarted"
+[ -s "$work/tracks.txt" ] || fail "no tracks written"
+# After a tracker restart: every id written before frame F (where it resumed) is at most K (its last id at
+# resume), so no id is handed out again; ids at most K seen after F continue tracks alive shortly before F.
+last_id=0 resume_frame=0
+if [ "$stage" = track ]; then
+  line=$(grep -m1 "resumed from" "$work/logs/track.log") || fail "the restarted tracker did not resume"
+  [[ $line =~ last\ id\ ([0-9]+) ]] && last_id=${BASH_REMATCH[1]}
+  line=$(grep -m1 "appending to" "$work/logs/track.log") || fail "the restarted tracker does not append"
+  [[ $line =~ after\ frame\ ([0-9]+) ]] && resume_frame=${BASH_REMATCH[1]}
+fi
+"$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
+  --config-dir "$src/deploy/config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
+reference=$(cut -d, -f1 "$work/inproc/$seq_name.txt" | sort -u | wc -l)
+awk -F, -v frames="$reference" -v stage="$stage" -v K="$last_id" -v F="$resume_frame" '
+  { key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
+    if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 } last = $1 + 0; covered[$1] = 1
+    if (F > 0 && $1 + 0 > F && $2 + 0 <= K && !($2 in checked)) {
+      checked[$2] = 1
+      if (!($2 in last_before) || $1 - last_before[$2] > 60) {
+        print "id " $2 " (<= last id " K ") at frame " $1 " after the resume at " F ", last seen at " last_before[$2]
+        bad = 1 } }
+    if ($1 + 0 <= F) { last_before[$2] = $1 + 0; if ($2 + 0 > max_before) max_before = $2 + 0 } }
+  END { n = 0; for (f in covered) n++
+        if (F > 0 && max_before > K) { print "id " max_before " written before the resume but last id " K; bad = 1 }
+        printf "fault: SIGKILL to %s in the shipped real-time pipeline: %d of the undisturbed run'"'"'s %d frames with" \
+               " tracks missing%s\n", stage, frames - n, frames, (F > 0 ? " (resumed after frame " F ", last id " K ")" : "")
+        exit bad }' "$work/tracks.txt" || fail "track rows inconsistent"
+grep -E "^  $stage +restarts" "$work/launch.log"
