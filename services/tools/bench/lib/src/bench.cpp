@@ -107,6 +107,17 @@ RunOutcome run_one(const BenchSequence& sequence, const Variant& variant,
   return outcome;
 }
 
+// One sequence's run added to its variant's totals.
+void add_outcome(VariantResult& result, RunOutcome& o) {
+  result.per_sequence.push_back(std::move(o.metrics));
+  result.track_rows += o.stats.track_rows;
+  result.clusters += o.stats.clusters;
+  result.detections += o.stats.detections;
+  result.problems += o.stats.replay_errors + o.stats.detector_failures;
+  result.seconds += o.stats.seconds;
+  result.radar_errors.append(o.radar_errors);
+}
+
 bool sequence_is_current(const dataset::SequencePaths& paths, const sim::Scenario& scenario) {
   std::error_code ec;
   if (!std::filesystem::exists(paths.seqinfo, ec) || !std::filesystem::exists(paths.gt, ec) ||
@@ -297,13 +308,7 @@ Expected<VariantResult> run_variant_on(const std::vector<BenchSequence>& sequenc
   result.variant = variant;
   for (auto& o : outcomes) {
     if (!o.status.is_ok()) return o.status;
-    result.per_sequence.push_back(std::move(o.metrics));
-    result.track_rows += o.stats.track_rows;
-    result.clusters += o.stats.clusters;
-    result.detections += o.stats.detections;
-    result.problems += o.stats.replay_errors + o.stats.detector_failures;
-    result.seconds += o.stats.seconds;
-    result.radar_errors.append(o.radar_errors);
+    add_outcome(result, o);
   }
   return result;
 }
@@ -400,12 +405,7 @@ Expected<BenchResult> run_benchmark(const BenchOptions& options, const pipeline:
     for (std::size_t s = 0; s < num_seq; ++s) {
       RunOutcome& o = outcomes[v * num_seq + s];
       if (!o.status.is_ok()) return o.status;
-      vr.per_sequence.push_back(std::move(o.metrics));
-      vr.track_rows += o.stats.track_rows;
-      vr.clusters += o.stats.clusters;
-      vr.detections += o.stats.detections;
-      vr.problems += o.stats.replay_errors + o.stats.detector_failures;
-      vr.seconds += o.stats.seconds;
+      add_outcome(vr, o);
     }
     result.variants.push_back(std::move(vr));
   }
