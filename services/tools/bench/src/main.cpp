@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
     command += " --seed " + std::to_string(options.seed);
   }
   if (options.split != "test") command += " --split " + options.split;
+  if (no_detection) command += " --no-detection";
   std::string page_path = options.out_dir + "/results.md";
   std::string chart_link = "bench_tracking.png";
   std::string chart_path = options.out_dir + "/" + chart_link;
@@ -92,6 +93,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir / "images", ec);
   }
   if (!chart.empty()) {
+    command += " --chart " + chart;
     chart_path = chart;
     // The page links the chart relative to where the page is written.
     const auto page_dir = std::filesystem::path(write_docs.empty() ? page_path : write_docs).parent_path();

@@ -124,8 +124,9 @@ std::string format_results_markdown(const BenchResult& result, const std::string
          "one). "
          "Ship/Boat/Vessel: HOTA of that class, TrackEval's per-class evaluation (the class's track rows, "
          "each "
-         "with its track's most likely class, against the class's gt). Deltas in brackets: with RCM minus "
-         "without.\n\n";
+         "with its track's most likely class, against the class's gt). Deltas in brackets: with RCM or "
+         "fusion minus "
+         "camera-only (the same tracker without radar).\n\n";
 
   out << "## Sequences and condition groups\n\n| sequence | preset | frames | groups |\n|---|---|---:|---|\n";
   for (const auto& s : result.sequences) {
