@@ -17,7 +17,7 @@ add_subdirectory(flow)
 add_subdirectory(sync)
 
 # Five stage processes in lockstep over DDS give tracks byte-identical to the in-process runner.
-foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on")
+foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on" "93;bytetrack;fusion" "94;ocsort;fusion")
   list(GET case 0 domain)
   list(GET case 1 tracker)
   list(GET case 2 rcm)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The five stage processes over real Cyclone DDS, in lockstep, on a small simulated sequence: the tracks file must be
 # byte-identical to the in-process runner's on the same sequence and configuration.
-# Usage: pipeline_replay.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [TRACKER] [RCM on|off] [CMC_MODE]
+# Usage: pipeline_replay.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [TRACKER] [RCM off|on|fusion] [CMC_MODE]
 # CMC_MODE (off|image|imu|image_then_imu) replaces track.cmc.mode of deploy/config for both runs.
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; tracker=${4:-bytetrack}; rcm=${5:-on}
