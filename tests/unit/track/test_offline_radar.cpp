@@ -111,13 +111,15 @@ void require_same_rows(const std::vector<usvt::dataset::TrackRow>& a,
 
 }  // namespace
 
-TEST_CASE("offline radar evidence gives usvt-run's RCM tracks on a simulated sequence", "[track][offline]") {
+TEST_CASE("offline radar evidence gives usvt-run's RCM and fusion tracks on a simulated sequence",
+          "[track][offline]") {
   Fixture f = make_fixture();
+  const std::string mode = GENERATE(as<std::string>{}, "on", "fusion");
   for (const auto kind : {usvt::track::TrackerKind::kByteTrack, usvt::track::TrackerKind::kOcSort}) {
-    INFO(usvt::track::to_string(kind));
+    INFO(usvt::track::to_string(kind) << " --rcm " << mode);
     usvt::track::TrackerConfig tc = f.config.track;
     tc.kind = kind;
-    tc.rcm.enabled = true;
+    REQUIRE(usvt::track::apply_rcm_mode(tc, mode));
     f.config.track = tc;
     auto pipeline = usvt::pipeline::run_sequence(f.paths, f.config);
     REQUIRE(pipeline);
