@@ -25,7 +25,9 @@ launch:
       command: [usvt-track, --config, "{config_dir}/track.yaml", --tracker, "{tracker}", --rcm, "{rcm}",
                 --out, "{out}", --state-file, "{out}.state", --run-id, "{run_id}", --snapshot-every, "10"]
     ingest:
-      # Finishing the replay is the end of its job: not restarted after a clean exit.
+      # Finishing the replay is the end of its job: not restarted after a clean exit. The replay is aligned to
+      # the wall clock ({replay_epoch_ns}: 2 s after the launch), so a restarted ingest skips what it missed
+      # instead of starting again at frame 1.
       command: [usvt-ingest, --config, "{config_dir}/ingest.yaml", --dataset, "{dataset}", --seq, "{seq}",
-                --rate, "{rate}", --quiet]
+                --rate, "{rate}", --wall-epoch-ns, "{replay_epoch_ns}", --quiet]
       restart: on-failure

@@ -23,8 +23,8 @@ target_link_libraries(usvt_track_offline PUBLIC usvt::track usvt::sync usvt::clu
                       usvt::warnings)
 
 # usvt::track_process: the tracker process's own pieces that need no DDS (the offline det.txt reader, the
-# tracks and state files).
-add_library(usvt_track_process STATIC src/det_file.cpp src/tracker_files.cpp)
+# tracks and state files, the frame order guard).
+add_library(usvt_track_process STATIC src/det_file.cpp src/tracker_files.cpp src/frame_order.cpp)
 add_library(usvt::track_process ALIAS usvt_track_process)
 target_include_directories(usvt_track_process PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(usvt_track_process PUBLIC usvt::common usvt::dataset PRIVATE usvt::warnings)

@@ -7,6 +7,7 @@
 // tracked camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
 #include "dds_node.hpp"
 
+#include "frame_order.hpp"
 #include "tracker_files.hpp"
 
 #include <CLI/CLI.hpp>
@@ -102,15 +103,21 @@ class Persistence {
     return open_tracks(d.mode, now_ns);
   }
 
-  // Before frame `frame`'s tracks are published: saves a snapshot when `periodic` or when ids were handed out
+  struct FramePosition {
+    std::string sequence;
+    std::uint32_t frame = 0;
+    std::int64_t stamp_ns = 0;
+  };
+
+  // Before a frame's tracks are published: saves a snapshot when `periodic` or when ids were handed out
   // since the last one. Returns the snapshot (empty when none was taken) for the latched DDS topic.
-  std::vector<std::uint8_t> before_publish(const Tracker& tracker, const std::string& sequence,
-                                           std::uint32_t frame, bool periodic, std::int64_t now_ns) {
+  std::vector<std::uint8_t> before_publish(const Tracker& tracker, const FramePosition& at, bool periodic,
+                                           std::int64_t now_ns) {
     const bool new_ids = !state_file_.empty() && tracker.last_id() > last_snapshot_id_;
     if (!periodic && !new_ids) return {};
     std::vector<std::uint8_t> bytes = tracker.snapshot();
     last_snapshot_id_ = tracker.last_id();
-    if (!state_file_.empty()) write_state({run_id_, sequence, frame, bytes, true}, now_ns);
+    if (!state_file_.empty()) write_state({run_id_, at.sequence, at.frame, at.stamp_ns, bytes, true}, now_ns);
     return bytes;
   }
 
@@ -129,6 +136,8 @@ class Persistence {
   // Where the predecessor stopped: its sequence and the newest frame in its snapshot or tracks file.
   [[nodiscard]] const std::string& resumed_sequence() const { return resumed_sequence_; }
   [[nodiscard]] std::uint32_t resumed_frame() const { return resumed_frame_; }
+  // The snapshot frame's stamp, when the snapshot's frame is also the newest in the tracks file (else 0).
+  [[nodiscard]] std::int64_t resumed_stamp_ns() const { return resumed_stamp_ns_; }
 
  private:
   void resume(Tracker& tracker, StartDecision& d) {
@@ -139,6 +148,7 @@ class Persistence {
     resumed_ = true;
     resumed_sequence_ = d.state.sequence;
     resumed_frame_ = d.state.frame;
+    resumed_stamp_ns_ = d.state.stamp_ns;
     log::get().info("resumed from {}: last id {}, sequence '{}' frame {}", state_file_, tracker.last_id(),
                     d.state.sequence, d.state.frame);
   }
@@ -162,7 +172,10 @@ class Persistence {
     const auto& c = tracks_->counters();
     if (c.torn_bytes_cut > 0)
       log::get().warn("{}: cut a torn last line ({} bytes)", out_path_, c.torn_bytes_cut);
-    resumed_frame_ = std::max(resumed_frame_, tracks_->last_frame_at_open());
+    if (tracks_->last_frame_at_open() > resumed_frame_) {
+      resumed_frame_ = tracks_->last_frame_at_open();
+      resumed_stamp_ns_ = 0;  // the rows carry no stamp: frame index alone
+    }
     if (resumed_) log::get().info("appending to {} after frame {}", out_path_, resumed_frame_);
     return true;
   }
@@ -199,6 +212,7 @@ class Persistence {
   bool resumed_ = false;
   std::string resumed_sequence_;
   std::uint32_t resumed_frame_ = 0;
+  std::int64_t resumed_stamp_ns_ = 0;
 };
 
 }  // namespace
@@ -322,9 +336,23 @@ int run_dds_node(int argc, char** argv) {
   auto& health = node.health();
   const char* kind_name = to_string(config.kind);
 
-  const auto save_snapshot = [&](std::uint32_t frame, bool periodic) {
+  // Frames going backwards within a sequence (a restarted replay from frame 1) are refused and counted.
+  FrameOrder frame_order;
+  if (persistence.resumed()) {
+    frame_order.resume(persistence.resumed_sequence(), persistence.resumed_frame(),
+                       persistence.resumed_stamp_ns());
+  }
+  std::uint64_t frames_backwards = 0;
+  const auto refuse_backwards = [&](const std::string& name, std::uint32_t frame) {
+    health.add("frames_backwards");
+    if (worth_logging(++frames_backwards)) {
+      logger.warn("{}: frame {} after frame {}: refused, frames go backwards ({} refused so far)", name,
+                  frame, frame_order.newest(), frames_backwards);
+    }
+  };
+  const auto save_snapshot = [&](std::uint32_t frame, std::int64_t stamp_ns, bool periodic) {
     const auto bytes =
-        persistence.before_publish(**tracker, sequence, frame, periodic, runtime::monotonic_ns());
+        persistence.before_publish(**tracker, {sequence, frame, stamp_ns}, periodic, runtime::monotonic_ns());
     if (bytes.empty()) return;
     usvt_msg_TrackerSnapshot msg{};
     dds::fill_header(msg.header, sequence, frame, 0, {++snapshot_seq, runtime::wall_time_ns()});
@@ -342,6 +370,7 @@ int run_dds_node(int argc, char** argv) {
   };
   const auto track_frame = [&](PendingFrame&& frame, const FrameClusters* radar,
                                std::int64_t radar_source_ns) -> bool {
+    frame_order.tracked(frame.detections.sequence, frame.detections.frame, frame.detections.stamp_ns);
     FrameInput input;
     input.frame = frame.detections.frame;
     input.stamp_ns = frame.detections.stamp_ns;
@@ -379,7 +408,7 @@ int run_dds_node(int argc, char** argv) {
     }
     ++frames_done;
     // Before publishing: an id others saw is never handed out again, and the rows are on disk first.
-    save_snapshot(input.frame,
+    save_snapshot(input.frame, input.stamp_ns,
                   snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0);
     persistence.append(rows, runtime::monotonic_ns());
     dds::TrackListMessage message;
@@ -424,8 +453,10 @@ int run_dds_node(int argc, char** argv) {
       if (!no_radar)
         pending_clusters[s->header.frame] = {dds::from_message(s.get()), s->header.source_stamp_ns};
     }
-    for (auto& s : take_all(*eos, health))
+    for (auto& s : take_all(*eos, health)) {
       end = s.get();
+      frame_order.end_of_sequence(s->sequence_name);
+    }
     if (need_pose) {
       for (auto& s : take_all(*synced, health)) {
         health.record_received(dds::topics::kSyncedFrame, s->header.seq);
@@ -446,6 +477,13 @@ int run_dds_node(int argc, char** argv) {
     bool stopped = false;
     while (!pending_dets.empty() && !stopped) {
       auto det = pending_dets.begin();
+      if (!frame_order.accepts(det->second.detections.sequence, det->first,
+                               det->second.detections.stamp_ns)) {
+        refuse_backwards(det->second.detections.sequence, det->first);
+        pending_clusters.erase(det->first);
+        pending_dets.erase(det);
+        continue;
+      }
       // The frame's ego pose comes with its synced frame, which may arrive after the detections: wait for it
       // as for the clusters (a later frame's pose means this one will not come).
       if (need_pose && poses.count(det->first) == 0 && poses.upper_bound(det->first) == poses.end() &&
@@ -489,6 +527,8 @@ int run_dds_node(int argc, char** argv) {
             "before a restart)",
             end->sequence_name, frames_done, end->camera_frames);
       }
+      if (frames_backwards > 0)
+        logger.warn("{}: {} frames refused, they went backwards", end->sequence_name, frames_backwards);
       logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence_name, frames_done,
                   persistence.rows_written(), out_path.empty() ? "" : " -> " + out_path);
       node.service().status("sequence " + std::string(end->sequence_name) + " done");

@@ -176,7 +176,8 @@ std::vector<std::uint8_t> encode_state(const TrackerState& state) {
     return s;
   };
   const std::string head = std::string(kMagic) + "run " + clean(state.run_id) + "\nsequence " +
-                           clean(state.sequence) + "\nframe " + std::to_string(state.frame) + "\n\n";
+                           clean(state.sequence) + "\nframe " + std::to_string(state.frame) + "\nstamp " +
+                           std::to_string(state.stamp_ns) + "\n\n";
   std::vector<std::uint8_t> out(head.begin(), head.end());
   out.insert(out.end(), state.snapshot.begin(), state.snapshot.end());
   return out;
@@ -210,6 +211,10 @@ Expected<TrackerState> decode_state(const std::vector<std::uint8_t>& bytes) {
       const unsigned long frame = std::strtoul(value.c_str(), &stop, 10);
       have_frame = !value.empty() && *stop == '\0' && frame <= 0xFFFFFFFFul;
       state.frame = static_cast<std::uint32_t>(frame);
+    } else if (key == "stamp") {
+      char* stop = nullptr;
+      state.stamp_ns = std::strtoll(value.c_str(), &stop, 10);
+      if (value.empty() || *stop != '\0') return error(StatusCode::kParseError, "state envelope: bad stamp");
     } else if (!key.empty()) {
       return error(StatusCode::kParseError, "state envelope: unknown field '" + key + "'");
     }

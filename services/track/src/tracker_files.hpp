@@ -73,6 +73,7 @@ struct TrackerState {
   std::string run_id;                  // the run that wrote it (--run-id); empty: none given
   std::string sequence;                // sequence of the last frame tracked
   std::uint32_t frame = 0;             // last frame tracked when the snapshot was taken
+  std::int64_t stamp_ns = 0;           // its sensor stamp (0: not known)
   std::vector<std::uint8_t> snapshot;  // Tracker::snapshot()
   bool enveloped = true;               // false: a bare snapshot, as written before the envelope existed
 };

@@ -27,12 +27,19 @@ foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest" "23;track")
 endforeach()
 
 # The shipped real-time pipeline with one stage SIGKILLed mid-replay and restarted: the sequence ends, no
-# (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. Domain 24.
-foreach(case IN ITEMS "24;track")
+# (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. A restarted
+# ingest skips what it missed (--wall-epoch-ns); without that flag it replays from frame 1 and the tracker
+# refuses the frames going backwards. Domains 24, 29, 30.
+foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch")
   list(GET case 0 domain)
   list(GET case 1 stage)
-  add_test(NAME launch_shipped_realtime_kill_${stage}
+  list(GET case 2 variant)
+  set(name launch_shipped_realtime_kill_${stage})
+  if(NOT variant STREQUAL "shipped")
+    set(name ${name}_${variant})
+  endif()
+  add_test(NAME ${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_realtime_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
-                   ${domain} ${stage})
-  set_tests_properties(launch_shipped_realtime_kill_${stage} PROPERTIES LABELS integration TIMEOUT 180)
+                   ${domain} ${stage} 300 ${variant})
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 180)
 endforeach()

@@ -2,9 +2,12 @@
 # The shipped real-time pipeline (deploy/pipeline.yaml) with one stage SIGKILLed mid-replay: usvt-launch restarts
 # it, the tracker ends the sequence, and the tracks file has no (frame, id) twice, no frame going back and no id
 # handed out again (a restarted tracker resumes from its state file and appends). Prints what the fault cost.
-# Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES]
+# A restarted ingest skips what it missed (--wall-epoch-ns). VARIANT without-epoch drops that flag from the
+# pipeline: the restarted ingest replays from frame 1 and the tracker must refuse the frames going backwards.
+# Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES] [VARIANT]
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
+variant=${6:-shipped}
 work=$(mktemp -d)
 launch_pid= spy_pid=
 cleanup() {
@@ -32,11 +35,17 @@ wait_bounded() {
   fi
   wait "$pid"
 }
+pipeline="$src/deploy/pipeline.yaml"
+if [ "$variant" = without-epoch ]; then
+  sed 's/--wall-epoch-ns, "{replay_epoch_ns}", //' "$pipeline" >"$work/pipeline.yaml"
+  ! grep -q -- --wall-epoch-ns "$work/pipeline.yaml" || fail "could not drop --wall-epoch-ns from the pipeline"
+  pipeline="$work/pipeline.yaml"
+fi
 # The event the kill waits for: 60 track lists on the bus (about 2 s into the replay).
 "$build/services/tools/spy/usvt-spy" --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" \
   --timeout-ms 60000 echo usvt/track/tracks --count 60 --field header.frame >"$work/spy.txt" 2>"$work/spy.log" &
 spy_pid=$!
-"$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --no-table \
+"$build/services/tools/launch/usvt-launch" "$pipeline" --no-table --config-dir "$src/deploy/config" \
   --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" --log-level info --log-dir "$work/logs" \
   --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" 2>"$work/launch.log" &
 launch_pid=$!
@@ -84,4 +93,11 @@ awk -F, -v frames="$reference" -v stage="$stage" -v K="$last_id" -v F="$resume_f
         printf "fault: SIGKILL to %s in the shipped real-time pipeline: %d of the undisturbed run'"'"'s %d frames with" \
                " tracks missing%s\n", stage, frames - n, frames, (F > 0 ? " (resumed after frame " F ", last id " K ")" : "")
         exit bad }' "$work/tracks.txt" || fail "track rows inconsistent"
+if [ "$stage" = ingest ] && [ "$variant" = shipped ]; then
+  grep -q "skipping what was missed" "$work/logs/ingest.log" || fail "the restarted ingest did not skip ahead"
+fi
+if [ "$stage" = ingest ] && [ "$variant" = without-epoch ]; then
+  grep -q "refused, frames go backwards" "$work/logs/track.log" || fail "the tracker did not refuse old frames"
+  echo "tracker: $(grep "refused, frames go backwards" "$work/logs/track.log" | tail -1 | sed 's/.*\] //')"
+fi
 grep -E "^  $stage +restarts" "$work/launch.log"

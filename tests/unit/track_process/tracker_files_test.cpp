@@ -102,13 +102,14 @@ TEST_CASE("tracks file: a failed write is reported with the path, counted, and r
 }
 
 TEST_CASE("state file: the envelope round trips; a bare snapshot is still read", "[track]") {
-  TrackerState state{"4242-17", "wide_river", 131, {0, 1, 2, 10, 255}, true};
+  TrackerState state{"4242-17", "wide_river", 131, 1700000000123456789, {0, 1, 2, 10, 255}, true};
   const auto decoded = decode_state(encode_state(state));
   REQUIRE(decoded);
   CHECK(decoded->enveloped);
   CHECK(decoded->run_id == "4242-17");
   CHECK(decoded->sequence == "wide_river");
   CHECK(decoded->frame == 131);
+  CHECK(decoded->stamp_ns == 1700000000123456789);
   CHECK(decoded->snapshot == state.snapshot);
   const auto bare = decode_state({9, 8, 7});
   REQUIRE(bare);
@@ -149,7 +150,7 @@ TEST_CASE("state file: the start decision", "[track]") {
   using Mode = StartDecision::Mode;
   using File = usvt::Expected<std::optional<std::vector<std::uint8_t>>>;
   const auto state_of = [](const std::string& run) {
-    return File(std::optional<std::vector<std::uint8_t>>(encode_state({run, "s", 5, {1}, true})));
+    return File(std::optional<std::vector<std::uint8_t>>(encode_state({run, "s", 5, 0, {1}, true})));
   };
   CHECK(decide_start(File(std::optional<std::vector<std::uint8_t>>()), "r1").mode == Mode::kFresh);
   CHECK(decide_start(state_of("r1"), "r1").mode == Mode::kResume);
@@ -158,7 +159,7 @@ TEST_CASE("state file: the start decision", "[track]") {
   CHECK_THAT(decide_start(state_of("r0"), "r1").why, Catch::Contains("of run r0"));
   CHECK(decide_start(state_of("r0"), "").mode == Mode::kResume);  // systemd: no run id, always resume
   CHECK(decide_start(File(std::optional<std::vector<std::uint8_t>>({1, 2})), "").mode == Mode::kResume);
-  auto damaged = encode_state({"r1", "s", 5, {1}, true});
+  auto damaged = encode_state({"r1", "s", 5, 0, {1}, true});
   damaged.resize(25);
   CHECK(decide_start(File(std::optional<std::vector<std::uint8_t>>(damaged)), "r1").mode ==
         Mode::kFreshKeepOld);
