@@ -29,13 +29,16 @@ endforeach()
 # The shipped real-time pipeline with one stage SIGKILLed mid-replay and restarted: the sequence ends, no
 # (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. A restarted
 # ingest skips what it missed (--wall-epoch-ns); without that flag it replays from frame 1 and the tracker
-# refuses the frames going backwards. Domains 24, 29, 30.
-foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch")
+# refuses the frames going backwards. SIGSTOP 5 s to detect: the launcher's summary shows the images it lost.
+# Domains 24, 29, 30, 10.
+foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch" "10;detect;stop")
   list(GET case 0 domain)
   list(GET case 1 stage)
   list(GET case 2 variant)
   set(name launch_shipped_realtime_kill_${stage})
-  if(NOT variant STREQUAL "shipped")
+  if(variant STREQUAL "stop")
+    set(name launch_shipped_realtime_stop_${stage})
+  elseif(NOT variant STREQUAL "shipped")
     set(name ${name}_${variant})
   endif()
   add_test(NAME ${name}

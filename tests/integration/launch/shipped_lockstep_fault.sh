@@ -62,6 +62,8 @@ expected=1
 grep -q "stage '$stage' failed (killed by SIGKILL, " "$work/launch.log" || fail "the launcher did not name $stage"
 grep -q "stage 'track' finished" "$work/launch.log" && fail "the replay ended before the kill"
 grep -q "usvt-launch: summary" "$work/launch.log" || fail "no summary"
+grep -q "lockstep mode" "$work/launch.log" || fail "the launcher does not say lockstep mode"
+grep -q "live mode" "$work/launch.log" && fail "the launcher says live mode for a lockstep pipeline"
 if [ "$stage" = track ]; then
   "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
     --config-dir "$src/deploy/config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn

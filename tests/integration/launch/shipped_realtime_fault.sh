@@ -4,6 +4,8 @@
 # handed out again (a restarted tracker resumes from its state file and appends). Prints what the fault cost.
 # A restarted ingest skips what it missed (--wall-epoch-ns). VARIANT without-epoch drops that flag from the
 # pipeline: the restarted ingest replays from frame 1 and the tracker must refuse the frames going backwards.
+# VARIANT stop: SIGSTOP for 5 s, then SIGCONT, instead of SIGKILL (no restart); the launcher's summary must show
+# the samples the stopped stage lost, as its health counted them.
 # Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES] [VARIANT]
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
@@ -55,7 +57,13 @@ spy_pid=
 [ $rc -eq 0 ] || fail "no 60 track lists within 60 s (spy exit $rc)"
 pid=$(sed -n "s/.*started $stage (pid \([0-9]*\)).*/\1/p" "$work/launch.log" | head -1)
 [ -n "$pid" ] || fail "no pid of $stage in the launcher's log"
-kill -9 "$pid"
+if [ "$variant" = stop ]; then
+  kill -STOP "$pid"
+  sleep 5  # the fault itself: the stage stays stopped this long
+  kill -CONT "$pid"
+else
+  kill -9 "$pid"
+fi
 # The end: the tracker's "end of sequence" (it gives up frames still missing 2 s after the input went quiet).
 deadline=$((SECONDS + 90))
 until grep -q "end of sequence" "$work/logs/track.log" 2>/dev/null || [ $SECONDS -ge $deadline ]; do sleep 0.1; done
@@ -65,7 +73,16 @@ rc=0
 wait_bounded "$launch_pid" 60 || rc=$?
 launch_pid=
 [ $rc -eq 0 ] || fail "usvt-launch exited $rc on Ctrl-C after the sequence"
-grep -q "$stage started again" "$work/launch.log" || fail "$stage was not restarted"
+if [ "$variant" = stop ]; then
+  grep -q "$stage started again" "$work/launch.log" && fail "$stage was restarted after SIGSTOP"
+  summary=$(grep -E "^  $stage +restarts" "$work/launch.log") || fail "no summary line for $stage"
+  [[ $summary =~ lost\ ([0-9]+)\ \(([^\)]*)\) ]] || fail "the summary shows no losses for $stage: $summary"
+  [ "${BASH_REMATCH[1]}" -gt 0 ] || fail "no loss in the summary: $summary"
+  echo "SIGSTOP 5 s to $stage: the summary shows lost ${BASH_REMATCH[1]} (${BASH_REMATCH[2]})"
+else
+  grep -q "$stage started again" "$work/launch.log" || fail "$stage was not restarted"
+fi
+grep -q "lockstep mode" "$work/launch.log" && fail "the launcher says lockstep mode for a real-time pipeline"
 [ -s "$work/tracks.txt" ] || fail "no tracks written"
 # After a tracker restart: every id written before frame F (where it resumed) is at most K (its last id at
 # resume), so no id is handed out again; ids at most K seen after F continue tracks alive shortly before F.
@@ -79,7 +96,9 @@ fi
 "$build/services/tools/run/usvt-run" --dataset "$work/data" --seq "$seq_name" --out "$work/inproc" \
   --config-dir "$src/deploy/config" --detector file --tracker bytetrack --rcm on --quiet --log-level warn
 reference=$(cut -d, -f1 "$work/inproc/$seq_name.txt" | sort -u | wc -l)
-awk -F, -v frames="$reference" -v stage="$stage" -v K="$last_id" -v F="$resume_frame" '
+fault=SIGKILL
+[ "$variant" = stop ] && fault="SIGSTOP 5 s"
+awk -F, -v frames="$reference" -v stage="$stage" -v fault="$fault" -v K="$last_id" -v F="$resume_frame" '
   { key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
     if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 } last = $1 + 0; covered[$1] = 1
     if (F > 0 && $1 + 0 > F && $2 + 0 <= K && !($2 in checked)) {
@@ -90,8 +109,8 @@ awk -F, -v frames="$reference" -v stage="$stage" -v K="$last_id" -v F="$resume_f
     if ($1 + 0 <= F) { last_before[$2] = $1 + 0; if ($2 + 0 > max_before) max_before = $2 + 0 } }
   END { n = 0; for (f in covered) n++
         if (F > 0 && max_before > K) { print "id " max_before " written before the resume but last id " K; bad = 1 }
-        printf "fault: SIGKILL to %s in the shipped real-time pipeline: %d of the undisturbed run'"'"'s %d frames with" \
-               " tracks missing%s\n", stage, frames - n, frames, (F > 0 ? " (resumed after frame " F ", last id " K ")" : "")
+        printf "fault: %s to %s in the shipped real-time pipeline: %d of the undisturbed run'"'"'s %d frames with" \
+               " tracks missing%s\n", fault, stage, frames - n, frames, (F > 0 ? " (resumed after frame " F ", last id " K ")" : "")
         exit bad }' "$work/tracks.txt" || fail "track rows inconsistent"
 if [ "$stage" = ingest ] && [ "$variant" = shipped ]; then
   grep -q "skipping what was missed" "$work/logs/ingest.log" || fail "the restarted ingest did not skip ahead"

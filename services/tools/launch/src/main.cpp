@@ -2,10 +2,12 @@
 // stops them all cleanly on Ctrl-C / SIGTERM.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "usvt/common/log.hpp"
@@ -42,8 +44,19 @@ struct LatestHealth {
   // Lockstep flow control, where a stage reports it (ingest): flow_window_frames < 0 when it does not.
   std::int64_t flow_window_frames = -1;
   std::uint64_t max_frames_in_flight = 0, credit_timeouts = 0, uncredited_frames = 0;
+  // Losses the stage saw: per input topic, gaps in the writer's sequence numbers; the tracker's frames never
+  // tracked at the end of a sequence and frames refused for going backwards.
+  std::map<std::string, std::uint64_t> lost;
+  std::uint64_t frames_missing_at_end = 0, frames_backwards = 0;
   std::string status;
 };
+
+std::uint64_t total_lost(const LatestHealth& h) {
+  std::uint64_t n = 0;
+  for (const auto& [topic, lost] : h.lost)
+    n += lost;
+  return n;
+}
 
 const char* state_name(usvt_msg_StageState s) {
   switch (s) {
@@ -60,16 +73,17 @@ const char* state_name(usvt_msg_StageState s) {
 }
 
 void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_t, LatestHealth>& health) {
-  std::fprintf(stderr, "%-10s %8s %-11s %4s %-9s %10s %8s %7s %8s %8s  %s\n", "stage", "pid", "process",
-               "rst", "health", "processed", "dropped", "errors", "p50 ms", "p99 ms", "status");
+  std::fprintf(stderr, "%-10s %8s %-11s %4s %-9s %10s %8s %8s %7s %8s %8s  %s\n", "stage", "pid", "process",
+               "rst", "health", "processed", "dropped", "lost", "errors", "p50 ms", "p99 ms", "status");
   for (const auto& s : supervisor.stages()) {
     const auto it = s.pid > 0 ? health.find(s.pid) : health.end();
     LatestHealth h;
     h.state = "-";
     if (it != health.end()) h = it->second;
-    std::fprintf(stderr, "%-10s %8d %-11s %4u %-9s %10llu %8llu %7llu %8.2f %8.2f  %s\n", s.spec.name.c_str(),
-                 static_cast<int>(s.pid), usvt::launch::to_string(s.status), s.restarts, h.state.c_str(),
-                 static_cast<unsigned long long>(h.processed), static_cast<unsigned long long>(h.dropped),
+    std::fprintf(stderr, "%-10s %8d %-11s %4u %-9s %10llu %8llu %8llu %7llu %8.2f %8.2f  %s\n",
+                 s.spec.name.c_str(), static_cast<int>(s.pid), usvt::launch::to_string(s.status), s.restarts,
+                 h.state.c_str(), static_cast<unsigned long long>(h.processed),
+                 static_cast<unsigned long long>(h.dropped), static_cast<unsigned long long>(total_lost(h)),
                  static_cast<unsigned long long>(h.errors), h.p50_ms, h.p99_ms,
                  s.status == StageStatus::kRunning ? h.status.c_str() : s.last_exit_text.c_str());
   }
@@ -101,9 +115,82 @@ void take_health(usvt::dds::Reader<usvt_msg_StageHealth>& reader, std::map<pid_t
         if (name == "max_frames_in_flight") h.max_frames_in_flight = value;
         if (name == "credit_timeouts") h.credit_timeouts = value;
         if (name == "uncredited_frames") h.uncredited_frames = value;
+        if (name == "frames_missing_at_end") h.frames_missing_at_end = value;
+        if (name == "frames_backwards") h.frames_backwards = value;
       }
+      for (std::uint32_t i = 0; i < s->topics._length; ++i)
+        h.lost[s->topics._buffer[i].topic] = s->topics._buffer[i].lost;
     }
   }
+}
+
+// One stage's totals over its processes (a restart starts a new count): what it processed, dropped and lost.
+struct StageTotals {
+  std::uint64_t processed = 0, dropped = 0, errors = 0, lost = 0, missing_at_end = 0, backwards = 0;
+  std::map<std::string, std::uint64_t> lost_by_topic;
+  const LatestHealth* last = nullptr;  // the stage's last process (its latency figures)
+};
+
+StageTotals stage_totals(const std::string& stage, const std::map<pid_t, LatestHealth>& health) {
+  StageTotals t;
+  for (const auto& [pid, h] : health) {
+    if (h.stage != stage) continue;
+    t.processed += h.processed;
+    t.dropped += h.dropped;
+    t.errors += h.errors;
+    t.missing_at_end += h.frames_missing_at_end;
+    t.backwards += h.frames_backwards;
+    for (const auto& [topic, lost] : h.lost) {
+      t.lost += lost;
+      if (lost > 0) t.lost_by_topic[topic] += lost;
+    }
+    t.last = &h;
+  }
+  return t;
+}
+
+// ", lost 163 (usvt/camera/image 163)", and the tracker's frames missing at the end and refused.
+std::string losses_text(const StageTotals& t) {
+  std::string text = ", lost " + std::to_string(t.lost);
+  std::string topics;
+  for (const auto& [topic, lost] : t.lost_by_topic)
+    topics += (topics.empty() ? "" : ", ") + topic + " " + std::to_string(lost);
+  if (!topics.empty()) text += " (" + topics + ")";
+  if (t.missing_at_end > 0) text += ", " + std::to_string(t.missing_at_end) + " frames missing at the end";
+  if (t.backwards > 0) text += ", " + std::to_string(t.backwards) + " frames refused (going backwards)";
+  return text;
+}
+
+void print_summary_line(const usvt::launch::StageRuntime& s, const std::map<pid_t, LatestHealth>& health) {
+  const StageTotals t = stage_totals(s.spec.name, health);
+  const LatestHealth none;
+  const LatestHealth& last = t.last != nullptr ? *t.last : none;
+  char input_latency[96] = "";
+  if (last.input_p50_ms >= 0 && last.input_p99_ms >= 0)
+    std::snprintf(input_latency, sizeof input_latency, ", input latency p50 %.2f ms p99 %.2f ms",
+                  last.input_p50_ms, last.input_p99_ms);
+  char flow[160] = "";
+  if (last.flow_window_frames >= 0)
+    std::snprintf(flow, sizeof flow,
+                  ", flow window %lld frames: max %llu in flight, %llu credit timeouts, %llu uncredited",
+                  static_cast<long long>(last.flow_window_frames),
+                  static_cast<unsigned long long>(last.max_frames_in_flight),
+                  static_cast<unsigned long long>(last.credit_timeouts),
+                  static_cast<unsigned long long>(last.uncredited_frames));
+  std::fprintf(
+      stderr,
+      "  %-10s restarts %u, last %s, processed %llu, dropped %llu%s, errors %llu, latency p50 %.2f ms "
+      "p99 %.2f ms%s%s\n",
+      s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(), static_cast<unsigned long long>(t.processed),
+      static_cast<unsigned long long>(t.dropped), losses_text(t).c_str(),
+      static_cast<unsigned long long>(t.errors), last.p50_ms, last.p99_ms, input_latency, flow);
+}
+
+// A lockstep pipeline passes --lockstep to its stages.
+bool is_lockstep(const usvt::launch::PipelineSpec& spec) {
+  return std::any_of(spec.stages.begin(), spec.stages.end(), [](const usvt::launch::StageSpec& s) {
+    return std::find(s.command.begin(), s.command.end(), "--lockstep") != s.command.end();
+  });
 }
 
 struct FaultPlan {
@@ -170,11 +257,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-table", no_table, "no health table on the terminal");
   CLI11_PARSE(app, argc, argv);
 
+  usvt::log::init("usvt-launch", options.log_level);
+  auto& logger = usvt::log::get();
   // The launcher joins the stages' domain with their configuration (for their health samples).
   const std::string deploy_dir = directory_of(pipeline_path);
   if (options.dds_config.empty()) options.dds_config = deploy_dir + "/cyclonedds/loopback.xml";
-  usvt::dds::Node node("launch", options);
-  auto& logger = usvt::log::get();
 
   usvt::launch::Variables variables{
       {"config_dir", config_dir.empty() ? deploy_dir + "/config" : config_dir},
@@ -232,6 +319,9 @@ int main(int argc, char** argv) {
   }
   if (health_period_s >= 0) spec->health_period_s = health_period_s;
   if (no_table) spec->health_period_s = 0;
+  // Created once the pipeline is known (no thread runs before it): its log names the pipeline's mode.
+  options.lockstep = is_lockstep(*spec);
+  usvt::dds::Node node("launch", options);
 
   // Health of every stage: the launcher's own participant on the same domain.
   if (!node.start().is_ok()) return 3;
@@ -299,42 +389,8 @@ int main(int argc, char** argv) {
     logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
   take_health(*reader, health);  // the stages publish a last sample as they stop
   std::fprintf(stderr, "usvt-launch: summary after %.1f s\n", (usvt::runtime::monotonic_ns() - t0) / 1e9);
-  for (const auto& s : supervisor.stages()) {
-    // Processed samples summed over the stage's processes (a restart starts a new count).
-    std::uint64_t processed = 0, dropped = 0, errors = 0;
-    double p50 = 0, p99 = 0, input_p50 = -1, input_p99 = -1;
-    const LatestHealth* last = nullptr;
-    for (const auto& [pid, h] : health) {
-      if (h.stage != s.spec.name) continue;
-      processed += h.processed;
-      dropped += h.dropped;
-      errors += h.errors;
-      p50 = h.p50_ms;  // latency of the stage's last process
-      p99 = h.p99_ms;
-      input_p50 = h.input_p50_ms;
-      input_p99 = h.input_p99_ms;
-      last = &h;
-    }
-    char input_latency[96] = "";
-    if (input_p50 >= 0 && input_p99 >= 0)
-      std::snprintf(input_latency, sizeof input_latency, ", input latency p50 %.2f ms p99 %.2f ms", input_p50,
-                    input_p99);
-    char flow[160] = "";
-    if (last != nullptr && last->flow_window_frames >= 0)
-      std::snprintf(flow, sizeof flow,
-                    ", flow window %lld frames: max %llu in flight, %llu credit timeouts, %llu uncredited",
-                    static_cast<long long>(last->flow_window_frames),
-                    static_cast<unsigned long long>(last->max_frames_in_flight),
-                    static_cast<unsigned long long>(last->credit_timeouts),
-                    static_cast<unsigned long long>(last->uncredited_frames));
-    std::fprintf(
-        stderr,
-        "  %-10s restarts %u, last %s, processed %llu, dropped %llu, errors %llu, latency p50 %.2f ms "
-        "p99 %.2f ms%s%s\n",
-        s.spec.name.c_str(), s.restarts, s.last_exit_text.c_str(), static_cast<unsigned long long>(processed),
-        static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(errors), p50, p99,
-        input_latency, flow);
-  }
+  for (const auto& s : supervisor.stages())
+    print_summary_line(s, health);
   std::fprintf(stderr, "usvt-launch: %s (exit %d)\n", end->reason.c_str(), exit_code);
   return exit_code;
 }
