@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "trackers.hpp"
+
 namespace usvt::track::detail {
 namespace {
 
@@ -151,6 +153,62 @@ std::vector<std::pair<int, int>> overlapping_pairs(const std::vector<geometry::B
   }
   std::sort(pairs.begin(), pairs.end());
   return pairs;
+}
+
+std::uint32_t begin_frame(FrameClock& clock, std::uint32_t& frame, const FrameInput& input,
+                          TrackerStats& stats) {
+  ++stats.frames;
+  bool out_of_order = false;
+  const std::uint32_t previous = frame;
+  frame = clock.advance(frame, input.frame, input.stamp_ns, out_of_order);
+  if (out_of_order) ++stats.out_of_order_frames;
+  return previous;
+}
+
+void FrameRadar::begin(const FrameInput& input, bool use, const RcmConfig& rcm) {
+  evidence_.clear();
+  clusters_ = use && input.radar_available ? &input.clusters : nullptr;
+  if (clusters_ == nullptr) return;
+  std::vector<BoxTlwh> boxes;
+  boxes.reserve(input.detections.size());
+  for (const auto& d : input.detections)
+    boxes.push_back(d.box);
+  evidence_ = associate_radar_evidence(boxes, input.clusters, rcm);
+}
+
+std::vector<char> FrameRadar::taken_clusters(const FrameInput& input, const std::vector<char>& free_det,
+                                             double low_thresh) const {
+  std::vector<char> taken(input.clusters.size(), 0);
+  for (std::size_t k = 0; k < evidence_.size(); ++k)
+    if (evidence_[k].valid && free_det[k] == 0 && input.detections[k].score > low_thresh)
+      taken[static_cast<std::size_t>(evidence_[k].cluster_index)] = 1;
+  return taken;
+}
+
+std::uint64_t count_invalid(const Detection& det) {
+  const BoxTlwh& b = det.box;
+  const bool finite = std::isfinite(b.left) && std::isfinite(b.top) && std::isfinite(b.width) &&
+                      std::isfinite(b.height) && std::isfinite(det.score);
+  return finite && b.width > 0.0 && b.height > 0.0 ? 0U : 1U;
+}
+
+ScoreSplit split_by_score(const std::vector<Detection>& detections, int class_filter, double high, double low,
+                          std::uint64_t& invalid) {
+  ScoreSplit split;
+  for (std::size_t k = 0; k < detections.size(); ++k) {
+    const Detection& in = detections[k];
+    if (count_invalid(in) != 0U) {
+      ++invalid;
+      continue;
+    }
+    if (class_filter != kAllClasses && (in.class_id < 0 ? -1 : in.class_id) != class_filter) continue;
+    if (in.score > high) {
+      split.high.push_back(static_cast<int>(k));
+    } else if (in.score > low && in.score < high) {
+      split.low.push_back(static_cast<int>(k));
+    }
+  }
+  return split;
 }
 
 void ClassVotes::add(int class_id, double weight) {

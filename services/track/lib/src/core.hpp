@@ -1,6 +1,7 @@
 #pragma once
 // Shared private core of the trackers: assignment with a cost limit solved per connected component, candidate
-// pairs of overlapping boxes, class votes, id counter, and the snapshot byte stream.
+// pairs of overlapping boxes, class votes, the frame preamble (clock step, radar evidence, detections split
+// by score), and the snapshot byte stream.
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,8 @@
 #include "usvt/geometry/assignment.hpp"
 #include "usvt/geometry/iou.hpp"
 #include "usvt/track/fusion.hpp"
+#include "usvt/track/rcm.hpp"
+#include "usvt/track/tracker.hpp"
 
 namespace usvt::track::detail {
 
@@ -170,6 +173,79 @@ class FrameClock {
   std::int64_t last_stamp_ns_ = 0;
   double carry_ = 0.0;
 };
+
+// The start of every update(): counts the frame (and an out-of-order one) and advances `frame` on the clock;
+// returns the value before.
+std::uint32_t begin_frame(FrameClock& clock, std::uint32_t& frame, const FrameInput& input,
+                          TrackerStats& stats);
+
+// The radar side of one frame: the evidence (cluster) of each input detection, and the frame's clusters while
+// update() runs.
+class FrameRadar {
+ public:
+  // `use`: the tracker uses radar in its mode; without a scan in this frame there is no evidence either.
+  void begin(const FrameInput& input, bool use, const RcmConfig& rcm);
+  // The clusters are the caller's: forgotten when update() returns.
+  void end() { clusters_ = nullptr; }
+  [[nodiscard]] bool active() const { return clusters_ != nullptr; }
+  // The evidence of input detection `input_index`; nullptr when it has none (or radar is not used).
+  [[nodiscard]] const RadarEvidence* evidence_of(int input_index) const {
+    if (evidence_.empty() || input_index < 0) return nullptr;
+    const RadarEvidence& ev = evidence_[static_cast<std::size_t>(input_index)];
+    return ev.valid ? &ev : nullptr;
+  }
+  [[nodiscard]] const RadarCluster* cluster_of(const RadarEvidence* ev) const {
+    if (ev == nullptr || clusters_ == nullptr || ev->cluster_index < 0 ||
+        static_cast<std::size_t>(ev->cluster_index) >= clusters_->size())
+      return nullptr;
+    return &(*clusters_)[static_cast<std::size_t>(ev->cluster_index)];
+  }
+  // Fusion: per cluster, whether it explains an input detection above `low_thresh` that is not free (already
+  // matched); such clusters are not for coasting. `free_det` is by input index.
+  [[nodiscard]] std::vector<char> taken_clusters(const FrameInput& input, const std::vector<char>& free_det,
+                                                 double low_thresh) const;
+
+ private:
+  std::vector<RadarEvidence> evidence_;                  // per input detection, this frame
+  const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
+};
+
+// 1 for a detection with a non-finite field or a non-positive size (dropped: the references would divide by
+// zero on it), else 0.
+std::uint64_t count_invalid(const Detection& det);
+
+// The detections a tracker takes from a frame, as indices into FrameInput::detections in input order: the
+// valid ones (see count_invalid; the others are counted in `invalid`) of the sub-tracker's class
+// (`class_filter`, kAllClasses: every class), split by score as the references do: score > high for the
+// first association, low < score < high for the second (a score equal to high goes to neither).
+struct ScoreSplit {
+  std::vector<int> high;
+  std::vector<int> low;
+};
+ScoreSplit split_by_score(const std::vector<Detection>& detections, int class_filter, double high, double low,
+                          std::uint64_t& invalid);
+
+// Erases the elements whose flag is set (by position), keeping the order of the others.
+template <typename T>
+void erase_flagged(std::vector<T>& items, const std::vector<char>& drop) {
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (drop[k] != 0) continue;
+    if (kept != k) items[kept] = std::move(items[k]);
+    ++kept;
+  }
+  items.erase(items.begin() + static_cast<std::ptrdiff_t>(kept), items.end());
+}
+
+// The elements of `items` at `indices`, in that order.
+template <typename T>
+std::vector<T> pick(const std::vector<T>& items, const std::vector<int>& indices) {
+  std::vector<T> out;
+  out.reserve(indices.size());
+  for (int k : indices)
+    out.push_back(items[static_cast<std::size_t>(k)]);
+  return out;
+}
 
 // Lifetime in clock steps: frames as given, or seconds at the nominal rate.
 inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double rate_hz) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <numeric>
 
 #include "core.hpp"
 #include "trackers.hpp"
@@ -18,15 +19,36 @@
 namespace usvt::track::detail {
 namespace {
 
-using Obs = std::array<double, 5>;  // x1, y1, x2, y2, score
+// An observation as the reference keeps it: a corner box and its detection score; kNoObservation before the
+// first one.
+using Obs = std::array<double, 5>;
+enum ObsField : std::size_t { kObsX1 = 0, kObsY1 = 1, kObsX2 = 2, kObsY2 = 3, kObsScore = 4 };
 constexpr Obs kNoObservation{-1.0, -1.0, -1.0, -1.0, -1.0};
 constexpr double kPi = 3.14159265358979323846;
 
+inline double obs_score(const Obs& o) {
+  return o[kObsScore];
+}
+inline double obs_center_x(const Obs& o) {
+  return (o[kObsX1] + o[kObsX2]) / 2.0;
+}
+inline double obs_center_y(const Obs& o) {
+  return (o[kObsY1] + o[kObsY2]) / 2.0;
+}
+// The reference's `observation.sum()`, score included.
 double sum(const Obs& o) {
-  return o[0] + o[1] + o[2] + o[3] + o[4];
+  return o[kObsX1] + o[kObsY1] + o[kObsX2] + o[kObsY2] + o[kObsScore];
+}
+// The reference's `last_observation.sum() >= 0`: false for kNoObservation, and also for a box with negative
+// coordinates (as in the reference).
+inline bool observed(const Obs& o) {
+  return sum(o) >= 0.0;
 }
 geometry::BoxTlbr corners(const Obs& o) {
-  return {o[0], o[1], o[2], o[3]};
+  return {o[kObsX1], o[kObsY1], o[kObsX2], o[kObsY2]};
+}
+Obs make_obs(const geometry::BoxTlbr& b, double score) {
+  return {b.x1, b.y1, b.x2, b.y2, score};
 }
 
 using Direction = std::array<double, 2>;  // (dy, dx)
@@ -63,13 +85,13 @@ struct SortTrack {
 inline std::array<double, 2> corner(const Obs& o, int k) {
   switch (k) {
     case 0:
-      return {o[0], o[1]};
+      return {o[kObsX1], o[kObsY1]};
     case 1:
-      return {o[0], o[3]};
+      return {o[kObsX1], o[kObsY2]};
     case 2:
-      return {o[2], o[1]};
+      return {o[kObsX2], o[kObsY1]};
     default:
-      return {o[2], o[3]};
+      return {o[kObsX2], o[kObsY2]};
   }
 }
 
@@ -116,41 +138,85 @@ class SortTracker final : public Tracker {
     int class_id = 0;
     int input_index = 0;
   };
-  // KalmanBoxTracker.update(bbox) / update(None).
   static constexpr bool kHybrid = M == 5;
+  static constexpr int kAreaVelocity = M + kSortArea;
   using Track = SortTrack<M>;
+  // What one update() builds, named as in the reference: the detections split by score, the predictions
+  // and the associations so far.
+  struct Frame {
+    std::vector<Det> high;                     // score > det_thresh, in input order (dets)
+    std::vector<Det> low;                      // low_thresh < score < det_thresh (dets_second, BYTE)
+    std::vector<geometry::BoxTlbr> trks;       // predicted box of each tracker
+    std::vector<double> kalman_score;          // Hybrid-SORT: predicted confidence (first stage TCM)
+    std::vector<double> simple_score;          // Hybrid-SORT: extrapolated confidence (BYTE stage TCM)
+    std::vector<std::pair<int, int>> matches;  // first association: (high det, tracker)
+    std::vector<int> unmatched_dets;           // into `high`, in the reference's order
+    std::vector<int> unmatched_trks;
+    std::vector<char> low_used;  // by low detection: matched in the BYTE stage (or re-found by fusion)
+  };
+  // What the first association knows of a tracker: its previous observation (delta_t back) and direction.
+  struct TrackCue {
+    Obs prev;
+    double valid = 0.0;
+    double pcx = 0.0, pcy = 0.0;
+    Direction velocity{0.0, 0.0};
+  };
+
+  // The steps of update(), in their order.
+  void take_detections(const FrameInput& input, Frame& f);
+  void predict_all(int skipped_steps, Frame& f);
+  void associate_first(Frame& f);
+  void byte_stage(Frame& f);
+  void recover_by_observation(Frame& f);
+  void mark_unmatched(const Frame& f);
+  void cap_tracks(std::size_t births);
+  void start_tracks(const Frame& f);
+  [[nodiscard]] std::vector<TrackOutput> emit_outputs() const;
+  void remove_expired();
+
+  // KalmanBoxTracker.predict(), after `skipped_steps` frames without observation (dropped frames).
+  void predict(Track& t, int skipped_steps) const;
+  // First association: the cues, the cost of a (det, tracker) pair, the assignment, and its split into
+  // matches and unmatched detections / trackers.
+  [[nodiscard]] std::vector<TrackCue> track_cues() const;
+  double first_cost(const Frame& f, const std::vector<TrackCue>& cues, int d, int t, double& iou_out) const;
+  std::vector<std::pair<int, int>> solve_first(const Frame& f, const std::vector<TrackCue>& cues);
+  void split_first_matches(const std::vector<std::pair<int, int>>& matched, Frame& f) const;
+
   // (cx, cy, s, r), or (cx, cy, s, c, r) with the detection confidence for Hybrid-SORT.
   static typename SortKalman<M>::Meas measurement(const Obs& o) {
-    const Vector4 z = sort_measurement(o[0], o[1], o[2], o[3]);
+    const Vector4 z = sort_measurement(o[kObsX1], o[kObsY1], o[kObsX2], o[kObsY2]);
     typename SortKalman<M>::Meas m;
     if constexpr (kHybrid) {
-      m << z(0), z(1), z(2), o[4], z(3);
+      m << z(0), z(1), z(2), obs_score(o), z(3);
     } else {
       m = z;
     }
     return m;
   }
-  // A camera observation; `camera` false: a radar-placed box (coasting), no class vote or radar evidence.
+  // KalmanBoxTracker.update(bbox): a camera observation; `camera` false: a radar-placed box (coasting), no
+  // class vote or radar evidence.
   void observe(Track& t, const Det& det, bool camera = true);
   // Fusion after the BYTE and recovery stages (docs/fusion.md): unmatched trackers re-find a detection
-  // through their cluster (taken out of `unmatched_dets` / marked in `low_used`), coast on the cluster, or
-  // are held between scans; returns the trackers left unmatched.
-  std::vector<int> fuse_unmatched(const std::vector<int>& unmatched_trks,
-                                  const std::vector<geometry::BoxTlbr>& trks, const FrameInput& input,
-                                  const std::vector<Det>& dets, std::vector<int>& unmatched_dets,
-                                  const std::vector<Det>& dets_second, std::vector<char>& low_used,
-                                  const std::vector<std::pair<int, int>>& matches);
+  // through their cluster (taken out of `f.unmatched_dets` / marked in `f.low_used`), coast on the cluster,
+  // or are held between scans; returns the trackers left unmatched.
+  std::vector<int> fuse_unmatched(const FrameInput& input, Frame& f);
+  // Fusion: the young trackers matched in the first association (det, tracker) that may give their
+  // detection up; their detections are marked free.
+  std::vector<std::pair<int, int>> young_matches(const Frame& f, std::vector<char>& free_det) const;
+  // Fusion, relaxed association: a detection explained by `cluster` of a size compatible with the
+  // prediction, from the unmatched high ones, the unused low ones, then the young trackers' (merged away).
+  const Det* take_relaxed_detection(int cluster, const BoxTlwh& predicted, Frame& f,
+                                    const std::vector<std::pair<int, int>>& young);
+  // Fusion: tracker k held on its prediction (taken as the observation: no information, it stays on output).
+  void hold(int k, const Frame& f);
+  // Fusion: tracker k coasts on its cluster (radar-placed box, radar velocity).
+  void coast(int k, const Frame& f, const RadarCluster& cluster, int cluster_index);
   [[nodiscard]] bool range_forbidden(const Track& t, const Det& det) const {
     if (!fusion_.enabled || !fusion_.range_gate) return false;
-    const RadarCluster* cl = cluster_of(evidence_of(det));
+    const RadarCluster* cl = radar_.cluster_of(evidence_of(det));
     return cl != nullptr &&
            !anchor_range_consistent(t.anchor, cl->range_m, frame_count_, params_.frame_rate_hz, fusion_);
-  }
-  const RadarCluster* cluster_of(const RadarEvidence* ev) const {
-    if (ev == nullptr || clusters_ == nullptr || ev->cluster_index < 0 ||
-        static_cast<std::size_t>(ev->cluster_index) >= clusters_->size())
-      return nullptr;
-    return &(*clusters_)[static_cast<std::size_t>(ev->cluster_index)];
   }
   Obs previous_observation(const Track& t) const;
   [[nodiscard]] double overlap(const geometry::BoxTlbr& a, const geometry::BoxTlbr& b) const {
@@ -211,6 +277,9 @@ class SortTracker final : public Tracker {
   // linear_sum_assignment(-score): dense for a dense table, else the positive entries per connected component
   // (pairs with score <= 0 cannot pass the IoU filter).
   std::vector<std::pair<int, int>> assign_max(const ScoreTable& score);
+  // BYTE stage with the RCM cost, or with IoU (and TCM for Hybrid-SORT).
+  void byte_match_rcm(Frame& f, ScoreTable& iou_left);
+  void byte_match_iou(Frame& f, ScoreTable& iou_left);
   // Large frames: the full assignment solved separately on each connected component of overlapping pairs
   // (an approximation of the dense solve: non-overlapping pairs never survive the IoU filter).
   // `pairs` are the overlapping (det, trk) pairs, sorted, with their costs; the other cells of a component
@@ -220,11 +289,7 @@ class SortTracker final : public Tracker {
                                                         const std::vector<std::pair<int, int>>& pairs,
                                                         const std::vector<double>& pair_costs,
                                                         CostFn& pair_cost);
-  const RadarEvidence* evidence_of(const Det& d) const {
-    if (evidence_.empty()) return nullptr;
-    const RadarEvidence& ev = evidence_[static_cast<std::size_t>(d.input_index)];
-    return ev.valid ? &ev : nullptr;
-  }
+  const RadarEvidence* evidence_of(const Det& d) const { return radar_.evidence_of(d.input_index); }
 
   TrackerKind kind_;
   OcSortConfig params_;
@@ -243,8 +308,7 @@ class SortTracker final : public Tracker {
   geometry::LinearSumAssignmentSolver solver_;
   geometry::Assignment assignment_;
   LimitedAssignment limited_;
-  std::vector<RadarEvidence> evidence_;
-  const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
+  FrameRadar radar_;  // this frame's radar evidence and clusters
 };
 
 template <int M>
@@ -260,7 +324,7 @@ Obs SortTracker<M>::previous_observation(const Track& t) const {
 template <int M>
 void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   const Obs& bbox = det.obs;
-  if (kHybrid && sum(t.last_observation) >= 0.0) {
+  if (kHybrid && observed(t.last_observation)) {
     // Directions of the four corners from each of the last delta_t observations, summed.
     std::array<Direction, 4> summed{};
     bool found = false;
@@ -285,7 +349,7 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
     }
     t.corner_velocity = summed;
     t.has_corner_velocity = true;
-  } else if (sum(t.last_observation) >= 0.0) {
+  } else if (observed(t.last_observation)) {
     Obs previous = kNoObservation;
     bool found = false;
     for (int i = 0; i < params_.delta_t && !found; ++i) {
@@ -297,8 +361,8 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
       }
     }
     if (!found) previous = t.last_observation;
-    const double cx1 = (previous[0] + previous[2]) / 2.0, cy1 = (previous[1] + previous[3]) / 2.0;
-    const double cx2 = (bbox[0] + bbox[2]) / 2.0, cy2 = (bbox[1] + bbox[3]) / 2.0;
+    const double cx1 = obs_center_x(previous), cy1 = obs_center_y(previous);
+    const double cx2 = obs_center_x(bbox), cy2 = obs_center_y(bbox);
     const double norm = std::sqrt((cy2 - cy1) * (cy2 - cy1) + (cx2 - cx1) * (cx2 - cx1)) + 1e-6;
     t.velocity_y = (cy2 - cy1) / norm;
     t.velocity_x = (cx2 - cx1) / norm;
@@ -321,29 +385,43 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   if constexpr (kHybrid) {
     t.confidence_pre = t.confidence;
     t.has_confidence_pre = true;
-    t.confidence = bbox[4];
+    t.confidence = obs_score(bbox);
   }
-  t.score = bbox[4];
-  t.votes.add(det.class_id, bbox[4]);
+  t.score = obs_score(bbox);
+  t.votes.add(det.class_id, obs_score(bbox));
   const RadarEvidence* ev = evidence_of(det);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
   if (fusion_.enabled)
-    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), cluster_of(ev), frame_count_, fusion_);
+    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), radar_.cluster_of(ev), frame_count_,
+                          fusion_);
 }
 
 template <int M>
-std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatched_trks,
-                                                const std::vector<geometry::BoxTlbr>& trks,
-                                                const FrameInput& input, const std::vector<Det>& dets,
-                                                std::vector<int>& unmatched_dets,
-                                                const std::vector<Det>& dets_second,
-                                                std::vector<char>& low_used,
-                                                const std::vector<std::pair<int, int>>& matches) {
+void SortTracker<M>::hold(int k, const Frame& f) {
+  Track& t = *trackers_[static_cast<std::size_t>(k)];
+  observe(t, Det{make_obs(f.trks[static_cast<std::size_t>(k)], t.confidence), 0, -1}, false);
+  ++stats_.fusion_coast_frames;
+}
+
+template <int M>
+void SortTracker<M>::coast(int k, const Frame& f, const RadarCluster& cluster, int cluster_index) {
+  Track& t = *trackers_[static_cast<std::size_t>(k)];
+  const geometry::BoxTlbr box = geometry::to_tlbr(
+      anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)])));
+  observe(t, Det{make_obs(box, t.confidence), 0, -1}, false);
+  anchor_observe_radar(t.anchor, cluster, frame_count_);
+  const RadarEvidence ev = evidence_from_cluster(cluster, cluster_index, rcm_);
+  if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
+  ++stats_.fusion_coast_frames;
+}
+
+template <int M>
+std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& f) {
   const double rate = params_.frame_rate_hz;
   std::vector<int> rest;
   std::vector<int> asking;
-  for (int k : unmatched_trks) {
+  for (int k : f.unmatched_trks) {
     Track& t = *trackers_[static_cast<std::size_t>(k)];
     // Only trackers being output (an unbroken hit streak) coast; tentative ones never start on radar alone.
     const bool confirmed = t.hit_streak >= params_.min_hits;
@@ -354,26 +432,16 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatche
       asking.push_back(k);
     }
   }
-  // Held: the prediction is taken as the observation (no information, the tracker stays on output).
-  auto hold = [&](int k) {
-    Track& t = *trackers_[static_cast<std::size_t>(k)];
-    Det pseudo{{trks[static_cast<std::size_t>(k)].x1, trks[static_cast<std::size_t>(k)].y1,
-                trks[static_cast<std::size_t>(k)].x2, trks[static_cast<std::size_t>(k)].y2, t.confidence},
-               0,
-               -1};
-    observe(t, pseudo, false);
-    ++stats_.fusion_coast_frames;
-  };
   if (fusion_.coast_without_radar) {
     for (int k : asking)
-      hold(k);
+      hold(k, f);
     return rest;
   }
   if (asking.empty()) return rest;
   if (!input.radar_available) {
     for (int k : asking) {
       if (anchor_may_hold(trackers_[static_cast<std::size_t>(k)]->anchor, frame_count_, rate, fusion_)) {
-        hold(k);
+        hold(k, f);
       } else {
         rest.push_back(k);
       }
@@ -381,29 +449,16 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatche
     return rest;
   }
   std::vector<char> free_det(input.detections.size(), 0);
-  for (int d : unmatched_dets)
-    free_det[static_cast<std::size_t>(dets[static_cast<std::size_t>(d)].input_index)] = 1;
-  // A tracker started a moment ago (between two scans, when the confirmed one could not re-find its box)
-  // gives its detection up to the confirmed tracker whose cluster explains it.
-  const int young_steps = fusion_steps(fusion_.radar_gap_s, rate) + 1;
-  std::vector<std::pair<int, int>> young;  // (det, tracker)
-  for (const auto& [d, k] : matches) {
-    const Track& t = *trackers_[static_cast<std::size_t>(k)];
-    if (t.hit_streak < params_.min_hits && t.age <= young_steps) {
-      young.emplace_back(d, k);
-      free_det[static_cast<std::size_t>(dets[static_cast<std::size_t>(d)].input_index)] = 1;
-    }
-  }
-  for (std::size_t d = 0; d < dets_second.size(); ++d)
-    if (low_used[d] == 0) free_det[static_cast<std::size_t>(dets_second[d].input_index)] = 1;
-  std::vector<char> taken(input.clusters.size(), 0);
-  for (std::size_t k = 0; k < evidence_.size(); ++k)
-    if (evidence_[k].valid && free_det[k] == 0 && input.detections[k].score > params_.low_thresh)
-      taken[static_cast<std::size_t>(evidence_[k].cluster_index)] = 1;
+  for (int d : f.unmatched_dets)
+    free_det[static_cast<std::size_t>(f.high[static_cast<std::size_t>(d)].input_index)] = 1;
+  const std::vector<std::pair<int, int>> young = young_matches(f, free_det);
+  for (std::size_t d = 0; d < f.low.size(); ++d)
+    if (f.low_used[d] == 0) free_det[static_cast<std::size_t>(f.low[d].input_index)] = 1;
+  const std::vector<char> taken = radar_.taken_clusters(input, free_det, params_.low_thresh);
   std::vector<AnchorQuery> queries;
   for (int k : asking) {
     const Track& t = *trackers_[static_cast<std::size_t>(k)];
-    queries.push_back({geometry::to_tlwh(trks[static_cast<std::size_t>(k)]), &t.anchor,
+    queries.push_back({geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)]), &t.anchor,
                        t.radar.valid ? &t.radar : nullptr});
   }
   const std::vector<int> found =
@@ -414,70 +469,75 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const std::vector<int>& unmatche
     if (found[q] < 0) {
       // A scan without the track's cluster: held while the last cluster is at most radar_gap_s old.
       if (fusion_.coast && anchor_may_hold(t.anchor, frame_count_, rate, fusion_)) {
-        hold(k);
+        hold(k, f);
       } else {
         rest.push_back(k);
       }
       continue;
     }
-    if (fusion_.relaxed) {
-      const Det* hit = nullptr;
-      for (auto it = unmatched_dets.begin(); it != unmatched_dets.end() && hit == nullptr; ++it) {
-        const Det& d = dets[static_cast<std::size_t>(*it)];
-        const RadarEvidence* ev = evidence_of(d);
-        if (ev != nullptr && ev->cluster_index == found[q] &&
-            relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), queries[q].predicted, fusion_)) {
-          hit = &d;
-          unmatched_dets.erase(it);
-          break;
-        }
-      }
-      for (std::size_t d = 0; d < dets_second.size() && hit == nullptr; ++d) {
-        const RadarEvidence* ev = evidence_of(dets_second[d]);
-        if (low_used[d] == 0 && ev != nullptr && ev->cluster_index == found[q] &&
-            relaxed_size_compatible(geometry::to_tlwh(corners(dets_second[d].obs)), queries[q].predicted,
-                                    fusion_)) {
-          hit = &dets_second[d];
-          low_used[d] = 1;
-        }
-      }
-      for (std::size_t y = 0; y < young.size() && hit == nullptr; ++y) {
-        const Det& d = dets[static_cast<std::size_t>(young[y].first)];
-        const RadarEvidence* ev = evidence_of(d);
-        Track& other = *trackers_[static_cast<std::size_t>(young[y].second)];
-        if (other.time_since_update <= max_age_ && ev != nullptr && ev->cluster_index == found[q] &&
-            relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), queries[q].predicted, fusion_)) {
-          hit = &d;
-          other.time_since_update = max_age_ + 1;  // merged: removed at the end of this update, never output
-          other.hit_streak = 0;
-        }
-      }
-      if (hit != nullptr) {
-        // The prediction is moved to the box first (the displacement is the camera's), then updated.
-        const geometry::BoxTlbr hb = corners(hit->obs);
-        const BoxTlwh& p = queries[q].predicted;
-        t.kf.x()(kSortCx) += 0.5 * (hb.x1 + hb.x2) - p.center_x();
-        t.kf.x()(kSortCy) += 0.5 * (hb.y1 + hb.y2) - p.center_y();
-        observe(t, *hit);
-        ++stats_.fusion_relaxed_matches;
-        continue;
-      }
-    }
-    if (!fusion_.coast) {
+    const BoxTlwh& p = queries[q].predicted;
+    const Det* hit = fusion_.relaxed ? take_relaxed_detection(found[q], p, f, young) : nullptr;
+    if (hit != nullptr) {
+      // The prediction is moved to the box first (the displacement is the camera's), then updated.
+      const geometry::BoxTlbr hb = corners(hit->obs);
+      t.kf.x()(kSortCx) += 0.5 * (hb.x1 + hb.x2) - p.center_x();
+      t.kf.x()(kSortCy) += 0.5 * (hb.y1 + hb.y2) - p.center_y();
+      observe(t, *hit);
+      ++stats_.fusion_relaxed_matches;
+    } else if (fusion_.coast) {
+      coast(k, f, input.clusters[static_cast<std::size_t>(found[q])], found[q]);
+    } else {
       rest.push_back(k);
-      continue;
     }
-    const RadarCluster& cluster = input.clusters[static_cast<std::size_t>(found[q])];
-    const geometry::BoxTlbr box = geometry::to_tlbr(
-        anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(trks[static_cast<std::size_t>(k)])));
-    observe(t, Det{{box.x1, box.y1, box.x2, box.y2, t.confidence}, 0, -1}, false);
-    anchor_observe_radar(t.anchor, cluster, frame_count_);
-    const RadarEvidence ev = evidence_from_cluster(cluster, found[q], rcm_);
-    if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
-    ++stats_.fusion_coast_frames;
   }
   std::sort(rest.begin(), rest.end());
   return rest;
+}
+
+template <int M>
+std::vector<std::pair<int, int>> SortTracker<M>::young_matches(const Frame& f,
+                                                               std::vector<char>& free_det) const {
+  // A tracker started a moment ago (between two scans, when the confirmed one could not re-find its box)
+  // gives its detection up to the confirmed tracker whose cluster explains it.
+  const int young_steps = fusion_steps(fusion_.radar_gap_s, params_.frame_rate_hz) + 1;
+  std::vector<std::pair<int, int>> young;  // (det, tracker)
+  for (const auto& [d, k] : f.matches) {
+    const Track& t = *trackers_[static_cast<std::size_t>(k)];
+    if (t.hit_streak < params_.min_hits && t.age <= young_steps) {
+      young.emplace_back(d, k);
+      free_det[static_cast<std::size_t>(f.high[static_cast<std::size_t>(d)].input_index)] = 1;
+    }
+  }
+  return young;
+}
+
+template <int M>
+const typename SortTracker<M>::Det* SortTracker<M>::take_relaxed_detection(
+    int cluster, const BoxTlwh& predicted, Frame& f, const std::vector<std::pair<int, int>>& young) {
+  auto explains = [&](const Det& d) {
+    const RadarEvidence* ev = evidence_of(d);
+    return ev != nullptr && ev->cluster_index == cluster &&
+           relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), predicted, fusion_);
+  };
+  for (auto it = f.unmatched_dets.begin(); it != f.unmatched_dets.end(); ++it) {
+    const Det& d = f.high[static_cast<std::size_t>(*it)];
+    if (!explains(d)) continue;
+    f.unmatched_dets.erase(it);
+    return &d;
+  }
+  for (std::size_t d = 0; d < f.low.size(); ++d) {
+    if (f.low_used[d] != 0 || !explains(f.low[d])) continue;
+    f.low_used[d] = 1;
+    return &f.low[d];
+  }
+  for (const auto& [d, k] : young) {
+    Track& other = *trackers_[static_cast<std::size_t>(k)];
+    if (other.time_since_update > max_age_ || !explains(f.high[static_cast<std::size_t>(d)])) continue;
+    other.time_since_update = max_age_ + 1;  // merged: removed at the end of this update, never output
+    other.hit_streak = 0;
+    return &f.high[static_cast<std::size_t>(d)];
+  }
+  return nullptr;
 }
 
 template <int M>
@@ -614,11 +674,7 @@ bool SortTracker<M>::ScoreTable::any_nan_or_max_above(double thresh) const {
 
 template <int M>
 std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
-  ++stats_.frames;
-  bool out_of_order = false;
-  const std::uint32_t previous_frame = frame_count_;
-  frame_count_ = clock_.advance(frame_count_, input.frame, input.stamp_ns, out_of_order);
-  if (out_of_order) ++stats_.out_of_order_frames;
+  const std::uint32_t previous_frame = begin_frame(clock_, frame_count_, input, stats_);
   // Time base seconds: steps of dropped frames are predicted as frames without observation (the re-update
   // replays the gap), without breaking the hit streak; at most past the maximum age.
   const int skipped_steps =
@@ -626,398 +682,418 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
           ? 0
           : static_cast<int>(std::min<std::uint32_t>(frame_count_ - previous_frame - 1,
                                                      static_cast<std::uint32_t>(std::max(0, max_age_)) + 1U));
-  const bool use_radar = input.radar_available && (rcm_.enabled || fusion_.enabled);
-  evidence_.clear();
-  clusters_ = use_radar ? &input.clusters : nullptr;
-  if (use_radar) {
-    std::vector<BoxTlwh> boxes;
-    for (const auto& d : input.detections)
-      boxes.push_back(d.box);
-    evidence_ = associate_radar_evidence(boxes, input.clusters, rcm_);
+  Frame f;
+  take_detections(input, f);
+  predict_all(skipped_steps, f);
+  associate_first(f);
+  byte_stage(f);
+  recover_by_observation(f);
+  if (fusion_.enabled) f.unmatched_trks = fuse_unmatched(input, f);
+  mark_unmatched(f);
+  cap_tracks(f.unmatched_dets.size());
+  start_tracks(f);
+  radar_.end();
+  std::vector<TrackOutput> out = emit_outputs();
+  remove_expired();
+  return out;
+}
+
+template <int M>
+void SortTracker<M>::take_detections(const FrameInput& input, Frame& f) {
+  radar_.begin(input, rcm_.enabled || fusion_.enabled, rcm_);
+  const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.det_thresh,
+                                          params_.low_thresh, stats_.invalid_detections);
+  auto make = [&input](int k) {
+    const Detection& in = input.detections[static_cast<std::size_t>(k)];
+    return Det{make_obs(geometry::to_tlbr(in.box), in.score), in.class_id, k};
+  };
+  for (int k : split.high)
+    f.high.push_back(make(k));
+  for (int k : split.low)
+    f.low.push_back(make(k));
+}
+
+template <int M>
+void SortTracker<M>::predict(Track& t, int skipped_steps) const {
+  for (int k = 0; k < skipped_steps; ++k) {
+    if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
+    t.kf.predict();
+    t.kf.update_missing();
+    ++t.age;
+    ++t.time_since_update;
   }
-  std::vector<Det> dets;
-  std::vector<Det> dets_second;
-  for (std::size_t k = 0; k < input.detections.size(); ++k) {
-    const Detection& in = input.detections[k];
-    if (count_invalid(in) != 0U) {
-      ++stats_.invalid_detections;
+  if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
+  t.kf.predict();
+  ++t.age;
+  if (t.time_since_update > skipped_steps) t.hit_streak = 0;
+  ++t.time_since_update;
+}
+
+template <int M>
+void SortTracker<M>::predict_all(int skipped_steps, Frame& f) {
+  // Trackers whose prediction is not finite are dropped, as the reference drops NaN rows.
+  std::vector<char> drop(trackers_.size(), 0);
+  for (std::size_t i = 0; i < trackers_.size(); ++i) {
+    Track& t = *trackers_[i];
+    predict(t, skipped_steps);
+    // Past the maximum age during the dropped frames: the reference would have removed it there.
+    if (skipped_steps > 0 && t.time_since_update - 1 > max_age_) {
+      drop[i] = 1;
       continue;
     }
-    if (class_filter_ != kAllClasses && (in.class_id < 0 ? -1 : in.class_id) != class_filter_) continue;
-    const geometry::BoxTlbr c = geometry::to_tlbr(in.box);
-    Det d{{c.x1, c.y1, c.x2, c.y2, in.score}, in.class_id, static_cast<int>(k)};
-    if (in.score > params_.det_thresh) {
-      dets.push_back(d);
-    } else if (in.score > params_.low_thresh && in.score < params_.det_thresh) {
-      dets_second.push_back(d);
+    geometry::BoxTlbr b;
+    sort_state_to_corners(t.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
+    if (!(std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2))) {
+      drop[i] = 1;
+      continue;
     }
-  }
-
-  // Predict; trackers whose prediction is not finite are dropped, as the reference drops NaN rows.
-  std::vector<geometry::BoxTlbr> trks;
-  std::vector<double> kalman_score;  // Hybrid-SORT: predicted confidence (first stage TCM)
-  std::vector<double> simple_score;  // Hybrid-SORT: linearly extrapolated confidence (BYTE stage TCM)
-  {
-    constexpr int kAreaVelocity = M + kSortArea;
-    std::size_t kept = 0;  // compacted in place: trackers are large, moving them all each frame is not free
-    for (std::size_t i = 0; i < trackers_.size(); ++i) {
-      Track& t = *trackers_[i];
-      for (int k = 0; k < skipped_steps; ++k) {
-        if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
-        t.kf.predict();
-        t.kf.update_missing();
-        ++t.age;
-        ++t.time_since_update;
-      }
-      if (t.kf.x()(kAreaVelocity) + t.kf.x()(kSortArea) <= 0.0) t.kf.x()(kAreaVelocity) *= 0.0;
-      t.kf.predict();
-      ++t.age;
-      if (t.time_since_update > skipped_steps) t.hit_streak = 0;
-      ++t.time_since_update;
-      // Past the maximum age during the dropped frames: the reference would have removed it there.
-      if (skipped_steps > 0 && t.time_since_update - 1 > max_age_) continue;
-      geometry::BoxTlbr b;
-      sort_state_to_corners(t.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
-      if (std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)) {
-        if constexpr (kHybrid) {
-          kalman_score.push_back(std::clamp(t.kf.x()(kSortConfidence), params_.det_thresh, 1.0));
-          const double extrapolated = t.has_confidence_pre && t.confidence_pre != 0.0
-                                          ? t.confidence - (t.confidence_pre - t.confidence)
-                                          : t.confidence;
-          simple_score.push_back(std::clamp(extrapolated, params_.low_thresh, params_.det_thresh));
-        }
-        if (kept != i) trackers_[kept] = std::move(trackers_[i]);
-        ++kept;
-        trks.push_back(b);
-      }
+    if constexpr (kHybrid) {
+      f.kalman_score.push_back(std::clamp(t.kf.x()(kSortConfidence), params_.det_thresh, 1.0));
+      const double extrapolated = t.has_confidence_pre && t.confidence_pre != 0.0
+                                      ? t.confidence - (t.confidence_pre - t.confidence)
+                                      : t.confidence;
+      f.simple_score.push_back(std::clamp(extrapolated, params_.low_thresh, params_.det_thresh));
     }
-    trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
+    f.trks.push_back(b);
   }
-  const int n_trk = static_cast<int>(trackers_.size());
-  const int n_det = static_cast<int>(dets.size());
+  erase_flagged(trackers_, drop);
+}
 
-  // First association: IoU + velocity direction consistency (+ TCM for Hybrid-SORT).
-  std::vector<std::pair<int, int>> matches;
-  std::vector<int> unmatched_dets;
-  std::vector<int> unmatched_trks;
-  if (n_trk == 0) {
-    for (int d = 0; d < n_det; ++d)
-      unmatched_dets.push_back(d);
+template <int M>
+void SortTracker<M>::associate_first(Frame& f) {
+  // IoU + velocity direction consistency (+ TCM for Hybrid-SORT).
+  if (trackers_.empty()) {
+    for (int d = 0; d < static_cast<int>(f.high.size()); ++d)
+      f.unmatched_dets.push_back(d);
+    return;
+  }
+  const std::vector<TrackCue> cues = track_cues();
+  split_first_matches(f.high.empty() ? std::vector<std::pair<int, int>>{} : solve_first(f, cues), f);
+  for (const auto& [d, t] : f.matches)
+    observe(*trackers_[static_cast<std::size_t>(t)], f.high[static_cast<std::size_t>(d)]);
+}
+
+template <int M>
+std::vector<typename SortTracker<M>::TrackCue> SortTracker<M>::track_cues() const {
+  std::vector<TrackCue> cues(trackers_.size());
+  for (std::size_t t = 0; t < trackers_.size(); ++t) {
+    const Track& trk = *trackers_[t];
+    TrackCue& c = cues[t];
+    c.prev = previous_observation(trk);
+    c.valid = obs_score(c.prev) < 0.0 ? 0.0 : 1.0;
+    c.pcx = obs_center_x(c.prev);
+    c.pcy = obs_center_y(c.prev);
+    if (trk.has_velocity) c.velocity = {trk.velocity_y, trk.velocity_x};
+  }
+  return cues;
+}
+
+template <int M>
+double SortTracker<M>::first_cost(const Frame& f, const std::vector<TrackCue>& cues, int d, int t,
+                                  double& iou_out) const {
+  // -(IoU + direction term) of a pair, in the reference's operation order.
+  const Track& trk = *trackers_[static_cast<std::size_t>(t)];
+  if (range_forbidden(trk, f.high[static_cast<std::size_t>(d)])) {
+    iou_out = 0.0;
+    return 0.0;
+  }
+  const TrackCue& c = cues[static_cast<std::size_t>(t)];
+  const Obs& o = f.high[static_cast<std::size_t>(d)].obs;
+  const double score = obs_score(o);
+  double angle_cost = 0.0;
+  if constexpr (kHybrid) {
+    for (int k = 0; k < 4; ++k) {
+      const auto p = corner(c.prev, k);
+      const auto q = corner(o, k);
+      const Direction v =
+          trk.has_corner_velocity ? trk.corner_velocity[static_cast<std::size_t>(k)] : Direction{0.0, 0.0};
+      angle_cost +=
+          ((c.valid * direction_consistency(v, direction(p[0], p[1], q[0], q[1]))) * params_.inertia) * score;
+    }
+    angle_cost -= std::abs(f.kalman_score[static_cast<std::size_t>(t)] - score) * hybrid_.tcm_first_weight;
   } else {
-    struct TrackCue {
-      Obs prev;
-      double valid = 0.0;
-      double pcx = 0.0, pcy = 0.0;
-      Direction velocity{0.0, 0.0};
-    };
-    std::vector<TrackCue> cues(static_cast<std::size_t>(n_trk));
-    for (int t = 0; t < n_trk; ++t) {
-      const Track& trk = *trackers_[static_cast<std::size_t>(t)];
-      TrackCue& c = cues[static_cast<std::size_t>(t)];
-      c.prev = previous_observation(trk);
-      c.valid = c.prev[4] < 0.0 ? 0.0 : 1.0;
-      c.pcx = (c.prev[0] + c.prev[2]) / 2.0;
-      c.pcy = (c.prev[1] + c.prev[3]) / 2.0;
-      if (trk.has_velocity) c.velocity = {trk.velocity_y, trk.velocity_x};
+    const Direction to_det = direction(c.pcx, c.pcy, obs_center_x(o), obs_center_y(o));
+    angle_cost = ((c.valid * direction_consistency(c.velocity, to_det)) * params_.inertia) * score;
+  }
+  iou_out = overlap(corners(o), f.trks[static_cast<std::size_t>(t)]);
+  return -(iou_out + angle_cost);
+}
+
+template <int M>
+std::vector<std::pair<int, int>> SortTracker<M>::solve_first(const Frame& f,
+                                                             const std::vector<TrackCue>& cues) {
+  const int n_det = static_cast<int>(f.high.size());
+  const int n_trk = static_cast<int>(trackers_.size());
+  auto pair_cost = [&](int d, int t, double& iou_out) { return first_cost(f, cues, d, t, iou_out); };
+  // Pairs above the IoU threshold, for the one-to-one shortcut of the reference.
+  std::vector<std::pair<int, int>> above;
+  const bool dense = static_cast<long long>(n_det) * n_trk <= params_.dense_assignment_max_cells;
+  std::vector<double> cost;
+  std::vector<std::pair<int, int>> candidate_pairs;  // sparse: overlapping pairs and their costs
+  std::vector<double> candidate_costs;
+  if (dense) {
+    cost.resize(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
+    for (int d = 0; d < n_det; ++d)
+      for (int t = 0; t < n_trk; ++t) {
+        double iou_v = 0.0;
+        cost[static_cast<std::size_t>(d * n_trk + t)] = pair_cost(d, t, iou_v);
+        if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
+      }
+  } else {
+    std::vector<geometry::BoxTlbr> det_boxes(static_cast<std::size_t>(n_det));
+    for (int d = 0; d < n_det; ++d)
+      det_boxes[static_cast<std::size_t>(d)] = corners(f.high[static_cast<std::size_t>(d)].obs);
+    candidate_pairs = overlapping_pairs(det_boxes, f.trks, 0.0);
+    candidate_costs.resize(candidate_pairs.size());
+    for (std::size_t k = 0; k < candidate_pairs.size(); ++k) {
+      const auto [d, t] = candidate_pairs[k];
+      double iou_v = 0.0;
+      candidate_costs[k] = pair_cost(d, t, iou_v);
+      if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
     }
-    // Cost -(IoU + direction term) of a pair, the reference's operation order.
-    auto pair_cost = [&](int d, int t, double& iou_out) {
-      const Track& trk = *trackers_[static_cast<std::size_t>(t)];
-      if (range_forbidden(trk, dets[static_cast<std::size_t>(d)])) {
-        iou_out = 0.0;
-        return 0.0;
-      }
-      const TrackCue& c = cues[static_cast<std::size_t>(t)];
-      const Obs& o = dets[static_cast<std::size_t>(d)].obs;
-      double angle_cost = 0.0;
-      if constexpr (kHybrid) {
-        for (int k = 0; k < 4; ++k) {
-          const auto p = corner(c.prev, k);
-          const auto q = corner(o, k);
-          const Direction v = trk.has_corner_velocity ? trk.corner_velocity[static_cast<std::size_t>(k)]
-                                                      : Direction{0.0, 0.0};
-          angle_cost +=
-              ((c.valid * direction_consistency(v, direction(p[0], p[1], q[0], q[1]))) * params_.inertia) *
-              o[4];
-        }
-        angle_cost -= std::abs(kalman_score[static_cast<std::size_t>(t)] - o[4]) * hybrid_.tcm_first_weight;
-      } else {
-        const Direction to_det = direction(c.pcx, c.pcy, (o[0] + o[2]) / 2.0, (o[1] + o[3]) / 2.0);
-        angle_cost = ((c.valid * direction_consistency(c.velocity, to_det)) * params_.inertia) * o[4];
-      }
-      iou_out = overlap(corners(o), trks[static_cast<std::size_t>(t)]);
-      return -(iou_out + angle_cost);
-    };
-    std::vector<std::pair<int, int>> matched;
-    if (n_det > 0) {
-      // Pairs above the IoU threshold, for the one-to-one shortcut of the reference.
-      std::vector<std::pair<int, int>> above;
-      const bool dense = static_cast<long long>(n_det) * n_trk <= params_.dense_assignment_max_cells;
-      std::vector<double> cost;
-      std::vector<geometry::BoxTlbr> det_boxes;
-      std::vector<std::pair<int, int>> candidate_pairs;  // sparse: overlapping pairs and their costs
-      std::vector<double> candidate_costs;
-      if (dense) {
-        cost.resize(static_cast<std::size_t>(n_det) * static_cast<std::size_t>(n_trk));
-        for (int d = 0; d < n_det; ++d)
-          for (int t = 0; t < n_trk; ++t) {
-            double iou_v = 0.0;
-            cost[static_cast<std::size_t>(d * n_trk + t)] = pair_cost(d, t, iou_v);
-            if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
-          }
-      } else {
-        det_boxes.resize(static_cast<std::size_t>(n_det));
-        for (int d = 0; d < n_det; ++d)
-          det_boxes[static_cast<std::size_t>(d)] = corners(dets[static_cast<std::size_t>(d)].obs);
-        candidate_pairs = overlapping_pairs(det_boxes, trks, 0.0);
-        candidate_costs.resize(candidate_pairs.size());
-        for (std::size_t k = 0; k < candidate_pairs.size(); ++k) {
-          const auto [d, t] = candidate_pairs[k];
-          double iou_v = 0.0;
-          candidate_costs[k] = pair_cost(d, t, iou_v);
-          if (iou_v > params_.iou_thresh) above.emplace_back(d, t);
-        }
-      }
-      std::vector<int> row_sum(static_cast<std::size_t>(n_det), 0);
-      std::vector<int> col_sum(static_cast<std::size_t>(n_trk), 0);
-      for (const auto& [d, t] : above) {
-        ++row_sum[static_cast<std::size_t>(d)];
-        ++col_sum[static_cast<std::size_t>(t)];
-      }
-      const bool one_to_one = *std::max_element(row_sum.begin(), row_sum.end()) == 1 &&
-                              *std::max_element(col_sum.begin(), col_sum.end()) == 1;
-      if (one_to_one) {
-        matched = above;
-      } else if (dense) {
-        matched = assign_dense(cost, n_det, n_trk);
-      } else {
-        matched = assign_by_components(n_det, n_trk, candidate_pairs, candidate_costs, pair_cost);
-      }
-    }
-    if (matched.empty()) {
-      for (int d = 0; d < n_det; ++d)
-        unmatched_dets.push_back(d);
-      for (int t = 0; t < n_trk; ++t)
-        unmatched_trks.push_back(t);
+  }
+  std::vector<int> row_sum(static_cast<std::size_t>(n_det), 0);
+  std::vector<int> col_sum(static_cast<std::size_t>(n_trk), 0);
+  for (const auto& [d, t] : above) {
+    ++row_sum[static_cast<std::size_t>(d)];
+    ++col_sum[static_cast<std::size_t>(t)];
+  }
+  const bool one_to_one = *std::max_element(row_sum.begin(), row_sum.end()) == 1 &&
+                          *std::max_element(col_sum.begin(), col_sum.end()) == 1;
+  if (one_to_one) return above;
+  if (dense) return assign_dense(cost, n_det, n_trk);
+  return assign_by_components(n_det, n_trk, candidate_pairs, candidate_costs, pair_cost);
+}
+
+template <int M>
+void SortTracker<M>::split_first_matches(const std::vector<std::pair<int, int>>& matched, Frame& f) const {
+  const int n_det = static_cast<int>(f.high.size());
+  const int n_trk = static_cast<int>(trackers_.size());
+  if (matched.empty()) {
+    for (int d = 0; d < n_det; ++d)
+      f.unmatched_dets.push_back(d);
+    for (int t = 0; t < n_trk; ++t)
+      f.unmatched_trks.push_back(t);
+    return;
+  }
+  std::vector<int> md, mt;
+  for (const auto& [d, t] : matched) {
+    md.push_back(d);
+    mt.push_back(t);
+  }
+  std::vector<int> all_d(static_cast<std::size_t>(n_det)), all_t(static_cast<std::size_t>(n_trk));
+  std::iota(all_d.begin(), all_d.end(), 0);
+  std::iota(all_t.begin(), all_t.end(), 0);
+  // The order of the reference: the sorted set differences, then the low-IoU matches in match order.
+  f.unmatched_dets = setdiff(all_d, md);
+  f.unmatched_trks = setdiff(all_t, mt);
+  for (const auto& [d, t] : matched) {
+    const Det& det = f.high[static_cast<std::size_t>(d)];
+    if (overlap(corners(det.obs), f.trks[static_cast<std::size_t>(t)]) < params_.iou_thresh ||
+        range_forbidden(*trackers_[static_cast<std::size_t>(t)], det)) {
+      f.unmatched_dets.push_back(d);
+      f.unmatched_trks.push_back(t);
     } else {
-      std::vector<int> md, mt;
-      for (const auto& [d, t] : matched) {
-        md.push_back(d);
-        mt.push_back(t);
-      }
-      std::vector<int> all_d(static_cast<std::size_t>(n_det)), all_t(static_cast<std::size_t>(n_trk));
-      for (int d = 0; d < n_det; ++d)
-        all_d[static_cast<std::size_t>(d)] = d;
-      for (int t = 0; t < n_trk; ++t)
-        all_t[static_cast<std::size_t>(t)] = t;
-      unmatched_dets = setdiff(all_d, md);
-      unmatched_trks = setdiff(all_t, mt);
-      for (const auto& [d, t] : matched) {
-        const double iou_v =
-            overlap(corners(dets[static_cast<std::size_t>(d)].obs), trks[static_cast<std::size_t>(t)]);
-        if (iou_v < params_.iou_thresh ||
-            range_forbidden(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)])) {
-          unmatched_dets.push_back(d);
-          unmatched_trks.push_back(t);
-        } else {
-          matches.emplace_back(d, t);
-        }
-      }
+      f.matches.emplace_back(d, t);
     }
   }
-  for (const auto& [d, t] : matches)
-    observe(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
+}
 
-  // BYTE: unmatched trackers (predicted boxes) vs low detections; RCM replaces its cost when enabled.
-  std::vector<char> low_used(dets_second.size(), 0);
-  if (params_.use_byte && !dets_second.empty() && !unmatched_trks.empty()) {
-    const int nr = static_cast<int>(dets_second.size());
-    const int nc = static_cast<int>(unmatched_trks.size());
-    std::vector<geometry::BoxTlbr> rows_box(static_cast<std::size_t>(nr)),
-        cols_box(static_cast<std::size_t>(nc));
-    for (int d = 0; d < nr; ++d)
-      rows_box[static_cast<std::size_t>(d)] = corners(dets_second[static_cast<std::size_t>(d)].obs);
-    for (int k = 0; k < nc; ++k)
-      cols_box[static_cast<std::size_t>(k)] =
-          trks[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
-    ScoreTable iou_left = overlap_table(rows_box, cols_box);
-    if (fusion_.enabled && fusion_.range_gate) {
-      iou_left.for_each([&](int d, int k, double& v) {
-        if (range_forbidden(*trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])],
-                            dets_second[static_cast<std::size_t>(d)]))
-          v = 0.0;
-      });
-    }
-    std::vector<int> removed;
-    if (rcm_.enabled) {
-      std::vector<CostEntry> entries;
-      iou_left.for_each([&](int d, int k, double& iou_v) {
-        if (!(iou_v > 0.0)) return;
-        const Det& det = dets_second[static_cast<std::size_t>(d)];
-        const RadarEvidence* ev = evidence_of(det);
-        const Track& trk = *trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])];
-        const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
-                                           : rcm_.missing_radar_distance;
-        entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
-      });
-      const MatchResult r = limited_.solve(nr, nc, entries, rcm_.assignment_thresh);
-      for (const auto& [d, k] : r.matches) {
-        const int t = unmatched_trks[static_cast<std::size_t>(k)];
-        observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
-        low_used[static_cast<std::size_t>(d)] = 1;
-        removed.push_back(t);
-        ++stats_.rcm_matches;
-      }
-      unmatched_trks = setdiff(unmatched_trks, removed);
-    } else if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
-      if constexpr (kHybrid) {
-        // TCM: minus the difference between the extrapolated track confidence and the detection score.
-        iou_left.for_each([&](int d, int k, double& v) {
-          v -= std::abs(simple_score[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(k)])] -
-                        dets_second[static_cast<std::size_t>(d)].obs[4]) *
-               hybrid_.tcm_byte_weight;
-        });
-      }
-      for (const auto& [d, k] : assign_max(iou_left)) {
-        const int t = unmatched_trks[static_cast<std::size_t>(k)];
-        if (iou_left.at(d, k) < params_.iou_thresh) continue;
-        observe(*trackers_[static_cast<std::size_t>(t)], dets_second[static_cast<std::size_t>(d)]);
-        low_used[static_cast<std::size_t>(d)] = 1;
-        removed.push_back(t);
-      }
-      unmatched_trks = setdiff(unmatched_trks, removed);
-    }
+template <int M>
+void SortTracker<M>::byte_stage(Frame& f) {
+  // Unmatched trackers (predicted boxes) vs low detections; RCM replaces its cost when enabled.
+  f.low_used.assign(f.low.size(), 0);
+  if (!params_.use_byte || f.low.empty() || f.unmatched_trks.empty()) return;
+  std::vector<geometry::BoxTlbr> rows_box(f.low.size()), cols_box(f.unmatched_trks.size());
+  for (std::size_t d = 0; d < f.low.size(); ++d)
+    rows_box[d] = corners(f.low[d].obs);
+  for (std::size_t k = 0; k < f.unmatched_trks.size(); ++k)
+    cols_box[k] = f.trks[static_cast<std::size_t>(f.unmatched_trks[k])];
+  ScoreTable iou_left = overlap_table(rows_box, cols_box);
+  if (fusion_.enabled && fusion_.range_gate) {
+    iou_left.for_each([&](int d, int k, double& v) {
+      if (range_forbidden(*trackers_[static_cast<std::size_t>(f.unmatched_trks[static_cast<std::size_t>(k)])],
+                          f.low[static_cast<std::size_t>(d)]))
+        v = 0.0;
+    });
   }
+  if (rcm_.enabled) {
+    byte_match_rcm(f, iou_left);
+  } else if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
+    byte_match_iou(f, iou_left);
+  }
+}
 
+template <int M>
+void SortTracker<M>::byte_match_rcm(Frame& f, ScoreTable& iou_left) {
+  std::vector<CostEntry> entries;
+  iou_left.for_each([&](int d, int k, double& iou_v) {
+    if (!(iou_v > 0.0)) return;
+    const RadarEvidence* ev = evidence_of(f.low[static_cast<std::size_t>(d)]);
+    const Track& trk = *trackers_[static_cast<std::size_t>(f.unmatched_trks[static_cast<std::size_t>(k)])];
+    const double radar = ev != nullptr ? normalized_radar_distance(trk.radar, *ev, frame_count_, rcm_)
+                                       : rcm_.missing_radar_distance;
+    entries.push_back({d, k, rcm_cost(radar, 1.0 - iou_v, rcm_)});
+  });
+  const MatchResult r = limited_.solve(iou_left.rows, iou_left.cols, entries, rcm_.assignment_thresh);
+  std::vector<int> removed;
+  for (const auto& [d, k] : r.matches) {
+    const int t = f.unmatched_trks[static_cast<std::size_t>(k)];
+    observe(*trackers_[static_cast<std::size_t>(t)], f.low[static_cast<std::size_t>(d)]);
+    f.low_used[static_cast<std::size_t>(d)] = 1;
+    removed.push_back(t);
+    ++stats_.rcm_matches;
+  }
+  f.unmatched_trks = setdiff(f.unmatched_trks, removed);
+}
+
+template <int M>
+void SortTracker<M>::byte_match_iou(Frame& f, ScoreTable& iou_left) {
+  if constexpr (kHybrid) {
+    // TCM: minus the difference between the extrapolated track confidence and the detection score.
+    iou_left.for_each([&](int d, int k, double& v) {
+      v -= std::abs(f.simple_score[static_cast<std::size_t>(f.unmatched_trks[static_cast<std::size_t>(k)])] -
+                    obs_score(f.low[static_cast<std::size_t>(d)].obs)) *
+           hybrid_.tcm_byte_weight;
+    });
+  }
+  std::vector<int> removed;
+  for (const auto& [d, k] : assign_max(iou_left)) {
+    const int t = f.unmatched_trks[static_cast<std::size_t>(k)];
+    if (iou_left.at(d, k) < params_.iou_thresh) continue;
+    observe(*trackers_[static_cast<std::size_t>(t)], f.low[static_cast<std::size_t>(d)]);
+    f.low_used[static_cast<std::size_t>(d)] = 1;
+    removed.push_back(t);
+  }
+  f.unmatched_trks = setdiff(f.unmatched_trks, removed);
+}
+
+template <int M>
+void SortTracker<M>::recover_by_observation(Frame& f) {
   // Observation-centric recovery: remaining high detections vs the trackers' last observations.
-  if (!unmatched_dets.empty() && !unmatched_trks.empty()) {
-    const int nr = static_cast<int>(unmatched_dets.size());
-    const int nc = static_cast<int>(unmatched_trks.size());
-    std::vector<geometry::BoxTlbr> rows_box(static_cast<std::size_t>(nr)),
-        cols_box(static_cast<std::size_t>(nc));
-    for (int a = 0; a < nr; ++a)
-      rows_box[static_cast<std::size_t>(a)] =
-          corners(dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])].obs);
-    for (int b = 0; b < nc; ++b)
-      cols_box[static_cast<std::size_t>(b)] = corners(
-          trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])]->last_observation);
-    ScoreTable iou_left = overlap_table(rows_box, cols_box);
-    if (fusion_.enabled && fusion_.range_gate) {
-      iou_left.for_each([&](int a, int b, double& v) {
-        if (range_forbidden(*trackers_[static_cast<std::size_t>(unmatched_trks[static_cast<std::size_t>(b)])],
-                            dets[static_cast<std::size_t>(unmatched_dets[static_cast<std::size_t>(a)])]))
-          v = 0.0;
-      });
-    }
-    if (iou_left.any_nan_or_max_above(params_.iou_thresh)) {
-      std::vector<int> removed_d, removed_t;
-      for (const auto& [a, b] : assign_max(iou_left)) {
-        if (iou_left.at(a, b) < params_.iou_thresh) continue;
-        const int d = unmatched_dets[static_cast<std::size_t>(a)];
-        const int t = unmatched_trks[static_cast<std::size_t>(b)];
-        observe(*trackers_[static_cast<std::size_t>(t)], dets[static_cast<std::size_t>(d)]);
-        removed_d.push_back(d);
-        removed_t.push_back(t);
-      }
-      unmatched_dets = setdiff(unmatched_dets, removed_d);
-      unmatched_trks = setdiff(unmatched_trks, removed_t);
-    }
+  if (f.unmatched_dets.empty() || f.unmatched_trks.empty()) return;
+  std::vector<geometry::BoxTlbr> rows_box(f.unmatched_dets.size()), cols_box(f.unmatched_trks.size());
+  for (std::size_t a = 0; a < f.unmatched_dets.size(); ++a)
+    rows_box[a] = corners(f.high[static_cast<std::size_t>(f.unmatched_dets[a])].obs);
+  for (std::size_t b = 0; b < f.unmatched_trks.size(); ++b)
+    cols_box[b] = corners(trackers_[static_cast<std::size_t>(f.unmatched_trks[b])]->last_observation);
+  ScoreTable iou_left = overlap_table(rows_box, cols_box);
+  if (fusion_.enabled && fusion_.range_gate) {
+    iou_left.for_each([&](int a, int b, double& v) {
+      if (range_forbidden(*trackers_[static_cast<std::size_t>(f.unmatched_trks[static_cast<std::size_t>(b)])],
+                          f.high[static_cast<std::size_t>(f.unmatched_dets[static_cast<std::size_t>(a)])]))
+        v = 0.0;
+    });
   }
+  if (!iou_left.any_nan_or_max_above(params_.iou_thresh)) return;
+  std::vector<int> removed_d, removed_t;
+  for (const auto& [a, b] : assign_max(iou_left)) {
+    if (iou_left.at(a, b) < params_.iou_thresh) continue;
+    const int d = f.unmatched_dets[static_cast<std::size_t>(a)];
+    const int t = f.unmatched_trks[static_cast<std::size_t>(b)];
+    observe(*trackers_[static_cast<std::size_t>(t)], f.high[static_cast<std::size_t>(d)]);
+    removed_d.push_back(d);
+    removed_t.push_back(t);
+  }
+  // Re-sorted only when this stage runs (the order of new tracks, and so their ids, depends on it).
+  f.unmatched_dets = setdiff(f.unmatched_dets, removed_d);
+  f.unmatched_trks = setdiff(f.unmatched_trks, removed_t);
+}
 
-  if (fusion_.enabled)
-    unmatched_trks =
-        fuse_unmatched(unmatched_trks, trks, input, dets, unmatched_dets, dets_second, low_used, matches);
-  for (int t : unmatched_trks) {
+template <int M>
+void SortTracker<M>::mark_unmatched(const Frame& f) {
+  for (int t : f.unmatched_trks) {
     Track& trk = *trackers_[static_cast<std::size_t>(t)];
     trk.kf.update_missing();
     trk.has_confidence_pre = false;
     trk.radar_supported = false;
   }
+}
 
-  if (trackers_.size() + unmatched_dets.size() > max_tracks_) {
-    // Bounded: the longest-unmatched tracks go first (stable, so equal ages keep the reference order).
-    const std::size_t keep = max_tracks_ > unmatched_dets.size() ? max_tracks_ - unmatched_dets.size() : 0;
-    if (trackers_.size() > keep) {
-      std::vector<std::size_t> order(trackers_.size());
-      for (std::size_t k = 0; k < order.size(); ++k)
-        order[k] = k;
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-        return trackers_[x]->time_since_update < trackers_[y]->time_since_update;
-      });
-      std::vector<char> keep_flag(trackers_.size(), 0);
-      for (std::size_t k = 0; k < keep; ++k)
-        keep_flag[order[k]] = 1;
-      std::size_t kept = 0;
-      for (std::size_t k = 0; k < trackers_.size(); ++k) {
-        if (!keep_flag[k]) continue;
-        if (kept != k) trackers_[kept] = std::move(trackers_[k]);
-        ++kept;
-      }
-      trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
-      ++stats_.capped_frames;
-    }
-  }
+template <int M>
+void SortTracker<M>::cap_tracks(std::size_t births) {
+  // Bounded: the longest-unmatched tracks go first (stable, so equal ages keep the reference order).
+  if (trackers_.size() + births <= max_tracks_) return;
+  const std::size_t keep = max_tracks_ > births ? max_tracks_ - births : 0;
+  if (trackers_.size() <= keep) return;
+  std::vector<std::size_t> order(trackers_.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return trackers_[x]->time_since_update < trackers_[y]->time_since_update;
+  });
+  std::vector<char> drop(trackers_.size(), 1);
+  for (std::size_t k = 0; k < keep; ++k)
+    drop[order[k]] = 0;
+  erase_flagged(trackers_, drop);
+  ++stats_.capped_frames;
+}
 
-  for (int d : unmatched_dets) {
-    const Det& det = dets[static_cast<std::size_t>(d)];
+template <int M>
+void SortTracker<M>::start_tracks(const Frame& f) {
+  for (int d : f.unmatched_dets) {
+    const Det& det = f.high[static_cast<std::size_t>(d)];
     Track t;
     t.kf.initiate(measurement(det.obs));
-    t.confidence = det.obs[4];
+    t.confidence = obs_score(det.obs);
     t.id = ids_->next();
     t.start_frame = frame_count_;
-    t.score = det.obs[4];
-    t.votes.add(det.class_id, det.obs[4]);
+    t.score = obs_score(det.obs);
+    t.votes.add(det.class_id, obs_score(det.obs));
     const RadarEvidence* ev = evidence_of(det);
     t.radar_supported = ev != nullptr;
     if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
     if (fusion_.enabled)
-      anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(det.obs)), cluster_of(ev), frame_count_,
-                            fusion_);
+      anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(det.obs)), radar_.cluster_of(ev),
+                            frame_count_, fusion_);
     ++stats_.tracks_created;
     trackers_.push_back(std::make_unique<Track>(std::move(t)));
   }
+}
 
-  clusters_ = nullptr;
+template <int M>
+std::vector<TrackOutput> SortTracker<M>::emit_outputs() const {
+  // In reverse tracker order, as the reference; the last observation as the box when there is one.
   std::vector<TrackOutput> out;
   for (std::size_t i = trackers_.size(); i-- > 0;) {
     const Track& trk = *trackers_[i];
-    if (trk.time_since_update < 1 &&
-        (trk.hit_streak >= params_.min_hits ||
-         frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)))) {
-      geometry::BoxTlbr b;
-      if (sum(trk.last_observation) < 0.0) {
-        sort_state_to_corners(trk.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
-      } else {
-        b = corners(trk.last_observation);
-      }
-      TrackOutput o;
-      o.id = trk.id;
-      o.class_id = class_filter_ != kAllClasses ? class_filter_ : trk.votes.best();
-      o.box = geometry::to_tlwh(b);
-      o.score = trk.score;
-      o.velocity_u_pxps = trk.kf.x()(M + kSortCx) * params_.frame_rate_hz;
-      o.velocity_v_pxps = trk.kf.x()(M + kSortCy) * params_.frame_rate_hz;
-      if (trk.radar.valid) {
-        o.radar_velocity_x_mps = trk.radar.velocity_mps.x();
-        o.radar_velocity_y_mps = trk.radar.velocity_mps.y();
-      }
-      o.state = TrackState::kTracked;
-      o.radar_supported = trk.radar_supported;
-      o.age_frames = static_cast<std::uint32_t>(trk.age);
-      o.hits = static_cast<std::uint32_t>(trk.hits);
-      if (fusion_.enabled) anchor_fill_output(trk.anchor, frame_count_, params_.frame_rate_hz, fusion_, o);
-      out.push_back(o);
+    const bool shown = trk.time_since_update < 1 &&
+                       (trk.hit_streak >= params_.min_hits ||
+                        frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)));
+    if (!shown) continue;
+    geometry::BoxTlbr b;
+    if (sum(trk.last_observation) < 0.0) {
+      sort_state_to_corners(trk.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);
+    } else {
+      b = corners(trk.last_observation);
     }
+    TrackOutput o;
+    o.id = trk.id;
+    o.class_id = class_filter_ != kAllClasses ? class_filter_ : trk.votes.best();
+    o.box = geometry::to_tlwh(b);
+    o.score = trk.score;
+    o.velocity_u_pxps = trk.kf.x()(M + kSortCx) * params_.frame_rate_hz;
+    o.velocity_v_pxps = trk.kf.x()(M + kSortCy) * params_.frame_rate_hz;
+    if (trk.radar.valid) {
+      o.radar_velocity_x_mps = trk.radar.velocity_mps.x();
+      o.radar_velocity_y_mps = trk.radar.velocity_mps.y();
+    }
+    o.state = TrackState::kTracked;
+    o.radar_supported = trk.radar_supported;
+    o.age_frames = static_cast<std::uint32_t>(trk.age);
+    o.hits = static_cast<std::uint32_t>(trk.hits);
+    if (fusion_.enabled) anchor_fill_output(trk.anchor, frame_count_, params_.frame_rate_hz, fusion_, o);
+    out.push_back(o);
   }
-  // Trackers past max_age go, in one stable pass (erasing one by one moved the whole tail each time).
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < trackers_.size(); ++i) {
-    if (trackers_[i]->time_since_update > max_age_) continue;
-    if (kept != i) trackers_[kept] = std::move(trackers_[i]);
-    ++kept;
-  }
-  trackers_.erase(trackers_.begin() + static_cast<std::ptrdiff_t>(kept), trackers_.end());
   return out;
+}
+
+template <int M>
+void SortTracker<M>::remove_expired() {
+  // Trackers past max_age go, in one stable pass.
+  trackers_.erase(
+      std::remove_if(trackers_.begin(), trackers_.end(),
+                     [this](const std::unique_ptr<Track>& t) { return t->time_since_update > max_age_; }),
+      trackers_.end());
 }
 
 void write_obs(ByteWriter& w, const Obs& o) {

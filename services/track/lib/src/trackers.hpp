@@ -25,7 +25,4 @@ std::unique_ptr<Tracker> make_sort_tracker(const TrackerConfig& config, std::sha
                                            int class_filter);
 std::unique_ptr<Tracker> make_per_class_tracker(const TrackerConfig& config);
 
-// Drops detections with non-finite fields or a non-positive size; returns how many were dropped.
-std::uint64_t count_invalid(const Detection& det);
-
 }  // namespace usvt::track::detail

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -115,6 +117,34 @@ class TwoStageTracker final : public Tracker {
   [[nodiscard]] std::uint64_t last_id() const override { return ids_->last; }
 
  private:
+  // The lists one update() builds, named and ordered as in the reference.
+  struct Frame {
+    std::vector<Det> high;              // score > high_thresh, in input order: the first association
+    std::vector<Det> low;               // low_thresh < score < high_thresh: the second association
+    std::vector<TrackPtr> unconfirmed;  // tracked but never activated
+    std::vector<TrackPtr> activated;
+    std::vector<TrackPtr> refind;
+    std::vector<TrackPtr> lost_now;
+    std::vector<TrackPtr> removed_now;
+  };
+
+  // The steps of update(), in their order.
+  void take_detections(const FrameInput& input, Frame& f);
+  void drop_lost_in_gap();
+  std::vector<TrackPtr> predict_all(const FrameInput& input, std::uint32_t steps, Frame& f);
+  MatchResult associate_first(const std::vector<TrackPtr>& pool, Frame& f);
+  void gate_first_costs(std::vector<CostEntry>& costs, const std::vector<TrackPtr>& pool,
+                        const std::vector<Det>& dets) const;
+  MatchResult associate_second(const std::vector<TrackPtr>& remaining, Frame& f);
+  void mark_lost(const std::vector<TrackPtr>& unmatched, Frame& f);
+  std::vector<Det> associate_unconfirmed(const std::vector<Det>& high_left, Frame& f);
+  void start_tracks(const std::vector<Det>& unmatched, Frame& f);
+  void remove_expired_lost(const FrameInput& input, Frame& f);
+  void merge_lists(const Frame& f);
+  void remove_duplicates();
+  void forget_removed_ids();
+  [[nodiscard]] std::vector<TrackOutput> emit_outputs() const;
+
   // One predict per clock step since the last update() (1 in time base frames, as the reference).
   void predict(StTrack& t, std::uint32_t steps) const {
     if (t.state != StState::kTracked) {
@@ -136,18 +166,12 @@ class TwoStageTracker final : public Tracker {
   std::vector<TrackPtr> fuse_unmatched(const std::vector<TrackPtr>& unmatched, const FrameInput& input,
                                        std::vector<Det>& high_left, std::vector<Det>& low_left,
                                        std::vector<TrackPtr>& activated);
+  // Fusion, relaxed association: the first leftover detection (high, then low) explained by `cluster` and
+  // of a size compatible with the prediction, taken out of its list.
+  std::optional<Det> take_relaxed_detection(int cluster, const BoxTlwh& predicted,
+                                            std::vector<Det>& high_left, std::vector<Det>& low_left) const;
   void coast(StTrack& t, const RadarCluster& cluster);
-  const RadarCluster* cluster_of(const RadarEvidence* ev) const {
-    if (ev == nullptr || clusters_ == nullptr || ev->cluster_index < 0 ||
-        static_cast<std::size_t>(ev->cluster_index) >= clusters_->size())
-      return nullptr;
-    return &(*clusters_)[static_cast<std::size_t>(ev->cluster_index)];
-  }
-  const RadarEvidence* evidence_of(const Det& d) const {
-    if (evidence_.empty()) return nullptr;
-    const RadarEvidence& ev = evidence_[static_cast<std::size_t>(d.input_index)];
-    return ev.valid ? &ev : nullptr;
-  }
+  const RadarEvidence* evidence_of(const Det& d) const { return radar_.evidence_of(d.input_index); }
 
   TrackerKind kind_;
   ByteTrackConfig params_;
@@ -168,8 +192,7 @@ class TwoStageTracker final : public Tracker {
   std::unordered_set<std::uint64_t> removed_ids_;
   TrackerStats stats_;
   LimitedAssignment assignment_;
-  std::vector<RadarEvidence> evidence_;                  // per input detection, this frame
-  const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
+  FrameRadar radar_;  // this frame's radar evidence and clusters
 };
 
 void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev, bool reactivate) {
@@ -188,7 +211,7 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   t.votes.add(det.class_id, det.score);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
-  if (fusion_.enabled) anchor_observe_camera(t.anchor, det.tlwh, cluster_of(ev), frame_id_, fusion_);
+  if (fusion_.enabled) anchor_observe_camera(t.anchor, det.tlwh, radar_.cluster_of(ev), frame_id_, fusion_);
 }
 
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
@@ -234,15 +257,12 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
     return rest;
   }
   // Clusters already explaining a matched detection are not for coasting.
-  std::vector<char> taken(input.clusters.size(), 0);
   std::vector<char> free_det(input.detections.size(), 0);
   for (const Det& d : high_left)
     free_det[static_cast<std::size_t>(d.input_index)] = 1;
   for (const Det& d : low_left)
     free_det[static_cast<std::size_t>(d.input_index)] = 1;
-  for (std::size_t k = 0; k < evidence_.size(); ++k)
-    if (evidence_[k].valid && free_det[k] == 0 && (input.detections[k].score > params_.low_thresh))
-      taken[static_cast<std::size_t>(evidence_[k].cluster_index)] = 1;
+  const std::vector<char> taken = radar_.taken_clusters(input, free_det, params_.low_thresh);
   std::vector<AnchorQuery> queries;
   for (const auto& t : asking)
     queries.push_back({kalman_.box(t->kf.mean), &t->anchor, t->radar.valid ? &t->radar : nullptr});
@@ -260,42 +280,45 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
       }
       continue;
     }
-    const RadarCluster& cluster = input.clusters[static_cast<std::size_t>(found[q])];
-    if (fusion_.relaxed) {
-      // A leftover detection explained by the same cluster, of a compatible size: the camera still sees it.
-      bool matched = false;
-      for (auto* list : {&high_left, &low_left}) {
-        for (auto it = list->begin(); it != list->end() && !matched; ++it) {
-          const RadarEvidence* ev = evidence_of(*it);
-          if (ev == nullptr || ev->cluster_index != found[q] ||
-              !relaxed_size_compatible(it->tlwh, queries[q].predicted, fusion_))
-            continue;
-          // The radar says the object is where the box is: the prediction is moved there first (the
-          // displacement is the camera's, as a wave slam or a heading change), then updated.
-          const BoxTlwh& p = queries[q].predicted;
-          GlobalMotion shift;
-          shift.valid = true;
-          shift.affine = {1.0, 0.0, it->tlwh.center_x() - p.center_x(),
-                          0.0, 1.0, it->tlwh.center_y() - p.center_y()};
-          kalman_.apply_affine(t.kf, shift);
-          absorb(t, *it, ev, false);
-          activated.push_back(asking[q]);
-          ++stats_.fusion_relaxed_matches;
-          list->erase(it);
-          matched = true;
-          break;
-        }
-        if (matched) break;
-      }
-      if (matched) continue;
-    }
-    if (fusion_.coast) {
-      coast(t, cluster);
+    const BoxTlwh& p = queries[q].predicted;
+    const std::optional<Det> det =
+        fusion_.relaxed ? take_relaxed_detection(found[q], p, high_left, low_left) : std::nullopt;
+    if (det) {
+      // The radar says the object is where the box is: the prediction is moved there first (the
+      // displacement is the camera's, as a wave slam or a heading change), then updated.
+      GlobalMotion shift;
+      shift.valid = true;
+      shift.affine = {1.0, 0.0, det->tlwh.center_x() - p.center_x(),
+                      0.0, 1.0, det->tlwh.center_y() - p.center_y()};
+      kalman_.apply_affine(t.kf, shift);
+      absorb(t, *det, evidence_of(*det), false);
+      activated.push_back(asking[q]);
+      ++stats_.fusion_relaxed_matches;
+    } else if (fusion_.coast) {
+      coast(t, input.clusters[static_cast<std::size_t>(found[q])]);
     } else {
       rest.push_back(asking[q]);
     }
   }
   return rest;
+}
+
+std::optional<Det> TwoStageTracker::take_relaxed_detection(int cluster, const BoxTlwh& predicted,
+                                                           std::vector<Det>& high_left,
+                                                           std::vector<Det>& low_left) const {
+  // A leftover detection explained by the same cluster, of a compatible size: the camera still sees it.
+  for (auto* list : {&high_left, &low_left}) {
+    for (auto it = list->begin(); it != list->end(); ++it) {
+      const RadarEvidence* ev = evidence_of(*it);
+      if (ev == nullptr || ev->cluster_index != cluster ||
+          !relaxed_size_compatible(it->tlwh, predicted, fusion_))
+        continue;
+      const Det det = *it;
+      list->erase(it);
+      return det;
+    }
+  }
+  return std::nullopt;
 }
 
 std::vector<CostEntry> TwoStageTracker::iou_costs(const std::vector<TrackPtr>& tracks,
@@ -344,36 +367,51 @@ bool TwoStageTracker::radar_keeps_alive(StTrack& t, const FrameInput& input) con
 }
 
 std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
-  ++stats_.frames;
-  bool out_of_order = false;
-  const std::uint32_t previous_frame = frame_id_;
-  frame_id_ = clock_.advance(frame_id_, input.frame, input.stamp_ns, out_of_order);
-  if (out_of_order) ++stats_.out_of_order_frames;
+  const std::uint32_t previous_frame = begin_frame(clock_, frame_id_, input, stats_);
   // Steps skipped (dropped frames in time base seconds) are predicted too, at most past the lost buffer.
   const std::uint32_t predict_steps =
       !seconds_ || previous_frame == 0
           ? 1U
           : std::min(frame_id_ - previous_frame, static_cast<std::uint32_t>(max_time_lost_) + 2U);
-  const bool use_radar = input.radar_available && (rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled);
-  evidence_.clear();
-  clusters_ = use_radar ? &input.clusters : nullptr;
-  if (use_radar) {
-    std::vector<BoxTlwh> boxes;
-    boxes.reserve(input.detections.size());
-    for (const auto& d : input.detections)
-      boxes.push_back(d.box);
-    evidence_ = associate_radar_evidence(boxes, input.clusters, rcm_);
-  }
+  Frame f;
+  take_detections(input, f);
+  if (predict_steps > 1) drop_lost_in_gap();
 
-  std::vector<Det> dets;
-  std::vector<Det> dets_second;
-  for (std::size_t k = 0; k < input.detections.size(); ++k) {
-    const Detection& in = input.detections[k];
-    if (count_invalid(in) != 0U) {
-      ++stats_.invalid_detections;
-      continue;
-    }
-    if (class_filter_ != kAllClasses && (in.class_id < 0 ? -1 : in.class_id) != class_filter_) continue;
+  // Stage 1: confirmed and lost tracks vs high detections.
+  const std::vector<TrackPtr> pool = predict_all(input, predict_steps, f);
+  const MatchResult first = associate_first(pool, f);
+
+  // Stage 2: remaining tracked tracks vs low detections (IoU, or RCM).
+  std::vector<TrackPtr> remaining;
+  for (int i : first.unmatched_rows)
+    if (pool[static_cast<std::size_t>(i)]->state == StState::kTracked)
+      remaining.push_back(pool[static_cast<std::size_t>(i)]);
+  const MatchResult second = associate_second(remaining, f);
+  std::vector<TrackPtr> unmatched_tracked = pick(remaining, second.unmatched_rows);
+  std::vector<Det> left = pick(f.high, first.unmatched_cols);
+  if (fusion_.enabled) {
+    std::vector<Det> low_left = pick(f.low, second.unmatched_cols);
+    unmatched_tracked = fuse_unmatched(unmatched_tracked, input, left, low_left, f.activated);
+  }
+  mark_lost(unmatched_tracked, f);
+
+  // Unconfirmed tracks vs the high detections left, then new tracks from what is still left.
+  start_tracks(associate_unconfirmed(left, f), f);
+
+  remove_expired_lost(input, f);
+  merge_lists(f);
+  remove_duplicates();
+  forget_removed_ids();
+  radar_.end();
+  return emit_outputs();
+}
+
+void TwoStageTracker::take_detections(const FrameInput& input, Frame& f) {
+  radar_.begin(input, rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled, rcm_);
+  const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.high_thresh,
+                                          params_.low_thresh, stats_.invalid_detections);
+  auto make = [&input](int k) {
+    const Detection& in = input.detections[static_cast<std::size_t>(k)];
     Det d;
     // As the reference receives it: corners, then tlwh again.
     const geometry::BoxTlbr corners = geometry::to_tlbr(in.box);
@@ -381,50 +419,64 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     d.tlbr = geometry::to_tlbr(d.tlwh);
     d.score = in.score;
     d.class_id = in.class_id;
-    d.input_index = static_cast<int>(k);
-    if (in.score > params_.high_thresh) {
-      dets.push_back(d);
-    } else if (in.score > params_.low_thresh && in.score < params_.high_thresh) {
-      dets_second.push_back(d);
-    }
-  }
+    d.input_index = k;
+    return d;
+  };
+  for (int k : split.high)
+    f.high.push_back(make(k));
+  for (int k : split.low)
+    f.low.push_back(make(k));
+}
 
-  std::vector<TrackPtr> activated;
-  std::vector<TrackPtr> refind;
-  std::vector<TrackPtr> lost_now;
-  std::vector<TrackPtr> removed_now;
+void TwoStageTracker::drop_lost_in_gap() {
+  // Lost tracks whose buffer ran out during the dropped frames are gone before this frame's matching.
+  auto expired = [this](const TrackPtr& t) {
+    return static_cast<std::int64_t>(frame_id_) - 1 - static_cast<std::int64_t>(t->frame_id) > max_time_lost_;
+  };
+  for (const auto& t : lost_)
+    if (expired(t)) t->state = StState::kRemoved;
+  lost_.erase(std::remove_if(lost_.begin(), lost_.end(), expired), lost_.end());
+}
 
-  if (predict_steps > 1) {
-    // Lost tracks whose buffer ran out during the dropped frames are gone before this frame's matching.
-    std::vector<TrackPtr> kept;
-    for (const auto& t : lost_) {
-      if (static_cast<std::int64_t>(frame_id_) - 1 - static_cast<std::int64_t>(t->frame_id) >
-          max_time_lost_) {
-        t->state = StState::kRemoved;
-      } else {
-        kept.push_back(t);
-      }
-    }
-    lost_ = std::move(kept);
-  }
-
-  std::vector<TrackPtr> unconfirmed;
+std::vector<TrackPtr> TwoStageTracker::predict_all(const FrameInput& input, std::uint32_t steps, Frame& f) {
   std::vector<TrackPtr> tracked_confirmed;
   for (const auto& t : tracked_)
-    (t->activated ? tracked_confirmed : unconfirmed).push_back(t);
-
-  // Stage 1: confirmed and lost tracks vs high detections.
+    (t->activated ? tracked_confirmed : f.unconfirmed).push_back(t);
+  // Unconfirmed tracks are not predicted (as the reference), but camera motion moves them too.
   std::vector<TrackPtr> pool = joint(tracked_confirmed, lost_);
   for (auto& t : pool)
-    predict(*t, predict_steps);
+    predict(*t, steps);
   if (cmc_ && input.motion.valid) {
     for (auto& t : pool)
       kalman_.apply_affine(t->kf, input.motion);
-    for (auto& t : unconfirmed)
+    for (auto& t : f.unconfirmed)
       kalman_.apply_affine(t->kf, input.motion);
   }
-  std::vector<CostEntry> costs = iou_costs(pool, dets, params_.fuse_score);
-  if (rcm_.stage1_radar_gate && use_radar) {
+  return pool;
+}
+
+MatchResult TwoStageTracker::associate_first(const std::vector<TrackPtr>& pool, Frame& f) {
+  std::vector<CostEntry> costs = iou_costs(pool, f.high, params_.fuse_score);
+  gate_first_costs(costs, pool, f.high);
+  MatchResult first = assignment_.solve(static_cast<int>(pool.size()), static_cast<int>(f.high.size()), costs,
+                                        params_.match_thresh);
+  for (const auto& [it, id] : first.matches) {
+    StTrack& t = *pool[static_cast<std::size_t>(it)];
+    const Det& det = f.high[static_cast<std::size_t>(id)];
+    if (t.state == StState::kTracked) {
+      absorb(t, det, evidence_of(det), false);
+      f.activated.push_back(pool[static_cast<std::size_t>(it)]);
+    } else {
+      absorb(t, det, evidence_of(det), true);
+      f.refind.push_back(pool[static_cast<std::size_t>(it)]);
+    }
+  }
+  return first;
+}
+
+void TwoStageTracker::gate_first_costs(std::vector<CostEntry>& costs, const std::vector<TrackPtr>& pool,
+                                       const std::vector<Det>& dets) const {
+  if (rcm_.stage1_radar_gate && radar_.active()) {
     costs.erase(std::remove_if(costs.begin(), costs.end(),
                                [&](const CostEntry& e) {
                                  const RadarEvidence* ev = evidence_of(dets[static_cast<std::size_t>(e.col)]);
@@ -436,105 +488,82 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
                                }),
                 costs.end());
   }
-  if (fusion_.enabled && fusion_.range_gate && use_radar) {
-    costs.erase(std::remove_if(
-                    costs.begin(), costs.end(),
-                    [&](const CostEntry& e) {
-                      const RadarCluster* cl = cluster_of(evidence_of(dets[static_cast<std::size_t>(e.col)]));
-                      return cl != nullptr &&
-                             !anchor_range_consistent(pool[static_cast<std::size_t>(e.row)]->anchor,
-                                                      cl->range_m, frame_id_, params_.frame_rate_hz, fusion_);
-                    }),
+  if (fusion_.enabled && fusion_.range_gate && radar_.active()) {
+    costs.erase(std::remove_if(costs.begin(), costs.end(),
+                               [&](const CostEntry& e) {
+                                 const RadarCluster* cl =
+                                     radar_.cluster_of(evidence_of(dets[static_cast<std::size_t>(e.col)]));
+                                 return cl != nullptr &&
+                                        !anchor_range_consistent(
+                                            pool[static_cast<std::size_t>(e.row)]->anchor, cl->range_m,
+                                            frame_id_, params_.frame_rate_hz, fusion_);
+                               }),
                 costs.end());
   }
-  MatchResult first = assignment_.solve(static_cast<int>(pool.size()), static_cast<int>(dets.size()), costs,
-                                        params_.match_thresh);
-  for (const auto& [it, id] : first.matches) {
-    StTrack& t = *pool[static_cast<std::size_t>(it)];
-    const Det& det = dets[static_cast<std::size_t>(id)];
-    if (t.state == StState::kTracked) {
-      absorb(t, det, evidence_of(det), false);
-      activated.push_back(pool[static_cast<std::size_t>(it)]);
-    } else {
-      absorb(t, det, evidence_of(det), true);
-      refind.push_back(pool[static_cast<std::size_t>(it)]);
-    }
-  }
+}
 
-  // Stage 2: remaining tracked tracks vs low detections (IoU, or RCM).
-  std::vector<TrackPtr> remaining;
-  for (int i : first.unmatched_rows)
-    if (pool[static_cast<std::size_t>(i)]->state == StState::kTracked)
-      remaining.push_back(pool[static_cast<std::size_t>(i)]);
-  std::vector<CostEntry> second_costs = iou_costs(remaining, dets_second, false);
-  double second_limit = params_.second_match_thresh;
-  const bool rcm_now = rcm_.enabled;
-  if (rcm_now) {
-    for (CostEntry& e : second_costs) {
-      const Det& det = dets_second[static_cast<std::size_t>(e.col)];
-      const RadarEvidence* ev = evidence_of(det);
+MatchResult TwoStageTracker::associate_second(const std::vector<TrackPtr>& remaining, Frame& f) {
+  std::vector<CostEntry> costs = iou_costs(remaining, f.low, false);
+  double limit = params_.second_match_thresh;
+  if (rcm_.enabled) {
+    for (CostEntry& e : costs) {
+      const RadarEvidence* ev = evidence_of(f.low[static_cast<std::size_t>(e.col)]);
       const double radar = ev != nullptr
                                ? normalized_radar_distance(remaining[static_cast<std::size_t>(e.row)]->radar,
                                                            *ev, frame_id_, rcm_)
                                : rcm_.missing_radar_distance;
       e.cost = rcm_cost(radar, e.cost, rcm_);
     }
-    second_limit = rcm_.assignment_thresh;
+    limit = rcm_.assignment_thresh;
   }
-  MatchResult second = assignment_.solve(static_cast<int>(remaining.size()),
-                                         static_cast<int>(dets_second.size()), second_costs, second_limit);
+  MatchResult second =
+      assignment_.solve(static_cast<int>(remaining.size()), static_cast<int>(f.low.size()), costs, limit);
   for (const auto& [it, id] : second.matches) {
     StTrack& t = *remaining[static_cast<std::size_t>(it)];
-    const Det& det = dets_second[static_cast<std::size_t>(id)];
+    const Det& det = f.low[static_cast<std::size_t>(id)];
     const bool was_tracked = t.state == StState::kTracked;
     absorb(t, det, evidence_of(det), !was_tracked);
-    (was_tracked ? activated : refind).push_back(remaining[static_cast<std::size_t>(it)]);
-    if (rcm_now) ++stats_.rcm_matches;
+    (was_tracked ? f.activated : f.refind).push_back(remaining[static_cast<std::size_t>(it)]);
+    if (rcm_.enabled) ++stats_.rcm_matches;
   }
-  std::vector<TrackPtr> unmatched_tracked;
-  for (int i : second.unmatched_rows)
-    unmatched_tracked.push_back(remaining[static_cast<std::size_t>(i)]);
-  std::vector<Det> left;
-  for (int j : first.unmatched_cols)
-    left.push_back(dets[static_cast<std::size_t>(j)]);
-  if (fusion_.enabled) {
-    std::vector<Det> low_left;
-    for (int j : second.unmatched_cols)
-      low_left.push_back(dets_second[static_cast<std::size_t>(j)]);
-    unmatched_tracked = fuse_unmatched(unmatched_tracked, input, left, low_left, activated);
-  }
-  for (const TrackPtr& t : unmatched_tracked) {
+  return second;
+}
+
+void TwoStageTracker::mark_lost(const std::vector<TrackPtr>& unmatched, Frame& f) {
+  for (const TrackPtr& t : unmatched) {
     if (t->state != StState::kLost) {
       t->state = StState::kLost;
       t->radar_supported = false;
-      lost_now.push_back(t);
+      f.lost_now.push_back(t);
     }
   }
+}
 
-  // Unconfirmed tracks vs the high detections left.
-  MatchResult third =
-      assignment_.solve(static_cast<int>(unconfirmed.size()), static_cast<int>(left.size()),
-                        iou_costs(unconfirmed, left, params_.fuse_score), params_.unconfirmed_match_thresh);
+std::vector<Det> TwoStageTracker::associate_unconfirmed(const std::vector<Det>& high_left, Frame& f) {
+  const MatchResult third = assignment_.solve(
+      static_cast<int>(f.unconfirmed.size()), static_cast<int>(high_left.size()),
+      iou_costs(f.unconfirmed, high_left, params_.fuse_score), params_.unconfirmed_match_thresh);
   for (const auto& [it, id] : third.matches) {
-    const Det& det = left[static_cast<std::size_t>(id)];
-    absorb(*unconfirmed[static_cast<std::size_t>(it)], det, evidence_of(det), false);
-    activated.push_back(unconfirmed[static_cast<std::size_t>(it)]);
+    const Det& det = high_left[static_cast<std::size_t>(id)];
+    absorb(*f.unconfirmed[static_cast<std::size_t>(it)], det, evidence_of(det), false);
+    f.activated.push_back(f.unconfirmed[static_cast<std::size_t>(it)]);
   }
   for (int i : third.unmatched_rows) {
-    unconfirmed[static_cast<std::size_t>(i)]->state = StState::kRemoved;
-    removed_now.push_back(unconfirmed[static_cast<std::size_t>(i)]);
+    f.unconfirmed[static_cast<std::size_t>(i)]->state = StState::kRemoved;
+    f.removed_now.push_back(f.unconfirmed[static_cast<std::size_t>(i)]);
   }
+  return pick(high_left, third.unmatched_cols);
+}
 
-  // New tracks.
-  for (int j : third.unmatched_cols) {
-    const Det& det = left[static_cast<std::size_t>(j)];
+void TwoStageTracker::start_tracks(const std::vector<Det>& unmatched, Frame& f) {
+  for (const Det& det : unmatched) {
     if (det.score < params_.new_track_thresh) continue;
     auto t = std::make_shared<StTrack>();
     t->id = ids_->next();
     t->kf = kalman_.initiate(kalman_.measure(det.tlwh));
     t->tracklet_len = 0;
     t->state = StState::kTracked;
-    t->activated = frame_id_ == 1;
+    t->activated = frame_id_ == 1;  // only frame-1 tracks are activated at birth, as in the reference
     t->frame_id = frame_id_;
     t->start_frame = frame_id_;
     t->score = det.score;
@@ -543,11 +572,14 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     const RadarEvidence* ev = evidence_of(det);
     t->radar_supported = ev != nullptr;
     if (ev != nullptr) t->radar.update(*ev, frame_id_, rcm_);
-    if (fusion_.enabled) anchor_observe_camera(t->anchor, det.tlwh, cluster_of(ev), frame_id_, fusion_);
+    if (fusion_.enabled)
+      anchor_observe_camera(t->anchor, det.tlwh, radar_.cluster_of(ev), frame_id_, fusion_);
     ++stats_.tracks_created;
-    activated.push_back(t);
+    f.activated.push_back(t);
   }
+}
 
+void TwoStageTracker::remove_expired_lost(const FrameInput& input, Frame& f) {
   // Lost tracks past the buffer are removed (unless radar keeps them, when enabled).
   for (const auto& t : lost_) {
     if (static_cast<std::int64_t>(frame_id_) - static_cast<std::int64_t>(t->frame_id) > max_time_lost_) {
@@ -556,18 +588,22 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
         continue;
       }
       t->state = StState::kRemoved;
-      removed_now.push_back(t);
+      f.removed_now.push_back(t);
     }
   }
+}
 
+void TwoStageTracker::merge_lists(const Frame& f) {
+  // The reference's list bookkeeping: the removed list is subtracted from the lost one before this frame's
+  // removals join it, so a removed lost track stays listed one frame more.
   std::vector<TrackPtr> still_tracked;
-  for (const auto& t : tracked_)
-    if (t->state == StState::kTracked) still_tracked.push_back(t);
-  tracked_ = joint(joint(still_tracked, activated), refind);
+  std::copy_if(tracked_.begin(), tracked_.end(), std::back_inserter(still_tracked),
+               [](const TrackPtr& t) { return t->state == StState::kTracked; });
+  tracked_ = joint(joint(still_tracked, f.activated), f.refind);
   lost_ = sub(lost_, ids_of(tracked_));
-  lost_.insert(lost_.end(), lost_now.begin(), lost_now.end());
+  lost_.insert(lost_.end(), f.lost_now.begin(), f.lost_now.end());
   lost_ = sub(lost_, removed_ids_);
-  for (const auto& t : removed_now)
+  for (const auto& t : f.removed_now)
     removed_ids_.insert(t->id);
   if (lost_.size() > max_lost_tracks_) {
     // Bounded: the tracks lost longest go first (the list is in the order tracks were lost).
@@ -578,55 +614,52 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
     lost_.resize(max_lost_tracks_);
     ++stats_.capped_frames;
   }
+}
 
+void TwoStageTracker::remove_duplicates() {
   // Duplicates between tracked and lost: the younger one goes.
-  {
-    std::vector<geometry::BoxTlbr> a(tracked_.size());
-    std::vector<geometry::BoxTlbr> b(lost_.size());
-    for (std::size_t i = 0; i < tracked_.size(); ++i)
-      a[i] = tlbr(*tracked_[i]);
-    for (std::size_t j = 0; j < lost_.size(); ++j)
-      b[j] = tlbr(*lost_[j]);
-    std::vector<char> drop_a(a.size(), 0);
-    std::vector<char> drop_b(b.size(), 0);
-    for (const auto& [p, q] : overlapping_pairs(a, b, 1.0)) {
-      const double distance =
-          1.0 - geometry::iou_pixel_inclusive(a[static_cast<std::size_t>(p)], b[static_cast<std::size_t>(q)]);
-      if (!(distance < params_.duplicate_iou_distance)) continue;
-      const StTrack& tp = *tracked_[static_cast<std::size_t>(p)];
-      const StTrack& tq = *lost_[static_cast<std::size_t>(q)];
-      // Overlapping boxes at ranges the radar tells apart are two objects, not one tracked twice.
-      if (fusion_.enabled && fusion_.range_gate && tp.anchor.valid && tp.anchor.radar_frame == frame_id_ &&
-          !anchor_range_consistent(tq.anchor, tp.anchor.range_m, frame_id_, params_.frame_rate_hz, fusion_))
-        continue;
-      const auto time_p = static_cast<std::int64_t>(tp.frame_id) - static_cast<std::int64_t>(tp.start_frame);
-      const auto time_q = static_cast<std::int64_t>(tq.frame_id) - static_cast<std::int64_t>(tq.start_frame);
-      if (time_p > time_q) {
-        drop_b[static_cast<std::size_t>(q)] = 1;
-      } else {
-        drop_a[static_cast<std::size_t>(p)] = 1;
-      }
-    }
-    std::vector<TrackPtr> keep_a;
-    std::vector<TrackPtr> keep_b;
-    for (std::size_t i = 0; i < tracked_.size(); ++i)
-      if (!drop_a[i]) keep_a.push_back(tracked_[i]);
-    for (std::size_t j = 0; j < lost_.size(); ++j)
-      if (!drop_b[j]) keep_b.push_back(lost_[j]);
-    tracked_ = std::move(keep_a);
-    lost_ = std::move(keep_b);
-  }
-  // Removed ids matter only while a track with that id is still listed.
-  {
-    std::unordered_set<std::uint64_t> listed = ids_of(tracked_);
-    for (const auto& t : lost_)
-      listed.insert(t->id);
-    for (auto it = removed_ids_.begin(); it != removed_ids_.end();) {
-      it = listed.count(*it) != 0U ? std::next(it) : removed_ids_.erase(it);
+  std::vector<geometry::BoxTlbr> a(tracked_.size());
+  std::vector<geometry::BoxTlbr> b(lost_.size());
+  for (std::size_t i = 0; i < tracked_.size(); ++i)
+    a[i] = tlbr(*tracked_[i]);
+  for (std::size_t j = 0; j < lost_.size(); ++j)
+    b[j] = tlbr(*lost_[j]);
+  std::vector<char> drop_a(a.size(), 0);
+  std::vector<char> drop_b(b.size(), 0);
+  for (const auto& [p, q] : overlapping_pairs(a, b, 1.0)) {
+    const double distance =
+        1.0 - geometry::iou_pixel_inclusive(a[static_cast<std::size_t>(p)], b[static_cast<std::size_t>(q)]);
+    if (!(distance < params_.duplicate_iou_distance)) continue;
+    const StTrack& tp = *tracked_[static_cast<std::size_t>(p)];
+    const StTrack& tq = *lost_[static_cast<std::size_t>(q)];
+    // Overlapping boxes at ranges the radar tells apart are two objects, not one tracked twice.
+    if (fusion_.enabled && fusion_.range_gate && tp.anchor.valid && tp.anchor.radar_frame == frame_id_ &&
+        !anchor_range_consistent(tq.anchor, tp.anchor.range_m, frame_id_, params_.frame_rate_hz, fusion_))
+      continue;
+    const auto time_p = static_cast<std::int64_t>(tp.frame_id) - static_cast<std::int64_t>(tp.start_frame);
+    const auto time_q = static_cast<std::int64_t>(tq.frame_id) - static_cast<std::int64_t>(tq.start_frame);
+    if (time_p > time_q) {
+      drop_b[static_cast<std::size_t>(q)] = 1;
+    } else {
+      drop_a[static_cast<std::size_t>(p)] = 1;
     }
   }
+  erase_flagged(tracked_, drop_a);
+  erase_flagged(lost_, drop_b);
+}
 
-  clusters_ = nullptr;
+void TwoStageTracker::forget_removed_ids() {
+  // Removed ids matter only while a track with that id is still listed.
+  std::unordered_set<std::uint64_t> listed = ids_of(tracked_);
+  for (const auto& t : lost_)
+    listed.insert(t->id);
+  for (auto it = removed_ids_.begin(); it != removed_ids_.end();) {
+    it = listed.count(*it) != 0U ? std::next(it) : removed_ids_.erase(it);
+  }
+}
+
+std::vector<TrackOutput> TwoStageTracker::emit_outputs() const {
+  // Activated tracked tracks, in list order, with the box from the Kalman mean.
   std::vector<TrackOutput> out;
   for (const auto& t : tracked_) {
     if (!t->activated) continue;
@@ -753,13 +786,6 @@ Status TwoStageTracker::restore(const std::vector<std::uint8_t>& bytes) {
 }
 
 }  // namespace
-
-std::uint64_t count_invalid(const Detection& det) {
-  const BoxTlwh& b = det.box;
-  const bool finite = std::isfinite(b.left) && std::isfinite(b.top) && std::isfinite(b.width) &&
-                      std::isfinite(b.height) && std::isfinite(det.score);
-  return finite && b.width > 0.0 && b.height > 0.0 ? 0U : 1U;
-}
 
 std::unique_ptr<Tracker> make_two_stage_tracker(const TrackerConfig& config, std::shared_ptr<IdCounter> ids,
                                                 int class_filter) {
