@@ -91,6 +91,10 @@ CallbackRegistration Service::on_user_signal(std::function<void()> callback) {
   return add(Kind::kUser, std::move(callback));
 }
 
+CallbackRegistration Service::on_forced_exit(std::function<void()> callback) {
+  return add(Kind::kForcedExit, std::move(callback));
+}
+
 void Service::heartbeat() {
   last_heartbeat_ns_.store(monotonic_ns(), std::memory_order_relaxed);
 }
@@ -124,6 +128,7 @@ void Service::run() {
     if (sig == SIGINT || sig == SIGTERM) {
       if (stop_requested()) {
         usvt::log::get().warn("second stop signal: exiting at once");
+        invoke(Kind::kForcedExit);
         std::_Exit(130);
       }
       usvt::log::get().info("signal {}: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");

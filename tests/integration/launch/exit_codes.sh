@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 failures=0
 
 # A stage's shell command: it marks its start (one file per process), then behaves as told.
-#   run: until stopped; ok: exit 0 after 1.5 s; fail:K: exit K; kill: dies of SIGKILL.
+#   run: until stopped; ok: exit 0 after 1.5 s; fail:K: exit K; kill: dies of SIGKILL; stubborn: ignores SIGTERM.
 stage_command() {
   local name=$1 behaviour=$2 mark="touch $work/marks/$1.\$\$"
   case $behaviour in
@@ -20,6 +20,7 @@ stage_command() {
     ok) echo "$mark; sleep 1.5; exit 0" ;;
     fail:*) echo "$mark; exit ${behaviour#fail:}" ;;
     kill) echo "$mark; kill -9 \$\$" ;;
+    stubborn) echo "trap '' TERM; $mark; while :; do sleep 0.05; done" ;;
   esac
 }
 
@@ -45,6 +46,17 @@ write_pipeline() {
   } >"$file"
 }
 
+# running PID: the process exists and is not a zombie (killed, not yet reaped by its new parent), within 1 s.
+running() {
+  local deadline=$((SECONDS + 1)) state
+  while [ $SECONDS -le $deadline ]; do
+    state=$(awk '{ print $3 }' "/proc/$1/stat" 2>/dev/null) || return 1
+    [ "$state" = Z ] || [ -z "$state" ] && return 1
+    sleep 0.05
+  done
+  return 0
+}
+
 # wait_bounded PID SECONDS: the process's exit status; SIGKILL (and status 124) if it outlives SECONDS.
 wait_bounded() {
   local pid=$1 deadline=$((SECONDS + $2))
@@ -58,7 +70,8 @@ wait_bounded() {
 }
 
 # run_case NAME EXPECTED_CODES SIGNAL EXIT_WHEN EXPECTED_TEXT BUDGET STAGE...
-#   EXPECTED_CODES: codes separated by '|'; SIGNAL: none, INT or TERM, sent once every stage has started.
+#   EXPECTED_CODES: codes separated by '|'; SIGNAL: none, INT or TERM, sent once every stage has started; INT2:
+#   a second SIGINT once the launcher is stopping.
 run_case() {
   local name=$1 expected=$2 sig=$3 exit_when=$4 text=$5 budget=$6
   shift 6
@@ -74,12 +87,16 @@ run_case() {
     # Wait for every stage's start mark (an event: the files appear), at most 15 s.
     local deadline=$((SECONDS + 15))
     while [ "$(ls "$work/marks" | wc -l)" -lt $# ] && [ $SECONDS -lt $deadline ]; do sleep 0.05; done
-    kill -s "$sig" "$pid"
+    kill -s "${sig%2}" "$pid"
+    if [ "$sig" = INT2 ]; then
+      until grep -q "signal SIGINT: stopping" "$work/$name.log" || [ $SECONDS -ge $deadline ]; do sleep 0.05; done
+      kill -s INT "$pid"
+    fi
   fi
   wait_bounded "$pid" 30 || rc=$?
   local took_ms=$((($(date +%s%N) - t0) / 1000000)) mark alive=""
   for mark in "$work"/marks/*; do
-    [ -e "$mark" ] && kill -0 "${mark##*.}" 2>/dev/null && alive+=" ${mark##*/}"
+    [ -e "$mark" ] && running "${mark##*.}" && alive+=" ${mark##*/}"
   done
   if [[ "|$expected|" != *"|$rc|"* ]]; then
     echo "FAIL: $name: usvt-launch exited $rc, expected $expected (after $took_ms ms)"
@@ -87,6 +104,7 @@ run_case() {
     failures=$((failures + 1))
   elif [ -n "$alive" ]; then
     echo "FAIL: $name: stages still running after usvt-launch exited:$alive"
+    for mark in $alive; do kill -9 "${mark##*.}" 2>/dev/null || true; done
     failures=$((failures + 1))
   elif [ -n "$text" ] && ! grep -q -- "$text" "$work/$name.log"; then
     echo "FAIL: $name: exit $rc but the log does not say \"$text\""
@@ -110,6 +128,9 @@ run_case ctrl_c_before_the_end 130 INT a "stopped on request before stage 'a' fi
 run_case sigterm_before_the_end 130 TERM a "stopped on request before stage 'a' finished" 0 \
   a:run:on-failure b:run:on-failure
 run_case ctrl_c_without_exit_when 0 INT "" "stopped on request" 0 a:run:on-failure b:run:on-failure
+# A second Ctrl-C while a stage ignores SIGTERM: exit at once (before the 2 s stop timeout), no stage left.
+run_case second_ctrl_c 130 INT2 a "stopped on request before stage 'a' finished" 0 \
+  a:run:on-failure b:stubborn:on-failure
 run_case normal_completion_exit_when 0 none a "stage 'a' finished (exit 0)" 0 a:ok:never b:run:on-failure
 run_case normal_completion_all_done 0 none "" "every stage finished" 0 a:ok:never b:ok:on-failure
 

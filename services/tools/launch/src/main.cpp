@@ -349,6 +349,8 @@ int main(int argc, char** argv) {
     }
   }
   usvt::launch::Supervisor supervisor(*spec, {search, log_dir});
+  // A second Ctrl-C exits at once: the stages go with the launcher (they run in their own process groups).
+  auto forced_exit = node.service().on_forced_exit([&supervisor] { supervisor.kill_all_now(); });
   if (auto s = supervisor.start(); !s.is_ok()) {
     logger.error("{}", s.to_string());
     return 2;

@@ -58,7 +58,7 @@ class Service {
  public:
   // Blocks SIGINT, SIGTERM, SIGHUP and SIGUSR1 in the calling thread (threads created later inherit the mask)
   // and starts the thread that handles them and pings the systemd watchdog. A second SIGINT/SIGTERM while
-  // stopping exits the process at once (status 130).
+  // stopping exits the process at once (status 130), after the on_forced_exit callbacks.
   explicit Service(std::string stage);
   ~Service();
   Service(const Service&) = delete;
@@ -73,6 +73,8 @@ class Service {
   CallbackRegistration on_stop(std::function<void()> callback);
   CallbackRegistration on_reload(std::function<void()> callback);       // SIGHUP
   CallbackRegistration on_user_signal(std::function<void()> callback);  // SIGUSR1
+  // Just before the exit at a second stop signal (e.g. a launcher killing its children).
+  CallbackRegistration on_forced_exit(std::function<void()> callback);
 
   // The main loop is alive: watchdog pings are sent only while heartbeats keep coming (within the interval).
   void heartbeat();
@@ -86,7 +88,7 @@ class Service {
 
  private:
   friend class CallbackRegistration;
-  enum class Kind { kStop, kReload, kUser };
+  enum class Kind { kStop, kReload, kUser, kForcedExit };
   CallbackRegistration add(Kind kind, std::function<void()> callback);
   void remove(std::uint64_t id);
   void invoke(Kind kind);

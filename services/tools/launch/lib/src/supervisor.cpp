@@ -199,15 +199,31 @@ Status Supervisor::spawn(StageRuntime& stage, std::int64_t now_ns) {
     return error(StatusCode::kIoError, "stage '" + stage.spec.name + "': cannot start " + stage.executable +
                                            ": " + std::strerror(rc));
   }
+  {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    live_pids_.insert(pid);
+  }
   stage.pid = pid;
   stage.status = StageStatus::kRunning;
   stage.started_ns = now_ns;
   return Status::ok();
 }
 
+void Supervisor::forget_pid(pid_t pid) {
+  std::lock_guard<std::mutex> lock(live_mutex_);
+  live_pids_.erase(pid);
+}
+
+void Supervisor::kill_all_now() const {
+  std::lock_guard<std::mutex> lock(live_mutex_);
+  for (const pid_t pid : live_pids_)
+    ::kill(pid, SIGKILL);
+}
+
 void Supervisor::on_exit(StageRuntime& stage, int wait_status, std::int64_t now_ns, bool stopping,
                          std::vector<SupervisorEvent>& events) {
   const pid_t pid = stage.pid;
+  forget_pid(pid);
   stage.pid = -1;
   stage.last_exit_text = describe_wait_status(wait_status, stage.last_exit_code);
   events.push_back({SupervisorEvent::Kind::kExited, stage.spec.name, pid, stage.last_exit_text});
@@ -286,6 +302,7 @@ std::vector<SupervisorEvent> Supervisor::stop() {
     if (r == stage.pid) {
       on_exit(stage, wait_status, monotonic_now_ns(), true, events);
     } else {
+      forget_pid(stage.pid);
       stage.pid = -1;
       stage.status = StageStatus::kExited;
     }

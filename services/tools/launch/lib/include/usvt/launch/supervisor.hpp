@@ -10,7 +10,9 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -64,6 +66,9 @@ class Supervisor {
   std::vector<SupervisorEvent> stop();
   // Sends a signal to one stage (tests and the fault-injection option use it).
   [[nodiscard]] Status signal(const std::string& stage, int signal_number);
+  // SIGKILL to every stage process not yet reaped. Safe from another thread (a forced exit of the launcher:
+  // its children must not outlive it).
+  void kill_all_now() const;
 
   [[nodiscard]] const std::vector<StageRuntime>& stages() const { return stages_; }
   [[nodiscard]] const StageRuntime* find(const std::string& stage) const;
@@ -77,10 +82,14 @@ class Supervisor {
   void on_exit(StageRuntime& stage, int wait_status, std::int64_t now_ns, bool stopping,
                std::vector<SupervisorEvent>& events);
 
+  void forget_pid(pid_t pid);
+
   PipelineSpec spec_;
   SupervisorOptions options_;
   std::vector<StageRuntime> stages_;
   bool stopping_ = false;
+  mutable std::mutex live_mutex_;
+  std::set<pid_t> live_pids_;  // started and not yet reaped (kill_all_now)
 };
 
 [[nodiscard]] const char* to_string(StageStatus status);
