@@ -194,6 +194,7 @@ int run_dds_node(int argc, char** argv) {
         have_end = false;
       }
       sequence = s->sequence_name;
+      node.service().status("synchronising " + sequence);
       synchronizer.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
       logger.info("sequence {}: radar {}, gps {}, imu {}", sequence, s->has_radar, s->has_gps, s->has_imu);
       if (dataset) {
@@ -255,6 +256,8 @@ int run_dds_node(int argc, char** argv) {
         if (!ended[k] && received[k] >= announced[k]) {
           ended[k] = true;
           synchronizer.mark_end_of_stream(static_cast<Stream>(k));
+          if (std::all_of(std::begin(ended), std::end(ended), [](bool e) { return e; }))
+            node.service().status("sequence " + sequence + " ended");
         }
       }
     }

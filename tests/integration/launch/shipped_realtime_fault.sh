@@ -5,7 +5,8 @@
 # A restarted ingest skips what it missed (--wall-epoch-ns). VARIANT without-epoch drops that flag from the
 # pipeline: the restarted ingest replays from frame 1 and the tracker must refuse the frames going backwards.
 # VARIANT stop: SIGSTOP for 5 s, then SIGCONT, instead of SIGKILL (no restart); the launcher's summary must show
-# the samples the stopped stage lost, as its health counted them.
+# the samples the stopped stage lost, as its health counted them, and the health table sync's status while it
+# processes the sequence.
 # Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES] [VARIANT]
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
@@ -47,7 +48,9 @@ fi
 "$build/services/tools/spy/usvt-spy" --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" \
   --timeout-ms 60000 echo usvt/track/tracks --count 60 --field header.frame >"$work/spy.txt" 2>"$work/spy.log" &
 spy_pid=$!
-"$build/services/tools/launch/usvt-launch" "$pipeline" --no-table --config-dir "$src/deploy/config" \
+table=(--no-table)
+[ "$variant" = stop ] && table=(--health-period 1)  # the health table, for sync's status line
+"$build/services/tools/launch/usvt-launch" "$pipeline" "${table[@]}" --config-dir "$src/deploy/config" \
   --dds-config "$src/deploy/cyclonedds/loopback.xml" --domain "$domain" --log-level info --log-dir "$work/logs" \
   --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" 2>"$work/launch.log" &
 launch_pid=$!
@@ -79,6 +82,8 @@ if [ "$variant" = stop ]; then
   [[ $summary =~ lost\ ([0-9]+)\ \(([^\)]*)\) ]] || fail "the summary shows no losses for $stage: $summary"
   [ "${BASH_REMATCH[1]}" -gt 0 ] || fail "no loss in the summary: $summary"
   echo "SIGSTOP 5 s to $stage: the summary shows lost ${BASH_REMATCH[1]} (${BASH_REMATCH[2]})"
+  grep -Eq "^sync +[0-9]+ running .* synchronising $seq_name\$" "$work/launch.log" ||
+    fail "sync's status in the health table never said it was synchronising $seq_name"
 else
   grep -q "$stage started again" "$work/launch.log" || fail "$stage was not restarted"
 fi
