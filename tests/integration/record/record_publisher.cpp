@@ -36,6 +36,11 @@ usvt_msg_Track make_track(std::uint64_t i, std::uint32_t j) {
   t.radar_supported = j % 2 == 0;
   t.age_frames = static_cast<std::uint32_t>(i);
   t.hits = j + 1;
+  t.radar_position_valid = j != 1;
+  t.range_m = 40.5 + j;
+  t.bearing_deg = -2.25 * j;
+  t.radar_x_m = 40.0 + j;
+  t.radar_y_m = 0.5 * static_cast<double>(i);
   return t;
 }
 }  // namespace

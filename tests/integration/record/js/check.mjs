@@ -175,7 +175,8 @@ for (const [topic, n] of Object.entries(expected)) {
       box: { left_px: 10 * j + 0.5, top_px: 20.25, width_px: 30 + tick, height_px: 40 },
       score: 0.5 + 0.125 * j, velocity_u_pxps: -1.5 * j, velocity_v_pxps: 0.25 * tick,
       radar_velocity_x_mps: 2 + j, radar_velocity_y_mps: -0.75, state: j % 4, radar_supported: j % 2 === 0,
-      age_frames: tick, hits: j + 1,
+      age_frames: tick, hits: j + 1, radar_position_valid: j !== 1, range_m: 40.5 + j, bearing_deg: -2.25 * j,
+      radar_x_m: 40 + j, radar_y_m: 0.5 * tick,
     };
     check(normal(track) === normal(want), `tracks ${n} track ${j}: ${normal(track)}, expected ${normal(want)}`);
   });
