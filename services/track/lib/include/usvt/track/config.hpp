@@ -117,7 +117,7 @@ struct FusionConfig {
   double radar_gap_s = 0.1;          // a coasting track is held on its prediction between scans this long
   double image_gate = 0.5;           // cluster centre within the predicted box grown by this x its size ...
   double image_gate_pad_px = 24.0;   // ... plus this
-  double range_gate_m = 4.0;         // |range - predicted range| <= range_gate_m + frac x range + rate x dt
+  double range_gate_m = 4.0;         // |range - last range| <= range_gate_m + frac x range + rate x dt
   double range_gate_frac = 0.08;
   double range_gate_rate_mps = 2.0;
   double relaxed_max_size_ratio = 1.6;  // relaxed pairs: detection vs predicted box, width and height
