@@ -30,8 +30,9 @@ endforeach()
 # (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. A restarted
 # ingest skips what it missed (--wall-epoch-ns); without that flag it replays from frame 1 and the tracker
 # refuses the frames going backwards. SIGSTOP 5 s to detect: the launcher's summary shows the images it lost.
-# Domains 24, 29, 30, 10.
-foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch" "10;detect;stop")
+# Domains 24, 29, 30, 10, 53-55.
+foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch" "10;detect;stop"
+                      "53;sync;shipped" "54;detect;shipped" "55;cluster;shipped")
   list(GET case 0 domain)
   list(GET case 1 stage)
   list(GET case 2 variant)
