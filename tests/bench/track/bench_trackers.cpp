@@ -1,8 +1,8 @@
 // Time per frame of each tracker on a synthetic scene of N moving objects (fixed seed): 90 % detected per
 // frame, 20 % of those with a low score, a few clutter boxes, and one radar cluster per detected object
-// (undetected objects have none, so fusion's coasting queries find no cluster: its search is timed in full). The
-// scene area grows with N so the density (and thus the size of the gated assignment problems) stays that of a
-// busy harbour.
+// (undetected objects have none, so fusion's coasting queries find no cluster: its search is timed in full).
+// The scene area grows with N so the density (and thus the size of the gated assignment problems) stays that
+// of a busy harbour.
 
 #include <benchmark/benchmark.h>
 
@@ -31,7 +31,7 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
   };
   std::vector<Obj> objs(static_cast<std::size_t>(objects));
   for (auto& o : objs) {
-    o = {unit(rng) * width,    unit(rng) * height,  noise(rng) * 3.0,           noise(rng) * 1.0,
+    o = {unit(rng) * width,    unit(rng) * height,  noise(rng) * 3.0,       noise(rng) * 1.0,
          40 + unit(rng) * 160, 20 + unit(rng) * 80, 0.3 + unit(rng) * 0.65, 20 + unit(rng) * 180};
   }
   std::vector<FrameInput> frames(kFrames);
