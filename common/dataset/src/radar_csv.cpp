@@ -143,8 +143,13 @@ struct PendingPoint {
 
 }  // namespace
 
+bool RadarCsvDoubles::has_column(std::string_view canonical_name) const {
+  return std::find(columns.begin(), columns.end(), canonical_name) != columns.end();
+}
+
 Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& source,
-                                    const RadarCsvReadOptions& options, ParseReport* report) {
+                                    const RadarCsvReadOptions& options, ParseReport* report,
+                                    RadarCsvDoubles* doubles) {
   detail::ReportSink sink(report, source);
   RadarScan scan;
   scan.frame = detail::frame_from_file_name(source);
@@ -165,6 +170,25 @@ Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& so
   std::array<bool, kColumnCount> present{};
   for (const int role : roles) {
     if (role >= 0) present[static_cast<std::size_t>(role)] = true;
+  }
+  // The double-precision columns, in the order of the Column enum from kRange to kCompVelocity.
+  std::array<std::vector<double>*, kCompVelocity + 1> double_columns{};
+  if (doubles != nullptr) {
+    *doubles = RadarCsvDoubles{};
+    for (const int role : roles) {
+      if (role >= 0) doubles->columns.emplace_back(column_name(role));
+    }
+    double_columns = {nullptr,
+                      &doubles->range,
+                      &doubles->doppler,
+                      &doubles->azimuth,
+                      &doubles->elevation,
+                      &doubles->power,
+                      &doubles->x,
+                      &doubles->y,
+                      &doubles->z,
+                      &doubles->comp_height,
+                      &doubles->comp_velocity};
   }
 
   std::vector<std::string_view> fields;
@@ -279,6 +303,14 @@ Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& so
     }
     scan.points.push_back(point);
     pending.push_back(extra);
+    if (doubles != nullptr) {
+      for (int role = kRange; role <= kCompVelocity; ++role) {
+        const double value = present[static_cast<std::size_t>(role)]
+                                 ? values[static_cast<std::size_t>(role)]
+                                 : std::numeric_limits<double>::quiet_NaN();
+        double_columns[static_cast<std::size_t>(role)]->push_back(value);
+      }
+    }
   }
 
   ClassNumbering numbering = options.label_numbering;
@@ -305,10 +337,10 @@ Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& so
 }
 
 Expected<RadarScan> read_radar_csv(const std::string& path, const RadarCsvReadOptions& options,
-                                   ParseReport* report) {
+                                   ParseReport* report, RadarCsvDoubles* doubles) {
   auto text = detail::read_text_file(path);
   if (!text) return text.status();
-  return parse_radar_csv(*text, path, options, report);
+  return parse_radar_csv(*text, path, options, report, doubles);
 }
 
 std::string format_radar_csv(const RadarScan& scan, const RadarCsvWriteOptions& options) {

@@ -21,6 +21,7 @@ void publish_health(runtime::Health& health, const ClusterHealth& h) {
   health.set("non_finite_dropped", h.non_finite_dropped);
   health.set("range_gated", h.range_gated);
   health.set("fov_gated", h.fov_gated);
+  health.set("fov_warnings", h.fov_warnings);
   health.set("power_gated", h.power_gated);
   health.set("outliers_removed", h.outliers_removed);
   health.set("clusters", h.clusters);

@@ -1,12 +1,7 @@
 #include "offline_mode.hpp"
 
-#include <algorithm>
-#include <cctype>
-#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <utility>
 #include <vector>
 
 #include "usvt/cluster/clusterer.hpp"
@@ -16,75 +11,6 @@
 
 namespace usvt::cluster::app {
 namespace {
-
-// Header name as the dataset reader matches it: trimmed, lower case, unit suffix "(...)" dropped.
-std::string column_name(std::string s) {
-  const auto paren = s.find('(');
-  if (paren != std::string::npos) s.erase(paren);
-  const auto first = s.find_first_not_of(" \t\r\"");
-  const auto last = s.find_last_not_of(" \t\r\"");
-  s = first == std::string::npos ? std::string() : s.substr(first, last - first + 1);
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return s;
-}
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ','))
-    fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-double parse_double_or_nan(const std::string& field) {
-  const char* begin = field.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(begin, &end);
-  if (end == begin) return std::nan("");
-  return v;
-}
-
-// The coordinate columns again, in double precision, row by row as in the file (the dataset reader keeps
-// float).
-Expected<PreciseColumns> read_precise_columns(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return error(StatusCode::kNotFound, path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) return error(StatusCode::kParseError, path + ":1: empty file");
-  const std::vector<std::string> header = split_fields(line);
-  int ix = -1, iy = -1, iz = -1, idop = -1, icomp = -1;
-  for (std::size_t k = 0; k < header.size(); ++k) {
-    const std::string name = column_name(header[k]);
-    const int col = static_cast<int>(k);
-    if (name == "x") ix = col;
-    if (name == "y") iy = col;
-    if (name == "z") iz = col;
-    if (name == "doppler") idop = col;
-    if (name == "comp_velocity") icomp = col;
-  }
-  if (ix < 0 || iy < 0 || iz < 0)
-    return error(StatusCode::kParseError, path + ":1: missing x, y or z column");
-  PreciseColumns c;
-  auto get = [](const std::vector<std::string>& f, int col) {
-    return col >= 0 && static_cast<std::size_t>(col) < f.size()
-               ? parse_double_or_nan(f[static_cast<std::size_t>(col)])
-               : std::nan("");
-  };
-  while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> f = split_fields(line);
-    c.x.push_back(get(f, ix));
-    c.y.push_back(get(f, iy));
-    c.z.push_back(get(f, iz));
-    c.doppler.push_back(get(f, idop));
-    c.comp_velocity.push_back(get(f, icomp));
-  }
-  return c;
-}
 
 Status write_labels(const std::string& path, const std::vector<int>& labels) {
   std::FILE* out = std::fopen(path.c_str(), "w");
@@ -120,12 +46,28 @@ Status write_features(const std::string& path, const std::vector<RadarCluster>& 
   return Status::ok();
 }
 
+// The CSV column a velocity feature reads, or nullptr for none.
+const char* velocity_column(VelocityFeature velocity) {
+  switch (velocity) {
+    case VelocityFeature::kCompensated:
+      return "comp_velocity";
+    case VelocityFeature::kDoppler:
+      return "doppler";
+    case VelocityFeature::kNone:
+      break;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 Status run_offline(const OfflineOptions& options, const ClusterConfig& config) {
   auto& logger = usvt::log::get();
+  // One reader for every tool (usvt-sync, usvt-run use it too): same header rules, plus the columns in
+  // double precision so that DBSCAN sees what pandas + scikit-learn see in the same file.
   usvt::dataset::ParseReport report;
-  auto scan = usvt::dataset::read_radar_csv(options.input_csv, {}, &report);
+  usvt::dataset::RadarCsvDoubles doubles;
+  auto scan = usvt::dataset::read_radar_csv(options.input_csv, {}, &report, &doubles);
   if (!scan) return scan.status();
   if (report.bad_rows() > 0) {
     // Skipped rows would shift every later label: refuse rather than write misaligned output.
@@ -133,24 +75,43 @@ Status run_offline(const OfflineOptions& options, const ClusterConfig& config) {
                  options.input_csv + ": " + std::to_string(report.bad_rows()) +
                      " malformed rows; labels would not line up with the input rows:\n" + report.summary());
   }
-  auto precise = read_precise_columns(options.input_csv);
-  if (!precise) return precise.status();
-  if (precise->x.size() != scan->points.size()) {
-    return error(StatusCode::kParseError, options.input_csv + ": " + std::to_string(precise->x.size()) +
-                                              " data rows but the radar reader accepted " +
-                                              std::to_string(scan->points.size()));
+  for (const std::string& message : report.messages())
+    logger.warn("{}", message);  // unknown or duplicate columns, dropped labels
+  if (const char* column = velocity_column(config.features.velocity);
+      column != nullptr && !doubles.has_column(column)) {
+    return error(StatusCode::kParseError,
+                 options.input_csv + ":1: no column '" + column + "', which the velocity feature '" +
+                     to_string(config.features.velocity) + "' reads (--velocity, a 4-value --weights or " +
+                     "features.velocity)");
   }
+  PreciseColumns precise;
+  precise.x = std::move(doubles.x);
+  precise.y = std::move(doubles.y);
+  precise.z = std::move(doubles.z);
+  precise.doppler = std::move(doubles.doppler);
+  precise.comp_velocity = std::move(doubles.comp_velocity);
   Clusterer clusterer(config);
-  const ScanClusters result = clusterer.cluster_points(scan->points, &*precise);
+  const ScanClusters result = clusterer.cluster_points(scan->points, &precise, options.input_csv);
+  clusterer.finish_sequence();
   USVT_RETURN_IF_ERROR(write_labels(options.labels_csv, result.labels));
   if (!options.features_csv.empty())
     USVT_RETURN_IF_ERROR(write_features(options.features_csv, result.clusters));
   const ClusterHealth& h = clusterer.health();
-  logger.info(
-      "{}: {} points, {} clusters, {} noise, {} filtered (non-finite {}, range {}, fov {}, power {}, "
-      "outliers {})",
-      options.input_csv, h.input_points, h.clusters, h.noise_points, result.filtered_points,
-      h.non_finite_dropped, h.range_gated, h.fov_gated, h.power_gated, h.outliers_removed);
+  const std::string counts = fmt::format(
+      "{} points, {} clusters, {} noise, {} filtered (non-finite {}, range {}, fov {}, power {}, outliers "
+      "{})",
+      h.input_points, h.clusters, h.noise_points, result.filtered_points, h.non_finite_dropped, h.range_gated,
+      h.fov_gated, h.power_gated, h.outliers_removed);
+  if (h.input_points > 0 && result.filtered_points == h.input_points) {
+    return error(StatusCode::kInvalidArgument,
+                 options.input_csv + ": the pre-filters dropped every point, every label is -1 (" + counts +
+                     "); labels written to " + options.labels_csv);
+  }
+  if (h.input_points > 0 && h.clusters == 0) {
+    logger.warn("{}: every label is -1: {}", options.input_csv, counts);
+  } else {
+    logger.info("{}: {}", options.input_csv, counts);
+  }
   return Status::ok();
 }
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -298,4 +299,229 @@ TEST_CASE("offline mode writes one label per input row in input order", "[cluste
                               " --output " + (dir / "x.csv").string() + " --eps 0 --log-level off";
   CHECK(std::system(bad_eps.c_str()) != 0);
   fs::remove_all(dir);
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A scratch directory of its own per test case.
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("usvt_cluster_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+struct CliRun {
+  int status = -1;  // std::system's
+  std::vector<int> labels;
+  std::string log;  // stderr
+};
+
+// usvt-cluster --input csv --output labels.csv <args>, stderr kept.
+CliRun run_offline_cli(const fs::path& dir, const fs::path& csv, const std::string& args) {
+  const fs::path labels = dir / "labels.csv";
+  const fs::path log = dir / "stderr.txt";
+  fs::remove(labels);
+  const std::string cmd = std::string(USVT_CLUSTER_EXE) + " --input '" + csv.string() + "' --output '" +
+                          labels.string() + "' " + args + " 2> '" + log.string() + "'";
+  CliRun run;
+  run.status = std::system(cmd.c_str());
+  std::ifstream in(labels);
+  int v = 0;
+  while (in >> v)
+    run.labels.push_back(v);
+  run.log = read_file(log);
+  return run;
+}
+
+// Rows (x, y, z, doppler, comp_velocity) of two groups and an isolated point; a velocity weight of 1 splits
+// the first group by its doppler.
+constexpr const char* kRows[] = {
+    "10.0,0.3,0.1,10.0,0.5,0,0,12,0.4", "10.1,0.3,0.1,10.1,0.5,0,0,12,0.4",
+    "10.2,0.3,0.1,10.2,3.5,0,0,12,0.4", "30.0,0.3,0.1,30.0,0.5,0,0,12,0.4",
+    "30.1,0.3,0.1,30.1,0.5,0,0,12,0.4", "50.0,0.3,0.1,50.0,0.5,0,0,12,0.4",
+};
+
+std::string csv_text(const std::string& header, const std::string& eol, const std::string& prefix = {}) {
+  std::string text = prefix + header + eol;
+  for (const char* row : kRows)
+    text += std::string(row) + eol;
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("offline mode reads the radar CSV as usvt-sync reads it", "[cluster][offline]") {
+  const fs::path dir = scratch("headers");
+  const std::string plain_header = "x,y,z,range,doppler,azimuth,elevation,power,comp_velocity";
+  write_file(dir / "plain.csv", csv_text(plain_header, "\n"));
+  const std::string args = "--eps 0.15 --min-points 2 --weights 1,1,1,1 --velocity doppler --log-level warn";
+  const CliRun plain = run_offline_cli(dir, dir / "plain.csv", args);
+  REQUIRE(plain.status == 0);
+  // sklearn.cluster.DBSCAN(eps=0.15, min_samples=2) on (x, y, z, doppler) in float64.
+  const std::vector<int> expected = {0, 0, -1, 1, 1, -1};
+  CHECK(plain.labels == expected);
+
+  SECTION("unit-suffixed headers") {
+    write_file(dir / "units.csv",
+               csv_text("x [m],y [m],z [m],range (m),doppler [m/s],azimuth [deg],elevation [deg],power [dB],"
+                        "comp_velocity [m/s]",
+                        "\n"));
+    const CliRun run = run_offline_cli(dir, dir / "units.csv", args);
+    CHECK(run.status == 0);
+    CHECK(run.labels == expected);
+  }
+  SECTION("a UTF-8 byte-order mark before the first column x") {
+    write_file(dir / "bom.csv", csv_text(plain_header, "\n", "\xEF\xBB\xBF"));
+    const CliRun run = run_offline_cli(dir, dir / "bom.csv", args);
+    CHECK(run.status == 0);
+    CHECK(run.labels == expected);
+  }
+  SECTION("CRLF line ends") {
+    write_file(dir / "crlf.csv", csv_text(plain_header, "\r\n"));
+    const CliRun run = run_offline_cli(dir, dir / "crlf.csv", args);
+    CHECK(run.status == 0);
+    CHECK(run.labels == expected);
+  }
+  SECTION("'velocity' as the doppler column's header") {
+    write_file(dir / "velocity.csv",
+               csv_text("x,y,z,range,velocity,azimuth,elevation,power,comp_velocity", "\n"));
+    const CliRun run = run_offline_cli(dir, dir / "velocity.csv", args);
+    CHECK(run.status == 0);
+    CHECK(run.labels == expected);  // before: every point "non-finite", all -1, exit 0
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("offline mode refuses a velocity column the file does not have", "[cluster][offline]") {
+  const fs::path dir = scratch("missing_column");
+  SECTION("a 4-value --weights and a misspelled comp_velocity") {
+    write_file(dir / "typo.csv", csv_text("x,y,z,range,doppler,azimuth,elevation,power,comp_velocty", "\n"));
+    const CliRun run = run_offline_cli(dir, dir / "typo.csv", "--eps 0.15 --min-points 2 --weights 1,1,1,1");
+    CHECK(run.status != 0);
+    CHECK(run.labels.empty());
+    CHECK_THAT(run.log, Catch::Contains("typo.csv:1: warning: unknown column 'comp_velocty' ignored"));
+    CHECK_THAT(run.log, Catch::Contains("typo.csv:1: no column 'comp_velocity'"));
+  }
+  SECTION("--velocity comp on a file without the column") {
+    std::string text = "x,y,z,range,doppler,azimuth,elevation,power\n1,0,0,1,0,0,0,10\n";
+    write_file(dir / "none.csv", text);
+    const CliRun run = run_offline_cli(dir, dir / "none.csv", "--eps 1 --min-points 1 --velocity comp");
+    CHECK(run.status != 0);
+    CHECK_THAT(run.log, Catch::Contains("none.csv:1: no column 'comp_velocity'"));
+  }
+  SECTION("without a velocity feature the column is not needed") {
+    write_file(dir / "typo.csv", csv_text("x,y,z,range,doppler,azimuth,elevation,power,comp_velocty", "\n"));
+    const CliRun run = run_offline_cli(dir, dir / "typo.csv", "--eps 0.15 --min-points 2 --weights 1,1,1");
+    CHECK(run.status == 0);
+    CHECK(run.labels.size() == 6);
+    CHECK_THAT(run.log, Catch::Contains("unknown column 'comp_velocty' ignored"));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("offline mode fails loudly when the pre-filters leave nothing to cluster", "[cluster][offline]") {
+  const fs::path dir = scratch("all_filtered");
+  write_file(dir / "scan.csv", csv_text("x,y,z,range,doppler,azimuth,elevation,power,comp_velocity", "\n"));
+  SECTION("every point gated") {
+    write_file(dir / "gate.yaml",
+               "cluster:\n  dbscan: {eps: 0.15, min_points: 2}\n  filter: {min_power_db: 20}\n");
+    const CliRun run =
+        run_offline_cli(dir, dir / "scan.csv", "--config '" + (dir / "gate.yaml").string() + "'");
+    CHECK(run.status != 0);
+    CHECK(run.labels == std::vector<int>(6, -1));  // still written, one per row
+    CHECK_THAT(run.log, Catch::Contains("the pre-filters dropped every point"));
+    CHECK_THAT(run.log, Catch::Contains("6 points, 0 clusters, 0 noise, 6 filtered"));
+    CHECK_THAT(run.log, Catch::Contains("power 6"));
+  }
+  SECTION("every point non-finite in the selected velocity column") {
+    std::string text = "x,y,z,range,doppler,azimuth,elevation,power,comp_velocity\n";
+    for (int i = 0; i < 3; ++i)
+      text += std::to_string(10 + i) + ",0,0,10,0,0,0,10,\n";
+    write_file(dir / "empty_velocity.csv", text);
+    const CliRun run =
+        run_offline_cli(dir, dir / "empty_velocity.csv", "--eps 2 --min-points 2 --velocity comp");
+    CHECK(run.status != 0);
+    CHECK_THAT(run.log, Catch::Contains("non-finite 3"));
+  }
+  SECTION("points survive but DBSCAN finds no cluster: a warning, exit 0") {
+    const CliRun run = run_offline_cli(dir, dir / "scan.csv", "--eps 0.01 --min-points 2");
+    CHECK(run.status == 0);
+    CHECK(run.labels == std::vector<int>(6, -1));
+    CHECK_THAT(run.log, Catch::Contains("every label is -1"));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("field-of-view gate warns when it drops a large share", "[cluster][fov]") {
+  ClusterConfig config = basic_config();
+  config.filter.min_azimuth_deg = -55.0;
+  config.filter.max_azimuth_deg = 55.0;
+  config.filter.fov_warn_fraction = 0.2;
+  config.filter.fov_warn_window_points = 10;
+  // A ±90° radar: `wide` of every ten points lie beyond 55°.
+  const auto scan = [](int wide) {
+    std::vector<RadarPoint> points;
+    for (int i = 0; i < 10; ++i) {
+      const double az = (i < wide ? 70.0 : 10.0) * kPi / 180.0;
+      points.push_back(point_at(20.0 * std::cos(az), 20.0 * std::sin(az) + 0.01 * i));
+    }
+    return points;
+  };
+  SECTION("a share above the threshold is counted per window") {
+    Clusterer clusterer(config);
+    for (int k = 0; k < 3; ++k)
+      (void)clusterer.cluster_points(scan(4), nullptr, "wide_seq");
+    CHECK(clusterer.health().fov_gated == 12);
+    CHECK(clusterer.health().fov_warnings == 3);
+    usvt::SyncedFrame frame;
+    frame.sequence = "next_seq";
+    frame.points = scan(5);
+    (void)clusterer.process(frame);
+    CHECK(clusterer.health().fov_warnings == 4);
+  }
+  SECTION("a share at or below the threshold is not") {
+    Clusterer clusterer(config);
+    for (int k = 0; k < 3; ++k)
+      (void)clusterer.cluster_points(scan(2), nullptr, "s");
+    CHECK(clusterer.health().fov_gated == 6);
+    CHECK(clusterer.health().fov_warnings == 0);
+  }
+  SECTION("small scans are judged together over the window") {
+    config.filter.fov_warn_window_points = 25;
+    Clusterer clusterer(config);
+    (void)clusterer.cluster_points(scan(4), nullptr, "s");
+    (void)clusterer.cluster_points(scan(4), nullptr, "s");
+    CHECK(clusterer.health().fov_warnings == 0);  // 20 points so far: window still open
+    (void)clusterer.cluster_points(scan(4), nullptr, "s");
+    CHECK(clusterer.health().fov_warnings == 1);
+    (void)clusterer.cluster_points(scan(4), nullptr, "s");
+    clusterer.finish_sequence();  // the last, partial window
+    CHECK(clusterer.health().fov_warnings == 2);
+  }
+  SECTION("thresholds come from the configuration and are validated") {
+    auto c = load(
+        "cluster:\n  dbscan: {eps: 1, min_points: 2}\n  filter: {fov_warn_fraction: 0.5, "
+        "fov_warn_window_points: 300}\n");
+    REQUIRE(c.has_value());
+    CHECK(c->filter.fov_warn_fraction == 0.5);
+    CHECK(c->filter.fov_warn_window_points == 300);
+    CHECK_FALSE(
+        load("cluster:\n  dbscan: {eps: 1, min_points: 2}\n  filter: {fov_warn_fraction: 0}\n").has_value());
+    CHECK_FALSE(load("cluster:\n  dbscan: {eps: 1, min_points: 2}\n  filter: {fov_warn_fraction: 1.5}\n")
+                    .has_value());
+  }
 }

@@ -167,6 +167,55 @@ TEST_CASE("radar CSV accepts real-format quirks", "[dataset][radar]") {
   }
 }
 
+TEST_CASE("radar CSV double-precision option keeps the text's values row for row", "[dataset][radar]") {
+  ParseReport report;
+  RadarCsvDoubles doubles;
+  SECTION("unit-suffixed headers, a byte-order mark, CRLF and 'velocity' as the doppler header") {
+    const std::string text =
+        "\xEF\xBB\xBFx [m],y [m],z [m],range (m),velocity [m/s],azimuth,elevation,rcs,comp_height\r\n"
+        "10.1,0.3,-0.7,10.1,0.45,1.5,0,12,\r\n"
+        "# a comment line is no point\r\n"
+        "20.000000000000004,1e-3,0,20,-0.25,2,0,9,0.5\r\n";
+    auto scan = parse_radar_csv(text, "000001.csv", {}, &report, &doubles);
+    REQUIRE(scan.has_value());
+    CHECK(report.clean());
+    REQUIRE(scan->points.size() == 2);
+    REQUIRE(doubles.x.size() == 2);
+    CHECK(doubles.x[0] == 10.1);  // the double nearest the text, not the float widened
+    CHECK(doubles.x[0] != static_cast<double>(scan->points[0].x_m));
+    CHECK(doubles.x[1] == 20.000000000000004);
+    CHECK(doubles.y[1] == 1e-3);
+    CHECK(doubles.z[0] == -0.7);
+    CHECK(doubles.doppler[0] == 0.45);
+    CHECK(doubles.doppler[1] == -0.25);
+    CHECK(doubles.power[0] == 12.0);
+    CHECK(std::isnan(doubles.comp_height[0]));  // empty field
+    CHECK(doubles.comp_height[1] == 0.5);
+    CHECK(doubles.comp_velocity.size() == 2);
+    CHECK(std::isnan(doubles.comp_velocity[0]));  // no such column
+    CHECK(doubles.has_column("x"));
+    CHECK(doubles.has_column("doppler"));
+    CHECK(doubles.has_column("power"));
+    CHECK_FALSE(doubles.has_column("comp_velocity"));
+    CHECK_FALSE(doubles.has_column("velocity"));
+  }
+  SECTION("skipped rows have no entry, unknown columns are not listed") {
+    const std::string text =
+        "range,doppler,azimuth,elevation,power,x,y,z,comp_velocty\n"
+        "1,0,0,0,1,1,0,0,7\n"
+        "1,0,0,0,1,oops,0,0,7\n"
+        "2,0,0,0,1,2,0,0,7\n";
+    auto scan = parse_radar_csv(text, "f.csv", {}, &report, &doubles);
+    REQUIRE(scan.has_value());
+    CHECK(report.bad_rows() == 1);
+    CHECK(report.warnings() == 1);
+    REQUIRE(doubles.x.size() == 2);
+    CHECK(doubles.x[1] == 2.0);
+    CHECK(doubles.columns.size() == 8);
+    CHECK_FALSE(doubles.has_column("comp_velocity"));
+  }
+}
+
 TEST_CASE("radar CSV rejects malformed input", "[dataset][radar]") {
   ParseReport report;
   SECTION("missing required column is fatal and names it") {

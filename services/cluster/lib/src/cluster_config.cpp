@@ -113,6 +113,12 @@ Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const 
     in.reject("filter.max_elevation_deg", "must be >= filter.min_elevation_deg");
   }
   in.check_finite("filter.min_power_db", g.min_power_db);
+  g.fov_warn_fraction = in.optional<double>("filter.fov_warn_fraction", g.fov_warn_fraction);
+  g.fov_warn_window_points = in.optional<unsigned>("filter.fov_warn_window_points", g.fov_warn_window_points);
+  if (!(g.fov_warn_fraction > 0.0 && g.fov_warn_fraction <= 1.0)) {
+    in.reject("filter.fov_warn_fraction", "must be in (0, 1]");
+  }
+  if (g.fov_warn_window_points < 1) in.reject("filter.fov_warn_window_points", "must be >= 1");
   g.outlier.enabled = in.optional<bool>("filter.outlier.enabled", g.outlier.enabled);
   g.outlier.mean_k = in.optional<int>("filter.outlier.mean_k", g.outlier.mean_k);
   g.outlier.stddev_mul = in.optional<double>("filter.outlier.stddev_mul", g.outlier.stddev_mul);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "outlier_filter.hpp"
+#include "usvt/common/log.hpp"
 
 namespace usvt::cluster {
 
@@ -15,15 +16,55 @@ FrameClusters Clusterer::process(const SyncedFrame& frame) {
   out.stamp_ns = frame.stamp_ns;
   out.radar_less = (frame.flags & kSyncRadarLess) != 0;
   if (out.radar_less) ++health_.radar_less_frames;
-  ScanClusters scan = cluster_points(frame.points);
+  ScanClusters scan = cluster_points(frame.points, nullptr, frame.sequence);
   out.input_points = scan.input_points;
   out.filtered_points = scan.filtered_points;
   out.clusters = std::move(scan.clusters);
   return out;
 }
 
-ScanClusters Clusterer::cluster_points(const std::vector<RadarPoint>& points, const PreciseColumns* precise) {
+void Clusterer::start_sequence(const std::string& sequence) {
+  if (sequence_started_ && sequence == sequence_) return;
+  if (sequence_started_) judge_fov_window();
+  sequence_ = sequence;
+  sequence_started_ = true;
+  fov_warned_ = false;
+  window_points_ = 0;
+  window_fov_gated_ = 0;
+  sequence_scans_ = 0;
+}
+
+void Clusterer::finish_sequence() {
+  judge_fov_window();
+}
+
+void Clusterer::judge_fov_window() {
+  const std::uint64_t points = window_points_;
+  const std::uint64_t gated = window_fov_gated_;
+  window_points_ = 0;
+  window_fov_gated_ = 0;
+  if (points == 0) return;
+  const double share = static_cast<double>(gated) / static_cast<double>(points);
+  if (!(share > config_.filter.fov_warn_fraction)) return;
+  ++health_.fov_warnings;
+  if (fov_warned_) return;
+  fov_warned_ = true;
+  const PreFilterConfig& g = config_.filter;
+  log::get().warn(
+      "{}: the field-of-view gate (azimuth {} to {} deg, elevation {} to {} deg) dropped {} of {} points "
+      "({:.1f}%) by scan {} of the sequence; a radar wider than the gate loses them: widen "
+      "cluster.filter.min/max_azimuth_deg and min/max_elevation_deg to keep them (logged once per sequence; "
+      "the health counter fov_warnings counts every such window)",
+      sequence_.empty() ? std::string("radar scans") : sequence_, g.min_azimuth_deg, g.max_azimuth_deg,
+      g.min_elevation_deg, g.max_elevation_deg, gated, points, 100.0 * share, sequence_scans_);
+}
+
+ScanClusters Clusterer::cluster_points(const std::vector<RadarPoint>& points, const PreciseColumns* precise,
+                                       const std::string& sequence) {
+  start_sequence(sequence);
+  ++sequence_scans_;
   const std::size_t n = points.size();
+  const std::uint64_t fov_gated_before = health_.fov_gated;
   if (precise != nullptr && (precise->x.size() != n || precise->y.size() != n || precise->z.size() != n ||
                              precise->doppler.size() != n || precise->comp_velocity.size() != n)) {
     precise = nullptr;  // mismatched columns: fall back to the points' own values
@@ -122,6 +163,9 @@ ScanClusters Clusterer::cluster_points(const std::vector<RadarPoint>& points, co
     if ((out.clusters.back().flags & kClusterVelocityIllConditioned) != 0) ++health_.velocity_ill_conditioned;
   }
   health_.clusters += members.size();
+  window_points_ += n;
+  window_fov_gated_ += health_.fov_gated - fov_gated_before;
+  if (window_points_ >= config_.filter.fov_warn_window_points) judge_fov_window();
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "usvt/common/status.hpp"
 #include "usvt/dataset/classes.hpp"
@@ -41,12 +42,25 @@ struct RadarCsvWriteOptions {
   // field).
 };
 
+// The double-precision option: the numeric columns as the file's text gives them in double (RadarPoint keeps
+// float), one entry per accepted point in scan.points order. A value is NaN where its column is absent or the
+// field empty. Consumers that must see exactly what another tool reading the same file in float64 sees
+// (usvt-cluster's offline mode against scikit-learn) take these instead of the points' floats.
+struct RadarCsvDoubles {
+  std::vector<double> range, doppler, azimuth, elevation, power, x, y, z, comp_height, comp_velocity;
+  // Canonical names of the columns the header has, in file order ("doppler" for a column headed
+  // "velocity"); unknown and index columns are not listed.
+  std::vector<std::string> columns;
+  [[nodiscard]] bool has_column(std::string_view canonical_name) const;
+};
+
 // `source` names the text in messages; scan.frame is taken from a "NNNNNN.csv" file name in `source` (0 if
-// none).
+// none). `doubles`, when given, is cleared and filled as described above.
 Expected<RadarScan> parse_radar_csv(std::string_view text, const std::string& source,
-                                    const RadarCsvReadOptions& options = {}, ParseReport* report = nullptr);
+                                    const RadarCsvReadOptions& options = {}, ParseReport* report = nullptr,
+                                    RadarCsvDoubles* doubles = nullptr);
 Expected<RadarScan> read_radar_csv(const std::string& path, const RadarCsvReadOptions& options = {},
-                                   ParseReport* report = nullptr);
+                                   ParseReport* report = nullptr, RadarCsvDoubles* doubles = nullptr);
 
 // Every row carries scan.stamp_ns as the timestamp (seconds with 9 decimals).
 std::string format_radar_csv(const RadarScan& scan, const RadarCsvWriteOptions& options = {});

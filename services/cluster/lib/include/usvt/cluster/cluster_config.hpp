@@ -39,6 +39,12 @@ struct PreFilterConfig {
   double max_elevation_deg = 90.0;
   double min_power_db = -std::numeric_limits<double>::infinity();
   OutlierFilterConfig outlier;
+  // A field-of-view gate narrower than the radar drops points without error: the stage warns (once per
+  // sequence) and counts a window in ClusterHealth::fov_warnings when the gate dropped more than
+  // fov_warn_fraction of a window's input points. A window is one scan, or consecutive scans of a sequence,
+  // holding at least fov_warn_window_points points (the rest of a sequence forms its last window).
+  double fov_warn_fraction = 0.2;              // (0, 1]
+  std::uint32_t fov_warn_window_points = 100;  // >= 1
 };
 
 struct ClusterFeatureConfig {

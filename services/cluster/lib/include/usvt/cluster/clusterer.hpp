@@ -8,6 +8,7 @@
 //   const auto& health = clusterer.health();   // cumulative counters
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "usvt/cluster/cluster_config.hpp"
@@ -32,6 +33,9 @@ struct ClusterHealth {
   std::uint64_t clusters = 0;
   std::uint64_t velocity_ill_conditioned = 0;
   std::uint64_t borderline_scans = 0;  // scans that needed the sklearn KD-tree replica (pairs at ~eps)
+  // Windows (filter.fov_warn_window_points) in which the field-of-view gate dropped more than
+  // filter.fov_warn_fraction of the points; the first one of each sequence is also logged as a warning.
+  std::uint64_t fov_warnings = 0;
 };
 
 // Double-precision copies of the coordinate columns, when the caller has them (the offline CSV mode): DBSCAN
@@ -56,16 +60,32 @@ class Clusterer {
   // Clusters the frame's radar points; the result is keyed by the camera frame (sequence, frame, stamp).
   [[nodiscard]] FrameClusters process(const SyncedFrame& frame);
 
-  // Lower level, used by process() and the offline mode.
+  // Lower level, used by process() and the offline mode. `sequence` names the scans in the field-of-view
+  // warning; a new name starts a new sequence (its own window and warning).
   [[nodiscard]] ScanClusters cluster_points(const std::vector<RadarPoint>& points,
-                                            const PreciseColumns* precise = nullptr);
+                                            const PreciseColumns* precise = nullptr,
+                                            const std::string& sequence = {});
+
+  // Judges the field-of-view window still open (fewer than fov_warn_window_points points so far), as at the
+  // end of a sequence; the offline mode calls it after its one scan.
+  void finish_sequence();
 
   [[nodiscard]] const ClusterHealth& health() const { return health_; }
   [[nodiscard]] const ClusterConfig& config() const { return config_; }
 
  private:
+  void start_sequence(const std::string& sequence);
+  void judge_fov_window();
+
   ClusterConfig config_;
   ClusterHealth health_;
+  // Field-of-view window of the current sequence.
+  std::string sequence_;
+  bool sequence_started_ = false;
+  bool fov_warned_ = false;  // this sequence's warning was logged
+  std::uint64_t window_points_ = 0;
+  std::uint64_t window_fov_gated_ = 0;
+  std::uint64_t sequence_scans_ = 0;
 };
 
 // Features of the cluster made of points[members] (see docs/cluster.md for each feature and its uncertainty).
