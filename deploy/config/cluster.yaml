@@ -17,6 +17,8 @@ cluster:
     min_elevation_deg: -22.5 # radar VFOV 45 deg
     max_elevation_deg: 22.5
     min_power_db: -1000.0    # off
+    fov_warn_fraction: 0.2       # warn (once per sequence) when the azimuth/elevation gates drop more than this
+    fov_warn_window_points: 100  # share of a window of at least this many points (health: fov_warnings)
     outlier:
       enabled: false         # PCL StatisticalOutlierRemoval for water clutter
       mean_k: 8

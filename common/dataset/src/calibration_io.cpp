@@ -1,8 +1,11 @@
 #include "usvt/dataset/calibration_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -17,9 +20,11 @@ Status bad(const std::string& source, std::size_t line, const std::string& what)
   return error(StatusCode::kParseError, detail::location(source, line) + ": " + what);
 }
 
-// Numbers of a "label n1 n2 ..." line; a first token that is not a number is the label.
+// Numbers of a "label n1 n2 ..." line; a first token that is not a number is the label. `expected` is the
+// count the line must have, or either of `expected` and `alternative` when that is not 0.
 Status line_numbers(std::string_view line, const std::string& source, std::size_t line_number,
-                    std::size_t expected, const char* what, std::vector<double>& out) {
+                    std::size_t expected, std::size_t alternative, const std::string& what,
+                    std::vector<double>& out) {
   std::vector<std::string_view> tokens;
   detail::split_tokens(line, tokens);
   out.clear();
@@ -28,19 +33,18 @@ Status line_numbers(std::string_view line, const std::string& source, std::size_
   if (!tokens.empty() && !detail::parse_double(tokens[0], value)) first = 1;  // the label
   for (std::size_t i = first; i < tokens.size(); ++i) {
     if (!detail::parse_double(tokens[i], value)) {
-      return bad(source, line_number,
-                 std::string(what) + ": '" + std::string(tokens[i]) + "' is not a number");
+      return bad(source, line_number, what + ": '" + std::string(tokens[i]) + "' is not a number");
     }
     if (!std::isfinite(value)) {
-      return bad(source, line_number,
-                 std::string(what) + ": non-finite value '" + std::string(tokens[i]) + "'");
+      return bad(source, line_number, what + ": non-finite value '" + std::string(tokens[i]) + "'");
     }
     out.push_back(value);
   }
-  if (out.size() != expected) {
+  if (out.size() != expected && (alternative == 0 || out.size() != alternative)) {
+    const std::string counts =
+        std::to_string(expected) + (alternative == 0 ? std::string() : " or " + std::to_string(alternative));
     return bad(source, line_number,
-               std::string(what) + ": expected " + std::to_string(expected) +
-                   " numbers after the label, got " + std::to_string(out.size()));
+               what + ": expected " + counts + " numbers after the label, got " + std::to_string(out.size()));
   }
   return Status::ok();
 }
@@ -100,36 +104,168 @@ Status set_from_projection(const std::array<double, 12>& projection, Calibration
   return Status::ok();
 }
 
+namespace {
+
+// One non-empty line of a text calibration file.
+struct CalibLine {
+  std::string_view text;
+  std::size_t number = 0;
+  std::string label;  // first token without a trailing ':', empty when the line starts with a number
+};
+
+// Labels read by name, compared ignoring case. The first present one of each list is used.
+constexpr const char* kExtrinsicLabels[] = {"Tr_radar_to_cam", "Tr_radar_to_camera", "Tr_velo_to_cam"};
+constexpr const char* kProjectionLabels[] = {"P2", "P"};
+constexpr const char* kRectificationLabel = "R0_rect";
+// Labels that only KITTI-style files have: one of them (or an extrinsic label) selects reading by label.
+constexpr const char* kKittiLabels[] = {"P0", "P1", "P2", "P3", "R0_rect", "Tr_imu_to_velo"};
+
+bool same_label(const std::string& a, const char* b) {
+  const std::size_t n = std::char_traits<char>::length(b);
+  if (a.size() != n) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  }
+  return true;
+}
+
+template <std::size_t N>
+bool in_list(const std::string& label, const char* const (&labels)[N]) {
+  return std::any_of(std::begin(labels), std::end(labels),
+                     [&](const char* l) { return same_label(label, l); });
+}
+
+// The 3x4 (0 0 0 1 appended) or 4x4 radar-to-camera transform of `numbers`.
+Status set_extrinsic(const std::vector<double>& numbers, const std::string& source, std::size_t line,
+                     const std::string& what, Calibration& calib) {
+  std::copy(numbers.begin(), numbers.end(), calib.radar_to_camera.begin());
+  if (numbers.size() == 12) {
+    calib.radar_to_camera[12] = 0.0;
+    calib.radar_to_camera[13] = 0.0;
+    calib.radar_to_camera[14] = 0.0;
+    calib.radar_to_camera[15] = 1.0;
+  } else if (!is_rigid_last_row(calib.radar_to_camera)) {
+    return bad(source, line, what + ": last row is not 0 0 0 1");
+  }
+  return Status::ok();
+}
+
+Status set_projection(const std::vector<double>& numbers, const std::string& source, std::size_t line,
+                      Calibration& calib) {
+  std::array<double, 12> projection{};
+  std::copy(numbers.begin(), numbers.end(), projection.begin());
+  return set_from_projection(projection, calib, detail::location(source, line));
+}
+
+// KITTI-style: lines picked by label, every other labelled line ignored.
+Expected<Calibration> parse_labelled(const std::vector<CalibLine>& lines, const std::string& source,
+                                     Calibration calib) {
+  std::vector<std::string> labels;
+  for (const CalibLine& line : lines) {
+    if (line.label.empty()) {
+      return bad(source, line.number, "a line without a label in a file whose lines are read by label");
+    }
+    for (const CalibLine& earlier : lines) {
+      if (&earlier == &line) break;
+      if (same_label(earlier.label, line.label.c_str())) {
+        return bad(
+            source, line.number,
+            "second '" + line.label + ":' line (first on line " + std::to_string(earlier.number) + ")");
+      }
+    }
+    labels.push_back(line.label);
+  }
+  const auto find = [&](const char* label) -> const CalibLine* {
+    for (const CalibLine& line : lines) {
+      if (same_label(line.label, label)) return &line;
+    }
+    return nullptr;
+  };
+  const auto first_of = [&](const auto& list) -> const CalibLine* {
+    for (const char* label : list) {
+      if (const CalibLine* line = find(label)) return line;
+    }
+    return nullptr;
+  };
+  std::string found;
+  for (const std::string& label : labels)
+    found += (found.empty() ? "" : ", ") + label;
+  const CalibLine* extrinsic = first_of(kExtrinsicLabels);
+  if (extrinsic == nullptr) {
+    return error(StatusCode::kParseError,
+                 source +
+                     ": no radar-to-camera line (Tr_radar_to_cam:, Tr_radar_to_camera: or Tr_velo_to_cam:); "
+                     "labels found: " +
+                     found);
+  }
+  const CalibLine* projection = first_of(kProjectionLabels);
+  if (projection == nullptr) {
+    return error(StatusCode::kParseError,
+                 source + ": no projection line (P2: or P:); labels found: " + found);
+  }
+  std::vector<double> numbers;
+  const std::string extrinsic_what = "radar-to-camera " + extrinsic->label + " (3x4 or 4x4)";
+  USVT_RETURN_IF_ERROR(
+      line_numbers(extrinsic->text, source, extrinsic->number, 12, 16, extrinsic_what, numbers));
+  USVT_RETURN_IF_ERROR(set_extrinsic(numbers, source, extrinsic->number, extrinsic_what, calib));
+  // KITTI's chain is P2 R0_rect Tr: the rectifying rotation goes into the extrinsic.
+  if (const CalibLine* rect = find(kRectificationLabel)) {
+    USVT_RETURN_IF_ERROR(line_numbers(rect->text, source, rect->number, 9, 0,
+                                      "rectification " + rect->label + " 3x3", numbers));
+    std::array<double, 16> t = calib.radar_to_camera;
+    for (std::size_t r = 0; r < 3; ++r) {
+      for (std::size_t c = 0; c < 4; ++c) {
+        t[r * 4 + c] = numbers[r * 3] * calib.radar_to_camera[c] +
+                       numbers[r * 3 + 1] * calib.radar_to_camera[4 + c] +
+                       numbers[r * 3 + 2] * calib.radar_to_camera[8 + c];
+      }
+    }
+    calib.radar_to_camera = t;
+  }
+  USVT_RETURN_IF_ERROR(line_numbers(projection->text, source, projection->number, 12, 0,
+                                    "projection " + projection->label + " 3x4", numbers));
+  USVT_RETURN_IF_ERROR(set_projection(numbers, source, projection->number, calib));
+  return calib;
+}
+
+}  // namespace
+
 Expected<Calibration> parse_calibration_txt(std::string_view text, const std::string& source) {
   Calibration calib;
   calib.source = source;
   detail::LineCursor cursor(text);
   std::string_view line;
-  std::vector<double> numbers;
-  int seen = 0;
-  std::array<double, 12> projection{};
-  while (cursor.next(line) && seen < 2) {
+  std::vector<CalibLine> lines;
+  std::vector<std::string_view> tokens;
+  bool by_label = false;
+  while (cursor.next(line)) {
     if (detail::trim(line).empty()) continue;
-    if (seen == 0) {
-      USVT_RETURN_IF_ERROR(
-          line_numbers(line, source, cursor.line_number(), 16, "radar-to-camera 4x4", numbers));
-      std::copy(numbers.begin(), numbers.end(), calib.radar_to_camera.begin());
-      if (!is_rigid_last_row(calib.radar_to_camera)) {
-        return bad(source, cursor.line_number(), "radar-to-camera 4x4: last row is not 0 0 0 1");
-      }
-    } else {
-      USVT_RETURN_IF_ERROR(line_numbers(line, source, cursor.line_number(), 12, "projection 3x4", numbers));
-      std::copy(numbers.begin(), numbers.end(), projection.begin());
-      const Status status =
-          set_from_projection(projection, calib, detail::location(source, cursor.line_number()));
-      if (!status.is_ok()) return status;
+    CalibLine entry;
+    entry.text = line;
+    entry.number = cursor.line_number();
+    detail::split_tokens(line, tokens);
+    double value = 0.0;
+    if (!tokens.empty() && !detail::parse_double(tokens[0], value)) {
+      std::string_view label = tokens[0];
+      if (!label.empty() && label.back() == ':') label.remove_suffix(1);
+      entry.label = std::string(label);
+      by_label = by_label || in_list(entry.label, kExtrinsicLabels) || in_list(entry.label, kKittiLabels);
     }
-    ++seen;
+    lines.push_back(std::move(entry));
   }
-  if (seen < 2) {
-    return error(StatusCode::kParseError, source + (seen == 0 ? ": empty file, expected the 4x4 and 3x4 lines"
-                                                              : ": missing the 3x4 line"));
-  }
+  if (by_label) return parse_labelled(lines, source, std::move(calib));
+  // WaterScenes: the first two lines by position, whatever their labels.
+  if (lines.empty())
+    return error(StatusCode::kParseError, source + ": empty file, expected the 4x4 and 3x4 lines");
+  if (lines.size() < 2) return error(StatusCode::kParseError, source + ": missing the 3x4 line");
+  std::vector<double> numbers;
+  const std::string extrinsic_what = "radar-to-camera 3x4 or 4x4";
+  USVT_RETURN_IF_ERROR(line_numbers(lines[0].text, source, lines[0].number, 12, 16, extrinsic_what, numbers));
+  USVT_RETURN_IF_ERROR(set_extrinsic(numbers, source, lines[0].number, extrinsic_what, calib));
+  USVT_RETURN_IF_ERROR(
+      line_numbers(lines[1].text, source, lines[1].number, 12, 0, "projection 3x4", numbers));
+  USVT_RETURN_IF_ERROR(set_projection(numbers, source, lines[1].number, calib));
   return calib;
 }
 

@@ -1,4 +1,7 @@
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <catch2/catch.hpp>
 
@@ -166,7 +169,7 @@ TEST_CASE("WaterScenes calibration text is read as the dataset writes it", "[dat
         parse_calibration_txt("T: 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0\nP: 1 0 0 0 0 1 0 0 0 0 1 0\n", "c.txt");
     REQUIRE_FALSE(short_line.has_value());
     CHECK(short_line.status().message() ==
-          "c.txt:1: radar-to-camera 4x4: expected 16 numbers after the label, got 15");
+          "c.txt:1: radar-to-camera 3x4 or 4x4: expected 12 or 16 numbers after the label, got 15");
     auto word =
         parse_calibration_txt("T: 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\nP: 1 0 0 0 0 one 0 0 0 0 1 0\n", "c.txt");
     REQUIRE_FALSE(word.has_value());
@@ -183,6 +186,140 @@ TEST_CASE("WaterScenes calibration text is read as the dataset writes it", "[dat
     auto file = read_calibration_txt("/nonexistent/calib/000001.txt");
     REQUIRE_FALSE(file.has_value());
     CHECK(file.status().code() == StatusCode::kNotFound);
+  }
+}
+
+namespace {
+
+// (u, v) of radar point (x, y, z) through the calibration read: K T [x y z 1].
+std::array<double, 2> project(const Calibration& c, double x, double y, double z) {
+  const auto& t = c.radar_to_camera;
+  const double p[3] = {t[0] * x + t[1] * y + t[2] * z + t[3], t[4] * x + t[5] * y + t[6] * z + t[7],
+                       t[8] * x + t[9] * y + t[10] * z + t[11]};
+  const auto& k = c.camera_matrix;
+  const double w = k[6] * p[0] + k[7] * p[1] + k[8] * p[2];
+  return {(k[0] * p[0] + k[1] * p[1] + k[2] * p[2]) / w, (k[3] * p[0] + k[4] * p[1] + k[5] * p[2]) / w};
+}
+
+// (u, v) by KITTI's chain P2 R0_rect Tr [x y z 1] (row-major P 3x4, R 3x3, Tr 3x4).
+std::array<double, 2> project_kitti(const std::array<double, 12>& p2, const std::array<double, 9>& r0,
+                                    const std::array<double, 12>& tr, double x, double y, double z) {
+  double cam[3];
+  for (int i = 0; i < 3; ++i)
+    cam[i] = tr[i * 4] * x + tr[i * 4 + 1] * y + tr[i * 4 + 2] * z + tr[i * 4 + 3];
+  double rect[4] = {0, 0, 0, 1};
+  for (int i = 0; i < 3; ++i)
+    rect[i] = r0[i * 3] * cam[0] + r0[i * 3 + 1] * cam[1] + r0[i * 3 + 2] * cam[2];
+  double uvw[3];
+  for (int i = 0; i < 3; ++i)
+    uvw[i] =
+        p2[i * 4] * rect[0] + p2[i * 4 + 1] * rect[1] + p2[i * 4 + 2] * rect[2] + p2[i * 4 + 3] * rect[3];
+  return {uvw[0] / uvw[2], uvw[1] / uvw[2]};
+}
+
+template <std::size_t N>
+std::string numbers_text(const std::array<double, N>& values) {
+  std::string out;
+  char buffer[32];
+  for (const double v : values) {
+    std::snprintf(buffer, sizeof(buffer), " %.12e", v);
+    out += buffer;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("KITTI-style calibration lines are read by label", "[dataset][calib]") {
+  // Made-up values in the layout of KITTI's object calib files and of radar-camera datasets converted to it:
+  // four camera projections, the rectifying rotation, a 3x4 extrinsic whose "velo" slot holds the radar.
+  const std::array<double, 12> p0 = {721.5, 0, 609.6, 0, 0, 721.5, 172.9, 0, 0, 0, 1, 0};
+  const std::array<double, 12> p2 = {721.5, 0, 609.6, 44.86, 0, 721.5, 172.9, 0.2164, 0, 0, 1, 0.002746};
+  const double a = 0.01;  // small rotation about the camera's y axis
+  const std::array<double, 9> r0 = {std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a)};
+  const std::array<double, 12> tr = {0.0012,   -0.99998, -0.0063, -0.021, 0.0219, 0.0063,
+                                     -0.99974, 0.754,    0.99976, 0.0011, 0.0219, -0.12};
+  const std::array<double, 12> imu = {1, 0, 0, -0.81, 0, 1, 0, 0.32, 0, 0, 1, -0.8};
+  SECTION("P2, R0_rect and Tr_velo_to_cam (3x4) give KITTI's projection") {
+    const std::string text = "P0:" + numbers_text(p0) + "\nP1:" + numbers_text(p0) +
+                             "\nP2:" + numbers_text(p2) + "\nP3:" + numbers_text(p0) +
+                             "\nR0_rect:" + numbers_text(r0) + "\nTr_velo_to_cam:" + numbers_text(tr) +
+                             "\nTr_imu_to_velo:" + numbers_text(imu) + "\n";
+    auto c = parse_calibration_txt(text, "calib/000123.txt");
+    REQUIRE(c.has_value());
+    CHECK(c->radar_to_camera[12] == 0.0);
+    CHECK(c->radar_to_camera[15] == 1.0);
+    for (const auto& xyz : {std::array<double, 3>{12.0, 1.5, -0.4}, std::array<double, 3>{40.0, -6.0, 1.0},
+                            std::array<double, 3>{5.0, 0.2, 0.3}}) {
+      const auto ours = project(*c, xyz[0], xyz[1], xyz[2]);
+      const auto kitti = project_kitti(p2, r0, tr, xyz[0], xyz[1], xyz[2]);
+      CHECK(ours[0] == Approx(kitti[0]).epsilon(1e-12));
+      CHECK(ours[1] == Approx(kitti[1]).epsilon(1e-12));
+    }
+  }
+  SECTION("a radar label wins over Tr_velo_to_cam, in any order, and labels ignore case") {
+    const std::array<double, 12> radar = {0, -1, 0, 0.5, 0, 0, -1, 1.25, 1, 0, 0, -2};
+    const std::string text = "tr_radar_to_cam:" + numbers_text(radar) +
+                             "\nTr_velo_to_cam:" + numbers_text(tr) + "\nP2:" + numbers_text(p2) + "\n";
+    auto c = parse_calibration_txt(text, "c.txt");
+    REQUIRE(c.has_value());
+    const auto ours = project(*c, 20.0, 1.0, 0.5);
+    const auto kitti = project_kitti(p2, {1, 0, 0, 0, 1, 0, 0, 0, 1}, radar, 20.0, 1.0, 0.5);
+    CHECK(ours[0] == Approx(kitti[0]).epsilon(1e-12));
+    CHECK(ours[1] == Approx(kitti[1]).epsilon(1e-12));
+  }
+  SECTION("the file the writer writes reads by its labels, also as a 4x4 with P last") {
+    auto c = parse_calibration_txt(
+        "P: 1000 0 640 0 0 1000 360 0 0 0 1 0\n"
+        "Tr_radar_to_camera: 0 -1 0 0 0 0 -1 0 1 0 0 0 0 0 0 1\n",
+        "c.txt");
+    REQUIRE(c.has_value());
+    CHECK(c->camera_matrix[0] == 1000.0);
+    CHECK(c->radar_to_camera[8] == 1.0);
+  }
+  SECTION("a 3x4 extrinsic by position (WaterScenes form)") {
+    auto c = parse_calibration_txt("T: 0 -1 0 0.5 0 0 -1 0 1 0 0 0\nK: 1000 0 640 0 0 1000 360 0 0 0 1 0\n",
+                                   "c.txt");
+    REQUIRE(c.has_value());
+    CHECK(c->radar_to_camera[3] == 0.5);
+    CHECK(c->radar_to_camera[12] == 0.0);
+    CHECK(c->radar_to_camera[15] == 1.0);
+  }
+  SECTION("errors name the file, the line and the label") {
+    auto no_extrinsic =
+        parse_calibration_txt("P0:" + numbers_text(p0) + "\nP2:" + numbers_text(p2) + "\n", "c.txt");
+    REQUIRE_FALSE(no_extrinsic.has_value());
+    CHECK(no_extrinsic.status().message() ==
+          "c.txt: no radar-to-camera line (Tr_radar_to_cam:, Tr_radar_to_camera: or Tr_velo_to_cam:); labels "
+          "found: P0, P2");
+    auto no_projection = parse_calibration_txt(
+        "P0:" + numbers_text(p0) + "\nTr_velo_to_cam:" + numbers_text(tr) + "\n", "c.txt");
+    REQUIRE_FALSE(no_projection.has_value());
+    CHECK(no_projection.status().message() ==
+          "c.txt: no projection line (P2: or P:); labels found: P0, Tr_velo_to_cam");
+    auto short_line = parse_calibration_txt(
+        "P2:" + numbers_text(p2) + "\nTr_radar_to_cam: 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0\n", "c.txt");
+    REQUIRE_FALSE(short_line.has_value());
+    CHECK(short_line.status().message() ==
+          "c.txt:2: radar-to-camera Tr_radar_to_cam (3x4 or 4x4): expected 12 or 16 numbers after the label, "
+          "got "
+          "15");
+    auto twice = parse_calibration_txt("P2:" + numbers_text(p2) + "\nTr_velo_to_cam:" + numbers_text(tr) +
+                                           "\n\nP2:" + numbers_text(p2) + "\n",
+                                       "c.txt");
+    REQUIRE_FALSE(twice.has_value());
+    CHECK(twice.status().message() == "c.txt:4: second 'P2:' line (first on line 1)");
+    auto rect = parse_calibration_txt(
+        "P2:" + numbers_text(p2) + "\nR0_rect: 1 0 0 0 1 0 0 0\nTr_velo_to_cam:" + numbers_text(tr) + "\n",
+        "c.txt");
+    REQUIRE_FALSE(rect.has_value());
+    CHECK(rect.status().message() ==
+          "c.txt:2: rectification R0_rect 3x3: expected 9 numbers after the label, got 8");
+    auto unlabelled =
+        parse_calibration_txt("P2:" + numbers_text(p2) + "\n" + numbers_text(tr) + "\n", "c.txt");
+    REQUIRE_FALSE(unlabelled.has_value());
+    CHECK(unlabelled.status().message() ==
+          "c.txt:2: a line without a label in a file whose lines are read by label");
   }
 }
 

@@ -1,16 +1,21 @@
 #pragma once
 // Calibration files, two forms.
 //
-// WaterScenes text (calib/<seq>/NNNNNN.txt, one per frame): two non-empty lines, each a label token then
-// numbers separated by spaces or commas:
-//   <label> 16 floats   row-major 4x4 radar -> camera optical frame transform T
-//   <label> 12 floats   row-major 3x4 projection P;  (u, v) = (P T [x y z 1]^T)[0:2] / [2]
-// The labels are not interpreted (any token that is not a number). The text form has no distortion and no
-// image size (left 0; take them from seqinfo.ini). Assumption: WaterScenes writes P = K [I | 0] for points
-// already in the camera frame, so K is P's left 3x3 (scaled so that P[2][2] = 1). If P's last column is not
-// zero (P = K [I | t], as with a rectified stereo rig) the offset t = K^-1 p4 is folded into radar_to_camera
-// so every projection is unchanged. A left 3x3 that is not upper triangular with positive fx, fy is rejected
-// (kParseError).
+// Text (calib/<seq>/NNNNNN.txt, one per frame): lines of a label token then numbers separated by spaces or
+// commas, read in one of two ways (docs/dataset.md has the mapping):
+// - by label, when a line carries a KITTI-style label (Tr_radar_to_cam, Tr_radar_to_camera, Tr_velo_to_cam,
+//   P0..P3, R0_rect, Tr_imu_to_velo; case ignored, ':' optional): T from the first present of
+//   Tr_radar_to_cam, Tr_radar_to_camera, Tr_velo_to_cam (12 numbers: 3x4 with 0 0 0 1 appended, or 16),
+//   pre-multiplied by R0_rect (9 numbers) when present; P from P2, else P. Other labels are ignored; a line
+//   without a label, a repeated used label or a missing T or P is a kParseError naming the file (and line).
+// - by position otherwise (WaterScenes), the first two non-empty lines whatever their labels:
+//   <label> 16 (or 12) floats   row-major 4x4 (3x4) radar -> camera optical frame transform T
+//   <label> 12 floats           row-major 3x4 projection P;  (u, v) = (P T [x y z 1]^T)[0:2] / [2]
+// The text form has no distortion and no image size (left 0; take them from seqinfo.ini). Assumption:
+// WaterScenes writes P = K [I | 0] for points already in the camera frame, so K is P's left 3x3 (scaled so
+// that P[2][2] = 1). If P's last column is not zero (P = K [I | t], as with a rectified stereo rig) the
+// offset t = K^-1 p4 is folded into radar_to_camera so every projection is unchanged. A left 3x3 that is not
+// upper triangular with positive fx, fy is rejected (kParseError).
 //
 // YAML (calib/<seq>.yaml, one per sequence):
 //   image_width: 1920
