@@ -229,6 +229,17 @@ Expected<Calibration> parse_labelled(const std::vector<CalibLine>& lines, const 
   return calib;
 }
 
+// Composed and folded matrices can overflow on absurd input; refuse rather than project with inf.
+Expected<Calibration> finite_or_error(Calibration calib, const std::string& source) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!std::all_of(calib.radar_to_camera.begin(), calib.radar_to_camera.end(), finite) ||
+      !std::all_of(calib.camera_matrix.begin(), calib.camera_matrix.end(), finite)) {
+    return error(StatusCode::kParseError,
+                 source + ": the calibration's matrices are not finite once composed");
+  }
+  return calib;
+}
+
 }  // namespace
 
 Expected<Calibration> parse_calibration_txt(std::string_view text, const std::string& source) {
@@ -254,7 +265,11 @@ Expected<Calibration> parse_calibration_txt(std::string_view text, const std::st
     }
     lines.push_back(std::move(entry));
   }
-  if (by_label) return parse_labelled(lines, source, std::move(calib));
+  if (by_label) {
+    auto labelled = parse_labelled(lines, source, std::move(calib));
+    if (!labelled) return labelled.status();
+    return finite_or_error(std::move(*labelled), source);
+  }
   // WaterScenes: the first two lines by position, whatever their labels.
   if (lines.empty())
     return error(StatusCode::kParseError, source + ": empty file, expected the 4x4 and 3x4 lines");
@@ -266,7 +281,7 @@ Expected<Calibration> parse_calibration_txt(std::string_view text, const std::st
   USVT_RETURN_IF_ERROR(
       line_numbers(lines[1].text, source, lines[1].number, 12, 0, "projection 3x4", numbers));
   USVT_RETURN_IF_ERROR(set_projection(numbers, source, lines[1].number, calib));
-  return calib;
+  return finite_or_error(std::move(calib), source);
 }
 
 Expected<Calibration> read_calibration_txt(const std::string& path) {
