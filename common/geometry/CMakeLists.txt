@@ -3,6 +3,7 @@ add_library(usvt_geometry STATIC
   src/assignment.cpp
   src/iou.cpp
   src/camera_model.cpp
+  src/geodesy.cpp
 )
 add_library(usvt::geometry ALIAS usvt_geometry)
 target_include_directories(usvt_geometry PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

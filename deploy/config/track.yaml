@@ -74,3 +74,9 @@ track:
     relaxed_max_size_ratio: 1.6
     offset_smoothing: 0.3
     min_point_count: 2
+    accel_noise_mps2: 0.5     # world-frame state: constant-velocity filter on the track's cluster centroids
+    centroid_noise_m: 1.5     # centroid noise per axis: max(centroid_noise_m, centroid_noise_frac x range)
+    centroid_noise_frac: 0.03
+    position_gate_chi2: 13.8  # a cluster beyond this squared Mahalanobis distance is an outlier
+    position_reset_misses: 3  # outliers in a row that restart the filter
+    position_gate: false      # coast only on clusters inside the gate

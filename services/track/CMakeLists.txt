@@ -3,6 +3,7 @@ add_library(usvt_track STATIC
   lib/src/kalman.cpp
   lib/src/rcm.cpp
   lib/src/fusion.cpp
+  lib/src/world_state.cpp
   lib/src/core.cpp
   lib/src/config.cpp
   lib/src/two_stage_tracker.cpp

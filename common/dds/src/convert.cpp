@@ -230,7 +230,11 @@ void to_message(const SyncedFrame& frame, std::uint64_t camera_seq, std::uint64_
            e.angular_velocity_radps[1],
            e.angular_velocity_radps[2],
            e.rates_valid,
-           e.stamp_ns};
+           e.stamp_ns,
+           e.origin_valid,
+           e.origin_latitude_deg,
+           e.origin_longitude_deg,
+           e.origin_altitude_m};
   m.calibration_revision = calibration_revision;
   out.points.resize(frame.points.size());
   for (std::size_t i = 0; i < frame.points.size(); ++i)
@@ -252,7 +256,11 @@ EgoPose from_message(const usvt_msg_EgoPose& m) {
           m.attitude_valid,
           {m.angular_velocity_x_radps, m.angular_velocity_y_radps, m.angular_velocity_z_radps},
           m.rates_valid,
-          m.stamp_ns};
+          m.stamp_ns,
+          m.origin_valid,
+          m.origin_latitude_deg,
+          m.origin_longitude_deg,
+          m.origin_altitude_m};
 }
 
 SyncedFrame from_message(const usvt_msg_SyncedFrame& m) {
@@ -430,6 +438,10 @@ void to_message(const std::vector<TrackOutput>& tracks, const std::string& seque
     o.bearing_deg = t.bearing_deg;
     o.radar_x_m = t.radar_x_m;
     o.radar_y_m = t.radar_y_m;
+    const TrackWorld& w = t.world;
+    o.world = {w.valid,          w.east_m,       w.north_m,        w.velocity_east_mps, w.velocity_north_mps,
+               w.speed_mps,      w.course_deg,   w.position_std_m, w.speed_std_mps,     w.course_std_deg,
+               w.geodetic_valid, w.latitude_deg, w.longitude_deg};
   }
   borrow(out.msg.tracks, out.tracks);
 }
@@ -456,6 +468,10 @@ std::vector<TrackOutput> from_message(const usvt_msg_TrackList& msg) {
     t.bearing_deg = o.bearing_deg;
     t.radar_x_m = o.radar_x_m;
     t.radar_y_m = o.radar_y_m;
+    const auto& w = o.world;
+    t.world = {w.valid,          w.east_m,       w.north_m,        w.velocity_east_mps, w.velocity_north_mps,
+               w.speed_mps,      w.course_deg,   w.position_std_m, w.speed_std_mps,     w.course_std_deg,
+               w.geodetic_valid, w.latitude_deg, w.longitude_deg};
     tracks.push_back(t);
   }
   return tracks;

@@ -279,9 +279,10 @@ int run_dds_node(int argc, char** argv) {
   auto detections = make_input<usvt_msg_Detections2D>(p, dds::topics::kDetections, data_qos);
   auto clusters = make_input<usvt_msg_RadarClusters>(p, dds::topics::kClusters, data_qos);
   auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, data_qos);
-  // track.cmc.mode imu / image_then_imu: the ego attitude of each frame (synced frames) and the calibration.
+  // track.cmc.mode imu / image_then_imu: the ego attitude of each frame (synced frames) and the calibration;
+  // fusion: the ego pose of each frame for the tracks' world-frame state.
   CameraMotionSelector cmc(config.cmc);
-  const bool need_pose = cmc.needs_attitude();
+  const bool need_pose = cmc.needs_attitude() || (config.fusion.enabled && !no_radar);
   std::optional<dds::Input<usvt_msg_SyncedFrame>> synced;
   std::optional<dds::Input<usvt_msg_Calibration>> calibration;
   if (need_pose) {
@@ -379,6 +380,7 @@ int run_dds_node(int argc, char** argv) {
     last_motion_frame = input.frame;
     const auto pose = poses.find(input.frame);
     input.motion = cmc.select(frame.detections.motion, pose != poses.end() ? &pose->second : nullptr);
+    if (pose != poses.end()) input.ego = pose->second;
     if (need_pose) {
       poses.erase(poses.begin(), pose != poses.end() ? std::next(pose) : poses.lower_bound(input.frame));
       const CmcCounters& c = cmc.counters();

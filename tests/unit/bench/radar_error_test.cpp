@@ -35,9 +35,17 @@ TEST_CASE("Radar errors pair each track row with the gt row it overlaps and bin 
   tracks[2].frame = 1;
   tracks[2].id = 3;
   tracks[2].box = {800, 100, 20, 10};  // no gt: not measured
-  std::vector<usvt::pipeline::TrackRadarRow> radar{{1, 1, 29.0, 7.0, 29.0, 3.0, 0, 0},
-                                                   {1, 2, 123.0, 0.0, 123.0, 0.0, 0, 0},
-                                                   {1, 3, 10.0, 0.0, 10.0, 0.0, 0, 0}};
+  const auto row = [](std::uint64_t id, double range, double x, double y) {
+    usvt::pipeline::TrackRadarRow r;
+    r.frame = 1;
+    r.id = id;
+    r.range_m = range;
+    r.x_m = x;
+    r.y_m = y;
+    return r;
+  };
+  std::vector<usvt::pipeline::TrackRadarRow> radar{row(1, 29.0, 29.0, 3.0), row(2, 123.0, 123.0, 0.0),
+                                                   row(3, 10.0, 10.0, 0.0)};
   const RadarErrors e = radar_errors(tracks, radar, gt, *truth);
   REQUIRE(e.position_m[0].size() == 1);
   CHECK(e.position_m[0][0] == Approx(std::hypot(1.0, 1.0)));
@@ -46,6 +54,29 @@ TEST_CASE("Radar errors pair each track row with the gt row it overlaps and bin 
   CHECK(e.position_m[2][0] == Approx(3.0));
   CHECK(e.position_m[1].empty());
   CHECK(median({3.0, 1.0, 2.0}) == 2.0);
+  CHECK(e.world_position_m[0].empty());  // no world columns in this truth file
+  SECTION("world-frame state against latitude / longitude, speed and course") {
+    {
+      std::ofstream out(path);
+      out << "frame,id,x_m,y_m,range_m,bearing_deg,latitude_deg,longitude_deg,speed_mps,course_deg\n"
+             "1,7,30.0,4.0,30.27,7.6,30.5,114.3,3.0,350.0\n";
+    }
+    auto world_truth = load_radar_truth(path.string());
+    REQUIRE(world_truth);
+    usvt::pipeline::TrackRadarRow r = row(1, 29.0, 29.0, 3.0);
+    r.world.valid = r.world.geodetic_valid = true;
+    r.world.latitude_deg = 30.5 + 10.0 / 111195.0;  // about 10 m north
+    r.world.longitude_deg = 114.3;
+    r.world.speed_mps = 2.5;
+    r.world.course_deg = 10.0;  // 20 deg from 350 across north
+    r.world.position_std_m = 5.0;
+    const RadarErrors w = radar_errors({tracks[0]}, {r}, {gt[0]}, *world_truth);
+    REQUIRE(w.world_position_m[0].size() == 1);
+    CHECK(w.world_position_m[0][0] == Approx(10.0).margin(0.05));
+    CHECK(w.position_z[0][0] == Approx(2.0).margin(0.01));
+    CHECK(w.speed_mps[0][0] == Approx(0.5));
+    CHECK(w.course_deg[0][0] == Approx(20.0));
+  }
   SECTION("no truth file: nothing measured, no error") {
     auto none =
         load_radar_truth((std::filesystem::temp_directory_path() / "usvt_no_such_truth.csv").string());

@@ -302,7 +302,7 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
   RcmConfig rc;
   RadarAnchor a;
   usvt::RadarCluster cl = cluster_of(Boat{}, 1);
-  anchor_observe_camera(a, Boat{}.box(1), &cl, 1, fc);
+  anchor_observe_camera(a, Boat{}.box(1), &cl, {1, kRate, nullptr}, fc);
   REQUIRE(a.valid);
   CHECK(a.offset_valid);
   SECTION("range gate") {
@@ -321,8 +321,8 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
     std::vector<usvt::RadarCluster> clusters{cluster_of(Boat{}, 3), cluster_of(Boat{}, 3)};
     clusters[1].range_m = 150.0;
     std::vector<AnchorQuery> q{{predicted, &a, nullptr}};
-    CHECK(match_anchor_clusters(q, clusters, {}, 3, kRate, fc, rc) == std::vector<int>{0});
-    CHECK(match_anchor_clusters(q, clusters, {1, 0}, 3, kRate, fc, rc) == std::vector<int>{-1});
+    CHECK(match_anchor_clusters(q, clusters, {}, {3, kRate, nullptr}, fc, rc) == std::vector<int>{0});
+    CHECK(match_anchor_clusters(q, clusters, {1, 0}, {3, kRate, nullptr}, fc, rc) == std::vector<int>{-1});
   }
   SECTION("the coast box sits where the cluster puts it, sized by the range ratio") {
     Boat closer;
@@ -332,5 +332,38 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
     const usvt::BoxTlwh b = anchor_coast_box(a, near_cluster, Boat{}.box(1));
     CHECK(b.width == Approx(120.0));
     CHECK(b.center_x() == Approx(Boat{}.box(1).center_x()));
+  }
+}
+
+TEST_CASE("Fusion tracks carry their world-frame state when the frames carry the ego pose", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  Boat boat;
+  boat.range_rate_mps = 2.0;  // moving away at 2 m/s, straight ahead
+  s.boats.push_back(boat);
+  auto tracker = make(fusion_config(kind, true));
+  usvt::TrackWorld last;
+  for (std::uint32_t f = 1; f <= 90; ++f) {
+    FrameInput in = scene_frame(s, f);
+    in.ego.position_valid = in.ego.attitude_valid = true;
+    in.ego.yaw_deg = 90.0;  // heading east, at rest at the ENU origin
+    in.ego.origin_valid = true;
+    in.ego.origin_latitude_deg = 30.5;
+    in.ego.origin_longitude_deg = 114.3;
+    for (const usvt::TrackOutput& o : tracker->update(in))
+      if (f == 90) last = o.world;
+  }
+  REQUIRE(last.valid);
+  CHECK(last.east_m == Approx(boat.range(90)).margin(1.0));
+  CHECK(last.north_m == Approx(0.0).margin(1.0));
+  CHECK(last.speed_mps == Approx(2.0).margin(0.4));
+  CHECK(last.course_deg == Approx(90.0).margin(10.0));
+  CHECK(last.geodetic_valid);
+  SECTION("without the pose there is no world state") {
+    auto plain = make(fusion_config(kind, true));
+    for (std::uint32_t f = 1; f <= 30; ++f)
+      for (const usvt::TrackOutput& o : plain->update(scene_frame(s, f)))
+        CHECK_FALSE(o.world.valid);
   }
 }

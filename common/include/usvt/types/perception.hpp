@@ -41,6 +41,9 @@ struct EgoPose {
   double angular_velocity_radps[3] = {0.0, 0.0, 0.0};  // IMU body rates: x forward, y left, z up
   bool rates_valid = false;
   std::int64_t stamp_ns = 0;  // the time the pose is for (0: unknown)
+  // The ENU frame's anchor (WGS-84), to turn ENU positions into latitude / longitude.
+  bool origin_valid = false;
+  double origin_latitude_deg = 0.0, origin_longitude_deg = 0.0, origin_altitude_m = 0.0;
 };
 
 enum SyncFlag : std::uint32_t {
@@ -109,6 +112,21 @@ struct FrameClusters {
 
 enum class TrackState { kTentative, kTracked, kLost, kRemoved };
 
+// Where a track is on the water (fusion mode with the ego pose, docs/fusion.md "World-frame state"): its
+// radar clusters filtered in the local ENU frame of the ego pose. Uncertainties are 1-sigma.
+struct TrackWorld {
+  bool valid = false;
+  double east_m = 0.0, north_m = 0.0;
+  double velocity_east_mps = 0.0, velocity_north_mps = 0.0;
+  double speed_mps = 0.0;       // over ground
+  double course_deg = 0.0;      // over ground, clockwise from north [0, 360)
+  double position_std_m = 0.0;  // along the larger axis of the position covariance
+  double speed_std_mps = 0.0;
+  double course_std_deg = 0.0;  // 180 when the speed is too small to tell a course
+  bool geodetic_valid = false;  // the ENU anchor is known
+  double latitude_deg = 0.0, longitude_deg = 0.0;
+};
+
 struct TrackOutput {
   std::uint64_t id = 0;
   int class_id = 0;
@@ -126,6 +144,7 @@ struct TrackOutput {
   double range_m = 0.0;
   double bearing_deg = 0.0;
   double radar_x_m = 0.0, radar_y_m = 0.0;
+  TrackWorld world;
 };
 
 }  // namespace usvt

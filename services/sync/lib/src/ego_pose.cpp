@@ -10,10 +10,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kRadToDeg = 180.0 / kPi;
-// WGS-84 ellipsoid.
-constexpr double kSemiMajorM = 6378137.0;
-constexpr double kFlattening = 1.0 / 298.257223563;
-constexpr double kEccentricity2 = kFlattening * (2.0 - kFlattening);
 
 template <typename Sample>
 typename std::vector<Sample>::const_iterator first_not_before(const std::vector<Sample>& samples,
@@ -88,35 +84,6 @@ double seconds(std::int64_t ns) {
 }
 
 }  // namespace
-
-Eigen::Vector3d geodetic_to_ecef(double latitude_deg, double longitude_deg, double altitude_m) {
-  const double lat = latitude_deg * kDegToRad;
-  const double lon = longitude_deg * kDegToRad;
-  const double sin_lat = std::sin(lat);
-  const double cos_lat = std::cos(lat);
-  const double prime_vertical = kSemiMajorM / std::sqrt(1.0 - kEccentricity2 * sin_lat * sin_lat);
-  return {(prime_vertical + altitude_m) * cos_lat * std::cos(lon),
-          (prime_vertical + altitude_m) * cos_lat * std::sin(lon),
-          (prime_vertical * (1.0 - kEccentricity2) + altitude_m) * sin_lat};
-}
-
-LocalEnuFrame::LocalEnuFrame(double latitude_deg, double longitude_deg, double altitude_m)
-    : anchor_ecef_(geodetic_to_ecef(latitude_deg, longitude_deg, altitude_m)) {
-  const double lat = latitude_deg * kDegToRad;
-  const double lon = longitude_deg * kDegToRad;
-  const double sl = std::sin(lat), cl = std::cos(lat), so = std::sin(lon), co = std::cos(lon);
-  ecef_to_enu_ << -so, co, 0.0,  //
-      -sl * co, -sl * so, cl,    //
-      cl * co, cl * so, sl;
-}
-
-Eigen::Vector3d LocalEnuFrame::to_enu(double latitude_deg, double longitude_deg, double altitude_m) const {
-  return ecef_to_enu(geodetic_to_ecef(latitude_deg, longitude_deg, altitude_m));
-}
-
-Eigen::Vector3d LocalEnuFrame::ecef_to_enu(const Eigen::Vector3d& ecef_m) const {
-  return ecef_to_enu_ * (ecef_m - anchor_ecef_);
-}
 
 Eigen::Quaterniond attitude_to_quaternion(double yaw_deg, double pitch_deg, double roll_deg) {
   return Eigen::Quaterniond(Eigen::AngleAxisd((90.0 - yaw_deg) * kDegToRad, Eigen::Vector3d::UnitZ()) *
@@ -316,6 +283,12 @@ bool EgoPoseEstimator::estimate_position(std::int64_t stamp_ns, const Eigen::Vec
   out.pose.north_m = p.y();
   out.pose.up_m = p.z();
   out.pose.position_valid = true;
+  if (anchor_) {
+    out.pose.origin_valid = true;
+    out.pose.origin_latitude_deg = anchor_->anchor().latitude_deg;
+    out.pose.origin_longitude_deg = anchor_->anchor().longitude_deg;
+    out.pose.origin_altitude_m = anchor_->anchor().altitude_m;
+  }
   return true;
 }
 

@@ -203,6 +203,14 @@ void validate_fusion(std::string& p, const FusionConfig& f) {
         "fusion.relaxed_max_size_ratio", "must be >= 1");
   check(p, unit_interval(f.offset_smoothing) && f.offset_smoothing > 0.0, "fusion.offset_smoothing",
         "must be in (0, 1]");
+  check(p, non_negative(f.accel_noise_mps2) && f.accel_noise_mps2 > 0.0, "fusion.accel_noise_mps2",
+        "must be > 0");
+  check(p, non_negative(f.centroid_noise_m) && f.centroid_noise_m > 0.0, "fusion.centroid_noise_m",
+        "must be > 0");
+  check(p, non_negative(f.centroid_noise_frac), "fusion.centroid_noise_frac", "must be >= 0");
+  check(p, non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
+        "must be > 0");
+  check(p, f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
 }
 
 void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at) {
@@ -221,6 +229,12 @@ void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at
   f.relaxed_max_size_ratio = r.optional<double>(at + ".relaxed_max_size_ratio", f.relaxed_max_size_ratio);
   f.offset_smoothing = r.optional<double>(at + ".offset_smoothing", f.offset_smoothing);
   f.min_point_count = r.optional<unsigned>(at + ".min_point_count", f.min_point_count);
+  f.accel_noise_mps2 = r.optional<double>(at + ".accel_noise_mps2", f.accel_noise_mps2);
+  f.centroid_noise_m = r.optional<double>(at + ".centroid_noise_m", f.centroid_noise_m);
+  f.centroid_noise_frac = r.optional<double>(at + ".centroid_noise_frac", f.centroid_noise_frac);
+  f.position_gate_chi2 = r.optional<double>(at + ".position_gate_chi2", f.position_gate_chi2);
+  f.position_reset_misses = r.optional<unsigned>(at + ".position_reset_misses", f.position_reset_misses);
+  f.position_gate = r.optional<bool>(at + ".position_gate", f.position_gate);
 }
 
 }  // namespace

@@ -165,8 +165,10 @@ std::uint32_t begin_frame(FrameClock& clock, std::uint32_t& frame, const FrameIn
   return previous;
 }
 
-void FrameRadar::begin(const FrameInput& input, bool use, const RcmConfig& rcm) {
+void FrameRadar::begin(const FrameInput& input, bool use, const RcmConfig& rcm,
+                       std::optional<double> radar_yaw_in_body_deg) {
   evidence_.clear();
+  geometry_ = radar_yaw_in_body_deg ? frame_geometry(input.ego, *radar_yaw_in_body_deg) : FrameGeometry{};
   clusters_ = use && input.radar_available ? &input.clusters : nullptr;
   if (clusters_ == nullptr) return;
   std::vector<BoxTlwh> boxes;
@@ -243,6 +245,14 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
   for (double v : {a.offset_u_px, a.offset_v_px, a.camera_range_m, a.camera_width_px, a.camera_height_px})
     w.put(v);
   w.put(a.coast_steps);
+  w.put(static_cast<std::uint8_t>(a.world.frame));
+  w.put(a.world.step);
+  for (double v : a.world.x)
+    w.put(v);
+  for (double v : a.world.p)
+    w.put(v);
+  w.put(a.world.updates);
+  w.put(a.world.misses);
 }
 
 bool read_anchor(ByteReader& r, RadarAnchor& a) {
@@ -253,7 +263,15 @@ bool read_anchor(ByteReader& r, RadarAnchor& a) {
                   r.get(a.camera_width_px) && r.get(a.camera_height_px) && r.get(a.coast_steps);
   a.valid = valid != 0;
   a.offset_valid = offset_valid != 0;
-  return ok;
+  std::uint8_t frame = 0;
+  bool world_ok = r.get(frame) && frame <= static_cast<std::uint8_t>(StateFrame::kEnu) && r.get(a.world.step);
+  for (double& v : a.world.x)
+    world_ok = world_ok && r.get(v);
+  for (double& v : a.world.p)
+    world_ok = world_ok && r.get(v);
+  world_ok = world_ok && r.get(a.world.updates) && r.get(a.world.misses);
+  a.world.frame = static_cast<StateFrame>(frame);
+  return ok && world_ok;
 }
 
 void write_votes(ByteWriter& w, const ClassVotes& votes) {

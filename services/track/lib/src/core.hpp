@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -184,7 +185,11 @@ std::uint32_t begin_frame(FrameClock& clock, std::uint32_t& frame, const FrameIn
 class FrameRadar {
  public:
   // `use`: the tracker uses radar in its mode; without a scan in this frame there is no evidence either.
-  void begin(const FrameInput& input, bool use, const RcmConfig& rcm);
+  // `radar_yaw_in_body_deg`, when given, makes the frame's world geometry (fusion's world-frame state).
+  void begin(const FrameInput& input, bool use, const RcmConfig& rcm,
+             std::optional<double> radar_yaw_in_body_deg = std::nullopt);
+  // Where this frame's radar positions are filtered (the radar frame unless begin() made it from the pose).
+  [[nodiscard]] const FrameGeometry& geometry() const { return geometry_; }
   // The clusters are the caller's: forgotten when update() returns.
   void end() { clusters_ = nullptr; }
   [[nodiscard]] bool active() const { return clusters_ != nullptr; }
@@ -208,6 +213,7 @@ class FrameRadar {
  private:
   std::vector<RadarEvidence> evidence_;                  // per input detection, this frame
   const std::vector<RadarCluster>* clusters_ = nullptr;  // this frame's, during update()
+  FrameGeometry geometry_;
 };
 
 // 1 for a detection with a non-finite field or a non-positive size (dropped: the references would divide by
@@ -257,7 +263,7 @@ inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double ra
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
 // 2: TrackerStats grew (capped_frames, dropped_class_detections); 3: fusion counters and radar anchors.
-inline constexpr std::uint32_t kSnapshotVersion = 3;
+inline constexpr std::uint32_t kSnapshotVersion = 4;  // 4: world-frame filter in the radar anchor
 
 void write_votes(ByteWriter& w, const ClassVotes& votes);
 void write_anchor(ByteWriter& w, const RadarAnchor& anchor);

@@ -24,9 +24,18 @@ std::uint32_t since(std::uint32_t frame, std::uint32_t then) {
 // The range is not extrapolated: differences of cluster ranges one frame apart are dominated by which part
 // of a hull the points came from (a first version smoothed them into a rate and broke tracks of long ships);
 // the gate grows with the time since the last cluster instead.
-void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, std::uint32_t frame) {
+const FrameGeometry& geometry_of(const FusionStep& step) {
+  static const FrameGeometry radar_frame;
+  return step.geometry != nullptr ? *step.geometry : radar_frame;
+}
+
+void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, const FusionStep& step,
+                           const FusionConfig& config) {
+  const FrameGeometry& geo = geometry_of(step);
+  world_filter_observe(a.world, to_state_frame(geo, cl.centroid_x_m, cl.centroid_y_m), cl.range_m, step.frame,
+                       step.rate_hz, geo.frame, config);
   a.valid = true;
-  a.radar_frame = frame;
+  a.radar_frame = step.frame;
   a.range_m = cl.range_m;
   a.azimuth_deg = cl.azimuth_deg;
   a.x_m = cl.centroid_x_m;
@@ -42,8 +51,8 @@ int fusion_steps(double seconds, double rate_hz) {
 }
 
 void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
-                           std::uint32_t frame, const FusionConfig& config) {
-  anchor.camera_frame = frame;
+                           const FusionStep& step, const FusionConfig& config) {
+  anchor.camera_frame = step.frame;
   anchor.coast_steps = 0;
   anchor.camera_width_px = box.width;
   anchor.camera_height_px = box.height;
@@ -52,7 +61,7 @@ void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarC
     anchor.camera_range_m = 0.0;
     return;
   }
-  take_cluster_position(anchor, *cluster, frame);
+  take_cluster_position(anchor, *cluster, step, config);
   anchor.camera_range_m = cluster->range_m;
   const double du = box.center_x() - cluster->image_box.center_x();
   const double dv = box.center_y() - cluster->image_box.center_y();
@@ -66,8 +75,9 @@ void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarC
   }
 }
 
-void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame) {
-  take_cluster_position(anchor, cluster, frame);
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, const FusionStep& step,
+                          const FusionConfig& config) {
+  take_cluster_position(anchor, cluster, step, config);
   ++anchor.coast_steps;
 }
 
@@ -97,8 +107,11 @@ bool anchor_may_hold(const RadarAnchor& anchor, std::uint32_t frame, double rate
 
 std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
                                        const std::vector<RadarCluster>& clusters,
-                                       const std::vector<char>& taken, std::uint32_t frame, double rate_hz,
+                                       const std::vector<char>& taken, const FusionStep& step,
                                        const FusionConfig& fusion, const RcmConfig& rcm) {
+  const std::uint32_t frame = step.frame;
+  const double rate_hz = step.rate_hz;
+  const FrameGeometry& geo = geometry_of(step);
   std::vector<int> out(queries.size(), -1);
   // (normalised distance, query, cluster) of every admissible pair.
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
@@ -124,6 +137,10 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
       if (std::abs(du) > half_u || std::abs(dv) > half_v) continue;
       const double dr = std::abs(cl.range_m - predicted_range);
       if (dr > range_gate) continue;
+      if (fusion.position_gate &&
+          world_filter_distance(a.world, to_state_frame(geo, cl.centroid_x_m, cl.centroid_y_m), cl.range_m,
+                                frame, rate_hz, geo.frame, fusion) > fusion.position_gate_chi2)
+        continue;
       double velocity_term = 0.0;
       if (query.velocity != nullptr) {
         const RadarEvidence ev = evidence_from_cluster(cl, static_cast<int>(c), rcm);
@@ -162,10 +179,11 @@ BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster,
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};
 }
 
-void anchor_fill_output(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
-                        const FusionConfig& config, TrackOutput& out) {
-  if (!anchor.valid || since(frame, anchor.radar_frame) >
-                           static_cast<std::uint32_t>(fusion_steps(config.coast_max_s, rate_hz)))
+void anchor_fill_output(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config,
+                        TrackOutput& out) {
+  world_filter_fill(anchor.world, step.frame, step.rate_hz, geometry_of(step), config, out.world);
+  if (!anchor.valid || since(step.frame, anchor.radar_frame) >
+                           static_cast<std::uint32_t>(fusion_steps(config.coast_max_s, step.rate_hz)))
     return;
   out.radar_position_valid = true;
   out.range_m = anchor.range_m;

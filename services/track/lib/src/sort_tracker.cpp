@@ -115,6 +115,7 @@ class SortTracker final : public Tracker {
         hybrid_(config.hybridsort),
         rcm_(config.rcm),
         fusion_(config.fusion),
+        radar_yaw_in_body_deg_(config.cmc.radar_yaw_in_body_deg),
         ids_(std::move(ids)),
         class_filter_(class_filter),
         seconds_(config.time_base == TimeBase::kSeconds),
@@ -296,6 +297,10 @@ class SortTracker final : public Tracker {
   HybridSortConfig hybrid_;
   RcmConfig rcm_;
   FusionConfig fusion_;
+  double radar_yaw_in_body_deg_;  // for the world-frame state
+  [[nodiscard]] FusionStep fusion_step() const {
+    return {frame_count_, params_.frame_rate_hz, &radar_.geometry()};
+  }
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
   std::uint32_t frame_count_ = 0;
@@ -393,7 +398,7 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
   if (fusion_.enabled)
-    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), radar_.cluster_of(ev), frame_count_,
+    anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), radar_.cluster_of(ev), fusion_step(),
                           fusion_);
 }
 
@@ -410,7 +415,7 @@ void SortTracker<M>::coast(int k, const Frame& f, const RadarCluster& cluster, i
   const geometry::BoxTlbr box = geometry::to_tlbr(
       anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)])));
   observe(t, Det{make_obs(box, t.confidence), 0, -1}, false);
-  anchor_observe_radar(t.anchor, cluster, frame_count_);
+  anchor_observe_radar(t.anchor, cluster, fusion_step(), fusion_);
   const RadarEvidence ev = evidence_from_cluster(cluster, cluster_index, rcm_);
   if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
   ++stats_.fusion_coast_frames;
@@ -462,7 +467,7 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
                        t.radar.valid ? &t.radar : nullptr});
   }
   const std::vector<int> found =
-      match_anchor_clusters(queries, input.clusters, taken, frame_count_, rate, fusion_, rcm_);
+      match_anchor_clusters(queries, input.clusters, taken, fusion_step(), fusion_, rcm_);
   for (std::size_t q = 0; q < asking.size(); ++q) {
     const int k = asking[q];
     Track& t = *trackers_[static_cast<std::size_t>(k)];
@@ -700,7 +705,8 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
 
 template <int M>
 void SortTracker<M>::take_detections(const FrameInput& input, Frame& f) {
-  radar_.begin(input, rcm_.enabled || fusion_.enabled, rcm_);
+  radar_.begin(input, rcm_.enabled || fusion_.enabled, rcm_,
+               fusion_.enabled ? std::optional<double>(radar_yaw_in_body_deg_) : std::nullopt);
   const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.det_thresh,
                                           params_.low_thresh, stats_.invalid_detections);
   auto make = [&input](int k) {
@@ -1044,7 +1050,7 @@ void SortTracker<M>::start_tracks(const Frame& f) {
     if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
     if (fusion_.enabled)
       anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(det.obs)), radar_.cluster_of(ev),
-                            frame_count_, fusion_);
+                            fusion_step(), fusion_);
     ++stats_.tracks_created;
     trackers_.push_back(std::make_unique<Track>(std::move(t)));
   }
@@ -1081,7 +1087,7 @@ std::vector<TrackOutput> SortTracker<M>::emit_outputs() const {
     o.radar_supported = trk.radar_supported;
     o.age_frames = static_cast<std::uint32_t>(trk.age);
     o.hits = static_cast<std::uint32_t>(trk.hits);
-    if (fusion_.enabled) anchor_fill_output(trk.anchor, frame_count_, params_.frame_rate_hz, fusion_, o);
+    if (fusion_.enabled) anchor_fill_output(trk.anchor, fusion_step(), fusion_, o);
     out.push_back(o);
   }
   return out;

@@ -94,6 +94,7 @@ class TwoStageTracker final : public Tracker {
         cmc_(config.kind == TrackerKind::kBotSort && config.botsort.camera_motion_compensation),
         rcm_(config.rcm),
         fusion_(config.fusion),
+        radar_yaw_in_body_deg_(config.cmc.radar_yaw_in_body_deg),
         kalman_(config.kind == TrackerKind::kBotSort ? BoxModel::kXywh : BoxModel::kXyah),
         ids_(std::move(ids)),
         class_filter_(class_filter),
@@ -178,6 +179,10 @@ class TwoStageTracker final : public Tracker {
   bool cmc_;
   RcmConfig rcm_;
   FusionConfig fusion_;
+  double radar_yaw_in_body_deg_;  // for the world-frame state
+  [[nodiscard]] FusionStep fusion_step() const {
+    return {frame_id_, params_.frame_rate_hz, &radar_.geometry()};
+  }
   BoxKalman8 kalman_;
   std::shared_ptr<IdCounter> ids_;
   int class_filter_;
@@ -211,13 +216,14 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   t.votes.add(det.class_id, det.score);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
-  if (fusion_.enabled) anchor_observe_camera(t.anchor, det.tlwh, radar_.cluster_of(ev), frame_id_, fusion_);
+  if (fusion_.enabled)
+    anchor_observe_camera(t.anchor, det.tlwh, radar_.cluster_of(ev), fusion_step(), fusion_);
 }
 
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
   const BoxTlwh box = anchor_coast_box(t.anchor, cluster, kalman_.box(t.kf.mean));
   kalman_.update(t.kf, kalman_.measure(box));
-  anchor_observe_radar(t.anchor, cluster, frame_id_);
+  anchor_observe_radar(t.anchor, cluster, fusion_step(), fusion_);
   t.frame_id = frame_id_;
   t.radar_supported = true;
   ++stats_.fusion_coast_frames;
@@ -267,7 +273,7 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
   for (const auto& t : asking)
     queries.push_back({kalman_.box(t->kf.mean), &t->anchor, t->radar.valid ? &t->radar : nullptr});
   const std::vector<int> found =
-      match_anchor_clusters(queries, input.clusters, taken, frame_id_, rate, fusion_, rcm_);
+      match_anchor_clusters(queries, input.clusters, taken, fusion_step(), fusion_, rcm_);
   for (std::size_t q = 0; q < asking.size(); ++q) {
     StTrack& t = *asking[q];
     if (found[q] < 0) {
@@ -407,7 +413,8 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
 }
 
 void TwoStageTracker::take_detections(const FrameInput& input, Frame& f) {
-  radar_.begin(input, rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled, rcm_);
+  radar_.begin(input, rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled, rcm_,
+               fusion_.enabled ? std::optional<double>(radar_yaw_in_body_deg_) : std::nullopt);
   const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.high_thresh,
                                           params_.low_thresh, stats_.invalid_detections);
   auto make = [&input](int k) {
@@ -573,7 +580,7 @@ void TwoStageTracker::start_tracks(const std::vector<Det>& unmatched, Frame& f) 
     t->radar_supported = ev != nullptr;
     if (ev != nullptr) t->radar.update(*ev, frame_id_, rcm_);
     if (fusion_.enabled)
-      anchor_observe_camera(t->anchor, det.tlwh, radar_.cluster_of(ev), frame_id_, fusion_);
+      anchor_observe_camera(t->anchor, det.tlwh, radar_.cluster_of(ev), fusion_step(), fusion_);
     ++stats_.tracks_created;
     f.activated.push_back(t);
   }
@@ -678,7 +685,7 @@ std::vector<TrackOutput> TwoStageTracker::emit_outputs() const {
     o.radar_supported = t->radar_supported;
     o.age_frames = frame_id_ - t->start_frame;
     o.hits = t->hits;
-    if (fusion_.enabled) anchor_fill_output(t->anchor, frame_id_, params_.frame_rate_hz, fusion_, o);
+    if (fusion_.enabled) anchor_fill_output(t->anchor, fusion_step(), fusion_, o);
     out.push_back(o);
   }
   return out;

@@ -46,6 +46,28 @@ std::vector<int> pair_with_gt(const std::vector<dataset::TrackRow>& tracks,
   return out;
 }
 
+// Local metres between two nearby latitude / longitude positions (equirectangular; exact enough at a few km).
+double ground_distance_m(double lat_a, double lon_a, double lat_b, double lon_b) {
+  constexpr double kEarthRadiusM = 6371008.8;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  const double north = (lat_a - lat_b) * kDegToRad * kEarthRadiusM;
+  const double east =
+      (lon_a - lon_b) * kDegToRad * kEarthRadiusM * std::cos(0.5 * (lat_a + lat_b) * kDegToRad);
+  return std::hypot(north, east);
+}
+
+void add_world_errors(const TrackWorld& w, const RadarTruthRow& truth, std::size_t bin, RadarErrors& errors) {
+  const double d =
+      ground_distance_m(w.latitude_deg, w.longitude_deg, truth.latitude_deg, truth.longitude_deg);
+  errors.world_position_m[bin].push_back(d);
+  if (w.position_std_m > 0.0) errors.position_z[bin].push_back(d / w.position_std_m);
+  errors.speed_mps[bin].push_back(std::abs(w.speed_mps - truth.speed_mps));
+  if (truth.speed_mps >= kCourseMinSpeedMps) {
+    const double diff = std::fmod(std::abs(w.course_deg - truth.course_deg), 360.0);
+    errors.course_deg[bin].push_back(std::min(diff, 360.0 - diff));
+  }
+}
+
 }  // namespace
 
 Expected<RadarTruth> load_radar_truth(const std::string& path) {
@@ -62,20 +84,32 @@ Expected<RadarTruth> load_radar_truth(const std::string& path) {
     std::istringstream fields(line);
     std::uint32_t frame = 0;
     int id = 0;
-    double x = 0, y = 0, range = 0, bearing = 0;
-    if (!(fields >> frame >> id >> x >> y >> range >> bearing))
+    double bearing = 0;
+    RadarTruthRow row;
+    if (!(fields >> frame >> id >> row.x_m >> row.y_m >> row.range_m >> bearing))
       return Status(StatusCode::kParseError, path + ":" + std::to_string(line_no) + ": expected 6 numbers");
-    truth.by_frame_id[{frame, id}] = {x, y, range};
+    if (fields >> row.latitude_deg) {
+      if (!(fields >> row.longitude_deg >> row.speed_mps >> row.course_deg))
+        return Status(StatusCode::kParseError,
+                      path + ":" + std::to_string(line_no) + ": expected 10 numbers with latitude_deg");
+      row.world = true;
+    }
+    truth.by_frame_id[{frame, id}] = row;
   }
   return truth;
 }
 
 void RadarErrors::append(const RadarErrors& other) {
-  for (int b = 0; b < kRadarErrorBins; ++b) {
-    const auto k = static_cast<std::size_t>(b);
-    position_m[k].insert(position_m[k].end(), other.position_m[k].begin(), other.position_m[k].end());
-    range_m[k].insert(range_m[k].end(), other.range_m[k].begin(), other.range_m[k].end());
-  }
+  const auto join = [](auto& into, const auto& from) {
+    for (std::size_t k = 0; k < into.size(); ++k)
+      into[k].insert(into[k].end(), from[k].begin(), from[k].end());
+  };
+  join(position_m, other.position_m);
+  join(range_m, other.range_m);
+  join(world_position_m, other.world_position_m);
+  join(speed_mps, other.speed_mps);
+  join(course_deg, other.course_deg);
+  join(position_z, other.position_z);
 }
 
 RadarErrors radar_errors(const std::vector<dataset::TrackRow>& tracks,
@@ -92,10 +126,15 @@ RadarErrors radar_errors(const std::vector<dataset::TrackRow>& tracks,
     const auto r = radar_of.find({tracks[t].frame, static_cast<std::uint64_t>(tracks[t].id)});
     const auto g = truth.by_frame_id.find({tracks[t].frame, gt_id[t]});
     if (r == radar_of.end() || g == truth.by_frame_id.end()) continue;
-    const auto& [x, y, range] = g->second;
-    const auto b = static_cast<std::size_t>(bin_of(range));
-    errors.position_m[b].push_back(std::hypot(r->second->x_m - x, r->second->y_m - y));
-    errors.range_m[b].push_back(std::abs(r->second->range_m - range));
+    const RadarTruthRow& truth_row = g->second;
+    const pipeline::TrackRadarRow& row = *r->second;
+    const auto b = static_cast<std::size_t>(bin_of(truth_row.range_m));
+    if (row.position_valid) {
+      errors.position_m[b].push_back(std::hypot(row.x_m - truth_row.x_m, row.y_m - truth_row.y_m));
+      errors.range_m[b].push_back(std::abs(row.range_m - truth_row.range_m));
+    }
+    if (truth_row.world && row.world.valid && row.world.geodetic_valid)
+      add_world_errors(row.world, truth_row, b, errors);
   }
   return errors;
 }

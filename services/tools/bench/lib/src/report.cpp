@@ -98,6 +98,43 @@ std::string format_radar_errors(const BenchResult& result) {
   return out.str();
 }
 
+// Medians of the fusion tracks' world-frame state errors (latitude / longitude, speed, course) by true range.
+std::string format_world_errors(const BenchResult& result) {
+  std::ostringstream out;
+  bool any = false;
+  for (const auto& v : result.variants)
+    for (const auto& bin : v.radar_errors.world_position_m)
+      any = any || !bin.empty();
+  if (!any) return "";
+  out << "## World-frame state of the tracks (fusion)\n\nMedian errors of a track's filtered state "
+         "(TrackOutput::world: latitude / longitude, speed and course over ground) against the true hull "
+         "centre "
+         "and motion of the gt object it overlaps (IoU >= 0.5), by true range: position [m] / speed [m/s] / "
+         "course [deg, objects moving >= 1 m/s] / position error over the stated 1-sigma; in brackets the "
+         "track rows measured.\n\n| variant | 0-50 m | 50-100 m | 100-150 m | >= 150 m "
+         "|\n|---|---|---|---|---|\n";
+  for (const auto& v : result.variants) {
+    const RadarErrors& e = v.radar_errors;
+    bool has = false;
+    for (const auto& bin : e.world_position_m)
+      has = has || !bin.empty();
+    if (!has) continue;
+    out << "| " << v.variant.name << " |";
+    for (std::size_t b = 0; b < kRadarErrorBins; ++b) {
+      if (e.world_position_m[b].empty()) {
+        out << " |";
+        continue;
+      }
+      out << " " << fixed3(median(e.world_position_m[b])) << " / " << fixed3(median(e.speed_mps[b])) << " / "
+          << fixed3(median(e.course_deg[b])) << " / " << fixed3(median(e.position_z[b])) << " ("
+          << e.world_position_m[b].size() << ") |";
+    }
+    out << "\n";
+  }
+  out << "\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string format_results_markdown(const BenchResult& result, const std::string& chart_path,
@@ -268,6 +305,7 @@ std::string format_results_markdown(const BenchResult& result, const std::string
   }
 
   out << format_radar_errors(result);
+  out << format_world_errors(result);
   out << "## Counts\n\nProblems: replay errors (missing or bad files and rows) and detector failures the "
          "pipeline counted.\n\n| variant | track rows | detections | clusters | problems |\n"
          "|---|---:|---:|---:|---:|\n";

@@ -156,6 +156,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         images.erase(images.begin(), std::next(image));
       }
       input.motion = cmc.select(input.motion, synced.ego);
+      input.ego = synced.ego;
       result.stats.detections += input.detections.size();
       const bool radar_less = (synced.flags & kSyncRadarLess) != 0;
       if (radar_less) ++result.stats.radar_less_frames;
@@ -173,9 +174,10 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         row.score = t.score;
         row.class_id = t.class_id;
         result.tracks.push_back(row);
-        if (t.radar_position_valid) {
+        if (t.radar_position_valid || t.world.valid) {
           result.radar.push_back({synced.frame, t.id, t.range_m, t.bearing_deg, t.radar_x_m, t.radar_y_m,
-                                  t.radar_velocity_x_mps, t.radar_velocity_y_mps});
+                                  t.radar_velocity_x_mps, t.radar_velocity_y_mps, t.radar_position_valid,
+                                  t.world});
         }
       }
       ++result.stats.frames_tracked;
@@ -230,13 +232,36 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
 Status write_track_radar(const std::string& path, const std::vector<TrackRadarRow>& rows) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return Status(StatusCode::kIoError, "cannot open " + path + " for writing");
-  out << "frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps\n";
+  out << "frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps,east_m,north_m,velocity_east_"
+         "mps,"
+         "velocity_north_mps,speed_mps,course_deg,position_std_m,speed_std_mps,course_std_deg,latitude_deg,"
+         "longitude_deg\n";
   char line[256];
   for (const TrackRadarRow& r : rows) {
-    std::snprintf(line, sizeof line, "%u,%llu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", r.frame,
-                  static_cast<unsigned long long>(r.id), r.range_m, r.bearing_deg, r.x_m, r.y_m,
-                  r.velocity_x_mps, r.velocity_y_mps);
-    out << line;
+    out << r.frame << ',' << r.id;
+    if (r.position_valid) {
+      std::snprintf(line, sizeof line, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", r.range_m, r.bearing_deg, r.x_m,
+                    r.y_m, r.velocity_x_mps, r.velocity_y_mps);
+      out << line;
+    } else {
+      out << ",,,,,,";
+    }
+    const TrackWorld& w = r.world;
+    if (w.valid) {
+      std::snprintf(line, sizeof line, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.2f", w.east_m, w.north_m,
+                    w.velocity_east_mps, w.velocity_north_mps, w.speed_mps, w.course_deg, w.position_std_m,
+                    w.speed_std_mps, w.course_std_deg);
+      out << line;
+    } else {
+      out << ",,,,,,,,,";
+    }
+    if (w.valid && w.geodetic_valid) {
+      std::snprintf(line, sizeof line, ",%.8f,%.8f", w.latitude_deg, w.longitude_deg);
+      out << line;
+    } else {
+      out << ",,";
+    }
+    out << '\n';
   }
   out.flush();
   if (!out) return Status(StatusCode::kIoError, "writing " + path + " failed");

@@ -1,5 +1,6 @@
 #include "usvt/sim/generator.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -54,19 +55,35 @@ Status write_text(const std::string& path, const std::string& text) {
   return Status::ok();
 }
 
-// Where each annotated target really is, in the radar frame of its frame (hull centre on the waterline):
-// gt/radar_truth.csv, to measure the trackers' radar positions against (docs/fusion.md).
-std::string radar_truth_csv(const std::vector<FrameView>& views, const World& world, const SensorRig& rig) {
-  std::string out = "frame,id,x_m,y_m,range_m,bearing_deg\n";
-  char line[160];
+// Where each annotated target really is (hull centre on the waterline): in the radar frame of its frame, as
+// latitude / longitude the way the simulated GPS encodes positions, and its speed and course over ground:
+// gt/radar_truth.csv, to measure the trackers' radar positions and world-frame state against
+// (docs/fusion.md).
+std::string radar_truth_csv(const Scenario& s, const std::vector<FrameView>& views, const World& world,
+                            const SensorRig& rig) {
+  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  constexpr double kHalfStepS = 0.05;  // velocity by central difference
+  std::string out = "frame,id,x_m,y_m,range_m,bearing_deg,latitude_deg,longitude_deg,speed_mps,course_deg\n";
+  char line[256];
   for (const FrameView& view : views) {
     const Eigen::Isometry3d w_to_r = rig.world_to_radar(view.ego.pose);
     for (const TargetView& tv : view.targets) {
       if (!tv.annotated) continue;
       const Target& target = world.targets()[tv.target_index];
-      const Eigen::Vector3d p = w_to_r * world.target_pose(target, view.t_s).position_m;
-      std::snprintf(line, sizeof line, "%u,%d,%.3f,%.3f,%.3f,%.3f\n", view.frame, tv.id, p.x(), p.y(),
-                    std::hypot(p.x(), p.y()), std::atan2(p.y(), p.x()) * 180.0 / 3.14159265358979323846);
+      const Eigen::Vector3d w = world.target_pose(target, view.t_s).position_m;
+      const Eigen::Vector3d p = w_to_r * w;
+      const auto en = world_to_east_north(s, w.x(), w.y());
+      const auto [lat, lon] = east_north_to_geodetic(s, en.first, en.second);
+      const Eigen::Vector3d ahead = world.target_pose(target, view.t_s + kHalfStepS).position_m;
+      const Eigen::Vector3d behind =
+          world.target_pose(target, std::max(0.0, view.t_s - kHalfStepS)).position_m;
+      const double dt = view.t_s + kHalfStepS - std::max(0.0, view.t_s - kHalfStepS);
+      const auto v = world_to_east_north(s, (ahead.x() - behind.x()) / dt, (ahead.y() - behind.y()) / dt);
+      double course = std::atan2(v.first, v.second) * kRadToDeg;
+      if (course < 0.0) course += 360.0;
+      std::snprintf(line, sizeof line, "%u,%d,%.3f,%.3f,%.3f,%.3f,%.8f,%.8f,%.3f,%.2f\n", view.frame, tv.id,
+                    p.x(), p.y(), std::hypot(p.x(), p.y()), std::atan2(p.y(), p.x()) * kRadToDeg, lat, lon,
+                    std::hypot(v.first, v.second), course);
       out += line;
     }
   }
@@ -129,7 +146,7 @@ Expected<SequenceReport> generate_sequence(const Scenario& s, const std::string&
   }
   report.gt_rows = gt.size();
   USVT_RETURN_IF_ERROR(dataset::write_gt(paths.gt, gt, dataset::ClassNumbering::kOneBased));
-  USVT_RETURN_IF_ERROR(write_text(radar_truth_path(paths), radar_truth_csv(views, world, rig)));
+  USVT_RETURN_IF_ERROR(write_text(radar_truth_path(paths), radar_truth_csv(s, views, world, rig)));
 
   Rng det_rng(mix_seed(s.seed, kDetStream));
   std::vector<dataset::DetRow> det;

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "usvt/sim/sensors.hpp"
 
@@ -33,6 +34,12 @@ std::pair<double, double> world_to_east_north(const Scenario& s, double x, doubl
   return {x * std::sin(psi) - y * std::cos(psi), x * std::cos(psi) + y * std::sin(psi)};
 }
 
+std::pair<double, double> east_north_to_geodetic(const Scenario& s, double east_m, double north_m) {
+  const double lat0 = s.nav.origin_latitude_deg, lon0 = s.nav.origin_longitude_deg;
+  return {lat0 + north_m / kEarthRadiusM / kRad,
+          lon0 + east_m / (kEarthRadiusM * std::cos(lat0 * kRad)) / kRad};
+}
+
 std::vector<GpsFix> simulate_gps(const Scenario& s, const World& world, std::int64_t start_ns, Rng& rng) {
   std::vector<GpsFix> fixes;
   const double dt = 1.0 / s.nav.gps_rate_hz;
@@ -42,7 +49,6 @@ std::vector<GpsFix> simulate_gps(const Scenario& s, const World& world, std::int
   const double sigma = std::min(s.nav.gps_noise_m, 1.4);
   double err_e = rng.normal(0.0, sigma), err_n = rng.normal(0.0, sigma);
   int satellites = rng.uniform_int(9, 14);
-  const double lat0 = s.nav.origin_latitude_deg, lon0 = s.nav.origin_longitude_deg;
   for (int k = 0;; ++k) {
     const double t = k * dt;
     if (t >= world.duration_s() - 1e-9) break;  // [0, duration)
@@ -57,8 +63,8 @@ std::vector<GpsFix> simulate_gps(const Scenario& s, const World& world, std::int
     const auto en = world_to_east_north(s, e.pose.position_m.x(), e.pose.position_m.y());
     GpsFix fix;
     fix.stamp_ns = stamp(start_ns, t);
-    fix.latitude_deg = lat0 + (en.second + err_n) / kEarthRadiusM / kRad;
-    fix.longitude_deg = lon0 + (en.first + err_e) / (kEarthRadiusM * std::cos(lat0 * kRad)) / kRad;
+    std::tie(fix.latitude_deg, fix.longitude_deg) =
+        east_north_to_geodetic(s, en.first + err_e, en.second + err_n);
     fix.altitude_m = s.nav.altitude_m + e.pose.position_m.z() + rng.normal(0.0, 0.8);
     if (k % 50 == 0) satellites = std::max(6, std::min(16, satellites + rng.uniform_int(-1, 1)));
     fix.satellites = satellites;

@@ -14,26 +14,16 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "usvt/geometry/geodesy.hpp"
 #include "usvt/sync/sync_config.hpp"
 #include "usvt/types/perception.hpp"
 #include "usvt/types/sensor.hpp"
 
 namespace usvt::sync {
 
-// WGS-84 geodetic (lat, lon [deg], ellipsoidal height [m]) -> Earth-centred Earth-fixed [m].
-Eigen::Vector3d geodetic_to_ecef(double latitude_deg, double longitude_deg, double altitude_m);
-
-// A local east-north-up tangent frame at an anchor position.
-class LocalEnuFrame {
- public:
-  LocalEnuFrame(double latitude_deg, double longitude_deg, double altitude_m);
-  [[nodiscard]] Eigen::Vector3d to_enu(double latitude_deg, double longitude_deg, double altitude_m) const;
-  [[nodiscard]] Eigen::Vector3d ecef_to_enu(const Eigen::Vector3d& ecef_m) const;
-
- private:
-  Eigen::Vector3d anchor_ecef_;
-  Eigen::Matrix3d ecef_to_enu_;  // rotation
-};
+// Geodesy lives in usvt::geometry (geodesy.hpp); the names stay available here.
+using geometry::geodetic_to_ecef;
+using geometry::LocalEnuFrame;
 
 // Attitude angles [deg] <-> rotation body (FLU) -> ENU, convention above.
 Eigen::Quaterniond attitude_to_quaternion(double yaw_deg, double pitch_deg, double roll_deg);

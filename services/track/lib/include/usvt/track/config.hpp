@@ -123,6 +123,14 @@ struct FusionConfig {
   double relaxed_max_size_ratio = 1.6;  // relaxed pairs: detection vs predicted box, width and height
   double offset_smoothing = 0.3;        // weight of a new camera-vs-cluster offset sample
   unsigned min_point_count = 2;         // clusters with fewer points anchor nothing
+  // World-frame state (docs/fusion.md): a constant-velocity filter on each track's cluster centroids, in ENU
+  // with the ego pose (radar frame without). Centroid noise per axis: max(centroid_noise_m, frac x range).
+  double accel_noise_mps2 = 0.5;
+  double centroid_noise_m = 1.5;
+  double centroid_noise_frac = 0.03;
+  double position_gate_chi2 = 13.8;  // a cluster farther than this (squared Mahalanobis, 2 dof) is an outlier
+  unsigned position_reset_misses = 3;  // that many outliers in a row restart the filter on the new cluster
+  bool position_gate = false;          // coasting only on clusters inside the gate
 };
 
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies

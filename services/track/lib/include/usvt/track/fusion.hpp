@@ -12,6 +12,7 @@
 
 #include "usvt/track/config.hpp"
 #include "usvt/track/rcm.hpp"
+#include "usvt/track/world_state.hpp"
 #include "usvt/types/perception.hpp"
 
 namespace usvt::track {
@@ -30,6 +31,15 @@ struct RadarAnchor {
   double camera_range_m = 0.0;  // range at the camera update the size below comes from (0: unknown)
   double camera_width_px = 0.0, camera_height_px = 0.0;
   std::uint32_t coast_steps = 0;  // radar-only updates since the last camera update
+  WorldFilter world;              // the clusters' centroids filtered (world_state.hpp)
+};
+
+// The tracker step a fusion helper works at: its frame, the tracker clock's rate, and where the step's
+// radar positions are filtered.
+struct FusionStep {
+  std::uint32_t frame = 0;
+  double rate_hz = 0.0;
+  const FrameGeometry* geometry = nullptr;  // nullptr: the radar frame
 };
 
 // Steps of the tracker clock in `seconds` at `rate_hz` (at least 1 for a positive time).
@@ -37,9 +47,10 @@ int fusion_steps(double seconds, double rate_hz);
 
 // A camera update with `box`; `cluster` is the detection's radar evidence cluster (nullptr: none).
 void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarCluster* cluster,
-                           std::uint32_t frame, const FusionConfig& config);
+                           const FusionStep& step, const FusionConfig& config);
 // A radar-only update (coasting).
-void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, std::uint32_t frame);
+void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, const FusionStep& step,
+                          const FusionConfig& config);
 
 // Whether `range_m` is within the range gate of the anchor's last range at `frame`. True when
 // the anchor is not valid or older than coast_max_s (nothing to compare with).
@@ -64,21 +75,23 @@ struct AnchorQuery {
 // For each query, the index of its cluster in `clusters`, or -1. A cluster qualifies when it has an image box
 // and min_point_count points, is not `taken`, its image-box centre shifted by the track's offset lies in the
 // predicted box grown by image_gate times its size plus image_gate_pad_px, its range passes the range gate,
-// and (both sides with velocity) its velocity is consistent with the track's at RCM's gate θ_rcm. Each
+// with position_gate its centroid is inside the gate of the track's world filter, and (both sides with
+// velocity) its velocity is consistent with the track's at RCM's gate θ_rcm. Each
 // cluster goes to at most one query: the pairs are taken by increasing normalised distance (ties: lower
 // query, then lower cluster index).
 std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
                                        const std::vector<RadarCluster>& clusters,
-                                       const std::vector<char>& taken, std::uint32_t frame, double rate_hz,
+                                       const std::vector<char>& taken, const FusionStep& step,
                                        const FusionConfig& fusion, const RcmConfig& rcm);
 
 // Where the track's box is, by the cluster: centred at the cluster's image-box centre plus the track's
 // offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);
 
-// The radar position of a track's output: its anchor's last cluster, when at most coast_max_s old.
-void anchor_fill_output(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
-                        const FusionConfig& config, TrackOutput& out);
+// The radar position of a track's output: its anchor's last cluster, when at most coast_max_s old, and its
+// world-frame state (with the step's ego pose).
+void anchor_fill_output(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config,
+                        TrackOutput& out);
 
 // A detection box whose size is within relaxed_max_size_ratio of the predicted box (both sides).
 bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config);

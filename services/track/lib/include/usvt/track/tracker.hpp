@@ -27,6 +27,7 @@ struct FrameInput {
   bool radar_available = false;        // false: no radar this frame (radar-less), clusters ignored
   std::vector<RadarCluster> clusters;  // image_box / velocity as flagged in each cluster
   GlobalMotion motion;                 // previous -> this frame image motion (BoT-SORT CMC)
+  EgoPose ego;                         // this frame's ego pose (fusion's world-frame state), if known
 };
 
 // Counters since construction (or restore), for health reporting.

@@ -17,18 +17,32 @@ namespace usvt::bench {
 
 inline constexpr int kRadarErrorBins = 4;  // true range 0-50, 50-100, 100-150, >= 150 m
 
-struct RadarTruth {
-  bool present = false;                                                        // the file exists
-  std::map<std::pair<std::uint32_t, int>, std::array<double, 3>> by_frame_id;  // (frame, id) -> x, y, range
+struct RadarTruthRow {
+  double x_m = 0.0, y_m = 0.0, range_m = 0.0;  // radar frame
+  bool world = false;                          // the columns below are present
+  double latitude_deg = 0.0, longitude_deg = 0.0, speed_mps = 0.0, course_deg = 0.0;
 };
 
-// An absent file gives present = false (a real dataset); kParseError naming file:line for a bad row.
+struct RadarTruth {
+  bool present = false;                                                // the file exists
+  std::map<std::pair<std::uint32_t, int>, RadarTruthRow> by_frame_id;  // (frame, id)
+};
+
+// Columns frame,id,x_m,y_m,range_m,bearing_deg[,latitude_deg,longitude_deg,speed_mps,course_deg]. An absent
+// file gives present = false (a real dataset); kParseError naming file:line for a bad row.
 [[nodiscard]] Expected<RadarTruth> load_radar_truth(const std::string& path);
 
 // Position error [m] (2-D, radar frame) and range error [m], per true-range bin.
+// World-frame state errors (TrackOutput::world): position from latitude / longitude [m], speed [m/s], and
+// course [deg] where the object moves at >= kCourseMinSpeedMps.
+inline constexpr double kCourseMinSpeedMps = 1.0;
 struct RadarErrors {
   std::array<std::vector<double>, kRadarErrorBins> position_m;
   std::array<std::vector<double>, kRadarErrorBins> range_m;
+  std::array<std::vector<double>, kRadarErrorBins> world_position_m;
+  std::array<std::vector<double>, kRadarErrorBins> speed_mps;
+  std::array<std::vector<double>, kRadarErrorBins> course_deg;
+  std::array<std::vector<double>, kRadarErrorBins> position_z;  // world error / stated position_std_m
   void append(const RadarErrors& other);
 };
 

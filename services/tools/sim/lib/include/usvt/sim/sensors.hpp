@@ -67,5 +67,8 @@ std::vector<dataset::DetRow> simulate_detections(const Scenario& scenario, const
 // True heading (clockwise from north) of a W-frame yaw, and W -> local east/north [m].
 double heading_from_yaw_deg(const Scenario& scenario, double yaw_rad);
 std::pair<double, double> world_to_east_north(const Scenario& scenario, double x_m, double y_m);
+// (latitude, longitude) [deg] of an east/north offset [m] from the scenario's navigation origin, the way the
+// simulated GPS encodes its fixes.
+std::pair<double, double> east_north_to_geodetic(const Scenario& scenario, double east_m, double north_m);
 
 }  // namespace usvt::sim
