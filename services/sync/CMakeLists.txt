@@ -6,6 +6,7 @@ add_library(usvt_sync STATIC
   lib/src/radar_points.cpp
   lib/src/calibration_source.cpp
   lib/src/synchronizer.cpp
+  lib/src/stream_ends.cpp
   lib/src/offline.cpp
 )
 add_library(usvt::sync ALIAS usvt_sync)

@@ -15,6 +15,7 @@
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
 #include "usvt/sync/calibration_source.hpp"
+#include "usvt/sync/stream_ends.hpp"
 #include "usvt/sync/synchronizer.hpp"
 
 namespace usvt::sync {
@@ -52,6 +53,12 @@ int run_dds_node(int argc, char** argv) {
   unsigned downstream_readers = 1;
   app.add_option("--downstream-readers", downstream_readers, "lockstep: readers of the output to wait for")
       ->capture_default_str();
+  int eos_grace_ms = 2000;
+  app.add_option("--eos-grace-ms", eos_grace_ms,
+                 "after the end-of-sequence marker, a stream whose last sample may never come (this process "
+                 "restarted or started late, samples lost, or not lockstep) ends once quiet this long")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   std::string dataset_root;
   app.add_option("--dataset", dataset_root,
                  "replay: take each sequence's calibration from this dataset (else sync.calibration.file)");
@@ -148,10 +155,9 @@ int run_dds_node(int argc, char** argv) {
   if (calib_file) publish_calibration(*calib_file->load());
 
   std::uint64_t seq = 0;
-  std::uint64_t received[kNumStreams] = {0, 0, 0, 0};
-  usvt_msg_EndOfSequence end{};
-  bool have_end = false;
-  bool ended[kNumStreams] = {false, false, false, false};
+  // A stream ends from the end-of-sequence marker and the writer's sequence numbers, never from how many
+  // samples this process received (a restarted process never receives what was published while it was down).
+  StreamEnds stream_ends(std::int64_t{eos_grace_ms} * 1'000'000, options.lockstep);
   std::string sequence;
   std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
       camera_samples;  // frame -> (seq, source stamp)
@@ -189,9 +195,7 @@ int run_dds_node(int argc, char** argv) {
       // A new sequence starts from scratch; the first one keeps what arrived ahead of its (latched) info.
       if (!sequence.empty()) {
         synchronizer.reset();
-        std::fill(std::begin(received), std::end(received), 0);
-        std::fill(std::begin(ended), std::end(ended), false);
-        have_end = false;
+        stream_ends.reset();
       }
       sequence = s->sequence_name;
       node.service().status("synchronising " + sequence);
@@ -221,46 +225,47 @@ int run_dds_node(int argc, char** argv) {
     const std::int64_t now = runtime::monotonic_ns();
     for (auto& s : take_all(*radar, health)) {
       health.record_received(dds::topics::kRadarScan, s->header.seq);
-      ++received[static_cast<int>(Stream::kRadar)];
+      stream_ends.received(Stream::kRadar, s->header.seq, now);
       radar_sources[s->header.frame] = s->header.source_stamp_ns;
       if (radar_sources.size() > kMaxRadarSources) radar_sources.erase(radar_sources.begin());
       synchronizer.push_radar(dds::from_message(s.get()));
     }
     for (auto& s : take_all(*gps, health)) {
       health.record_received(dds::topics::kGpsFix, s->header.seq);
-      ++received[static_cast<int>(Stream::kGps)];
+      stream_ends.received(Stream::kGps, s->header.seq, now);
       synchronizer.push_gps(dds::from_message(s.get()));
     }
     for (auto& s : take_all(*imu, health)) {
       health.record_received(dds::topics::kImuSample, s->header.seq);
-      ++received[static_cast<int>(Stream::kImu)];
+      stream_ends.received(Stream::kImu, s->header.seq, now);
       synchronizer.push_imu(dds::from_message(s.get()));
     }
     for (auto& s : take_all(*camera, health)) {
       health.record_received(dds::topics::kCameraImage, s->header.seq);
-      ++received[static_cast<int>(Stream::kCamera)];
+      stream_ends.received(Stream::kCamera, s->header.seq, now);
       CameraFrameMeta meta{s->header.sequence_name, s->header.frame, s->header.stamp_ns, s->header.seq,
                            options.lockstep ? 0 : now};
       synchronizer.push_camera(meta);
       camera_samples[s->header.frame] = {s->header.seq, s->header.source_stamp_ns};
     }
     for (auto& s : take_all(*eos, health)) {
-      end = s.get();
-      have_end = true;
+      // The marker carries each stream's last sequence number (its writer's count).
+      stream_ends.end_of_sequence({s->camera_frames, s->radar_scans, s->gps_fixes, s->imu_samples}, now);
     }
-    if (have_end) {
-      // The marker travels on its own topic: a stream has ended once all of its announced samples are here.
-      const std::uint64_t announced[kNumStreams] = {end.camera_frames, end.radar_scans, end.gps_fixes,
-                                                    end.imu_samples};
-      for (int k = 0; k < kNumStreams; ++k) {
-        if (!ended[k] && received[k] >= announced[k]) {
-          ended[k] = true;
-          synchronizer.mark_end_of_stream(static_cast<Stream>(k));
-          if (std::all_of(std::begin(ended), std::end(ended), [](bool e) { return e; }))
-            node.service().status("sequence " + sequence + " ended");
-        }
+    const bool all_ended_before = stream_ends.all_ended();
+    for (const auto& e : stream_ends.poll(now)) {
+      synchronizer.mark_end_of_stream(e.stream);
+      if (e.given_up) {
+        logger.warn(
+            "{}: {} stream ended without its last sample (seq {} of {}), quiet {} ms after the "
+            "end-of-sequence marker",
+            sequence, to_string(e.stream), stream_ends.last_seq(e.stream), stream_ends.announced(e.stream),
+            eos_grace_ms);
+        health.set("streams_given_up_at_end", stream_ends.given_up());
       }
     }
+    if (!all_ended_before && stream_ends.all_ended())
+      node.service().status("sequence " + sequence + " ended");
     for (const auto& frame : synchronizer.poll(now, options.lockstep)) {
       dds::SyncedFrameMessage message;
       std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};

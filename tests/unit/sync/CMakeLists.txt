@@ -2,6 +2,7 @@
 usvt_add_test(usvt_sync_tests
   SOURCES
     test_pairing.cpp
+    test_stream_ends.cpp
     test_pose.cpp
     test_projection.cpp
     test_calibration_source.cpp
