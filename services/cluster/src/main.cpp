@@ -49,8 +49,11 @@ usvt::Expected<std::vector<double>> parse_weights(const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-cluster")) return 0;
   // Offline mode over files when --input is given; otherwise the DDS process.
-  if (!usvt::cli::has_option(argc, argv, {"--input"})) return usvt::cluster::run_dds_node(argc, argv);
+  const bool help = usvt::cli::help_requested(argc, argv);
+  if (!help && !usvt::cli::has_option(argc, argv, {"--input"}))
+    return usvt::cluster::run_dds_node(argc, argv);
   CLI::App app{"usvt-cluster: DBSCAN clustering of 4D radar points (scikit-learn's DBSCAN semantics)"};
   usvt::cluster::app::OfflineOptions offline;
   std::string config_path, weights_text, velocity_text, log_level = "info";
@@ -66,6 +69,10 @@ int main(int argc, char** argv) {
   app.add_option("--weights", weights_text, "feature weights x,y,z[,v]");
   app.add_option("--velocity", velocity_text, "velocity feature: none, comp or doppler");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  if (help) {
+    return usvt::cli::print_two_mode_help(app, argv, "--input",
+                                          [&] { return usvt::cluster::run_dds_node(argc, argv); });
+  }
   CLI11_PARSE(app, argc, argv);
   auto& logger = *usvt::log::init("usvt-cluster", log_level);
 

@@ -221,8 +221,11 @@ int run_offline(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-detect")) return 0;
   // Offline mode over files when --images is given; otherwise the DDS process.
-  if (!usvt::cli::has_option(argc, argv, {"--images"})) return usvt::detect::run_dds_node(argc, argv);
+  const bool help = usvt::cli::help_requested(argc, argv);
+  if (!help && !usvt::cli::has_option(argc, argv, {"--images"}))
+    return usvt::detect::run_dds_node(argc, argv);
   CLI::App app{"usvt-detect: camera detection (classic, onnx or file backend)"};
   Options opt;
   app.add_option("--images", opt.images, "image directory, or a MOT sequence directory (seqinfo.ini, img1/)")
@@ -239,6 +242,10 @@ int main(int argc, char** argv) {
   app.add_option("--class-numbering", opt.class_numbering, "class column numbering: 1 (1/2/3) or 0 (0/1/2)")
       ->check(CLI::IsMember({0, 1}));
   app.add_option("--log-level", opt.log_level, "trace, debug, info, warn, error");
+  if (help) {
+    return usvt::cli::print_two_mode_help(app, argv, "--images",
+                                          [&] { return usvt::detect::run_dds_node(argc, argv); });
+  }
   CLI11_PARSE(app, argc, argv);
   usvt::log::init("usvt-detect", opt.log_level);
   return run_offline(opt);

@@ -16,6 +16,7 @@
 
 #include "flow_control.hpp"
 #include "live_node.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
 #include "usvt/dds/node.hpp"
@@ -61,6 +62,7 @@ void apply(const LiveOverrides& o, usvt::ingest::LiveConfig& live) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-ingest")) return 0;
   CLI::App app{"usvt-ingest: dataset replay or live sensors onto DDS"};
   usvt::dds::NodeOptions options;
   usvt::dds::add_node_options(app, options);

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/ingest/replay_clock.hpp"
 #include "usvt/ingest/replay_source.hpp"
@@ -31,6 +32,7 @@ void on_toggle(int /*signal*/) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-sensor-send")) return 0;
   CLI::App app{"Streams a dataset sequence's radar, IMU and GPS to UDP ports (usvt datagrams and NMEA)"};
   std::string root;
   std::string sequence;

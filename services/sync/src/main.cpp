@@ -14,8 +14,11 @@
 #include "usvt/sync/offline.hpp"
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-sync")) return 0;
   // Offline mode over a dataset when --seq/--out are given; otherwise the DDS process.
-  if (!usvt::cli::has_option(argc, argv, {"--seq", "--out"})) return usvt::sync::run_dds_node(argc, argv);
+  const bool help = usvt::cli::help_requested(argc, argv);
+  if (!help && !usvt::cli::has_option(argc, argv, {"--seq", "--out"}))
+    return usvt::sync::run_dds_node(argc, argv);
   CLI::App app{
       "usvt-sync: pair camera frames with radar scans and ego pose, offline over a dataset directory"};
   usvt::sync::OfflineOptions options;
@@ -31,6 +34,10 @@ int main(int argc, char** argv) {
   app.add_option("--calibration", options.calibration_file, "calibration file overriding the dataset's");
   app.add_flag("--no-points", no_points, "write frames.csv only");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  if (help) {
+    return usvt::cli::print_two_mode_help(app, argv, "--seq/--out",
+                                          [&] { return usvt::sync::run_dds_node(argc, argv); });
+  }
   CLI11_PARSE(app, argc, argv);
   options.write_points = !no_points;
   usvt::log::init("usvt-sync", log_level);

@@ -217,8 +217,10 @@ int run_offline(const OfflineOptions& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-track")) return 0;
   // Offline mode over a det.txt when --det is given; otherwise the DDS process.
-  if (!usvt::cli::has_option(argc, argv, {"--det"})) return usvt::track::run_dds_node(argc, argv);
+  const bool help = usvt::cli::help_requested(argc, argv);
+  if (!help && !usvt::cli::has_option(argc, argv, {"--det"})) return usvt::track::run_dds_node(argc, argv);
   CLI::App app{
       "usvt-track: multi-object tracking (ByteTrack, OC-SORT, BoT-SORT, Hybrid-SORT) with optional RCM"};
   OfflineOptions opt;
@@ -250,6 +252,10 @@ int main(int argc, char** argv) {
       "--class-column", opt.class_column,
       "1-based det.txt field holding the class id (0: the 11th field when present, one-based; else class 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
+  if (help) {
+    return usvt::cli::print_two_mode_help(app, argv, "--det",
+                                          [&] { return usvt::track::run_dds_node(argc, argv); });
+  }
   CLI11_PARSE(app, argc, argv);
   usvt::log::init("usvt-track", log_level);
   return run_offline(opt);

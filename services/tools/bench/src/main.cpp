@@ -9,10 +9,12 @@
 #include <fstream>
 
 #include "usvt/bench/bench.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/eval/report.hpp"
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-bench")) return 0;
   CLI::App app{"usvt-bench: Tables III/IV of the paper on the simulator suite"};
   usvt::bench::BenchOptions options;
   std::string config_dir = "deploy/config", write_docs, chart, log_level = "warn";

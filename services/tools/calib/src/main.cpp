@@ -19,6 +19,7 @@
 #include "usvt/calib/estimate.hpp"
 #include "usvt/calib/sequence_observations.hpp"
 #include "usvt/calib/target_jackknife.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 
@@ -33,6 +34,7 @@ usvt::Expected<usvt::Calibration> read_calibration_file(const std::string& path)
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-calib")) return 0;
   CLI::App app{"usvt-calib: radar-to-camera extrinsic and time offset from a sequence"};
   std::string root, sequence, out_path, truth_path, log_level = "info";
   usvt::calib::ObservationOptions obs_options;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/eval/detection.hpp"
 #include "usvt/eval/mot_input.hpp"
@@ -54,6 +55,7 @@ int fail(const usvt::Status& status) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-eval")) return 0;
   usvt::log::init("usvt-eval", "warn");
   CLI::App app{"usvt-eval: TrackEval-exact HOTA/CLEAR/Identity and COCO-style detection mAP"};
   app.require_subcommand(1);

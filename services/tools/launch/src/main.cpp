@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/types.hpp"
@@ -234,6 +235,7 @@ void log_event(const usvt::launch::SupervisorEvent& e, const usvt::launch::Super
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-launch")) return 0;
   CLI::App app{"usvt-launch: runs the pipeline's stage processes from a pipeline file"};
   usvt::dds::NodeOptions options;
   options.health_period_ms = 1000;

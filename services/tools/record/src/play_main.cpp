@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <string>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/record/player.hpp"
 #include "usvt/runtime/service.hpp"
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-play")) return 0;
   CLI::App app{"usvt-play: play an MCAP recording onto DDS (raw CDR, publish-time pacing)"};
   usvt::record::PlayerOptions options;
   int domain = -1;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/mcap/reader.hpp"
 #include "usvt/record/recorder.hpp"
@@ -86,6 +87,7 @@ int run_recover(const std::string& path, std::string out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-record")) return 0;
   CLI::App app{"usvt-record: record DDS topics into MCAP, inspect and recover recordings"};
   app.require_subcommand(0, 1);
   usvt::record::RecorderOptions options;

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/sim/failures.hpp"
 #include "usvt/sim/generator.hpp"
@@ -30,6 +31,7 @@ int fail(const usvt::Status& status) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-sim")) return 0;
   CLI::App app{"usvt-sim: waterway scenario simulator writing the USVTrack layout"};
   std::string suite_name, scenario_path, preset_name, out_dir, log_level = "info";
   unsigned long long seed = 1;

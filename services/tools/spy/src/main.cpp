@@ -23,6 +23,7 @@
 #include "usvt/bus/discovery.hpp"
 #include "usvt/bus/reader.hpp"
 #include "usvt/bus/types.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/participant.hpp"
 #include "usvt/dds/types.hpp"
@@ -472,6 +473,7 @@ int run_health(dds_entity_t participant, const Options& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-spy")) return 0;
   CLI::App app{"usvt-spy: inspect the DDS bus (topics, processes, samples of any type, rates, health)"};
   app.require_subcommand(1);
   Options options;

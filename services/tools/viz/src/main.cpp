@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "usvt/cluster/clusterer.hpp"
+#include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
@@ -45,6 +46,7 @@ usvt::Expected<BoxesByFrame> load_gt(const std::string& path, usvt::dataset::Par
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-viz")) return 0;
   CLI::App app{"usvt-viz: draw a sequence with gt or tracks, radar points and a bird's-eye view"};
   std::string root, sequence, tracks_path, tracks2_path, label = "tracks", label2 = "tracks 2", out_dir,
                                                          video;
