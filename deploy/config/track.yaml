@@ -77,6 +77,8 @@ track:
     accel_noise_mps2: 0.5     # world-frame state: constant-velocity filter on the track's cluster centroids
     centroid_noise_m: 1.5     # centroid noise per axis: max(centroid_noise_m, centroid_noise_frac x range)
     centroid_noise_frac: 0.03
+    centroid_bias_m: 1.5      # stated position_std_m adds max(centroid_bias_m, centroid_bias_frac x range)
+    centroid_bias_frac: 0.02
     position_gate_chi2: 13.8  # a cluster beyond this squared Mahalanobis distance is an outlier
     position_reset_misses: 3  # outliers in a row that restart the filter
-    position_gate: false      # coast only on clusters inside the gate
+    position_gate: true       # coast only on clusters inside the gate (chosen on train splits)

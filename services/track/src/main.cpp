@@ -32,6 +32,8 @@ struct OfflineOptions {
   std::string radar_dir;
   std::string calib_path;
   std::string timestamps_path;
+  std::string gps_path;
+  std::string imu_path;
   std::string cluster_config_path;
   std::string sync_config_path;
   double frame_rate_hz = 30.0;
@@ -143,6 +145,8 @@ int run_offline(const OfflineOptions& opt) {
     radar_options.radar_dir = opt.radar_dir;
     radar_options.calib_path = opt.calib_path;
     radar_options.timestamps_path = opt.timestamps_path;
+    radar_options.gps_path = opt.gps_path;
+    radar_options.imu_path = opt.imu_path;
     radar_options.frames = dets->last_frame;
     radar_options.frame_rate_hz = opt.frame_rate_hz;
     radar_options.image_width_px = opt.image_width_px;
@@ -235,6 +239,8 @@ int main(int argc, char** argv) {
                  "calibration for --radar-dir (calib/<seq>.yaml or a WaterScenes .txt)");
   app.add_option("--timestamps", opt.timestamps_path,
                  "camera stamps (img1/timestamps.csv); default: derived at --frame-rate from the first scan");
+  app.add_option("--gps", opt.gps_path, "GPS fixes (gps/<seq>.csv): ego pose for fusion's world-frame state");
+  app.add_option("--imu", opt.imu_path, "IMU samples (imu/<seq>.csv), with --gps");
   app.add_option("--frame-rate", opt.frame_rate_hz, "camera frame rate for derived stamps [Hz]");
   app.add_option("--image-width", opt.image_width_px, "image width for a .txt calibration [px]");
   app.add_option("--image-height", opt.image_height_px, "image height for a .txt calibration [px]");

@@ -58,6 +58,8 @@ std::vector<usvt::dataset::TrackRow> run_offline(const Fixture& f, const usvt::t
   options.radar_dir = f.paths.radar_dir;
   options.calib_path = f.paths.calib_yaml;
   options.timestamps_path = f.paths.timestamps;
+  options.gps_path = f.paths.gps;
+  options.imu_path = f.paths.imu;
   options.frames = f.frames;
   options.sync = f.config.sync;
   options.cluster = f.config.cluster;

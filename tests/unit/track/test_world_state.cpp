@@ -74,7 +74,7 @@ TEST_CASE("A boat at constant velocity: speed, course and position over ground f
       CHECK(out.speed_mps == Approx(3.0).margin(0.3));
       CHECK(out.course_deg == Approx(60.0).margin(6.0));
       CHECK(out.position_std_m > 0.0);
-      CHECK(out.position_std_m < 3.0);
+      CHECK(out.position_std_m < 6.0);
       CHECK(out.course_std_deg < 10.0);
       REQUIRE(out.geodetic_valid);
       const usvt::geometry::LocalEnuFrame enu(30.5, 114.3, 20.0);

@@ -208,6 +208,8 @@ void validate_fusion(std::string& p, const FusionConfig& f) {
   check(p, non_negative(f.centroid_noise_m) && f.centroid_noise_m > 0.0, "fusion.centroid_noise_m",
         "must be > 0");
   check(p, non_negative(f.centroid_noise_frac), "fusion.centroid_noise_frac", "must be >= 0");
+  check(p, non_negative(f.centroid_bias_m), "fusion.centroid_bias_m", "must be >= 0");
+  check(p, non_negative(f.centroid_bias_frac), "fusion.centroid_bias_frac", "must be >= 0");
   check(p, non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
         "must be > 0");
   check(p, f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
@@ -232,6 +234,8 @@ void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at
   f.accel_noise_mps2 = r.optional<double>(at + ".accel_noise_mps2", f.accel_noise_mps2);
   f.centroid_noise_m = r.optional<double>(at + ".centroid_noise_m", f.centroid_noise_m);
   f.centroid_noise_frac = r.optional<double>(at + ".centroid_noise_frac", f.centroid_noise_frac);
+  f.centroid_bias_m = r.optional<double>(at + ".centroid_bias_m", f.centroid_bias_m);
+  f.centroid_bias_frac = r.optional<double>(at + ".centroid_bias_frac", f.centroid_bias_frac);
   f.position_gate_chi2 = r.optional<double>(at + ".position_gate_chi2", f.position_gate_chi2);
   f.position_reset_misses = r.optional<unsigned>(at + ".position_reset_misses", f.position_reset_misses);
   f.position_gate = r.optional<bool>(at + ".position_gate", f.position_gate);

@@ -253,6 +253,7 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
     w.put(v);
   w.put(a.world.updates);
   w.put(a.world.misses);
+  w.put(a.world.range_m);
 }
 
 bool read_anchor(ByteReader& r, RadarAnchor& a) {
@@ -269,7 +270,7 @@ bool read_anchor(ByteReader& r, RadarAnchor& a) {
     world_ok = world_ok && r.get(v);
   for (double& v : a.world.p)
     world_ok = world_ok && r.get(v);
-  world_ok = world_ok && r.get(a.world.updates) && r.get(a.world.misses);
+  world_ok = world_ok && r.get(a.world.updates) && r.get(a.world.misses) && r.get(a.world.range_m);
   a.world.frame = static_cast<StateFrame>(frame);
   return ok && world_ok;
 }

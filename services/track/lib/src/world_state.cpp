@@ -66,6 +66,7 @@ void start(WorldFilter& f, const std::array<double, 2>& xy, double range_m, std:
   f.step = step;
   f.updates = 1;
   f.misses = 0;
+  f.range_m = range_m;
 }
 
 }  // namespace
@@ -133,6 +134,7 @@ bool world_filter_observe(WorldFilter& f, const std::array<double, 2>& xy, doubl
   p = (Mat4::Identity() - gain * h) * p;
   store(f, x, p);
   f.step = std::max(f.step, step);
+  f.range_m = range_m;
   ++f.updates;
   f.misses = 0;
   return true;
@@ -156,7 +158,8 @@ void world_filter_fill(const WorldFilter& f, std::uint32_t step, double rate_hz,
   const double course = std::atan2(x(2), x(3)) * kRadToDeg;  // clockwise from north
   out.course_deg = course < 0.0 ? course + 360.0 : course;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> position(p.topLeftCorner<2, 2>().eval());
-  out.position_std_m = std::sqrt(std::max(0.0, position.eigenvalues().maxCoeff()));
+  const double bias = std::max(config.centroid_bias_m, config.centroid_bias_frac * f.range_m);
+  out.position_std_m = std::sqrt(std::max(0.0, position.eigenvalues().maxCoeff()) + bias * bias);
   const Eigen::Matrix2d pv = p.bottomRightCorner<2, 2>();
   if (out.speed_mps > 1e-6) {
     const Eigen::Vector2d along(x(2) / out.speed_mps, x(3) / out.speed_mps);

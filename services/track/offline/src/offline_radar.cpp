@@ -8,6 +8,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 #include "usvt/dataset/layout.hpp"
+#include "usvt/dataset/nav_csv.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/sync/synchronizer.hpp"
@@ -88,10 +89,28 @@ Expected<std::unique_ptr<OfflineRadar>> OfflineRadar::open(const OfflineRadarOpt
   std::stable_sort(scans.begin(), scans.end(),
                    [](const RadarScan& a, const RadarScan& b) { return a.stamp_ns < b.stamp_ns; });
 
+  std::vector<GpsFix> gps;
+  std::vector<ImuSample> imu;
+  if (!options.gps_path.empty()) {
+    auto read = dataset::read_gps_csv(options.gps_path, &report);
+    if (!read) return read.status();
+    gps = std::move(*read);
+  }
+  if (!options.imu_path.empty()) {
+    auto read = dataset::read_imu_csv(options.imu_path, &report);
+    if (!read) return read.status();
+    imu = std::move(*read);
+  }
+  radar->counters_.bad_rows = report.bad_rows();
+
   // The lockstep synchronizer of usvt-run, all inputs at once (its outcome does not depend on the order in
   // which the streams interleave).
   sync::Synchronizer synchronizer(options.sync);
-  synchronizer.set_expected_streams(!scans.empty(), false, false);
+  synchronizer.set_expected_streams(!scans.empty(), !gps.empty(), !imu.empty());
+  for (const GpsFix& fix : gps)
+    synchronizer.push_gps(fix);
+  for (const ImuSample& sample : imu)
+    synchronizer.push_imu(sample);
   if (!scans.empty()) USVT_RETURN_IF_ERROR(synchronizer.set_calibration(*calib));
   std::vector<SyncedFrame> synced;
   const auto take = [&](std::vector<SyncedFrame> released) {
@@ -122,6 +141,7 @@ void OfflineRadar::fill(FrameInput& input) {
   if (it == frames_.end()) return;
   SyncedFrame& synced = it->second;
   input.stamp_ns = synced.stamp_ns;
+  input.ego = synced.ego;
   if ((synced.flags & kSyncRadarLess) != 0) {
     ++counters_.radar_less_frames;
   } else {

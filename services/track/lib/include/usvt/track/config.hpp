@@ -128,9 +128,13 @@ struct FusionConfig {
   double accel_noise_mps2 = 0.5;
   double centroid_noise_m = 1.5;
   double centroid_noise_frac = 0.03;
+  // The stated position_std_m adds what the filter cannot average away: a centroid sits on the hull faces the
+  // radar sees, max(centroid_bias_m, frac x range) from the hull centre (chosen on train splits).
+  double centroid_bias_m = 1.5;
+  double centroid_bias_frac = 0.02;
   double position_gate_chi2 = 13.8;  // a cluster farther than this (squared Mahalanobis, 2 dof) is an outlier
   unsigned position_reset_misses = 3;  // that many outliers in a row restart the filter on the new cluster
-  bool position_gate = false;          // coasting only on clusters inside the gate
+  bool position_gate = true;           // coasting only on clusters inside the gate
 };
 
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies

@@ -41,6 +41,7 @@ struct WorldFilter {
   std::array<double, 16> p{};            // covariance, row-major
   std::uint32_t updates = 0;             // clusters taken since the start
   std::uint32_t misses = 0;              // outliers in a row
+  double range_m = 0.0;                  // of the last cluster taken
 };
 
 // Squared Mahalanobis distance of a cluster at `xy` (filter frame, range `range_m`) from the filter predicted

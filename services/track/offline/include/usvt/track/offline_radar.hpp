@@ -5,9 +5,9 @@
 // so RCM offline sees the clusters usvt-run would give the tracker.
 //
 // Camera stamps: from `timestamps_path` ("frame,timestamp_ns", img1/timestamps.csv) when given, else derived
-// at frame_rate_hz from the first radar scan moved back to frame 1 (the replay's rule). GPS and IMU are not
-// read: points keep the comp_velocity of their CSV (USVTrack and the simulator write it); points without it
-// get none (usvt-run would compute it from the ego velocity).
+// at frame_rate_hz from the first radar scan moved back to frame 1 (the replay's rule). GPS and IMU
+// (gps/<seq>.csv, imu/<seq>.csv), when given, give each frame its ego pose as in usvt-run (fusion's
+// world-frame state and its position gate run in ENU with it, in the radar frame without).
 
 #include <cstdint>
 #include <map>
@@ -27,6 +27,8 @@ struct OfflineRadarOptions {
   std::string radar_dir;             // directory of NNNNNN.csv scans
   std::string calib_path;            // calibration: .yaml (calib/<seq>.yaml) or WaterScenes .txt
   std::string timestamps_path;       // optional camera stamps
+  std::string gps_path;              // optional GPS fixes
+  std::string imu_path;              // optional IMU samples
   std::uint32_t frames = 0;          // camera frames 1..frames
   double frame_rate_hz = 30.0;       // for derived camera stamps
   std::uint32_t image_width_px = 0;  // for a .txt calibration (it has no image size)
@@ -49,8 +51,8 @@ class OfflineRadar {
   // radar directory is kNotFound too. Every scan is read and paired here.
   [[nodiscard]] static Expected<std::unique_ptr<OfflineRadar>> open(const OfflineRadarOptions& options);
 
-  // Sets input.stamp_ns, input.radar_available and input.clusters for camera frame input.frame (frames
-  // in increasing order, each once).
+  // Sets input.stamp_ns, input.radar_available, input.clusters and input.ego for camera frame input.frame
+  // (frames in increasing order, each once).
   void fill(FrameInput& input);
 
   [[nodiscard]] const OfflineRadarCounters& counters() const { return counters_; }
