@@ -15,7 +15,7 @@ add_library(usvt::sim ALIAS usvt_sim)
 target_include_directories(usvt_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
 target_link_libraries(usvt_sim
   PUBLIC usvt::common usvt::dataset usvt::geometry Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE usvt::warnings Threads::Threads)
+  PRIVATE usvt::viz usvt::warnings Threads::Threads)
 
 add_executable(usvt-sim src/main.cpp)
 target_link_libraries(usvt-sim PRIVATE usvt::sim CLI11::CLI11 usvt::warnings)

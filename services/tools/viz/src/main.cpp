@@ -18,6 +18,7 @@
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
+#include "usvt/viz/radar_uv.hpp"
 #include "usvt/viz/render.hpp"
 
 namespace {
@@ -145,6 +146,7 @@ int main(int argc, char** argv) {
   const usvt::viz::RenderStyle style;
   int written = 0;
   auto failures = static_cast<int>(parse_report.bad_rows());
+  usvt::viz::UvFill uv_fill;  // where the drawn radar points' image positions came from
   for (std::uint32_t f = from; f <= to; f += step) {
     const std::string image_path = paths->image_in(*info, f);
     cv::Mat full = cv::imread(image_path, cv::IMREAD_COLOR);
@@ -162,6 +164,23 @@ int main(int argc, char** argv) {
       auto scan = usvt::dataset::read_radar_csv(paths->radar(*(it - 1)));
       if (scan) {
         points = std::move(scan->points);
+        // A CSV without u, v (raw sensor output): project with the sequence's calibration, as usvt-sync does.
+        const bool any_without_uv = std::any_of(points.begin(), points.end(), [](const usvt::RadarPoint& p) {
+          return (p.flags & usvt::kPointHasUv) == 0;
+        });
+        if (!no_radar && any_without_uv) {
+          auto camera = usvt::viz::sequence_camera(*paths, *info, *(it - 1));
+          const usvt::viz::UvFill fill = usvt::viz::fill_missing_uv(
+              points, camera ? &*camera : nullptr, camera ? std::string() : camera.status().message());
+          if (fill.no_calibration > 0) {
+            if (uv_fill.no_calibration == 0)
+              logger.warn("radar points without u,v not drawn: {}", fill.calibration_problem);
+            ++failures;
+          }
+          uv_fill.add(fill);
+        } else if (!no_radar) {
+          uv_fill.add(usvt::viz::fill_missing_uv(points, nullptr));
+        }
       } else {
         logger.warn("{}", scan.status().to_string());
         ++failures;
@@ -219,5 +238,6 @@ int main(int argc, char** argv) {
   std::printf("%d frame(s) rendered%s%s%s%s, %d problem(s)\n", written, out_dir.empty() ? "" : " to ",
               out_dir.c_str(), video.empty() ? "" : ", video ",
               sink_open ? (sink.path() + " (" + sink.fourcc() + ")").c_str() : "", failures);
+  if (!no_radar) std::printf("radar, summed over the frames drawn: %s\n", uv_fill.summary().c_str());
   return written > 0 ? 0 : 1;
 }

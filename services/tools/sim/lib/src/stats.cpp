@@ -9,10 +9,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/dataset/seqinfo.hpp"
+#include "usvt/viz/radar_uv.hpp"
 
 namespace usvt::sim {
 
@@ -154,6 +156,15 @@ Status draw_radar_overlay(const std::string& root, const std::string& sequence, 
   if (image.empty()) return error(StatusCode::kNotFound, "cannot read image " + image_path);
   auto scan = dataset::read_radar_csv(seq->radar(radar_frame));
   if (!scan) return scan.status();
+  // Points without u, v in the CSV (raw sensor output) are projected with the sequence's calibration.
+  auto camera = viz::sequence_camera(*seq, *info, radar_frame);
+  const viz::UvFill fill = viz::fill_missing_uv(scan->points, camera ? &*camera : nullptr,
+                                                camera ? std::string() : camera.status().message());
+  if (fill.no_calibration > 0) {
+    log::get().warn("{}: {}", seq->radar(radar_frame), fill.summary());
+  } else {
+    log::get().info("{}: {}", seq->radar(radar_frame), fill.summary());
+  }
   auto gt = dataset::read_gt(seq->gt);
   if (!gt) return gt.status();
   const double scale = image.cols > max_width_px ? static_cast<double>(max_width_px) / image.cols : 1.0;
