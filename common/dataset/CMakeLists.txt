@@ -9,6 +9,7 @@ add_library(usvt_dataset STATIC
   src/mot.cpp
   src/radar_csv.cpp
   src/nav_csv.cpp
+  src/track_radar_csv.cpp
   src/calibration_io.cpp
   src/layout.cpp
 )

@@ -64,6 +64,8 @@ track:
     range_gate: false         # stage 1: no pair whose detection's cluster lies at another range (measured, not kept)
     relaxed: true             # unmatched tracks re-find their detection through their cluster (sway)
     coast: true               # unmatched tracks coast on their cluster, boxes output (droplets, occlusion)
+    radar_births: false       # low detections backed by an unclaimed cluster start tracks (measured, not kept)
+    radar_birth_min_score: 0.2
     coast_max_s: 2.0          # at most this long since the camera last saw the track
     radar_gap_s: 0.1          # coasting tracks held on their prediction between radar scans
     image_gate: 0.5           # cluster within the predicted box grown by this x its size ...
@@ -77,8 +79,8 @@ track:
     accel_noise_mps2: 0.5     # world-frame state: constant-velocity filter on the track's cluster centroids
     centroid_noise_m: 1.5     # centroid noise per axis: max(centroid_noise_m, centroid_noise_frac x range)
     centroid_noise_frac: 0.03
-    centroid_bias_m: 1.5      # stated position_std_m adds max(centroid_bias_m, centroid_bias_frac x range)
-    centroid_bias_frac: 0.02
-    position_gate_chi2: 13.8  # a cluster beyond this squared Mahalanobis distance is an outlier
+    centroid_bias_m: 2.0      # stated position_std_m adds max(centroid_bias_m, centroid_bias_frac x range)
+    centroid_bias_frac: 0.035
+    position_gate_chi2: 9.21  # a cluster beyond this squared Mahalanobis distance is an outlier (chi2 2 dof, 99 %)
     position_reset_misses: 3  # outliers in a row that restart the filter
     position_gate: true       # coast only on clusters inside the gate (chosen on train splits)

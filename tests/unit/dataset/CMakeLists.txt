@@ -4,6 +4,7 @@ usvt_add_test(usvt_dataset_tests
     seqinfo_mot_test.cpp
     mot_fields_test.cpp
     radar_csv_test.cpp
+    track_radar_csv_test.cpp
     nav_calib_test.cpp
     layout_test.cpp
     camera_model_test.cpp

@@ -91,6 +91,25 @@ TEST_CASE("bird's-eye view places a track on its supporting cluster", "[viz]") {
   REQUIRE(bev.size() == cv::Size(200, 220));
   // 1 px/m: the track ring of radius 7 around (100, 210 - 100).
   CHECK(same_colour(bev.at<cv::Vec3b>(110, 107), usvt::viz::id_colour(3), 40));
+  SECTION("placed where the tracker's radar position puts them, with their speed") {
+    usvt::dataset::TrackRadarRow own;
+    own.frame = 1;
+    own.id = 3;
+    own.x_m = 60.0;
+    own.y_m = -5.0;
+    own.world.valid = true;
+    own.world.speed_mps = 2.5;
+    usvt::dataset::TrackRadarRow unknown = own;
+    unknown.id = 4;
+    unknown.position_valid = false;
+    const auto by_radar =
+        usvt::viz::place_tracks_by_radar({{{100.0, 100.0, 50.0, 50.0}, 3, 2}}, {own, unknown});
+    REQUIRE(by_radar.size() == 1);
+    CHECK(by_radar[0].id == 3);
+    CHECK(by_radar[0].class_id == 2);
+    CHECK(by_radar[0].x_m == 60.0);
+    CHECK(by_radar[0].speed_mps == 2.5);
+  }
 }
 
 TEST_CASE("frames written as PNG and video decode again", "[viz]") {

@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
     if (config->track.fusion.enabled) {
       // Fusion: where the radar puts each track (docs/fusion.md), beside the MOT file.
       const std::string radar_out = out_dir + "/" + paths.name + ".radar.csv";
-      if (auto s = usvt::pipeline::write_track_radar(radar_out, result->radar); !s.is_ok()) {
+      if (auto s = usvt::dataset::write_track_radar_csv(radar_out, result->radar); !s.is_ok()) {
         logger.error("{}", s.to_string());
         ++failures;
         continue;

@@ -18,6 +18,7 @@
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
+#include "usvt/dataset/track_radar_csv.hpp"
 #include "usvt/viz/radar_uv.hpp"
 #include "usvt/viz/render.hpp"
 
@@ -59,6 +60,10 @@ int main(int argc, char** argv) {
   app.add_option("--seq", sequence, "sequence name")->required();
   app.add_option("--tracks", tracks_path, "MOT tracks file (default: draw the ground truth)");
   app.add_option("--tracks2", tracks2_path, "second tracks file: drawn side by side");
+  std::string track_radar_path;
+  app.add_option("--track-radar", track_radar_path,
+                 "usvt-run's <seq>.radar.csv: --bev places the tracks where the tracker puts them (default: "
+                 "the file next to --tracks, if there is one)");
   app.add_option("--label", label, "caption of the first panel")->capture_default_str();
   app.add_option("--label2", label2, "caption of the second panel")->capture_default_str();
   app.add_flag("--gt", gt_too, "with --tracks: draw the ground truth panel next to it");
@@ -117,6 +122,24 @@ int main(int argc, char** argv) {
   if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path, parse_report))) return 2;
 
   if (parse_report.bad_rows() > 0) logger.warn("skipped rows: {}", parse_report.summary());
+
+  // The tracks' own radar positions for the BEV (fusion mode of usvt-run), by frame.
+  std::map<std::uint32_t, std::vector<usvt::dataset::TrackRadarRow>> track_radar;
+  if (bev && track_radar_path.empty() && !tracks_path.empty()) {
+    std::filesystem::path beside(tracks_path);
+    beside.replace_extension(".radar.csv");
+    if (std::filesystem::exists(beside)) track_radar_path = beside.string();
+  }
+  if (bev && !track_radar_path.empty()) {
+    auto rows = usvt::dataset::read_track_radar_csv(track_radar_path);
+    if (!rows) {
+      logger.error("{}", rows.status().to_string());
+      return 2;
+    }
+    for (auto& r : *rows)
+      track_radar[r.frame].push_back(r);
+    logger.info("BEV: tracks placed by {} ({} rows)", track_radar_path, rows->size());
+  }
 
   usvt::cluster::ClusterConfig cluster_config;
   if (bev) {
@@ -199,8 +222,12 @@ int main(int argc, char** argv) {
       const auto clusters = clusterer.cluster_points(points);
       const auto found = panels.back().second.find(f);
       const std::vector<usvt::viz::VizBox> none;
-      const auto placed = usvt::viz::place_tracks(found != panels.back().second.end() ? found->second : none,
-                                                  clusters.clusters);
+      const auto& frame_boxes = found != panels.back().second.end() ? found->second : none;
+      const auto by_radar = track_radar.find(f);
+      const auto placed = track_radar.empty() ? usvt::viz::place_tracks(frame_boxes, clusters.clusters)
+                          : by_radar != track_radar.end()
+                              ? usvt::viz::place_tracks_by_radar(frame_boxes, by_radar->second)
+                              : std::vector<usvt::viz::BevTrack>{};
       usvt::viz::BevStyle bev_style;
       bev_style.height_px = bev_style.width_px = base.rows;
       cv::Mat view = usvt::viz::render_bev(points, clusters.labels, clusters.clusters, placed, bev_style);

@@ -208,6 +208,7 @@ void validate_fusion(std::string& p, const FusionConfig& f) {
   check(p, non_negative(f.centroid_noise_m) && f.centroid_noise_m > 0.0, "fusion.centroid_noise_m",
         "must be > 0");
   check(p, non_negative(f.centroid_noise_frac), "fusion.centroid_noise_frac", "must be >= 0");
+  check(p, unit_interval(f.radar_birth_min_score), "fusion.radar_birth_min_score", "must be in [0, 1]");
   check(p, non_negative(f.centroid_bias_m), "fusion.centroid_bias_m", "must be >= 0");
   check(p, non_negative(f.centroid_bias_frac), "fusion.centroid_bias_frac", "must be >= 0");
   check(p, non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
@@ -220,6 +221,8 @@ void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at
   f.range_gate = r.optional<bool>(at + ".range_gate", f.range_gate);
   f.relaxed = r.optional<bool>(at + ".relaxed", f.relaxed);
   f.coast = r.optional<bool>(at + ".coast", f.coast);
+  f.radar_births = r.optional<bool>(at + ".radar_births", f.radar_births);
+  f.radar_birth_min_score = r.optional<double>(at + ".radar_birth_min_score", f.radar_birth_min_score);
   f.coast_without_radar = r.optional<bool>(at + ".coast_without_radar", f.coast_without_radar);
   f.coast_max_s = r.optional<double>(at + ".coast_max_s", f.coast_max_s);
   f.radar_gap_s = r.optional<double>(at + ".radar_gap_s", f.radar_gap_s);

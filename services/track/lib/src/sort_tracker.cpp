@@ -168,6 +168,9 @@ class SortTracker final : public Tracker {
   void predict_all(int skipped_steps, Frame& f);
   void associate_first(Frame& f);
   void byte_stage(Frame& f);
+  // Fusion, radar-backed births: low detections left whose cluster no detection or track claims join the
+  // high detections left (they start trackers).
+  void add_radar_backed(const FrameInput& input, Frame& f);
   void recover_by_observation(Frame& f);
   void mark_unmatched(const Frame& f);
   void cap_tracks(std::size_t births);
@@ -313,7 +316,8 @@ class SortTracker final : public Tracker {
   geometry::LinearSumAssignmentSolver solver_;
   geometry::Assignment assignment_;
   LimitedAssignment limited_;
-  FrameRadar radar_;  // this frame's radar evidence and clusters
+  FrameRadar radar_;                    // this frame's radar evidence and clusters
+  std::vector<char> coasted_clusters_;  // this frame's clusters a tracker coasted on
 };
 
 template <int M>
@@ -418,7 +422,37 @@ void SortTracker<M>::coast(int k, const Frame& f, const RadarCluster& cluster, i
   anchor_observe_radar(t.anchor, cluster, fusion_step(), fusion_);
   const RadarEvidence ev = evidence_from_cluster(cluster, cluster_index, rcm_);
   if (ev.valid) t.radar.update(ev, frame_count_, rcm_);
+  if (cluster_index >= 0 && static_cast<std::size_t>(cluster_index) < coasted_clusters_.size())
+    coasted_clusters_[static_cast<std::size_t>(cluster_index)] = 1;
   ++stats_.fusion_coast_frames;
+}
+
+template <int M>
+void SortTracker<M>::add_radar_backed(const FrameInput& input, Frame& f) {
+  if (!radar_.active()) return;
+  std::vector<char> free_det(input.detections.size(), 0);
+  for (int d : f.unmatched_dets)
+    free_det[static_cast<std::size_t>(f.high[static_cast<std::size_t>(d)].input_index)] = 1;
+  for (std::size_t d = 0; d < f.low.size(); ++d)
+    if (f.low_used[d] == 0) free_det[static_cast<std::size_t>(f.low[d].input_index)] = 1;
+  std::vector<char> claimed = radar_.taken_clusters(input, free_det, params_.low_thresh);
+  for (int d : f.unmatched_dets) {  // a high detection left over is born anyway: its cluster is its own
+    const RadarEvidence* ev = evidence_of(f.high[static_cast<std::size_t>(d)]);
+    if (ev != nullptr) claimed[static_cast<std::size_t>(ev->cluster_index)] = 1;
+  }
+  for (std::size_t d = 0; d < f.low.size(); ++d) {
+    const Det& det = f.low[d];
+    if (f.low_used[d] != 0 || obs_score(det.obs) < fusion_.radar_birth_min_score) continue;
+    const RadarEvidence* ev = evidence_of(det);
+    const RadarCluster* cl = radar_.cluster_of(ev);
+    if (cl == nullptr || cl->point_count < fusion_.min_point_count) continue;
+    const auto c = static_cast<std::size_t>(ev->cluster_index);
+    if (claimed[c] != 0 || (c < coasted_clusters_.size() && coasted_clusters_[c] != 0)) continue;
+    claimed[c] = 1;  // one birth per cluster
+    f.low_used[d] = 1;
+    f.unmatched_dets.push_back(static_cast<int>(f.high.size()));
+    f.high.push_back(det);
+  }
 }
 
 template <int M>
@@ -693,7 +727,11 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
   associate_first(f);
   byte_stage(f);
   recover_by_observation(f);
-  if (fusion_.enabled) f.unmatched_trks = fuse_unmatched(input, f);
+  if (fusion_.enabled) {
+    coasted_clusters_.assign(input.clusters.size(), 0);
+    f.unmatched_trks = fuse_unmatched(input, f);
+    if (fusion_.radar_births) add_radar_backed(input, f);
+  }
   mark_unmatched(f);
   cap_tracks(f.unmatched_dets.size());
   start_tracks(f);

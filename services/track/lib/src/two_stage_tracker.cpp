@@ -172,6 +172,9 @@ class TwoStageTracker final : public Tracker {
   std::optional<Det> take_relaxed_detection(int cluster, const BoxTlwh& predicted,
                                             std::vector<Det>& high_left, std::vector<Det>& low_left) const;
   void coast(StTrack& t, const RadarCluster& cluster);
+  // Fusion, radar-backed births: the low detections left whose cluster no detection or track claims.
+  std::vector<Det> radar_backed(const FrameInput& input, const std::vector<Det>& high_left,
+                                const std::vector<Det>& low_left) const;
   const RadarEvidence* evidence_of(const Det& d) const { return radar_.evidence_of(d.input_index); }
 
   TrackerKind kind_;
@@ -197,7 +200,8 @@ class TwoStageTracker final : public Tracker {
   std::unordered_set<std::uint64_t> removed_ids_;
   TrackerStats stats_;
   LimitedAssignment assignment_;
-  FrameRadar radar_;  // this frame's radar evidence and clusters
+  FrameRadar radar_;                    // this frame's radar evidence and clusters
+  std::vector<char> coasted_clusters_;  // this frame's clusters a track coasted on
 };
 
 void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev, bool reactivate) {
@@ -227,6 +231,33 @@ void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
   t.frame_id = frame_id_;
   t.radar_supported = true;
   ++stats_.fusion_coast_frames;
+}
+
+std::vector<Det> TwoStageTracker::radar_backed(const FrameInput& input, const std::vector<Det>& high_left,
+                                               const std::vector<Det>& low_left) const {
+  std::vector<Det> out;
+  if (!radar_.active()) return out;
+  std::vector<char> free_det(input.detections.size(), 0);
+  for (const Det& d : high_left)
+    free_det[static_cast<std::size_t>(d.input_index)] = 1;
+  for (const Det& d : low_left)
+    free_det[static_cast<std::size_t>(d.input_index)] = 1;
+  std::vector<char> claimed = radar_.taken_clusters(input, free_det, params_.low_thresh);
+  for (const Det& d : high_left) {  // a high detection left over is born anyway: its cluster is its own
+    const RadarEvidence* ev = evidence_of(d);
+    if (ev != nullptr) claimed[static_cast<std::size_t>(ev->cluster_index)] = 1;
+  }
+  for (const Det& d : low_left) {
+    if (d.score < fusion_.radar_birth_min_score) continue;
+    const RadarEvidence* ev = evidence_of(d);
+    const RadarCluster* cl = radar_.cluster_of(ev);
+    if (cl == nullptr || cl->point_count < fusion_.min_point_count) continue;
+    const auto c = static_cast<std::size_t>(ev->cluster_index);
+    if (claimed[c] != 0 || (c < coasted_clusters_.size() && coasted_clusters_[c] != 0)) continue;
+    claimed[c] = 1;  // one birth per cluster
+    out.push_back(d);
+  }
+  return out;
 }
 
 std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr>& unmatched,
@@ -302,6 +333,7 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
       ++stats_.fusion_relaxed_matches;
     } else if (fusion_.coast) {
       coast(t, input.clusters[static_cast<std::size_t>(found[q])]);
+      coasted_clusters_[static_cast<std::size_t>(found[q])] = 1;
     } else {
       rest.push_back(asking[q]);
     }
@@ -397,7 +429,12 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   std::vector<Det> left = pick(f.high, first.unmatched_cols);
   if (fusion_.enabled) {
     std::vector<Det> low_left = pick(f.low, second.unmatched_cols);
+    coasted_clusters_.assign(input.clusters.size(), 0);
     unmatched_tracked = fuse_unmatched(unmatched_tracked, input, left, low_left, f.activated);
+    // Radar-backed low detections join the high ones left: they confirm young tracks and start new ones.
+    if (fusion_.radar_births)
+      for (Det& d : radar_backed(input, left, low_left))
+        left.push_back(std::move(d));
   }
   mark_lost(unmatched_tracked, f);
 

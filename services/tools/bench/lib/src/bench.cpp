@@ -175,9 +175,12 @@ std::vector<Variant> default_variants() {
                    }});
     };
     part("no-rcm", "camera second stage (no RCM)", [](track::TrackerConfig& c) { c.rcm.enabled = false; });
-    part("no-range-gate", "no range gate", [](track::TrackerConfig& c) { c.fusion.range_gate = false; });
+    part("no-position-gate", "no position gate",
+         [](track::TrackerConfig& c) { c.fusion.position_gate = false; });
     part("no-relaxed", "no relaxed association", [](track::TrackerConfig& c) { c.fusion.relaxed = false; });
     part("no-coast", "no coasting", [](track::TrackerConfig& c) { c.fusion.coast = false; });
+    part("radar-births", "with radar-backed births (not kept)",
+         [](track::TrackerConfig& c) { c.fusion.radar_births = true; });
     part("coast-prediction", "coasting on the prediction alone (control)",
          [](track::TrackerConfig& c) { c.fusion.coast_without_radar = true; });
     part("noradar", "without radar input (control)", {}, false);

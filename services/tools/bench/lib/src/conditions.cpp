@@ -21,14 +21,16 @@ const char* to_string(ConditionGroup group) {
       return "sway";
     case ConditionGroup::kCrossings:
       return "crossings";
+    case ConditionGroup::kRadarFaults:
+      return "radar faults";
   }
   return "?";
 }
 
 std::vector<ConditionGroup> all_condition_groups() {
-  return {ConditionGroup::kClear,    ConditionGroup::kNight,  ConditionGroup::kWeather,
-          ConditionGroup::kDroplets, ConditionGroup::kBridge, ConditionGroup::kSway,
-          ConditionGroup::kCrossings};
+  return {ConditionGroup::kClear,     ConditionGroup::kNight,      ConditionGroup::kWeather,
+          ConditionGroup::kDroplets,  ConditionGroup::kBridge,     ConditionGroup::kSway,
+          ConditionGroup::kCrossings, ConditionGroup::kRadarFaults};
 }
 
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, const ConditionConfig& config) {
@@ -55,6 +57,12 @@ std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, cons
   const auto& t = scenario.targets;
   if (t.ships + t.boats + t.vessels >= config.crossings_min_targets)
     groups.push_back(ConditionGroup::kCrossings);
+  const auto& r = scenario.radar;
+  const auto nonzero = [](const std::array<double, 3>& v) {
+    return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
+  };
+  if (nonzero(r.calibration_error_deg) || nonzero(r.calibration_error_m))
+    groups.push_back(ConditionGroup::kRadarFaults);
   if (groups.empty()) groups.push_back(ConditionGroup::kClear);
   return groups;
 }

@@ -229,43 +229,4 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
   return result;
 }
 
-Status write_track_radar(const std::string& path, const std::vector<TrackRadarRow>& rows) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return Status(StatusCode::kIoError, "cannot open " + path + " for writing");
-  out << "frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps,east_m,north_m,velocity_east_"
-         "mps,"
-         "velocity_north_mps,speed_mps,course_deg,position_std_m,speed_std_mps,course_std_deg,latitude_deg,"
-         "longitude_deg\n";
-  char line[256];
-  for (const TrackRadarRow& r : rows) {
-    out << r.frame << ',' << r.id;
-    if (r.position_valid) {
-      std::snprintf(line, sizeof line, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", r.range_m, r.bearing_deg, r.x_m,
-                    r.y_m, r.velocity_x_mps, r.velocity_y_mps);
-      out << line;
-    } else {
-      out << ",,,,,,";
-    }
-    const TrackWorld& w = r.world;
-    if (w.valid) {
-      std::snprintf(line, sizeof line, ",%.3f,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.2f", w.east_m, w.north_m,
-                    w.velocity_east_mps, w.velocity_north_mps, w.speed_mps, w.course_deg, w.position_std_m,
-                    w.speed_std_mps, w.course_std_deg);
-      out << line;
-    } else {
-      out << ",,,,,,,,,";
-    }
-    if (w.valid && w.geodetic_valid) {
-      std::snprintf(line, sizeof line, ",%.8f,%.8f", w.latitude_deg, w.longitude_deg);
-      out << line;
-    } else {
-      out << ",,";
-    }
-    out << '\n';
-  }
-  out.flush();
-  if (!out) return Status(StatusCode::kIoError, "writing " + path + " failed");
-  return Status::ok();
-}
-
 }  // namespace usvt::pipeline

@@ -90,6 +90,31 @@ std::string radar_truth_csv(const Scenario& s, const std::vector<FrameView>& vie
   return out;
 }
 
+// The calibration as the scenario writes it: the true one, or with the radar extrinsic off by
+// radar.calibration_error_deg / _m (the file believes the radar is turned and shifted by that).
+Calibration calibration_as_written(const Scenario& s, const Calibration& truth) {
+  const auto& deg = s.radar.calibration_error_deg;
+  const auto& m = s.radar.calibration_error_m;
+  if (deg == std::array<double, 3>{0.0, 0.0, 0.0} && m == std::array<double, 3>{0.0, 0.0, 0.0}) return truth;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+  error.linear() = (Eigen::AngleAxisd(deg[0] * kDegToRad, Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(deg[1] * kDegToRad, Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(deg[2] * kDegToRad, Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
+  error.translation() = Eigen::Vector3d(m[0], m[1], m[2]);
+  Eigen::Matrix4d t;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      t(r, c) = truth.radar_to_camera[static_cast<std::size_t>(r * 4 + c)];
+  const Eigen::Matrix4d written = t * error.matrix();
+  Calibration out = truth;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      out.radar_to_camera[static_cast<std::size_t>(r * 4 + c)] = written(r, c);
+  return out;
+}
+
 }  // namespace
 
 std::string radar_truth_path(const dataset::SequencePaths& paths) {
@@ -186,8 +211,9 @@ Expected<SequenceReport> generate_sequence(const Scenario& s, const std::string&
   report.imu_samples = imu.size();
   USVT_RETURN_IF_ERROR(dataset::write_imu_csv(paths.imu, imu));
 
-  USVT_RETURN_IF_ERROR(dataset::write_calibration_yaml(paths.calib_yaml, rig.calibration()));
-  USVT_RETURN_IF_ERROR(dataset::write_calibration_txt(paths.calib_txt(1), rig.calibration()));
+  const Calibration written = calibration_as_written(s, rig.calibration());
+  USVT_RETURN_IF_ERROR(dataset::write_calibration_yaml(paths.calib_yaml, written));
+  USVT_RETURN_IF_ERROR(dataset::write_calibration_txt(paths.calib_txt(1), written));
 
   dataset::SeqInfo info;
   info.name = s.name;

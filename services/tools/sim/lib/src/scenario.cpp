@@ -182,6 +182,15 @@ const std::vector<std::pair<std::string, std::string>>& preset_table() {
       {"dock_crossings",
        "world: {waterway: dock, time_of_day: day, weather: overcast}\n"
        "targets: {ships: 2, boats: 5, vessels: 2, moored: 2, max_range_m: 160}\n"},
+      // Radar faults: the calibration file is off (a radar knocked out of alignment, a rough calibration).
+      {"river_radar_misaligned",
+       "world: {waterway: wide_river, time_of_day: day, weather: overcast}\n"
+       "radar: {calibration_error_deg: [1.5, 0.6, 0.3], calibration_error_m: [0.3, 0.2, 0.1]}\n"
+       "targets: {ships: 2, boats: 3, vessels: 2}\n"},
+      {"canal_radar_misaligned",
+       "world: {waterway: canal, time_of_day: day, weather: clear}\n"
+       "radar: {calibration_error_deg: [-2.0, -0.7, 0.4], calibration_error_m: [-0.2, 0.3, -0.1]}\n"
+       "targets: {ships: 1, boats: 3, vessels: 1, max_range_m: 160}\n"},
       // A recording made for usvt-calib: a minute along a narrow river past boats moored on the banks,
       // so near targets are seen on both sides (docs/calibration.md).
       {"calibration_drive",
@@ -320,6 +329,8 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   r.time_offset_ms = reader.optional<double>("radar.time_offset_ms", rb.time_offset_ms);
   r.offset_in_calibration = reader.optional<bool>("radar.offset_in_calibration", rb.offset_in_calibration);
   r.mount_offset_m = read_array(reader, "radar.mount_offset_m", rb.mount_offset_m);
+  r.calibration_error_deg = read_array(reader, "radar.calibration_error_deg", rb.calibration_error_deg);
+  r.calibration_error_m = read_array(reader, "radar.calibration_error_m", rb.calibration_error_m);
 
   auto& n = s.nav;
   n.gps_rate_hz = positive(reader, "nav.gps_rate_hz", base.nav.gps_rate_hz);
@@ -450,7 +461,9 @@ std::string to_yaml(const Scenario& s) {
       << "\n  bank_clutter_per_scan: " << r.bank_clutter_per_scan
       << "\n  ghost_probability: " << r.ghost_probability << "\n  time_offset_ms: " << r.time_offset_ms
       << "\n  offset_in_calibration: " << (r.offset_in_calibration ? "true" : "false")
-      << "\n  mount_offset_m: " << list(r.mount_offset_m.data(), 3) << "\n";
+      << "\n  mount_offset_m: " << list(r.mount_offset_m.data(), 3)
+      << "\n  calibration_error_deg: " << list(r.calibration_error_deg.data(), 3)
+      << "\n  calibration_error_m: " << list(r.calibration_error_m.data(), 3) << "\n";
   const auto& n = s.nav;
   out << "nav:\n  gps_rate_hz: " << n.gps_rate_hz << "\n  gps_noise_m: " << n.gps_noise_m
       << "\n  imu_rate_hz: " << n.imu_rate_hz << "\n  origin_latitude_deg: " << n.origin_latitude_deg
@@ -499,8 +512,9 @@ Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
     };
   }
   if (name == "fusion") {
-    // 14 sequences of 30 s, 7 train and 7 test, one of each condition group per split (docs/fusion.md):
-    // clear, night, fog/rain/snow, droplets, bridge, sway, crossings; other waterways on the test side.
+    // 16 sequences of 30 s, 8 train and 8 test, one of each condition group per split (docs/fusion.md):
+    // clear, night, fog/rain/snow, droplets, bridge, sway, crossings, radar faults; other waterways on the
+    // test side.
     return std::vector<SuiteEntry>{
         {"fus-wide-river-day", "wide_river_day_clear", "train", 30.0},
         {"fus-dock-night", "dock_night", "train", 30.0},
@@ -509,6 +523,7 @@ Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
         {"fus-canal-bridge-rain", "canal_bridge_rain", "train", 30.0},
         {"fus-lake-slams", "lake_wave_slams", "train", 30.0},
         {"fus-river-crossings", "river_crossings", "train", 30.0},
+        {"fus-river-misaligned", "river_radar_misaligned", "train", 30.0},
         {"fus-narrow-river-overcast", "narrow_river_overcast", "test", 30.0},
         {"fus-narrow-river-night-rain", "narrow_river_night_rain", "test", 30.0},
         {"fus-moat-fog", "moat_day_fog", "test", 30.0},
@@ -516,6 +531,7 @@ Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
         {"fus-moat-bridge", "moat_nightfall", "test", 30.0},
         {"fus-narrow-river-slams", "narrow_river_wave_slams", "test", 30.0},
         {"fus-dock-crossings", "dock_crossings", "test", 30.0},
+        {"fus-canal-misaligned", "canal_radar_misaligned", "test", 30.0},
     };
   }
   return error(StatusCode::kNotFound, "unknown suite '" + name + "' (known: standard, mini, fusion)");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -166,6 +167,11 @@ cv::Mat render_bev(const std::vector<RadarPoint>& points, const std::vector<int>
     std::string label = std::to_string(t.id);
     const std::string cls = class_label(t.class_id);
     if (!cls.empty()) label += " " + cls;
+    if (t.speed_mps >= 0.0) {
+      char speed[32];
+      std::snprintf(speed, sizeof speed, " %.1f m/s", t.speed_mps);
+      label += speed;
+    }
     cv::putText(image, label, cv::Point(at.x + 9, at.y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1,
                 cv::LINE_AA);
   }
@@ -191,6 +197,23 @@ std::vector<BevTrack> place_tracks(const std::vector<VizBox>& boxes,
       }
     }
     if (best != nullptr) placed.push_back({b.id, b.class_id, best->centroid_x_m, best->centroid_y_m});
+  }
+  return placed;
+}
+
+std::vector<BevTrack> place_tracks_by_radar(const std::vector<VizBox>& boxes,
+                                            const std::vector<dataset::TrackRadarRow>& rows) {
+  std::vector<BevTrack> placed;
+  for (const auto& r : rows) {
+    if (!r.position_valid) continue;
+    BevTrack t;
+    t.id = static_cast<int>(r.id);
+    for (const auto& b : boxes)
+      if (b.id == t.id) t.class_id = b.class_id;
+    t.x_m = r.x_m;
+    t.y_m = r.y_m;
+    if (r.world.valid) t.speed_mps = r.world.speed_mps;
+    placed.push_back(t);
   }
   return placed;
 }

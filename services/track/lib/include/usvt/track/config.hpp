@@ -109,9 +109,11 @@ struct RcmConfig {
 // (`--rcm fusion`). Times are seconds, converted to steps of the tracker clock at its frame_rate_hz.
 struct FusionConfig {
   bool enabled = false;
-  bool range_gate = false;  // stage 1: no pair whose detection's cluster lies at another range (not kept)
-  bool relaxed = true;      // unmatched tracks re-find their detection through their cluster
-  bool coast = true;        // unmatched tracks coast on their cluster, boxes output
+  bool range_gate = false;    // stage 1: no pair whose detection's cluster lies at another range (not kept)
+  bool relaxed = true;        // unmatched tracks re-find their detection through their cluster
+  bool coast = true;          // unmatched tracks coast on their cluster, boxes output
+  bool radar_births = false;  // low detections backed by an unclaimed cluster confirm and start tracks
+  double radar_birth_min_score = 0.2;
   bool coast_without_radar = false;  // ablation control: coast on the prediction alone, no cluster needed
   double coast_max_s = 2.0;          // at most this long since the last camera update
   double radar_gap_s = 0.1;          // a coasting track is held on its prediction between scans this long
@@ -130,9 +132,9 @@ struct FusionConfig {
   double centroid_noise_frac = 0.03;
   // The stated position_std_m adds what the filter cannot average away: a centroid sits on the hull faces the
   // radar sees, max(centroid_bias_m, frac x range) from the hull centre (chosen on train splits).
-  double centroid_bias_m = 1.5;
-  double centroid_bias_frac = 0.02;
-  double position_gate_chi2 = 13.8;  // a cluster farther than this (squared Mahalanobis, 2 dof) is an outlier
+  double centroid_bias_m = 2.0;
+  double centroid_bias_frac = 0.035;
+  double position_gate_chi2 = 9.21;  // a cluster farther than this (squared Mahalanobis, 2 dof) is an outlier
   unsigned position_reset_misses = 3;  // that many outliers in a row restart the filter on the new cluster
   bool position_gate = true;           // coasting only on clusters inside the gate
 };

@@ -13,10 +13,10 @@
 
 namespace usvt::bench {
 
-enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge, kSway, kCrossings };
-constexpr int kNumConditionGroups = 7;
+enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge, kSway, kCrossings, kRadarFaults };
+constexpr int kNumConditionGroups = 8;
 
-// "clear", "night", "fog/rain/snow", "droplets", "bridge", "sway", "crossings".
+// "clear", "night", "fog/rain/snow", "droplets", "bridge", "sway", "crossings", "radar faults".
 const char* to_string(ConditionGroup group);
 std::vector<ConditionGroup> all_condition_groups();
 
@@ -36,6 +36,7 @@ struct ConditionConfig {
 // bridge:         min distance from the ego to a bridge during the sequence <= bridge_near_m
 // sway:           wave slams, or roll amplitude >= sway_roll_deg
 // crossings:      ships + boats + vessels >= crossings_min_targets
+// radar faults:   the calibration file's radar extrinsic is off (radar.calibration_error_deg / _m)
 // clear:          none of the above (day, clear or overcast, possibly glare)
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario,
                                              const ConditionConfig& config = {});

@@ -12,6 +12,7 @@
 #include "usvt/common/status.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/track_radar_csv.hpp"
 #include "usvt/detect/config.hpp"
 #include "usvt/sync/sync_config.hpp"
 #include "usvt/track/config.hpp"
@@ -51,16 +52,8 @@ struct SequenceStats {
   double seconds = 0.0;
 };
 
-// A track's radar position (TrackOutput::radar_position_valid) and world-frame state (TrackOutput::world) in
-// one frame, fusion mode.
-struct TrackRadarRow {
-  std::uint32_t frame = 0;
-  std::uint64_t id = 0;
-  double range_m = 0.0, bearing_deg = 0.0, x_m = 0.0, y_m = 0.0;  // radar frame: x forward, y left
-  double velocity_x_mps = 0.0, velocity_y_mps = 0.0;              // ego-compensated radar velocity
-  bool position_valid = true;                                     // the five above are known
-  TrackWorld world;
-};
+// A track's radar position and world-frame state in one frame (fusion mode): a row of <seq>.radar.csv.
+using TrackRadarRow = dataset::TrackRadarRow;
 
 struct SequenceResult {
   std::vector<dataset::TrackRow> tracks;  // MOT rows in frame order
@@ -77,12 +70,6 @@ using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
 // warning). Errors: the sequence cannot be opened, no calibration where radar is used, a detector that
 // cannot be built, and a sequence whose every camera frame failed (missing or corrupt images, detector
 // errors), so that a broken input never gives an empty result.
-// CSV with a header line: frame,id,range_m,bearing_deg,x_m,y_m,velocity_x_mps,velocity_y_mps,east_m,north_m,
-// velocity_east_mps,velocity_north_mps,speed_mps,course_deg,position_std_m,speed_std_mps,course_std_deg,
-// latitude_deg,longitude_deg; fields that are not known are empty. kIoError naming the file when it cannot be
-// written completely.
-[[nodiscard]] Status write_track_radar(const std::string& path, const std::vector<TrackRadarRow>& rows);
-
 Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const PipelineConfig& config,
                                       const Progress& progress = {});
 

@@ -118,6 +118,11 @@ struct RadarConfig {
   double time_offset_ms = 0.0;        // radar clock lags the camera clock by this
   bool offset_in_calibration = true;  // write the offset into the calibration file (else 0: to be estimated)
   std::array<double, 3> mount_offset_m{0.0, 0.0, -0.15};  // radar relative to the camera, body x/y/z [m]
+  // Extrinsic error of the written calibration (a radar knocked out of alignment, a rough calibration): the
+  // file's radar->camera transform is the true one after this turn (yaw, pitch, roll about the radar's z, y,
+  // x) and shift (radar frame); the sensors keep the true geometry.
+  std::array<double, 3> calibration_error_deg{0.0, 0.0, 0.0};
+  std::array<double, 3> calibration_error_m{0.0, 0.0, 0.0};
 };
 
 struct NavConfig {

@@ -10,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "usvt/common/status.hpp"
+#include "usvt/dataset/track_radar_csv.hpp"
 #include "usvt/types/geometry.hpp"
 #include "usvt/types/perception.hpp"
 #include "usvt/types/sensor.hpp"
@@ -67,6 +68,7 @@ struct BevTrack {
   int id = -1;
   int class_id = -1;
   double x_m = 0.0, y_m = 0.0;
+  double speed_mps = -1.0;  // over ground, drawn when >= 0 (the track's world-frame state)
 };
 // `labels[i]` is the cluster label of points[i] (-1 noise), as Clusterer::cluster_points returns them; an
 // empty `labels` draws every point grey.
@@ -77,6 +79,10 @@ cv::Mat render_bev(const std::vector<RadarPoint>& points, const std::vector<int>
 // without one are not placed.
 std::vector<BevTrack> place_tracks(const std::vector<VizBox>& boxes,
                                    const std::vector<RadarCluster>& clusters);
+// The tracks of a frame placed where the tracker puts them (usvt-run's <seq>.radar.csv rows of that frame
+// with a radar position; class from the frame's boxes of the same id).
+std::vector<BevTrack> place_tracks_by_radar(const std::vector<VizBox>& boxes,
+                                            const std::vector<dataset::TrackRadarRow>& rows);
 
 // Video output: tries MP4 (fourcc mp4v, then avc1) for a ".mp4" path, else or on failure Motion-JPEG in an
 // ".avi" next to it. kIoError when no writer opens.
