@@ -519,7 +519,13 @@ int run_dds_node(int argc, char** argv) {
     }
     // Live mode: frames lost upstream never come; give them up once the input has been quiet for a while.
     const bool given_up = !options.lockstep && now - last_input_ns > eos_grace_ms * 1'000'000LL;
-    if (end && pending_dets.empty() && (frames_done >= end->camera_frames || given_up)) {
+    // A resumed tracker never counts the frames its predecessor tracked: it is done with the announced last
+    // frame.
+    const bool last_frame_tracked = end && persistence.resumed() &&
+                                    frame_order.sequence() == end->sequence_name &&
+                                    frame_order.newest() >= end->last_frame;
+    if (end && pending_dets.empty() &&
+        (frames_done >= end->camera_frames || given_up || last_frame_tracked)) {
       publish_input_latency();
       persistence.sync(runtime::monotonic_ns());
       if (frames_done < end->camera_frames) {

@@ -47,3 +47,17 @@ foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-
                    ${domain} ${stage} 300 ${variant})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 180)
 endforeach()
+
+# The shipped lockstep pipeline with restarts allowed (max_restarts 3) and one stage SIGKILLed mid-replay: the
+# run completes (a restarted sync ends the sequence; a restarted tracker resumes and ends it), no (frame, id)
+# twice, no id handed out again, and at most MAX frames missing against the undisturbed run (measured: 0 for
+# sync, 8 for track). Domains 56-57.
+foreach(case IN ITEMS "56;sync;20" "57;track;60")
+  list(GET case 0 domain)
+  list(GET case 1 stage)
+  list(GET case 2 max_missing)
+  add_test(NAME launch_lockstep_restart_${stage}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_restart.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${stage} ${max_missing})
+  set_tests_properties(launch_lockstep_restart_${stage} PROPERTIES LABELS integration TIMEOUT 180)
+endforeach()
