@@ -18,3 +18,10 @@ add_test(NAME security_pipeline_lockstep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                  $<TARGET_FILE:usvt_test_secure_peer> ${CMAKE_CURRENT_BINARY_DIR}/work-pipeline 75 76)
 set_tests_properties(security_pipeline_lockstep PROPERTIES LABELS integration TIMEOUT 90 SKIP_RETURN_CODE 77)
+
+# usvt-spy with the tools identity against the secure pipeline (domain 58): echo, hz and health --once receive
+# data, and --timeout-ms holds when nothing comes.
+add_test(NAME security_spy
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/secure_spy.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/work-spy 58)
+set_tests_properties(security_spy PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77)

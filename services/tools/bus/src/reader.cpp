@@ -2,6 +2,7 @@
 
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <algorithm>
 #include <array>
 
 namespace usvt::bus {
@@ -13,13 +14,20 @@ struct QosDeleter {
   void operator()(dds_qos_t* qos) const { dds_delete_qos(qos); }
 };
 
+// `timeout`, cut to what is left until `deadline` (never negative).
+dds_duration_t bounded(dds_duration_t timeout, dds_time_t deadline) {
+  if (deadline == DDS_NEVER) return timeout;
+  const dds_time_t now = dds_time();
+  return now >= deadline ? 0 : std::min<dds_duration_t>(timeout, deadline - now);
+}
+
 }  // namespace
 
 Expected<RawReader> RawReader::create(dds_entity_t participant, const std::string& topic,
                                       const RawReaderOptions& options) {
   auto discovery = Discovery::create(participant);
   if (!discovery) return discovery.status();
-  auto endpoint = discovery->wait_for_topic(topic, options.discovery_timeout);
+  auto endpoint = discovery->wait_for_topic(topic, bounded(options.discovery_timeout, options.deadline));
   if (!endpoint) return endpoint.status();
   return create(participant, *endpoint, discovery->endpoints_of(topic), options);
 }
@@ -38,13 +46,23 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
   (void)dds_get_domainid(participant, &domain);
   const std::string where = "topic '" + endpoint.topic + "' on domain " + std::to_string(domain);
 
-  // dds_find_topic clones the remote topic (name, type and topic QoS); it needs topic discovery.
-  dds_entity_t topic = dds_find_topic(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.topic.c_str(),
-                                      endpoint.type_info.get(), options.type_timeout);
+  // One budget for all the steps below (type_timeout, cut at the deadline).
+  const dds_time_t type_deadline =
+      std::min(options.deadline, dds_time() + bounded(options.type_timeout, options.deadline));
+  // dds_find_topic clones the remote topic (name, type and topic QoS), but only with topic discovery, which a
+  // secure bus has off: there it would wait out its whole timeout. So: a remote topic already known, else a
+  // topic from the announced type information, else the compiled type, and only then a wait for the remote
+  // topic (types Cyclone cannot build a topic from).
+  const auto find_remote_topic = [&](dds_duration_t timeout) {
+    return dds_find_topic(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.topic.c_str(),
+                          endpoint.type_info.get(), timeout);
+  };
+  dds_entity_t topic = find_remote_topic(0);
   if (topic <= 0) {
     dds_topic_descriptor_t* descriptor = nullptr;
-    const dds_return_t rc = dds_create_topic_descriptor(
-        DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(), options.type_timeout, &descriptor);
+    const dds_return_t rc =
+        dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(),
+                                    bounded(DDS_INFINITY, type_deadline), &descriptor);
     if (rc == DDS_RETCODE_OK) {
       topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
       (void)dds_delete_topic_descriptor(descriptor);
@@ -56,10 +74,11 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
     if (const dds_topic_descriptor_t* compiled = options.compiled_type(endpoint.type_name))
       topic = dds_create_topic(participant, compiled, endpoint.topic.c_str(), nullptr, nullptr);
   }
+  if (topic <= 0) topic = find_remote_topic(bounded(DDS_INFINITY, type_deadline));
   if (topic <= 0) return usvt::dds::dds_error(topic, "topic for the type of " + where);
   reader.topic_ = usvt::dds::Entity(topic);
 
-  auto type = resolve_type(participant, endpoint.type_info.get(), options.type_timeout);
+  auto type = resolve_type(participant, endpoint.type_info.get(), bounded(DDS_INFINITY, type_deadline));
   if (!type) return error(type.status().code(), where + ": " + type.status().message());
   reader.type_ = *type;
 
@@ -70,6 +89,7 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
   for (const EndpointInfo& other : all_endpoints) {
     if (!other.is_writer) continue;
     any_writer = true;
+    ++reader.known_writers_;
     all_reliable = all_reliable && other.qos.reliability == Reliability::kReliable;
     all_durable = all_durable && other.qos.durability != Durability::kVolatile;
   }
@@ -148,6 +168,24 @@ Expected<std::size_t> RawReader::take(std::vector<RawSample>& out, std::size_t m
     if (static_cast<std::uint32_t>(n) < want) break;
   }
   return total;
+}
+
+Expected<std::uint32_t> RawReader::wait_for_writers(std::uint32_t count, dds_time_t deadline) const {
+  usvt::dds::Entity waitset(dds_create_waitset(dds_get_participant(reader_.handle())));
+  if (!waitset.valid()) return usvt::dds::dds_error(waitset.handle(), "dds_create_waitset");
+  dds_return_t rc = dds_set_status_mask(reader_.handle(), DDS_SUBSCRIPTION_MATCHED_STATUS);
+  if (rc == DDS_RETCODE_OK) rc = dds_waitset_attach(waitset.handle(), reader_.handle(), 0);
+  if (rc == DDS_RETCODE_OK) rc = dds_waitset_attach(waitset.handle(), guard_.handle(), 1);
+  if (rc != DDS_RETCODE_OK) return usvt::dds::dds_error(rc, "waiting for the writers of " + topic_name_);
+  while (true) {
+    auto matched = matched_writers();  // also resets the status, so the next wait waits for a change
+    if (!matched || *matched >= count || dds_time() >= deadline) return matched;
+    rc = dds_waitset_wait_until(waitset.handle(), nullptr, 0, deadline);
+    if (rc < 0) return usvt::dds::dds_error(rc, "dds_waitset_wait on the writers of " + topic_name_);
+    bool guard = false;
+    (void)dds_read_guardcondition(guard_.handle(), &guard);
+    if (guard) return error(StatusCode::kCancelled, "reader of " + topic_name_ + " interrupted");
+  }
 }
 
 Expected<std::uint32_t> RawReader::matched_writers() const {

@@ -42,10 +42,11 @@ struct Options {
   int domain = -1;
   std::string dds_config;
   std::string log_level = "warn";
-  int timeout_ms = 5000;  // topic discovery and type lookup
-  int wait_ms = 1500;     // discovery window of ls / ps / health --once
-  double duration_s = 0;  // live commands: stop after this long (0: until Ctrl-C)
-  double period_s = 1.0;  // live commands: report period
+  int timeout_ms = 5000;  // topic discovery, type lookup and (echo --once/--count) the first sample, in all
+  dds_time_t deadline = DDS_NEVER;  // start + timeout_ms
+  int wait_ms = 1500;               // discovery window of ls / ps / health --once
+  double duration_s = 0;            // live commands: stop after this long (0: until Ctrl-C)
+  double period_s = 1.0;            // live commands: report period
   // echo
   std::string topic;
   bool once = false;
@@ -58,6 +59,12 @@ struct Options {
 
 dds_duration_t ms(int value) {
   return DDS_MSECS(static_cast<std::int64_t>(value));
+}
+
+// What is left until `deadline` (0 once passed).
+dds_duration_t left(dds_time_t deadline) {
+  const dds_time_t now = dds_time();
+  return now >= deadline ? 0 : deadline - now;
 }
 
 int fail(const usvt::Status& status) {
@@ -169,6 +176,7 @@ usvt::Expected<usvt::bus::RawReader> open_reader(dds_entity_t participant, const
   usvt::bus::RawReaderOptions reader_options;
   reader_options.discovery_timeout = ms(options.timeout_ms);
   reader_options.type_timeout = ms(options.timeout_ms);
+  reader_options.deadline = options.deadline;
   reader_options.compiled_type = compiled_type;
   return usvt::bus::RawReader::create(participant, options.topic, reader_options);
 }
@@ -176,9 +184,9 @@ usvt::Expected<usvt::bus::RawReader> open_reader(dds_entity_t participant, const
 int run_typeof(dds_entity_t participant, const Options& options) {
   auto discovery = usvt::bus::Discovery::create(participant);
   if (!discovery) return fail(discovery.status());
-  auto endpoint = discovery->wait_for_topic(options.topic, ms(options.timeout_ms));
+  auto endpoint = discovery->wait_for_topic(options.topic, left(options.deadline));
   if (!endpoint) return fail(endpoint.status());
-  auto type = usvt::bus::resolve_type(participant, endpoint->type_info.get(), ms(options.timeout_ms));
+  auto type = usvt::bus::resolve_type(participant, endpoint->type_info.get(), left(options.deadline));
   if (!type) return fail(type.status());
   std::cout << "// topic " << options.topic << ", type " << endpoint->type_name << "\n"
             << usvt::bus::idl_text(**type);
@@ -186,19 +194,29 @@ int run_typeof(dds_entity_t participant, const Options& options) {
   return 0;
 }
 
-// Calls `handle` for every sample until it returns false, Ctrl-C or --duration-s; `tick` every period.
+// Calls `handle` for every sample until it returns false, Ctrl-C or --duration-s; `tick` every period. With
+// `first_by`, fails (exit 1) if no sample has come by then.
 template <typename Handle, typename Tick>
-int for_each_sample(usvt::bus::RawReader& reader, const Options& options, Handle handle, Tick tick) {
+int for_each_sample(usvt::bus::RawReader& reader, const Options& options, Handle handle, Tick tick,
+                    dds_time_t first_by = DDS_NEVER) {
   const Clock clock(options.duration_s);
   const auto period = static_cast<dds_time_t>(options.period_s * 1e9);
   dds_time_t next_tick = dds_time() + period;
   std::vector<usvt::bus::RawSample> samples;
+  bool any = false;
   while (!clock.done()) {
+    if (!any && dds_time() >= first_by) {
+      const auto matched = reader.matched_writers();
+      std::fprintf(stderr, "usvt-spy: timeout: no sample of '%s' within %d ms (%u writers matched)\n",
+                   options.topic.c_str(), options.timeout_ms, matched ? *matched : 0U);
+      return 1;
+    }
     auto ready = reader.wait(kPollPeriod);
     if (!ready) return fail(ready.status());
     samples.clear();
     auto taken = reader.take(samples);
     if (!taken) return fail(taken.status());
+    any = any || !samples.empty();
     for (const auto& sample : samples)
       if (!handle(sample)) return 0;
     if (dds_time() >= next_tick) {
@@ -248,7 +266,9 @@ int run_echo(dds_entity_t participant, const Options& options) {
         ++printed;
         return limit == 0 || printed < limit;
       },
-      [] {});
+      [] {},
+      // A bounded request (--once, --count) gives up at the deadline; a plain echo runs until Ctrl-C.
+      limit > 0 ? options.deadline : DDS_NEVER);
   return loop_rc != 0 ? loop_rc : rc;
 }
 
@@ -449,6 +469,12 @@ int run_health(dds_entity_t participant, const Options& options) {
     }
     if (!tty) std::cout << "\n";
   };
+  if (options.once) {
+    // The window starts once the readers of every known stage are matched (slow on a secure bus), within
+    // --timeout-ms.
+    auto matched = reader->wait_for_writers(reader->known_writers(), options.deadline);
+    if (!matched) return fail(matched.status());
+  }
   health.duration_s = options.once ? static_cast<double>(options.wait_ms) / 1e3 : options.duration_s;
   const int rc = for_each_sample(
       *reader, health,
@@ -480,7 +506,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.domain, "DDS domain id (default: the configuration's)");
   app.add_option("--dds-config", options.dds_config, "Cyclone DDS XML (file); default: $CYCLONEDDS_URI");
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")->capture_default_str();
-  app.add_option("--timeout-ms", options.timeout_ms, "wait this long for a topic and its type")
+  app.add_option("--timeout-ms", options.timeout_ms,
+                 "wait at most this long in all for a topic, its type and (echo --once/--count) the first "
+                 "sample")
       ->capture_default_str();
 
   auto* ls = app.add_subcommand("ls", "topics with types, publisher/subscriber counts and QoS");
@@ -517,6 +545,7 @@ int main(int argc, char** argv) {
   health->add_option("--period-s", options.period_s, "redraw period")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
+  options.deadline = dds_time() + ms(options.timeout_ms);
   usvt::log::init("usvt-spy", options.log_level);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

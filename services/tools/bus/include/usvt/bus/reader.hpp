@@ -36,6 +36,8 @@ struct RawReaderOptions {
   std::int32_t depth = 64;                         // keep-last history depth
   dds_duration_t discovery_timeout = DDS_SECS(5);  // for the topic to appear
   dds_duration_t type_timeout = DDS_SECS(5);       // for type objects to arrive
+  // Every wait of create() ends by then (a tool's overall timeout): DDS_NEVER for none.
+  dds_time_t deadline = DDS_NEVER;
   // Compiled topic descriptor for a type name ("usvt::msg::StageHealth"), or null. Tried when Cyclone cannot
   // build a topic from the discovered type (Cyclone 0.10.2 refuses some keyed types); samples are still
   // decoded with the discovered type tree.
@@ -46,7 +48,8 @@ class RawReader {
  public:
   // Waits for an endpoint of `topic`, resolves its type and creates a reader with a QoS that matches its
   // writers. kTimeout naming topic and domain if nothing with that name appears; kDdsError if Cyclone
-  // refuses the topic or reader.
+  // refuses the topic or reader. Works without topic discovery (a secure bus has it off): the topic is made
+  // from the announced type information; the remote topic is looked up only if that fails.
   static Expected<RawReader> create(dds_entity_t participant, const std::string& topic,
                                     const RawReaderOptions& options = {});
   // Same, with an endpoint already found by a Discovery.
@@ -60,6 +63,11 @@ class RawReader {
   [[nodiscard]] Expected<std::size_t> take(std::vector<RawSample>& out, std::size_t max = 64);
   // Writers currently matched.
   [[nodiscard]] Expected<std::uint32_t> matched_writers() const;
+  // Writers of the topic that discovery knew of when the reader was created.
+  [[nodiscard]] std::uint32_t known_writers() const { return known_writers_; }
+  // Blocks until at least `count` writers are matched or `deadline` passes; returns the writers matched.
+  // Matching a new reader takes a while on a secure bus (a key exchange per writer).
+  [[nodiscard]] Expected<std::uint32_t> wait_for_writers(std::uint32_t count, dds_time_t deadline) const;
 
   [[nodiscard]] const TypePtr& type() const { return type_; }
   [[nodiscard]] const std::string& topic_name() const { return topic_name_; }
@@ -81,6 +89,7 @@ class RawReader {
   std::string topic_name_;
   std::string type_name_;
   QosSummary qos_;
+  std::uint32_t known_writers_ = 0;
 };
 
 }  // namespace usvt::bus
