@@ -51,6 +51,8 @@ struct Scene {
   std::function<bool(std::size_t, std::uint32_t)> camera = [](std::size_t, std::uint32_t) { return true; };
   // Image shift of everything in frame f (camera sway), applied to boxes and clusters alike.
   std::function<double(std::uint32_t)> sway = [](std::uint32_t) { return 0.0; };
+  // Whether the radar sees boat b in frame f (default: always, at the radar's rate).
+  std::function<bool(std::size_t, std::uint32_t)> radar = [](std::size_t, std::uint32_t) { return true; };
   // The range a boat's cluster reports (default: its own).
   std::function<double(std::size_t, std::uint32_t)> range;
   bool radar_every_frame = false;  // default: 15 Hz radar, 30 Hz camera
@@ -68,7 +70,7 @@ FrameInput scene_frame(const Scene& s, std::uint32_t f) {
       box.left += shift;
       in.detections.push_back(det(box.left, box.top, box.width, box.height, 0.9));
     }
-    if (in.radar_available) {
+    if (in.radar_available && s.radar(b, f)) {
       usvt::RadarCluster c = cluster_of(s.boats[b], f, shift);
       if (s.range) c.range_m = s.range(b, f);
       in.clusters.push_back(c);
@@ -335,7 +337,8 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
   }
 }
 
-TEST_CASE("Fusion tracks carry their world-frame state when the frames carry the ego pose", "[track][fusion]") {
+TEST_CASE("Fusion tracks carry their world-frame state when the frames carry the ego pose",
+          "[track][fusion]") {
   const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
   CAPTURE(to_string(kind));
   Scene s;
@@ -366,4 +369,34 @@ TEST_CASE("Fusion tracks carry their world-frame state when the frames carry the
       for (const usvt::TrackOutput& o : plain->update(scene_frame(s, f)))
         CHECK_FALSE(o.world.valid);
   }
+}
+
+TEST_CASE("Fusion's position gate refuses to coast on another object's cluster", "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  // Boat 0 at 80 m dead ahead; during its camera blackout (frames 31-90) the radar loses it too and sees
+  // only another object at the same range and in the same image place (bank clutter behind the hull), but
+  // 20 m to the side.
+  Scene s;
+  s.boats.push_back(Boat{});
+  s.boats.push_back(Boat{});
+  s.camera = [](std::size_t b, std::uint32_t f) { return b == 0 && (f < 31 || f > 90); };
+  s.radar = [](std::size_t b, std::uint32_t f) { return (b == 0) == (f < 31 || f > 90); };
+  const auto coast_frames = [&](bool gate) {
+    TrackerConfig c = fusion_config(kind, true);
+    c.fusion.position_gate = gate;
+    auto tracker = make(c);
+    for (std::uint32_t f = 1; f <= 90; ++f) {
+      FrameInput in = scene_frame(s, f);
+      if (f >= 31)
+        for (usvt::RadarCluster& cl : in.clusters) {
+          cl.centroid_y_m = 20.0;
+          cl.centroid_x_m = std::sqrt(cl.range_m * cl.range_m - 400.0);
+        }
+      tracker->update(in);
+    }
+    return tracker->stats().fusion_coast_frames;
+  };
+  CHECK(coast_frames(false) >= 30);  // without the gate it follows the other object's cluster
+  CHECK(coast_frames(true) <= 6);    // with it: held for radar_gap_s, then let go
 }
