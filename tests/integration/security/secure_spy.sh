@@ -14,7 +14,7 @@ set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; work=${3:?work dir}; domain=${4:?domain}
 frames=900  # 30 s at 30 Hz: the pipeline runs for every check below
 timeout_ms=2000
-margin_ms=1500  # start-up of a secure participant on a loaded machine
+margin_ms=2500  # start-up and teardown of a secure participant on a loaded machine
 
 . "$(dirname "${BASH_SOURCE[0]}")/require_security.sh"
 
@@ -42,6 +42,8 @@ cleanup() {
 trap cleanup EXIT
 fail() {
   echo "FAIL: $*"
+  echo "--- what the tools identity sees now (usvt-spy ps):"
+  spy ps --wait-ms 2000 2>&1 || true
   exit 1
 }
 now_ms() { echo $(( ${EPOCHREALTIME/./} / 1000 )); }

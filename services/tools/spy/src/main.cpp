@@ -205,13 +205,8 @@ int for_each_sample(usvt::bus::RawReader& reader, const Options& options, Handle
   std::vector<usvt::bus::RawSample> samples;
   bool any = false;
   while (!clock.done()) {
-    if (!any && dds_time() >= first_by) {
-      const auto matched = reader.matched_writers();
-      std::fprintf(stderr, "usvt-spy: timeout: no sample of '%s' within %d ms (%u writers matched)\n",
-                   options.topic.c_str(), options.timeout_ms, matched ? *matched : 0U);
-      return 1;
-    }
-    auto ready = reader.wait(kPollPeriod);
+    auto ready = reader.wait(any ? kPollPeriod
+                                 : std::min(kPollPeriod, std::max<dds_duration_t>(0, first_by - dds_time())));
     if (!ready) return fail(ready.status());
     samples.clear();
     auto taken = reader.take(samples);
@@ -219,6 +214,12 @@ int for_each_sample(usvt::bus::RawReader& reader, const Options& options, Handle
     any = any || !samples.empty();
     for (const auto& sample : samples)
       if (!handle(sample)) return 0;
+    if (!any && dds_time() >= first_by) {
+      const auto matched = reader.matched_writers();
+      std::fprintf(stderr, "usvt-spy: timeout: no sample of '%s' within %d ms (%u writers matched)\n",
+                   options.topic.c_str(), options.timeout_ms, matched ? *matched : 0U);
+      return 1;
+    }
     if (dds_time() >= next_tick) {
       tick();
       next_tick += period;
