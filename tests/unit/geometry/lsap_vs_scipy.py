@@ -2,6 +2,9 @@
 
 Usage: lsap_vs_scipy.py <solver-executable> [count]
 Exit 0 when every problem gives identical pairs (or the same error), 1 on any difference, 77 when scipy is absent.
+The solver reproduces the tie-breaking of scipy >= 1.10 (the reference, bookworm's 1.10.1). An older scipy breaks
+some ties differently (bullseye's 1.6.0: 32 of 5000 problems): there a different assignment of the same total cost
+passes and is counted, a worse one or a different error still fails.
 """
 import random
 import subprocess
@@ -53,6 +56,24 @@ def scipy_answer(rows, cols, maximize, values):
     return " ".join(["ok"] + [f"{a} {b}" for a, b in zip(r.tolist(), c.tolist())])
 
 
+def scipy_version():
+    import scipy
+    parts = []
+    for piece in scipy.__version__.split(".")[:2]:
+        digits = "".join(ch for ch in piece if ch.isdigit())
+        parts.append(int(digits) if digits else 0)
+    return tuple(parts)
+
+
+def total(rows, cols, values, answer):
+    """The cost of an "ok r c r c ..." answer, or None for an error answer."""
+    words = answer.split()
+    if not words or words[0] != "ok":
+        return None
+    pairs = list(map(int, words[1:]))
+    return sum(values[pairs[i] * cols + pairs[i + 1]] for i in range(0, len(pairs), 2))
+
+
 def main():
     if len(sys.argv) < 2:
         print(__doc__)
@@ -72,18 +93,32 @@ def main():
     if len(ours) != len(problems):
         print(f"solver answered {len(ours)} of {len(problems)} problems")
         return 1
+    strict = scipy_version() >= (1, 10)
     mismatches = 0
+    tie_breaks = 0
     for k, (problem, mine) in enumerate(zip(problems, ours)):
         expected = scipy_answer(*problem)
         if expected != mine.strip():
+            rows, cols, _, values = problem
+            theirs_cost = total(rows, cols, values, expected)
+            ours_cost = total(rows, cols, values, mine.strip())
+            if (not strict and theirs_cost is not None and ours_cost is not None and
+                    len(expected.split()) == len(mine.split()) and
+                    abs(theirs_cost - ours_cost) <= 1e-9 * max(1.0, abs(theirs_cost))):
+                tie_breaks += 1
+                continue
             mismatches += 1
             if mismatches <= 5:
                 rows, cols, maximize, values = problem
                 print(f"problem {k}: {rows}x{cols} maximize={maximize} values={values}")
                 print(f"  scipy: {expected}\n  usvt:  {mine}")
     ties = sum(1 for p in problems if len(set(p[3])) < len(p[3]))
-    print(f"{len(problems) - mismatches} of {len(problems)} problems identical to scipy "
+    print(f"{len(problems) - mismatches - tie_breaks} of {len(problems)} problems identical to scipy "
           f"({ties} with repeated values)")
+    if tie_breaks:
+        import scipy
+        print(f"{tie_breaks} problems: another assignment of the same total cost (scipy {scipy.__version__} "
+              f"breaks ties differently from the reference scipy >= 1.10)")
     return 1 if mismatches else 0
 
 
