@@ -2,6 +2,7 @@
 // track's cluster centroids, its outlier gate, ENU from the ego pose, latitude / longitude from its anchor.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "usvt/geometry/geodesy.hpp"
@@ -73,8 +74,11 @@ TEST_CASE("A boat at constant velocity: speed, course and position over ground f
       CHECK(out.north_m == Approx(north).margin(1.5));
       CHECK(out.speed_mps == Approx(3.0).margin(0.3));
       CHECK(out.course_deg == Approx(60.0).margin(6.0));
-      CHECK(out.position_std_m > 0.0);
-      CHECK(out.position_std_m < 6.0);
+      // The stated 1-sigma: the filter's own part (below 3 m here) and the hull-face bias at this range.
+      const double bias =
+          std::max(config.centroid_bias_m, config.centroid_bias_frac * std::hypot(radar[0], radar[1]));
+      CHECK(out.position_std_m > bias);
+      CHECK(out.position_std_m < std::hypot(3.0, bias));
       CHECK(out.course_std_deg < 10.0);
       REQUIRE(out.geodetic_valid);
       const usvt::geometry::LocalEnuFrame enu(30.5, 114.3, 20.0);
