@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "usvt/common/log.hpp"
+#include "usvt/detect/detector.hpp"
 #include "usvt/detect/yolo_decode.hpp"
 
 namespace usvt::detect {
@@ -133,6 +134,37 @@ class OnnxBackend final : public DetectorBackend {
 
 }  // namespace
 
+bool opencv_onnx_sub_constant_first_ok() {
+  static const bool ok = [] {
+    // y = Sub(c, x) with the initializer c = [1, 2, 3, 4] of shape [1, 2, 2], opset 12 (serialized by onnx).
+    static const unsigned char kModel[] = {
+      0x08, 0x07, 0x12, 0x00, 0x3a, 0x67, 0x0a, 0x11, 0x0a, 0x01, 0x63, 0x0a, 0x01, 0x78, 0x12, 0x01,
+      0x79, 0x1a, 0x01, 0x79, 0x22, 0x03, 0x53, 0x75, 0x62, 0x12, 0x01, 0x70, 0x2a, 0x1d, 0x08, 0x01,
+      0x08, 0x02, 0x08, 0x02, 0x10, 0x01, 0x42, 0x01, 0x63, 0x4a, 0x10, 0x00, 0x00, 0x80, 0x3f, 0x00,
+      0x00, 0x00, 0x40, 0x00, 0x00, 0x40, 0x40, 0x00, 0x00, 0x80, 0x40, 0x5a, 0x17, 0x0a, 0x01, 0x78,
+      0x12, 0x12, 0x0a, 0x10, 0x08, 0x01, 0x12, 0x0c, 0x0a, 0x02, 0x08, 0x01, 0x0a, 0x02, 0x08, 0x02,
+      0x0a, 0x02, 0x08, 0x02, 0x62, 0x17, 0x0a, 0x01, 0x79, 0x12, 0x12, 0x0a, 0x10, 0x08, 0x01, 0x12,
+      0x0c, 0x0a, 0x02, 0x08, 0x01, 0x0a, 0x02, 0x08, 0x02, 0x0a, 0x02, 0x08, 0x02, 0x42, 0x04, 0x0a,
+      0x00, 0x10, 0x0c,
+    };
+    try {
+      cv::dnn::Net net = cv::dnn::readNetFromONNX(reinterpret_cast<const char*>(kModel), sizeof(kModel));
+      net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+      net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+      const int shape[3] = {1, 2, 2};
+      cv::Mat x(3, shape, CV_32F, cv::Scalar(0.5));
+      net.setInput(x);
+      const cv::Mat y = net.forward();
+      if (y.type() != CV_32F || y.total() != 4) return false;
+      const float* v = y.ptr<float>();
+      return v[0] == 0.5F && v[1] == 1.5F && v[2] == 2.5F && v[3] == 3.5F;
+    } catch (const cv::Exception&) {
+      return false;
+    }
+  }();
+  return ok;
+}
+
 Expected<std::unique_ptr<DetectorBackend>> make_onnx_backend(const OnnxConfig& config,
                                                              double score_threshold) {
   const std::string what = "onnx model '" + config.model_path + "'";
@@ -173,6 +205,13 @@ Expected<std::unique_ptr<DetectorBackend>> make_onnx_backend(const OnnxConfig& c
   if (layout->num_classes > static_cast<int>(config.class_map.size())) {
     usvt::log::get().warn("{}: {} model classes, class_map lists {}; the others are dropped", what,
                           layout->num_classes, config.class_map.size());
+  }
+  if (!opencv_onnx_sub_constant_first_ok()) {
+    usvt::log::get().error(
+        "{}: OpenCV {} computes ONNX Sub(constant, tensor) as tensor - constant (OpenCV issue 20852): a model that "
+        "subtracts from a constant, as YOLOv8's box decoding does (anchors - distances), gets wrong boxes; "
+        "use an OpenCV without that bug (4.6 is correct)",
+        what, CV_VERSION);
   }
   auto backend =
       std::make_unique<OnnxBackend>(config, score_threshold, std::move(net), *layout, output_shape);
