@@ -2,16 +2,19 @@
 # same samples in the same order every run); the tracker exits after the sequence, so use --exit-when track.
 # Flow control: ingest keeps at most {flow_window} camera frames in flight beyond the tracker's last output.
 #   usvt-launch deploy/pipeline-lockstep.yaml --exit-when track --var dataset=DIR --var seq=NAME --var out=FILE
+# With --var rcm=fusion the tracker reads the synced frames too (their ego pose): add --var sync_readers=2 so
+# that sync waits for both of its readers before taking input.
 launch:
   order: [sync, detect, cluster, track, ingest]
-  defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt, flow_window=8]
+  defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt, flow_window=8, sync_readers=1]
   common_args: [--dds-config, "{dds_config}", --domain, "{domain}", --log-level, "{log_level}", --lockstep]
   stop_timeout_s: 10
   max_restarts: 0
   health_period_s: 0
   stages:
     sync:
-      command: [usvt-sync, --config, "{config_dir}/sync.yaml", --dataset, "{dataset}"]
+      command: [usvt-sync, --config, "{config_dir}/sync.yaml", --dataset, "{dataset}", --downstream-readers,
+                "{sync_readers}"]
     detect:
       command: [usvt-detect, --config, "{config_dir}/detect.yaml", --dataset, "{dataset}", --backend,
                 "{detector}"]

@@ -177,6 +177,11 @@ for (const [topic, n] of Object.entries(expected)) {
       radar_velocity_x_mps: 2 + j, radar_velocity_y_mps: -0.75, state: j % 4, radar_supported: j % 2 === 0,
       age_frames: tick, hits: j + 1, radar_position_valid: j !== 1, range_m: 40.5 + j, bearing_deg: -2.25 * j,
       radar_x_m: 40 + j, radar_y_m: 0.5 * tick,
+      world: {
+        valid: j !== 2, east_m: 100.5 + j, north_m: -20.25, velocity_east_mps: 1.5, velocity_north_mps: -0.5 * j,
+        speed_mps: 2 + j, course_deg: 45 * j, position_std_m: 2.5, speed_std_mps: 0.25, course_std_deg: 10,
+        geodetic_valid: j === 0, latitude_deg: 31.25, longitude_deg: 121.5 + 0.125 * j,
+      },
     };
     check(normal(track) === normal(want), `tracks ${n} track ${j}: ${normal(track)}, expected ${normal(want)}`);
   });

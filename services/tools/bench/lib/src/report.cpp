@@ -174,7 +174,8 @@ std::string format_results_markdown(const BenchResult& result, const std::string
          "no other group. `bridge`: the ego comes within 80 m of a bridge.\n\n";
 
   const auto scopes = main_scopes(result);
-  out << "## Table IV: tracking, all test sequences\n\n" << format_tracking_table(scopes[0].rows) << "\n";
+  out << "## Table IV: tracking, all " << result.split << " sequences\n\n"
+      << format_tracking_table(scopes[0].rows) << "\n";
   if (!chart_path.empty())
     out << "![HOTA per tracker without and with RCM, per condition group](" << chart_path << ")\n\n";
 
@@ -247,7 +248,8 @@ std::string format_results_markdown(const BenchResult& result, const std::string
 
   const auto ablation_all = tracking_rows(result, true, nullptr);
   if (ablation_all.size() > 2) {
-    out << "## RCM ablations (ByteTrack unless named, all test sequences)\n\nDeltas against the same tracker "
+    out << "## RCM ablations (ByteTrack unless named, all " << result.split
+        << " sequences)\n\nDeltas against the same tracker "
            "without RCM. The "
            "switches are docs/rcm.md's: the distance used when a side has no radar evidence, the floor of "
            "the cluster velocity std, the track radar-velocity process noise, radial-only evidence from "
