@@ -84,3 +84,4 @@ track:
     position_gate_chi2: 9.21  # a cluster beyond this squared Mahalanobis distance is an outlier (chi2 2 dof, 99 %)
     position_reset_misses: 3  # outliers in a row that restart the filter
     position_gate: true       # coast only on clusters inside the gate (chosen on train splits)
+    coast_min_updates: 2      # coast / relax only once the track's filter has taken this many clusters (it gates then)

@@ -301,6 +301,7 @@ TEST_CASE("Fusion state survives snapshot and restore mid-coast", "[track][fusio
 
 TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[track][fusion]") {
   FusionConfig fc;
+  fc.coast_min_updates = 0;  // one camera update below
   RcmConfig rc;
   RadarAnchor a;
   usvt::RadarCluster cl = cluster_of(Boat{}, 1);
@@ -385,6 +386,7 @@ TEST_CASE("Fusion's position gate refuses to coast on another object's cluster",
   const auto coast_frames = [&](bool gate) {
     TrackerConfig c = fusion_config(kind, true);
     c.fusion.position_gate = gate;
+    c.fusion.coast_min_updates = gate ? 2 : 0;  // without either, nothing checks where the cluster is
     auto tracker = make(c);
     for (std::uint32_t f = 1; f <= 90; ++f) {
       FrameInput in = scene_frame(s, f);

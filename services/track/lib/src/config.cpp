@@ -242,6 +242,7 @@ void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at
   f.position_gate_chi2 = r.optional<double>(at + ".position_gate_chi2", f.position_gate_chi2);
   f.position_reset_misses = r.optional<unsigned>(at + ".position_reset_misses", f.position_reset_misses);
   f.position_gate = r.optional<bool>(at + ".position_gate", f.position_gate);
+  f.coast_min_updates = r.optional<unsigned>(at + ".coast_min_updates", f.coast_min_updates);
 }
 
 }  // namespace

@@ -119,6 +119,7 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
     const AnchorQuery& query = queries[q];
     if (query.anchor == nullptr || !query.anchor->valid) continue;
     const RadarAnchor& a = *query.anchor;
+    if (a.world.updates < fusion.coast_min_updates) continue;
     const double cx = query.predicted.center_x();
     const double cy = query.predicted.center_y();
     const double half_u =

@@ -137,6 +137,7 @@ struct FusionConfig {
   double position_gate_chi2 = 9.21;  // a cluster farther than this (squared Mahalanobis, 2 dof) is an outlier
   unsigned position_reset_misses = 3;  // that many outliers in a row restart the filter on the new cluster
   bool position_gate = true;           // coasting only on clusters inside the gate
+  unsigned coast_min_updates = 2;      // coasting / relaxed pairs only for tracks whose filter took this many
 };
 
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies
