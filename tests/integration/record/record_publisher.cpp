@@ -41,8 +41,8 @@ usvt_msg_Track make_track(std::uint64_t i, std::uint32_t j) {
   t.bearing_deg = -2.25 * j;
   t.radar_x_m = 40.0 + j;
   t.radar_y_m = 0.5 * static_cast<double>(i);
-  t.world = {j != 2,    100.5 + j, -20.25, 1.5,   -0.5 * j, 2.0 + j, 45.0 * j,
-             2.5,       0.25,      10.0,   j == 0, 31.25,    121.5 + 0.125 * j};
+  t.world = {j != 2, 100.5 + j, -20.25, 1.5,    -0.5 * j, 2.0 + j,          45.0 * j,
+             2.5,    0.25,      10.0,   j == 0, 31.25,    121.5 + 0.125 * j};
   return t;
 }
 }  // namespace

@@ -71,15 +71,17 @@ TEST_CASE("OpenCV DNN computes the YOLOv8n-architecture graph as the numpy refer
   const std::vector<float> expected =
       read_floats(reference, static_cast<std::size_t>(kAttributes) * kAnchors);
   const float* got = output.ptr<float>();
-  // An OpenCV that computes Sub(anchors, lt) as lt - anchors (usvt::detect::opencv_onnx_sub_constant_first_ok)
-  // gives centre' = (lt + rb) / 2 * stride = wh / 2 and wh' = (2 anchors + rb - lt) * stride = 2 centre: the box
-  // rows are checked against that known result there, every other operator of the graph as everywhere.
+  // An OpenCV that computes Sub(anchors, lt) as lt - anchors
+  // (usvt::detect::opencv_onnx_sub_constant_first_ok) gives centre' = (lt + rb) / 2 * stride = wh / 2 and wh'
+  // = (2 anchors + rb - lt) * stride = 2 centre: the box rows are checked against that known result there,
+  // every other operator of the graph as everywhere.
   const bool sub_ok = usvt::detect::opencv_onnx_sub_constant_first_ok();
 #if CV_VERSION_MAJOR > 4 || (CV_VERSION_MAJOR == 4 && CV_VERSION_MINOR >= 6)
   CHECK(sub_ok);  // the probe itself: no false alarm where OpenCV is known to be right
 #endif
   if (!sub_ok) {
-    WARN("OpenCV " CV_VERSION " computes ONNX Sub(constant, x) as x - constant (OpenCV issue 20852): YOLOv8 "
+    WARN("OpenCV " CV_VERSION
+         " computes ONNX Sub(constant, x) as x - constant (OpenCV issue 20852): YOLOv8 "
          "boxes from it are wrong; the box rows are compared with that known result");
   }
   const auto reference_at = [&](std::size_t i) -> double {

@@ -72,9 +72,9 @@ class Detector {
 [[nodiscard]] Expected<std::unique_ptr<Detector>> make_detector(const DetectorConfig& config);
 
 // Whether this OpenCV's ONNX importer computes Sub(constant, tensor) as written. Some releases compute
-// tensor - constant instead (OpenCV issue 20852: Debian bullseye's 4.5.1 does, bookworm's 4.6.0 does not), which
-// breaks YOLOv8's box decoding (anchors minus the left/top distances): the onnx backend logs an error when it
-// loads a model on such an OpenCV. Checked once with a one-node model.
+// tensor - constant instead (OpenCV issue 20852: Debian bullseye's 4.5.1 does, bookworm's 4.6.0 does not),
+// which breaks YOLOv8's box decoding (anchors minus the left/top distances): the onnx backend logs an error
+// when it loads a model on such an OpenCV. Checked once with a one-node model.
 [[nodiscard]] bool opencv_onnx_sub_constant_first_ok();
 
 }  // namespace usvt::detect
