@@ -26,13 +26,27 @@ foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest" "23;track")
   set_tests_properties(launch_shipped_lockstep_kill_${stage} PROPERTIES LABELS integration TIMEOUT 150)
 endforeach()
 
+# The shipped lockstep pipeline with one stage SIGSTOPped 5 s mid-replay, then SIGCONTed: back-pressure holds the
+# others, the run completes (exit 0, no restart) and the tracks equal the undisturbed run's frame for frame (no
+# frame lost, none twice); the summary shows no loss. Domains 60-64.
+foreach(case IN ITEMS "60;sync" "61;detect" "62;cluster" "63;ingest" "64;track")
+  list(GET case 0 domain)
+  list(GET case 1 stage)
+  add_test(NAME launch_shipped_lockstep_stop_${stage}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_lockstep_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${stage} stop)
+  set_tests_properties(launch_shipped_lockstep_stop_${stage} PROPERTIES LABELS integration TIMEOUT 200)
+endforeach()
+
 # The shipped real-time pipeline with one stage SIGKILLed mid-replay and restarted: the sequence ends, no
 # (frame, id) twice, no frame going back, no id handed out again; prints the frames the fault cost. A restarted
 # ingest skips what it missed (--wall-epoch-ns); without that flag it replays from frame 1 and the tracker
-# refuses the frames going backwards. SIGSTOP 5 s to detect: the launcher's summary shows the images it lost.
-# Domains 24, 29, 30, 10, 53-55.
+# refuses the frames going backwards. SIGSTOP 5 s then SIGCONT (no restart): the launcher's summary shows what
+# the stopped stage's inputs lost (for ingest: what its readers lost of the burst after SIGCONT), at least as
+# many losses as frames missing from the tracks. Domains 24, 29, 30, 10, 53-55, 65-68.
 foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-epoch" "10;detect;stop"
-                      "53;sync;shipped" "54;detect;shipped" "55;cluster;shipped")
+                      "53;sync;shipped" "54;detect;shipped" "55;cluster;shipped" "65;sync;stop" "66;cluster;stop"
+                      "67;ingest;stop" "68;track;stop")
   list(GET case 0 domain)
   list(GET case 1 stage)
   list(GET case 2 variant)

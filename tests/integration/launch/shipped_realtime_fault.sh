@@ -5,39 +5,26 @@
 # A restarted ingest skips what it missed (--wall-epoch-ns). VARIANT without-epoch drops that flag from the
 # pipeline: the restarted ingest replays from frame 1 and the tracker must refuse the frames going backwards.
 # VARIANT stop: SIGSTOP for 5 s, then SIGCONT, instead of SIGKILL (no restart); the launcher's summary must show
-# the samples the stopped stage lost, as its health counted them, and the health table sync's status while it
-# processes the sequence.
+# the samples the stopped stage lost, as its health counted them (for ingest: what its readers lost), at least as
+# many losses as frames missing from the tracks, and the health table sync's status while it processes the
+# sequence.
 # Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES] [VARIANT]
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
 variant=${6:-shipped}
 work=$(mktemp -d)
 launch_pid= spy_pid=
+# shellcheck source=common.sh
+source "$(dirname "$0")/common.sh"
 cleanup() {
-  for p in $spy_pid $launch_pid; do kill -9 "$p" 2>/dev/null || true; done
+  [ -n "$spy_pid" ] && kill -9 "$spy_pid" 2>/dev/null
+  [ -n "$launch_pid" ] && stop_launcher "$launch_pid"
   rm -rf "$work"
 }
 trap cleanup EXIT
 "$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames "$frames" --width 320 --height 180 \
   --seed 7 --out "$work/data" --quiet >/dev/null
 seq_name=$(ls "$work/data/images/"*/ | head -1)
-fail() {
-  echo "FAIL: $*"
-  cat "$work/launch.log"
-  for log in "$work"/logs/*.log; do [ -s "$log" ] && { echo "--- $(basename "$log")"; tail -n 15 "$log"; }; done
-  exit 1
-}
-# wait_bounded PID SECONDS: the exit status; 124 (after SIGKILL) if the process outlives SECONDS.
-wait_bounded() {
-  local pid=$1 deadline=$((SECONDS + $2))
-  while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.05; done
-  if kill -0 "$pid" 2>/dev/null; then
-    kill -9 "$pid"
-    wait "$pid" 2>/dev/null || true
-    return 124
-  fi
-  wait "$pid"
-}
 pipeline="$src/deploy/pipeline.yaml"
 if [ "$variant" = without-epoch ]; then
   sed 's/--wall-epoch-ns, "{replay_epoch_ns}", //' "$pipeline" >"$work/pipeline.yaml"
@@ -58,15 +45,11 @@ rc=0
 wait_bounded "$spy_pid" 60 || rc=$?
 spy_pid=
 [ $rc -eq 0 ] || fail "no 60 track lists within 60 s (spy exit $rc)"
-pid=$(sed -n "s/.*started $stage (pid \([0-9]*\)).*/\1/p" "$work/launch.log" | head -1)
+pid=$(stage_pid "$stage")
 [ -n "$pid" ] || fail "no pid of $stage in the launcher's log"
-if [ "$variant" = stop ]; then
-  kill -STOP "$pid"
-  sleep 5  # the fault itself: the stage stays stopped this long
-  kill -CONT "$pid"
-else
-  kill -9 "$pid"
-fi
+fault=kill
+[ "$variant" = stop ] && fault=stop
+inject_fault $fault "$pid"
 # The end: the tracker's "end of sequence" (it gives up frames still missing 2 s after the input went quiet).
 deadline=$((SECONDS + 90))
 until grep -q "end of sequence" "$work/logs/track.log" 2>/dev/null || [ $SECONDS -ge $deadline ]; do sleep 0.1; done
@@ -78,10 +61,7 @@ launch_pid=
 [ $rc -eq 0 ] || fail "usvt-launch exited $rc on Ctrl-C after the sequence"
 if [ "$variant" = stop ]; then
   grep -q "$stage started again" "$work/launch.log" && fail "$stage was restarted after SIGSTOP"
-  summary=$(grep -E "^  $stage +restarts" "$work/launch.log") || fail "no summary line for $stage"
-  [[ $summary =~ lost\ ([0-9]+)\ \(([^\)]*)\) ]] || fail "the summary shows no losses for $stage: $summary"
-  [ "${BASH_REMATCH[1]}" -gt 0 ] || fail "no loss in the summary: $summary"
-  echo "SIGSTOP 5 s to $stage: the summary shows lost ${BASH_REMATCH[1]} (${BASH_REMATCH[2]})"
+  summary_losses "$stage" >/dev/null
   grep -Eq "^sync +[0-9]+ running .* synchronising $seq_name\$" "$work/launch.log" ||
     fail "sync's status in the health table never said it was synchronising $seq_name"
 else
@@ -92,7 +72,7 @@ grep -q "lockstep mode" "$work/launch.log" && fail "the launcher says lockstep m
 # After a tracker restart: every id written before frame F (where it resumed) is at most K (its last id at
 # resume), so no id is handed out again; ids at most K seen after F continue tracks alive shortly before F.
 last_id=0 resume_frame=0
-if [ "$stage" = track ]; then
+if [ "$stage" = track ] && [ "$variant" != stop ]; then
   line=$(grep -m1 "resumed from" "$work/logs/track.log") || fail "the restarted tracker did not resume"
   [[ $line =~ last\ id\ ([0-9]+) ]] && last_id=${BASH_REMATCH[1]}
   line=$(grep -m1 "appending to" "$work/logs/track.log") || fail "the restarted tracker does not append"
@@ -103,7 +83,8 @@ fi
 reference=$(cut -d, -f1 "$work/inproc/$seq_name.txt" | sort -u | wc -l)
 fault=SIGKILL
 [ "$variant" = stop ] && fault="SIGSTOP 5 s"
-awk -F, -v frames="$reference" -v stage="$stage" -v fault="$fault" -v K="$last_id" -v F="$resume_frame" '
+awk -F, -v frames="$reference" -v stage="$stage" -v fault="$fault" -v K="$last_id" -v F="$resume_frame" \
+    -v missing_file="$work/missing" '
   { key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
     if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 } last = $1 + 0; covered[$1] = 1
     if (F > 0 && $1 + 0 > F && $2 + 0 <= K && !($2 in checked)) {
@@ -116,6 +97,7 @@ awk -F, -v frames="$reference" -v stage="$stage" -v fault="$fault" -v K="$last_i
         if (F > 0 && max_before > K) { print "id " max_before " written before the resume but last id " K; bad = 1 }
         printf "fault: %s to %s in the shipped real-time pipeline: %d of the undisturbed run'"'"'s %d frames with" \
                " tracks missing%s\n", fault, stage, frames - n, frames, (F > 0 ? " (resumed after frame " F ", last id " K ")" : "")
+        print frames - n > missing_file
         exit bad }' "$work/tracks.txt" || fail "track rows inconsistent"
 if [ "$stage" = ingest ] && [ "$variant" = shipped ]; then
   grep -q "skipping what was missed" "$work/logs/ingest.log" || fail "the restarted ingest did not skip ahead"
@@ -125,3 +107,16 @@ if [ "$stage" = ingest ] && [ "$variant" = without-epoch ]; then
   echo "tracker: $(grep "refused, frames go backwards" "$work/logs/track.log" | tail -1 | sed 's/.*\] //')"
 fi
 grep -E "^  $stage +restarts" "$work/launch.log"
+if [ "$variant" = stop ]; then
+  # What the stop cost must show in the summary: the stopped stage's inputs overflowed while it was stopped (its
+  # own `lost`; ingest has no inputs: its readers lost the burst it wrote after SIGCONT), and every frame missing
+  # from the tracks is among the losses the summary counts.
+  missing=$(cat "$work/missing") lost=$(summary_lost_total)
+  own=$(summary_losses "$stage")
+  echo "SIGSTOP 5 s to $stage: the summary shows $own for $stage, $lost lost in all (each stage's lost and the" \
+    "tracker's frames missing at the end) for $missing frames missing"
+  sed -n '/usvt-launch: summary/,$p' "$work/launch.log" | grep -E "^  [a-z]+ +restarts" | sed 's/, latency.*//'
+  [ "$lost" -gt 0 ] || fail "the summary shows no loss after a 5 s SIGSTOP of $stage"
+  [ "$stage" = ingest ] || [[ $own =~ ^lost\ [1-9] ]] || fail "the summary shows no loss for $stage: $own"
+  [ "$missing" -le "$lost" ] || fail "$missing frames missing, but the summary shows only $lost lost"
+fi
