@@ -7,6 +7,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/entry_time.hpp"
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
@@ -94,6 +95,7 @@ int run_dds_node(int argc, char** argv) {
   if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
   node.service().ready("detecting (" + backend + ")");
   std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
+  dds::EntryTime entry_time;
   while (!node.service().stop_requested()) {
     node.service().heartbeat();
     auto woke = waitset->wait(std::chrono::milliseconds(200));
@@ -109,6 +111,8 @@ int run_dds_node(int argc, char** argv) {
     }
     for (auto& sample : samples) {
       health.record_received(dds::topics::kCameraImage, sample->header.seq);
+      // When the image entered this run (usvt-play's write time for a replayed one), passed on downstream.
+      const std::int64_t entered_ns = entry_time.of(*reader, sample, sample->header.source_stamp_ns);
       const CameraFrame frame = dds::from_message(sample.get());
       if (per_sequence && frame.sequence != detector_sequence) {
         detector_sequence = frame.sequence;
@@ -142,7 +146,7 @@ int run_dds_node(int argc, char** argv) {
         health.add_error();
       }
       dds::DetectionsMessage message;
-      dds::to_message(detections, backend, {++seq, sample->header.source_stamp_ns}, message);
+      dds::to_message(detections, backend, {++seq, entered_ns}, message);
       if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
         if (s.code() == StatusCode::kCancelled) break;
         logger.error("{}", s.to_string());
@@ -150,7 +154,7 @@ int run_dds_node(int argc, char** argv) {
         continue;
       }
       health.add_processed();
-      health.record_latency_ns(runtime::wall_time_ns() - sample->header.source_stamp_ns);
+      health.record_latency_ns(runtime::wall_time_ns() - entered_ns);
     }
     if (detector) {
       const auto h = detector->health();

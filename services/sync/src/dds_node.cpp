@@ -11,6 +11,7 @@
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/seqinfo.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/entry_time.hpp"
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
@@ -165,6 +166,8 @@ int run_dds_node(int argc, char** argv) {
   // and its radar scan did, so downstream latencies exclude the wait for a scan that is sensed later.
   std::map<std::uint32_t, std::int64_t> radar_sources;
   constexpr std::size_t kMaxRadarSources = 256;
+  // A source stamp is when the sample entered this run: usvt-play's write time for a replayed one.
+  dds::EntryTime camera_entry, radar_entry;
   auto& health = node.health();
   // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
   if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
@@ -226,7 +229,7 @@ int run_dds_node(int argc, char** argv) {
     for (auto& s : take_all(*radar, health)) {
       health.record_received(dds::topics::kRadarScan, s->header.seq);
       stream_ends.received(Stream::kRadar, s->header.seq, now);
-      radar_sources[s->header.frame] = s->header.source_stamp_ns;
+      radar_sources[s->header.frame] = radar_entry.of(radar->reader, s, s->header.source_stamp_ns);
       if (radar_sources.size() > kMaxRadarSources) radar_sources.erase(radar_sources.begin());
       synchronizer.push_radar(dds::from_message(s.get()));
     }
@@ -246,7 +249,8 @@ int run_dds_node(int argc, char** argv) {
       CameraFrameMeta meta{s->header.sequence_name, s->header.frame, s->header.stamp_ns, s->header.seq,
                            options.lockstep ? 0 : now};
       synchronizer.push_camera(meta);
-      camera_samples[s->header.frame] = {s->header.seq, s->header.source_stamp_ns};
+      camera_samples[s->header.frame] = {s->header.seq,
+                                         camera_entry.of(camera->reader, s, s->header.source_stamp_ns)};
     }
     for (auto& s : take_all(*eos, health)) {
       // The marker carries each stream's last sequence number (its writer's count).

@@ -21,6 +21,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/mot.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/entry_time.hpp"
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
@@ -328,6 +329,8 @@ int run_dds_node(int argc, char** argv) {
 
   std::map<std::uint32_t, PendingFrame> pending_dets;
   std::map<std::uint32_t, PendingClusters> pending_clusters;
+  // A source stamp is when the sample entered this run: usvt-play's write time for a replayed one.
+  dds::EntryTime detections_entry, clusters_entry;
   LatencyWindow input_latency;
   std::vector<dataset::TrackRow> rows;
   std::optional<usvt_msg_EndOfSequence> end;
@@ -448,12 +451,15 @@ int run_dds_node(int argc, char** argv) {
     for (auto& s : take_all(*detections, health)) {
       health.record_received(dds::topics::kDetections, s->header.seq);
       if (sequence != s->header.sequence_name) sequence = s->header.sequence_name;
-      pending_dets[s->header.frame] = {dds::from_message(s.get()), s->header.source_stamp_ns, now};
+      pending_dets[s->header.frame] = {dds::from_message(s.get()),
+                                       detections_entry.of(detections->reader, s, s->header.source_stamp_ns),
+                                       now};
     }
     for (auto& s : take_all(*clusters, health)) {
       health.record_received(dds::topics::kClusters, s->header.seq);
       if (!no_radar)
-        pending_clusters[s->header.frame] = {dds::from_message(s.get()), s->header.source_stamp_ns};
+        pending_clusters[s->header.frame] = {
+            dds::from_message(s.get()), clusters_entry.of(clusters->reader, s, s->header.source_stamp_ns)};
     }
     for (auto& s : take_all(*eos, health)) {
       end = s.get();

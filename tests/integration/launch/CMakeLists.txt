@@ -75,3 +75,9 @@ foreach(case IN ITEMS "56;sync;20" "57;track;60")
                    ${domain} ${stage} ${max_missing})
   set_tests_properties(launch_lockstep_restart_${stage} PROPERTIES LABELS integration TIMEOUT 180)
 endforeach()
+
+# A played-back run reports its processing latency, not the recording's age: the shipped real-time pipeline
+# recorded with usvt-record, its stages without ingest fed by usvt-play (domain 69).
+add_test(NAME launch_playback_latency
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/playback_latency.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 69)
+set_tests_properties(launch_playback_latency PROPERTIES LABELS integration TIMEOUT 180)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <regex>
@@ -11,6 +12,7 @@
 
 #include "usvt/common/log.hpp"
 #include "usvt/dds/endpoint.hpp"
+#include "usvt/dds/entry_time.hpp"
 #include "usvt/dds/participant.hpp"
 #include "usvt/mcap/reader.hpp"
 #include "usvt/record/compiled_types.hpp"
@@ -141,6 +143,9 @@ Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>
     tw.stats.topic = topic;
     tw.stats.type_name = type_name;
     dds_qos_t* qos = dds_create_qos();
+    // Marks the samples as replayed: the stages measure their latency from when they were written here, not
+    // from the recorded run's stamps in them (usvt/dds/entry_time.hpp).
+    dds_qset_userdata(qos, dds::kPlayerUserData, std::strlen(dds::kPlayerUserData));
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
     dds_qset_durability(qos, durability_of_topic[topic] == "transient_local" ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                              : DDS_DURABILITY_VOLATILE);

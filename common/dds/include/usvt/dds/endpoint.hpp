@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -17,6 +18,7 @@ template <typename T>
 struct TypeSupport;  // static const dds_topic_descriptor_t* descriptor();
 
 // A sample of an idlc-generated type that owns the memory Cyclone allocated inside it (sequences, strings).
+// A sample taken by Reader<T>::take also carries the writer's instance handle and DDS source timestamp.
 template <typename T>
 class Owned {
  public:
@@ -24,7 +26,8 @@ class Owned {
   ~Owned() { dds_sample_free(&value_, TypeSupport<T>::descriptor(), DDS_FREE_CONTENTS); }
   Owned(const Owned&) = delete;
   Owned& operator=(const Owned&) = delete;
-  Owned(Owned&& other) noexcept {
+  Owned(Owned&& other) noexcept
+      : publication_handle_(other.publication_handle_), source_timestamp_ns_(other.source_timestamp_ns_) {
     std::memcpy(&value_, &other.value_, sizeof(T));
     std::memset(&other.value_, 0, sizeof(T));
   }
@@ -33,6 +36,8 @@ class Owned {
       dds_sample_free(&value_, TypeSupport<T>::descriptor(), DDS_FREE_CONTENTS);
       std::memcpy(&value_, &other.value_, sizeof(T));
       std::memset(&other.value_, 0, sizeof(T));
+      publication_handle_ = other.publication_handle_;
+      source_timestamp_ns_ = other.source_timestamp_ns_;
     }
     return *this;
   }
@@ -40,9 +45,19 @@ class Owned {
   const T& get() const { return value_; }
   T* operator->() { return &value_; }
   const T* operator->() const { return &value_; }
+  // The writer that wrote the sample (0 if it was not taken from a reader).
+  [[nodiscard]] dds_instance_handle_t publication_handle() const { return publication_handle_; }
+  // When the writer wrote it (DDS source timestamp, ns since the Unix epoch; 0 if not taken from a reader).
+  [[nodiscard]] std::int64_t source_timestamp_ns() const { return source_timestamp_ns_; }
+  void set_sample_info(const dds_sample_info_t& info) {
+    publication_handle_ = info.publication_handle;
+    source_timestamp_ns_ = info.source_timestamp;
+  }
 
  private:
   T value_;
+  dds_instance_handle_t publication_handle_ = 0;
+  std::int64_t source_timestamp_ns_ = 0;
 };
 
 template <typename T>
@@ -135,6 +150,7 @@ class Reader {
     std::size_t taken = 0;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
+      buffer[static_cast<std::size_t>(i)].set_sample_info(infos[static_cast<std::size_t>(i)]);
       out.push_back(std::move(buffer[static_cast<std::size_t>(i)]));
       ++taken;
     }
