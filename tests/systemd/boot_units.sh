@@ -216,7 +216,9 @@ ct kill -STOP "$old"
 if wait_for $((watchdog_s + 30)) restarted "$victim" "$old"; then
   t_restart=$(( $(date +%s) - t0 ))
   echo "ok: usvt-$victim stopped with SIGSTOP (pid $old) was restarted by the watchdog as pid $(prop "$victim" MainPID) after $t_restart s (WatchdogSec=${watchdog_s}s)"
-  check "not before WatchdogSec= (${t_restart} s >= ${watchdog_s} s)" [ "$t_restart" -ge "$watchdog_s" ]
+  # The last WATCHDOG=1 came up to WatchdogSec=/2 before the SIGSTOP (the stages ping at half the interval).
+  check "not before WatchdogSec=/2 after the stop (${t_restart} s >= $((watchdog_s / 2)) s)" \
+    [ "$t_restart" -ge $((watchdog_s / 2)) ]
 else
   echo "FAIL: usvt-$victim was not restarted within $((watchdog_s + 30)) s of SIGSTOP"
   failures=$((failures + 1))
