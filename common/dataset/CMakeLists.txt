@@ -6,6 +6,7 @@ add_library(usvt_dataset STATIC
   src/parse_report.cpp
   src/classes.cpp
   src/seqinfo.cpp
+  src/mot_rows.cpp
   src/mot.cpp
   src/radar_csv.cpp
   src/nav_csv.cpp

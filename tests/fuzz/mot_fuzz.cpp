@@ -1,14 +1,44 @@
 // libFuzzer target: MOT gt/det/results rows. Any input must parse or fail cleanly; parsed rows written back
-// out must read back to the same rows.
+// out must read back to the same rows. The row reader under every MOT reader (mot_rows.hpp) yields lines in
+// order, each inside the text and without its line end, with trimmed fields inside the line and no empty
+// field at the end.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
 #include "fuzz_common.hpp"
 #include "usvt/dataset/mot.hpp"
+#include "usvt/dataset/mot_rows.hpp"
 
 namespace {
+
+bool inside(std::string_view part, std::string_view whole) {
+  return part.data() >= whole.data() && part.data() + part.size() <= whole.data() + whole.size();
+}
+
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+void check_lines(std::string_view text) {
+  const auto line_count = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  usvt::dataset::MotLineReader reader(text);
+  usvt::dataset::MotLine line;
+  std::size_t last = 0;
+  while (reader.next(line)) {
+    USVT_FUZZ_CHECK(line.number > last && line.number <= line_count);
+    last = line.number;
+    USVT_FUZZ_CHECK(inside(line.text, text) && line.text.find('\n') == std::string_view::npos);
+    USVT_FUZZ_CHECK(line.fields.empty() || !line.fields.back().empty());
+    for (const std::string_view field : line.fields) {
+      USVT_FUZZ_CHECK(inside(field, line.text));
+      USVT_FUZZ_CHECK(field.empty() || (!is_space(field.front()) && !is_space(field.back())));
+    }
+  }
+  USVT_FUZZ_CHECK(!reader.next(line));
+}
 
 bool same_box(const usvt::BoxTlwh& a, const usvt::BoxTlwh& b) {
   return a.left == b.left && a.top == b.top && a.width == b.width && a.height == b.height;
@@ -20,6 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using usvt::dataset::ClassNumbering;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   usvt::dataset::ParseReport report;
+  check_lines(text);
 
   auto gt = usvt::dataset::parse_gt(text, "gt.txt", ClassNumbering::kAuto, &report);
   USVT_FUZZ_CHECK(gt.has_value());  // MOT files have no fatal errors: every problem is a skipped row

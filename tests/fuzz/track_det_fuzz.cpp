@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <sstream>
 #include <string>
 
 #include "det_file.hpp"
@@ -15,8 +14,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   for (const int class_column : {0, 8}) {
-    std::istringstream in(text);
-    const usvt::track::DetFile file = usvt::track::parse_det(in, "det.txt", class_column);
+    const usvt::track::DetFile file = usvt::track::parse_det(text, "det.txt", class_column);
     USVT_FUZZ_CHECK(file.problems.size() == file.refused);
     for (const std::string& problem : file.problems)
       USVT_FUZZ_CHECK(problem.rfind("det.txt:", 0) == 0);

@@ -6,7 +6,7 @@
 
 #include "text_util.hpp"
 #include "usvt/common/log.hpp"
-#include "usvt/dataset/fields.hpp"
+#include "usvt/dataset/mot_rows.hpp"
 
 namespace usvt::dataset {
 
@@ -23,70 +23,39 @@ struct Pending {
 constexpr std::int64_t kIntMin = std::numeric_limits<int>::min();
 constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
 
-// Reads field `index` (0-based) as a finite double; on failure records why in `why`, naming the column.
-bool number_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
-                  double& out, std::string& why) {
-  if (!detail::parse_double(fields[index], out)) {
-    why = column_label(name, index + 1) + ": '" + std::string(fields[index]) + "' is not a number";
-    return false;
-  }
-  if (!std::isfinite(out)) {
-    why = column_label(name, index + 1) + ": non-finite value '" + std::string(fields[index]) + "'";
-    return false;
-  }
-  return true;
+// An optional integer column of usvt's row types: any int.
+bool int_field(const MotLine& line, std::size_t index, const char* name, int& out, std::string& why) {
+  return mot_integer(line, index, name, kIntMin, kIntMax, out, why);
 }
 
-// Reads field `index` as an integer in [min, max] (integral decimals such as "1.000000" accepted).
-bool int_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name, int& out,
-               std::string& why, std::int64_t min = kIntMin, std::int64_t max = kIntMax) {
-  return read_integral(fields[index], IntegralColumn{name, index + 1, min, max}, out, why);
-}
-
-// frame, id and the box: the first six fields every MOT row has.
-bool common_fields(const std::vector<std::string_view>& fields, std::uint32_t& frame, int& id, BoxTlwh& box,
-                   std::string& why) {
-  int frame_value = 0;
-  if (!int_field(fields, 0, "frame", frame_value, why, 1)) return false;
-  frame = static_cast<std::uint32_t>(frame_value);
-  if (!int_field(fields, 1, "id", id, why)) return false;
-  if (!number_field(fields, 2, "bb_left", box.left, why) ||
-      !number_field(fields, 3, "bb_top", box.top, why) ||
-      !number_field(fields, 4, "bb_width", box.width, why) ||
-      !number_field(fields, 5, "bb_height", box.height, why)) {
-    return false;
-  }
-  if (box.width < 0.0 || box.height < 0.0) {
+// frame, id and the box: the first six fields every MOT row has; boxes of usvt's rows have no negative size.
+bool common_fields(const MotLine& line, std::uint32_t& frame, int& id, BoxTlwh& box, std::string& why) {
+  MotHead head;
+  if (!read_mot_head(line, head, why)) return false;
+  if (head.box.width < 0.0 || head.box.height < 0.0) {
     why = "negative box size";
     return false;
   }
+  frame = head.frame;
+  id = head.id;
+  box = head.box;
   return true;
 }
 
-// Splits every data line, hands the fields to `parse_row` (returns false and sets `why` for a bad row).
+// Reads every data line, hands it to `parse_row` (returns false and sets `why` for a bad row).
 template <typename Row, typename ParseRow>
 std::vector<Pending<Row>> parse_rows(std::string_view text, std::size_t min_fields, detail::ReportSink& sink,
                                      ParseRow parse_row) {
   std::vector<Pending<Row>> pending;
-  detail::LineCursor cursor(text);
-  std::string_view line;
-  std::vector<std::string_view> fields;
+  MotLineReader reader(text);
+  MotLine line;
   std::string why;
-  while (cursor.next(line)) {
-    if (detail::is_blank_or_comment(line)) continue;
-    detail::split_fields(line, ',', fields);
-    while (fields.size() > min_fields && fields.back().empty())
-      fields.pop_back();  // trailing commas
-    if (fields.size() < min_fields) {
-      sink.bad(cursor.line_number(), "expected at least " + std::to_string(min_fields) + " fields, got " +
-                                         std::to_string(fields.size()));
-      continue;
-    }
-    Pending<Row> item;
-    item.line = cursor.line_number();
+  while (reader.next(line)) {
     why.clear();
-    if (!parse_row(fields, item, why)) {
-      sink.bad(cursor.line_number(), why);
+    Pending<Row> item;
+    item.line = line.number;
+    if (!mot_has_fields(line, min_fields, why) || !parse_row(line, item, why)) {
+      sink.bad(line.number, why);
       continue;
     }
     pending.push_back(std::move(item));
@@ -130,15 +99,15 @@ MotFile<Row> map_classes(std::vector<Pending<Row>>& pending, ClassNumbering numb
 Expected<MotFile<GtRow>> parse_gt(std::string_view text, const std::string& source, ClassNumbering numbering,
                                   ParseReport* report) {
   detail::ReportSink sink(report, source);
-  auto pending = parse_rows<GtRow>(
-      text, 6, sink, [](const std::vector<std::string_view>& f, Pending<GtRow>& item, std::string& why) {
+  auto pending =
+      parse_rows<GtRow>(text, 6, sink, [](const MotLine& line, Pending<GtRow>& item, std::string& why) {
         GtRow& row = item.row;
-        if (!common_fields(f, row.frame, row.id, row.box, why)) return false;
+        if (!common_fields(line, row.frame, row.id, row.box, why)) return false;
         int active = 1;
-        if (f.size() > 6 && !int_field(f, 6, "active", active, why)) return false;
+        if (line.fields.size() > 6 && !int_field(line, 6, "active", active, why)) return false;
         row.active = active != 0;
-        if (f.size() > 7 && !int_field(f, 7, "class_id", item.file_class, why)) return false;
-        if (f.size() > 8 && !number_field(f, 8, "visibility", row.visibility, why)) return false;
+        if (line.fields.size() > 7 && !int_field(line, 7, "class_id", item.file_class, why)) return false;
+        if (line.fields.size() > 8 && !mot_number(line, 8, "visibility", row.visibility, why)) return false;
         return true;
       });
   return map_classes(pending, numbering, source, sink);
@@ -146,16 +115,16 @@ Expected<MotFile<GtRow>> parse_gt(std::string_view text, const std::string& sour
 
 Expected<MotFile<DetRow>> parse_det(std::string_view text, const std::string& source, ParseReport* report) {
   detail::ReportSink sink(report, source);
-  auto pending = parse_rows<DetRow>(
-      text, 7, sink, [](const std::vector<std::string_view>& f, Pending<DetRow>& item, std::string& why) {
+  auto pending =
+      parse_rows<DetRow>(text, 7, sink, [](const MotLine& line, Pending<DetRow>& item, std::string& why) {
         DetRow& row = item.row;
         int id = 0;
-        if (!common_fields(f, row.frame, id, row.box, why)) return false;
-        if (!number_field(f, 6, "conf", row.confidence, why)) return false;
-        if (f.size() > 7 && !number_field(f, 7, "x", row.x, why)) return false;
-        if (f.size() > 8 && !number_field(f, 8, "y", row.y, why)) return false;
-        if (f.size() > 9 && !number_field(f, 9, "z", row.z, why)) return false;
-        if (f.size() > 10 && !int_field(f, 10, "class_id", item.file_class, why)) return false;
+        if (!common_fields(line, row.frame, id, row.box, why)) return false;
+        if (!mot_number(line, 6, "conf", row.confidence, why)) return false;
+        if (line.fields.size() > 7 && !mot_number(line, 7, "x", row.x, why)) return false;
+        if (line.fields.size() > 8 && !mot_number(line, 8, "y", row.y, why)) return false;
+        if (line.fields.size() > 9 && !mot_number(line, 9, "z", row.z, why)) return false;
+        if (line.fields.size() > 10 && !int_field(line, 10, "class_id", item.file_class, why)) return false;
         return true;
       });
   MotFile<DetRow> file;
@@ -177,12 +146,12 @@ Expected<MotFile<DetRow>> parse_det(std::string_view text, const std::string& so
 Expected<MotFile<TrackRow>> parse_tracks(std::string_view text, const std::string& source,
                                          ClassNumbering numbering, ParseReport* report) {
   detail::ReportSink sink(report, source);
-  auto pending = parse_rows<TrackRow>(
-      text, 7, sink, [](const std::vector<std::string_view>& f, Pending<TrackRow>& item, std::string& why) {
+  auto pending =
+      parse_rows<TrackRow>(text, 7, sink, [](const MotLine& line, Pending<TrackRow>& item, std::string& why) {
         TrackRow& row = item.row;
-        if (!common_fields(f, row.frame, row.id, row.box, why)) return false;
-        if (!number_field(f, 6, "score", row.score, why)) return false;
-        if (f.size() > 7 && !int_field(f, 7, "class_id", item.file_class, why)) return false;
+        if (!common_fields(line, row.frame, row.id, row.box, why)) return false;
+        if (!mot_number(line, 6, "score", row.score, why)) return false;
+        if (line.fields.size() > 7 && !int_field(line, 7, "class_id", item.file_class, why)) return false;
         return true;
       });
   return map_classes(pending, numbering, source, sink);

@@ -27,6 +27,8 @@ class LineCursor {
   // False at the end of the text.
   bool next(std::string_view& line);
   [[nodiscard]] std::size_t line_number() const { return line_number_; }
+  // Offset in the text of the line after the one last yielded.
+  [[nodiscard]] std::size_t position() const { return pos_; }
 
  private:
   std::string_view text_;

@@ -1,15 +1,16 @@
 #pragma once
 // usvt-track's offline input: a MOT det.txt (frame,id,x,y,w,h,conf[,x,y,z,class]) read into detections per
-// frame. A row that cannot be used is refused with the reason and its file:line: a frame that is not an
-// integer in 1..2147483647 (4294967297 never wraps to 1), a field that is not a number, a score outside
-// [0, 1], a class that is not 1-3 or -1. Exact duplicate rows are kept (the file is tracked as given) and
-// counted, with the first one's line.
+// frame, with usvt::dataset's MOT row reader (usvt/dataset/mot_rows.hpp: lines, fields, numbers, integer
+// columns such as "1.000000"). A row that cannot be used is refused with the reason and its file:line: fewer
+// than 7 fields, a frame that is not an integer in 1..2147483647 (4294967297 never wraps to 1), an id that is
+// not an integer, a field that is not a finite number, a score outside [0, 1], a class that is not 1-3 or -1.
+// Exact duplicate rows are kept (the file is tracked as given) and counted, with the first one's line.
 
 #include <cstddef>
 #include <cstdint>
-#include <istream>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "usvt/common/status.hpp"
@@ -29,7 +30,7 @@ struct DetFile {
 
 // `class_column`: 1-based field holding a zero-based class id; 0: the 11th field when present (one-based
 // ship 1 / boat 2 / vessel 3, -1 none), else class 0. `source` names the input in messages.
-DetFile parse_det(std::istream& in, const std::string& source, int class_column);
+DetFile parse_det(std::string_view text, const std::string& source, int class_column);
 // kNotFound when the file cannot be opened.
 Expected<DetFile> read_det_file(const std::string& path, int class_column);
 

@@ -3,6 +3,7 @@ usvt_add_test(usvt_dataset_tests
   SOURCES
     seqinfo_mot_test.cpp
     mot_fields_test.cpp
+    mot_rows_test.cpp
     radar_csv_test.cpp
     track_radar_csv_test.cpp
     nav_calib_test.cpp

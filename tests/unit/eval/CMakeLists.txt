@@ -1,7 +1,7 @@
 # unit tests: eval (TrackEval parity on committed fixtures, hand-checkable metric cases, input errors)
 usvt_add_test(usvt_eval_tests
-  SOURCES test_fixtures.cpp test_metrics.cpp test_mot_input.cpp
-  LIBS usvt::eval
+  SOURCES test_fixtures.cpp test_metrics.cpp test_mot_input.cpp test_mot_readers_agree.cpp
+  LIBS usvt::eval usvt::track_process
   LABELS unit)
 
 # The command line end to end on a committed fixture: table, JSON and CSV are written.

@@ -24,12 +24,13 @@ std::string error_of(const std::string& text, MotFileKind kind = MotFileKind::kG
 
 TEST_CASE("a malformed number names its file and line", "[eval][input]") {
   CHECK_THAT(error_of("1,1,0,0,10,10,1,1,1\n2,1,0,x,10,10,1,1,1\n"), Catch::StartsWith("seq/gt.txt:2:"));
-  CHECK_THAT(error_of("1,1,0,0,10,nan,1,1,1\n"), Catch::Contains("not a finite number"));
+  CHECK(error_of("1,1,0,0,10,nan,1,1,1\n") == "seq/gt.txt:1: bb_height (column 6): non-finite value 'nan'");
 }
 
 TEST_CASE("too few fields is an error", "[eval][input]") {
-  CHECK_THAT(error_of("1,1,0,0,10,10,1\n"), Catch::Contains("need at least 8"));
-  CHECK_THAT(error_of("1,1,0,0,10\n", MotFileKind::kTracker), Catch::Contains("need at least 6"));
+  CHECK(error_of("1,1,0,0,10,10,1\n") ==
+        "seq/gt.txt:1: expected at least 8 fields, got 7 (frame,id,left,top,width,height,active,class)");
+  CHECK_THAT(error_of("1,1,0,0,10\n", MotFileKind::kTracker), Catch::Contains("expected at least 6 fields"));
 }
 
 TEST_CASE("an id given twice in one frame is an error at its second line", "[eval][input]") {
@@ -95,7 +96,7 @@ TEST_CASE("non-integral ids, active flags and classes are refused, not truncated
   CHECK(error_of("1,3,0,0,10,10,1,1.9,1\n") == "seq/gt.txt:1: class (column 8): '1.9' is not an integer");
   CHECK(error_of("1,3,0,0,10,10,0.9,1.5\n", MotFileKind::kTracker) ==
         "seq/gt.txt:1: class (column 8): '1.5' is not an integer");
-  CHECK(error_of("1,3,0,x,10,10,1,1,1\n") == "seq/gt.txt:1: bb_top (column 4): 'x' is not a finite number");
+  CHECK(error_of("1,3,0,x,10,10,1,1,1\n") == "seq/gt.txt:1: bb_top (column 4): 'x' is not a number");
 }
 
 TEST_CASE("tracker files without a class column get class 1", "[eval][input]") {

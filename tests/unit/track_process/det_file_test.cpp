@@ -5,7 +5,6 @@
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "det_file.hpp"
@@ -16,8 +15,7 @@ using usvt::track::parse_det;
 namespace {
 
 DetFile parse(const std::string& text, int class_column = 0) {
-  std::istringstream in(text);
-  return parse_det(in, "det.txt", class_column);
+  return parse_det(text, "det.txt", class_column);
 }
 
 struct Run {
@@ -71,7 +69,7 @@ TEST_CASE("det.txt: a score outside [0, 1] is refused with file:line", "[track]"
   CHECK(f.refused == 3);
   CHECK_THAT(f.problems[0], Catch::Equals("det.txt:1: conf (column 7): score 7.5 is outside [0, 1]"));
   CHECK_THAT(f.problems[1], Catch::StartsWith("det.txt:2: conf (column 7): score -0.1"));
-  CHECK_THAT(f.problems[2], Catch::StartsWith("det.txt:5:") && Catch::Contains("not a number"));
+  CHECK(f.problems[2] == "det.txt:5: conf (column 7): non-finite value 'nan'");
 }
 
 TEST_CASE("det.txt: exact duplicate rows are counted with the first one's lines", "[track]") {

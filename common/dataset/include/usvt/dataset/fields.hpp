@@ -1,7 +1,8 @@
 #pragma once
-// Integral fields of text tables: the frame, id, class and flag columns of MOT files. The MOT readers use
-// these (usvt::dataset's gt/det/results readers, hence usvt-run's file detector, usvt-calib and usvt-viz, and
-// usvt::eval's TrackEval-style reader), so the same text is accepted or refused by each of them.
+// Integral fields of text tables: the frame, id, class and flag columns of MOT files. Every MOT reader uses
+// these through the MOT row reader (mot_rows.hpp: usvt::dataset's gt/det/results readers, usvt-eval's
+// TrackEval-style reader, usvt-track's det.txt reader), so the same text is accepted or refused by each of
+// them.
 //
 // Accepted: plain integers ("12", "-1", "+3", "007") and integral decimals as float writers give integer
 // columns ("1.0", "1.000000" as BoxMOT writes, "1e0", "2.5e1"; pandas for integer columns holding NaN).

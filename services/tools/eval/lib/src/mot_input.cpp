@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -12,6 +9,7 @@
 #include <utility>
 
 #include "usvt/dataset/fields.hpp"
+#include "usvt/dataset/mot_rows.hpp"
 #include "usvt/dataset/seqinfo.hpp"
 
 namespace usvt::eval {
@@ -25,59 +23,6 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())) != 0)
     s.remove_suffix(1);
   return s;
-}
-
-// Comma-separated when the line has a comma (spaces around fields allowed), else whitespace-separated.
-void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
-  fields.clear();
-  if (line.find(',') != std::string_view::npos) {
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      fields.push_back(
-          trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
-    if (!fields.empty() && fields.back().empty()) fields.pop_back();  // trailing separator
-    return;
-  }
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])) != 0)
-      ++i;
-    const std::size_t start = i;
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])) == 0)
-      ++i;
-    if (i > start) fields.push_back(line.substr(start, i - start));
-  }
-}
-
-bool parse_double(std::string_view token, double& out) {
-  if (token.empty() || token.size() > 64) return false;
-  char buffer[72];
-  std::copy(token.begin(), token.end(), buffer);
-  buffer[token.size()] = '\0';
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(buffer, &end);
-  return end == buffer + token.size() && errno != ERANGE && std::isfinite(out);
-}
-
-// An integral column (frame, id, flag, class): usvt::dataset's rule, shared by every MOT reader.
-bool integral_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
-                    std::int64_t min, int& out, std::string& why) {
-  return dataset::read_integral(
-      fields[index], dataset::IntegralColumn{name, index + 1, min, std::numeric_limits<int>::max()}, out,
-      why);
-}
-
-bool finite_field(const std::vector<std::string_view>& fields, std::size_t index, const char* name,
-                  double& out, std::string& why) {
-  if (parse_double(fields[index], out)) return true;
-  why = dataset::column_label(name, index + 1) + ": '" + std::string(fields[index]) +
-        "' is not a finite number";
-  return false;
 }
 
 Status line_error(const std::string& source, std::size_t line, const std::string& what) {
@@ -104,30 +49,29 @@ struct Row {
 };
 
 constexpr std::int64_t kAnyInt = std::numeric_limits<int>::min();
+constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
 
-// The fields of one row (at least the kind's minimum); false with `why` naming the column.
-bool parse_row(const std::vector<std::string_view>& fields, int seq_length, MotFileKind kind, Row& row,
-               std::string& why) {
-  if (!integral_field(fields, 0, "frame", 1, row.frame, why)) return false;
+// TrackEval's policy on the fields of one row (at least the kind's minimum); false with `why` naming the
+// column. The tokens and numbers are usvt::dataset's MOT rules.
+bool parse_row(const dataset::MotLine& line, int seq_length, MotFileKind kind, Row& row, std::string& why) {
+  dataset::MotHead head;
+  if (!dataset::read_mot_head(line, head, why)) return false;
+  row.frame = static_cast<int>(head.frame);  // 1..2^31-1
   if (row.frame > seq_length) {
     why = "frame " + std::to_string(row.frame) + " beyond seqLength " + std::to_string(seq_length);
     return false;
   }
-  if (!integral_field(fields, 1, "id", kAnyInt, row.id, why)) return false;
+  row.id = head.id;
   if (kind != MotFileKind::kDetection && row.id < 0) {
     why = "negative id " + std::to_string(row.id);
     return false;
   }
-  static constexpr const char* kBoxNames[4] = {"bb_left", "bb_top", "bb_width", "bb_height"};
-  double box[4];
-  for (std::size_t k = 0; k < 4; ++k) {
-    if (!finite_field(fields, 2 + k, kBoxNames[k], box[k], why)) return false;
-  }
-  row.box = BoxTlwh{box[0], box[1], box[2], box[3]};
-  if (fields.size() >= 8 && !integral_field(fields, 7, "class", kAnyInt, row.cls, why)) return false;
+  row.box = head.box;
+  if (line.fields.size() >= 8 && !dataset::mot_integer(line, 7, "class", kAnyInt, kIntMax, row.cls, why))
+    return false;
   if (kind == MotFileKind::kGroundTruth)
-    return integral_field(fields, 6, "active", kAnyInt, row.zero_marked, why);
-  return fields.size() < 7 || finite_field(fields, 6, "confidence", row.confidence, why);
+    return dataset::mot_integer(line, 6, "active", kAnyInt, kIntMax, row.zero_marked, why);
+  return line.fields.size() < 7 || dataset::mot_number(line, 6, "confidence", row.confidence, why);
 }
 
 void add_row(MotFile& file, const Row& row, std::size_t line_number) {
@@ -174,29 +118,19 @@ Expected<MotFile> parse_mot_file(std::string_view text, const std::string& sourc
   file.source = source;
   file.frames.resize(static_cast<std::size_t>(seq_length));
   file.has_class_column = true;
-  std::vector<std::string_view> fields;
+  dataset::MotLineReader reader(text);
+  dataset::MotLine line;
   std::string why;
-  std::size_t line_number = 0;
-  for (std::size_t pos = 0; pos < text.size();) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (trim(line).empty()) continue;
-    split_fields(line, fields);
-    if (fields.size() < min_fields) {
-      return line_error(source, line_number,
-                        std::to_string(fields.size()) + " fields, need at least " +
-                            std::to_string(min_fields) +
-                            (is_gt ? " (frame,id,left,top,width,height,active,class)"
-                                   : " (frame,id,left,top,width,height)"));
+  while (reader.next(line)) {
+    if (!dataset::mot_has_fields(line, min_fields, why)) {
+      return line_error(source, line.number,
+                        why + (is_gt ? " (frame,id,left,top,width,height,active,class)"
+                                     : " (frame,id,left,top,width,height)"));
     }
     Row row;
-    if (!parse_row(fields, seq_length, kind, row, why)) return line_error(source, line_number, why);
-    if (fields.size() < 8) file.has_class_column = false;
-    add_row(file, row, line_number);
+    if (!parse_row(line, seq_length, kind, row, why)) return line_error(source, line.number, why);
+    if (line.fields.size() < 8) file.has_class_column = false;
+    add_row(file, row, line.number);
   }
   if (file.rows == 0) file.has_class_column = false;
   if (kind != MotFileKind::kDetection) USVT_RETURN_IF_ERROR(check_unique_ids(file));

@@ -3,12 +3,15 @@
 //
 //   gt.txt:       frame,id,bb_left,bb_top,bb_width,bb_height,zero_marked,class,visibility   (>= 8 fields)
 //   tracker.txt:  frame,id,bb_left,bb_top,bb_width,bb_height,conf[,class,...]             (>= 6 fields)
-// Fields are separated by commas and/or whitespace; blank lines and a trailing separator are ignored. The
-// frame (1..seqLength), id, zero_marked flag and class are integers, also written as integral decimals
-// ("1.000000", "1e0", as BoxMOT writes them; TrackEval reads the frame as int(float(text))): the rule of
-// usvt/dataset/fields.hpp, shared with usvt::dataset's readers. A non-integral value ("1.5") is refused, not
-// truncated. Every problem is a kParseError "file:line: what" naming the column: malformed or non-finite
-// fields, too few fields, frames outside 1..seqLength, negative ids, an id given twice in one frame.
+// Lines, fields and numbers are read by usvt::dataset's MOT row reader (usvt/dataset/mot_rows.hpp), the one
+// every tool uses: fields separated by commas (a line without a comma: by white space), spaces around fields,
+// CRLF, blank lines, '#' comment lines and trailing separators ignored; the frame (1..seqLength), id,
+// zero_marked flag and class are integers, also written as integral decimals ("1.000000", "1e0", as BoxMOT
+// writes them; TrackEval reads the frame as int(float(text))), and a non-integral value ("1.5") is refused,
+// not truncated. This reader adds TrackEval's policy: the minimum fields, class 1 for tracker rows without a
+// class, the frame range, ids, and that any problem fails the whole file with a kParseError "file:line: what"
+// naming the column: malformed or non-finite fields, too few fields, frames outside 1..seqLength, negative
+// ids, an id given twice in one frame.
 
 #include <string>
 #include <string_view>
