@@ -179,10 +179,12 @@ check "the edited ingest.yaml was kept, the shipped one installed beside it" \
 # 2. READY=1: a Type=notify unit is active only once its process has sent it.
 t0=$(date +%s)
 if wait_for 60 all_active; then
+  t_active=$(date +%s)
   echo "ok: all 5 stages active (READY=1 received) $(( $(date +%s) - t0 )) s after the start"
 else
   echo "FAIL: not every stage became active within 60 s"
   failures=$((failures + 1))
+  t_active=$(date +%s)
 fi
 for s in "${stages[@]}"; do
   echo "    usvt-$s: $(prop "$s" ActiveState)/$(prop "$s" SubState), Type=$(prop "$s" Type), WatchdogUSec=$(prop "$s" WatchdogUSec), STATUS=$(prop "$s" StatusText)"
@@ -205,6 +207,10 @@ else
   failures=$((failures + 1))
 fi
 check "usvt-$victim's NRestarts went from $restarts to $((restarts + 1))" [ "$(prop "$victim" NRestarts)" = $((restarts + 1)) ]
+journal_victim=$(ct journalctl -b --no-pager -o cat -u "usvt-$victim.service")
+grep -E "Main process exited|Failed with result|Scheduled restart" <<<"$journal_victim" | sed 's/^/    journal: /'
+check "the journal has usvt-$victim's failure result 'signal' and its restart" \
+  grep -q "Scheduled restart job, restart counter is at 1" <<<"$(grep -A3 "Failed with result 'signal'" <<<"$journal_victim")"
 
 # 4. The watchdog: a stopped process sends no WATCHDOG=1; after WatchdogSec= systemd kills it (SIGABRT, then
 #    SIGKILL) and Restart=on-failure starts it again.
@@ -223,13 +229,16 @@ else
   echo "FAIL: usvt-$victim was not restarted within $((watchdog_s + 30)) s of SIGSTOP"
   failures=$((failures + 1))
 fi
-journal_victim=$(ct journalctl -b --no-pager -u "usvt-$victim.service")
-check "the journal has usvt-$victim's watchdog timeout" grep -q "usvt-$victim.service: Watchdog timeout" <<<"$journal_victim"
+journal_victim=$(ct journalctl -b --no-pager -o cat -u "usvt-$victim.service")
+grep -E "Watchdog timeout|Killing process|Main process exited|Failed with result|Scheduled restart" <<<"$journal_victim" |
+  sed 's/^/    journal: /'
+check "the journal has usvt-$victim's watchdog timeout" grep -q "Watchdog timeout" <<<"$journal_victim"
 check "the journal has usvt-$victim's failure result 'watchdog'" grep -q "Failed with result 'watchdog'" <<<"$journal_victim"
 
-# The stages left alone kept their process the whole time (over WatchdogSec=: their WATCHDOG=1 kept coming).
+# The stages left alone kept their process the whole time, longer than WatchdogSec= (their WATCHDOG=1 kept coming).
+while [ $(( $(date +%s) - t_active )) -lt $((watchdog_s + 5)) ]; do sleep 1; done
 for s in ingest sync detect; do
-  check "usvt-$s kept running as pid ${pid_before[$s]} ($(( $(date +%s) - t_boot )) s since boot, NRestarts=$(prop "$s" NRestarts))" \
+  check "usvt-$s kept running as pid ${pid_before[$s]} ($(( $(date +%s) - t_active )) s since active, NRestarts=$(prop "$s" NRestarts))" \
     kept_running "$s" "${pid_before[$s]}"
 done
 check "all 5 stages active at the end" all_active
