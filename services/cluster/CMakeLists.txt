@@ -15,7 +15,7 @@ add_library(usvt_cluster STATIC
 add_library(usvt::cluster ALIAS usvt_cluster)
 target_include_directories(usvt_cluster PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")
 target_include_directories(usvt_cluster SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(usvt_cluster PUBLIC usvt::common PRIVATE ${PCL_LIBRARIES} usvt::warnings)
+target_link_libraries(usvt_cluster PUBLIC usvt::common PRIVATE usvt::geometry ${PCL_LIBRARIES} usvt::warnings)
 # sklearn parity depends on plain IEEE double arithmetic: no fused multiply-add contraction.
 target_compile_options(usvt_cluster PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 set_target_properties(usvt_cluster PROPERTIES POSITION_INDEPENDENT_CODE ON)

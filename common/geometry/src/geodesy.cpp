@@ -2,12 +2,10 @@
 
 #include <cmath>
 
+#include "usvt/geometry/angles.hpp"
 namespace usvt::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
-constexpr double kRadToDeg = 180.0 / kPi;
 // WGS-84 ellipsoid.
 constexpr double kSemiMajorM = 6378137.0;
 constexpr double kFlattening = 1.0 / 298.257223563;

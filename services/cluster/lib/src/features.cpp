@@ -4,12 +4,13 @@
 #include <limits>
 
 #include "usvt/cluster/clusterer.hpp"
+#include "usvt/geometry/angles.hpp"
 
 namespace usvt::cluster {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegPerRad = 180.0 / kPi;
+using geometry::kPi;
+using geometry::kRadToDeg;
 
 double wrap_pi(double a) {
   while (a > kPi)
@@ -45,7 +46,7 @@ void horizontal_extent(const std::vector<RadarPoint>& points, const std::vector<
   }
   c.extent_length_m = hi_u - lo_u;
   c.extent_width_m = hi_v - lo_v;
-  c.extent_yaw_deg = yaw * kDegPerRad;
+  c.extent_yaw_deg = yaw * kRadToDeg;
 }
 
 void fit_velocity(const std::vector<RadarPoint>& points, const std::vector<std::uint32_t>& members,
@@ -90,7 +91,7 @@ void fit_velocity(const std::vector<RadarPoint>& points, const std::vector<std::
   }
   const auto m = static_cast<double>(used.size());
   c.radial_velocity_mps = sum_v / m;
-  c.azimuth_spread_deg = (hi - lo) * kDegPerRad;
+  c.azimuth_spread_deg = (hi - lo) * kRadToDeg;
   // Condition number of the symmetric 2x2 normal matrix from its eigenvalues.
   const double half_trace = 0.5 * (ncc + nss);
   const double root = std::sqrt(0.25 * (ncc - nss) * (ncc - nss) + ncs * ncs);
@@ -117,7 +118,7 @@ void fit_velocity(const std::vector<RadarPoint>& points, const std::vector<std::
   c.velocity_y_mps = vy;
   c.velocity_cov = {sigma2 * nss / det, -sigma2 * ncs / det, sigma2 * ncc / det};
   c.velocity_residual_mps = std::sqrt(rss / m);
-  c.direction_deg = std::atan2(vy, vx) * kDegPerRad;
+  c.direction_deg = std::atan2(vy, vx) * kRadToDeg;
   c.flags |= kClusterVelocityValid;
 }
 
@@ -178,7 +179,7 @@ RadarCluster compute_cluster_features(const std::vector<RadarPoint>& points,
   c.centroid_z_m = sz / n;
   c.range_m = std::sqrt(c.centroid_x_m * c.centroid_x_m + c.centroid_y_m * c.centroid_y_m +
                         c.centroid_z_m * c.centroid_z_m);
-  c.azimuth_deg = std::atan2(c.centroid_y_m, c.centroid_x_m) * kDegPerRad;
+  c.azimuth_deg = std::atan2(c.centroid_y_m, c.centroid_x_m) * kRadToDeg;
   c.mean_power_db = sp / n;
   c.max_power_db = max_power;
   horizontal_extent(points, members, c.centroid_x_m, c.centroid_y_m, c);

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "usvt/geometry/angles.hpp"
 namespace usvt::sync {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
-constexpr double kRadToDeg = 180.0 / kPi;
+using geometry::kDegToRad;
+using geometry::kRadToDeg;
 
 template <typename Sample>
 typename std::vector<Sample>::const_iterator first_not_before(const std::vector<Sample>& samples,

@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "usvt/geometry/angles.hpp"
 namespace usvt::sync {
 
 namespace {
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+using geometry::kDegToRad;
 
 bool finite_point(const RadarPoint& p) {
   return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.z_m) && std::isfinite(p.doppler_mps);

@@ -22,6 +22,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
+#include "usvt/geometry/angles.hpp"
 
 namespace {
 
@@ -384,7 +385,7 @@ int main(int argc, char** argv) {
         const auto& b = obs->boxes[r.box];
         std::fprintf(f, "%lld,%d,%.2f,%.4f,%.4f,%.3f,%.3f,%zu\n", static_cast<long long>(b.stamp_ns),
                      b.instance, b.box.width, r.residual_px.x(), r.residual_px.y(), r.depth_m,
-                     r.bearing_rad * 180.0 / M_PI, r.points);
+                     r.bearing_rad * 180.0 / usvt::geometry::kPi, r.points);
       }
       std::fclose(f);
       std::printf("residuals at the truth: %zu boxes written to %s\n", res->size(), residuals_path.c_str());

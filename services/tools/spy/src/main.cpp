@@ -36,7 +36,6 @@ void on_signal(int) {
 }
 
 constexpr dds_duration_t kPollPeriod = DDS_MSECS(100);  // how often a wait looks at the stop flag
-constexpr const char* kHealthTopic = "usvt/health";
 
 struct Options {
   int domain = -1;
@@ -444,7 +443,7 @@ std::vector<std::vector<std::string>> topic_table(const std::map<std::string, us
 
 int run_health(dds_entity_t participant, const Options& options) {
   Options health = options;
-  health.topic = kHealthTopic;
+  health.topic = usvt::dds::topics::kHealth;
   auto reader = open_reader(participant, health);
   if (!reader) return fail(reader.status());
   usvt::bus::DecodeOptions decode;
@@ -483,7 +482,8 @@ int run_health(dds_entity_t participant, const Options& options) {
         if (!sample.valid_data) return true;
         auto value = usvt::bus::decode_cdr(sample.bytes.data(), sample.bytes.size(), *reader->type(), decode);
         if (!value) {
-          std::fprintf(stderr, "usvt-spy: %s: %s\n", kHealthTopic, value.status().to_string().c_str());
+          std::fprintf(stderr, "usvt-spy: %s: %s\n", usvt::dds::topics::kHealth,
+                       value.status().to_string().c_str());
           return true;
         }
         latest[text_of(*value, "stage") + "/" + text_of(*value, "host") + "/" + text_of(*value, "pid")] =

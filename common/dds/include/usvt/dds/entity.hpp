@@ -48,11 +48,11 @@ class Entity {
 };
 
 // Named QoS profiles (docs/architecture.md):
-//  kSensor   best effort, volatile, keep last `depth`: live sensor streams where the newest sample matters.
-//  kLockstep reliable, volatile, keep all, bounded reader queue: a replay blocks the writer instead of
-//  dropping. kLatched  reliable, transient local, keep last 1: state a late joiner must get at once
-//  (calibration, snapshots). kReliable reliable, volatile, keep last `depth`: results and health in live
-//  runs.
+// - kSensor: best effort, volatile, keep last `depth`; live sensor streams where the newest sample matters.
+// - kLockstep: reliable, volatile, keep all, bounded queues; a replay blocks the writer instead of dropping.
+// - kLatched: reliable, transient local, keep last 1; state a late joiner must get at once (calibration,
+//   snapshots).
+// - kReliable: reliable, volatile, keep last `depth`; results and health in live runs.
 enum class QosProfile { kSensor, kLockstep, kLatched, kReliable };
 
 const char* to_string(QosProfile profile);

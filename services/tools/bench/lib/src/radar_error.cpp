@@ -6,6 +6,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "usvt/geometry/angles.hpp"
 #include "usvt/geometry/iou.hpp"
 
 namespace usvt::bench {
@@ -49,7 +50,7 @@ std::vector<int> pair_with_gt(const std::vector<dataset::TrackRow>& tracks,
 // Local metres between two nearby latitude / longitude positions (equirectangular; exact enough at a few km).
 double ground_distance_m(double lat_a, double lon_a, double lat_b, double lon_b) {
   constexpr double kEarthRadiusM = 6371008.8;
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  using geometry::kDegToRad;
   const double north = (lat_a - lat_b) * kDegToRad * kEarthRadiusM;
   const double east =
       (lon_a - lon_b) * kDegToRad * kEarthRadiusM * std::cos(0.5 * (lat_a + lat_b) * kDegToRad);

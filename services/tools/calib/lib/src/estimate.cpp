@@ -10,6 +10,7 @@
 
 #include "median.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/geometry/angles.hpp"
 
 namespace usvt::calib {
 
@@ -185,7 +186,7 @@ std::pair<double, double> extrinsic_difference(const std::array<double, 16>& a,
     ta(i) = a[static_cast<std::size_t>(i * 4 + 3)];
     tb(i) = b[static_cast<std::size_t>(i * 4 + 3)];
   }
-  const double angle = Eigen::AngleAxisd(ra.transpose() * rb).angle() * 180.0 / 3.14159265358979323846;
+  const double angle = Eigen::AngleAxisd(ra.transpose() * rb).angle() * 180.0 / geometry::kPi;
   return {angle, (ta - tb).norm()};
 }
 

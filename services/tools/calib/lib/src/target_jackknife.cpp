@@ -7,12 +7,13 @@
 #include <Eigen/Geometry>
 
 #include "usvt/common/log.hpp"
+#include "usvt/geometry/angles.hpp"
 
 namespace usvt::calib {
 namespace {
 
 constexpr double kNsPerMs = 1e6;
-constexpr double kDegPerRad = 180.0 / M_PI;
+using geometry::kRadToDeg;
 
 Eigen::Matrix3d rotation_of(const std::array<double, 16>& m) {
   Eigen::Matrix3d r;
@@ -81,7 +82,7 @@ Expected<TargetJackknife> jackknife_by_target(const std::vector<RadarFootprint>&
     TargetInfluence d;
     d.instance = instance;
     d.boxes = boxes.size() - kept.size();
-    d.rotation_shift_deg = turn.axis() * turn.angle() * kDegPerRad;
+    d.rotation_shift_deg = turn.axis() * turn.angle() * kRadToDeg;
     d.translation_shift_m = translation_of(r->radar_to_camera) - full_translation;
     d.offset_shift_ms = static_cast<double>(r->time_offset_ns - full.time_offset_ns) / kNsPerMs;
     deltas.push_back(d);

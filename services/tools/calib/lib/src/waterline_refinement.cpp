@@ -11,6 +11,7 @@
 
 #include "median.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/geometry/angles.hpp"
 
 namespace usvt::calib {
 
@@ -584,15 +585,15 @@ FootprintRectangle fit_footprint_rectangle(const WaterPlane& plane,
     return e;
   };
   // Coarse 2 deg grid over a quarter turn, then 0.2 deg around the best.
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  using geometry::kDegToRad;
   Extent best;
   for (int k = 0; k < 45; ++k) {
-    const Extent e = extent_at(2.0 * k * kDeg);
+    const Extent e = extent_at(2.0 * k * kDegToRad);
     if (e.cost < best.cost) best = e;
   }
   const double coarse = best.angle;
   for (int k = -10; k <= 10; ++k) {
-    const Extent e = extent_at(coarse + 0.2 * k * kDeg);
+    const Extent e = extent_at(coarse + 0.2 * k * kDegToRad);
     if (e.cost < best.cost) best = e;
   }
   const Eigen::Vector2d a(std::cos(best.angle), std::sin(best.angle));

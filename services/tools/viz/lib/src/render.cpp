@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "usvt/geometry/angles.hpp"
 namespace usvt::viz {
 
 namespace {
@@ -141,7 +142,7 @@ cv::Mat render_bev(const std::vector<RadarPoint>& points, const std::vector<int>
   }
   // Radar field of view (110 deg).
   for (const double side : {-1.0, 1.0}) {
-    const double a = side * 55.0 * M_PI / 180.0;
+    const double a = side * 55.0 * geometry::kPi / 180.0;
     cv::line(image, ego, to_px(style.max_range_m * std::cos(a), style.max_range_m * std::sin(a)),
              cv::Scalar(70, 70, 70), 1, cv::LINE_AA);
   }
