@@ -22,6 +22,20 @@ wait_bounded() {
   wait "$pid"
 }
 
+# wait_for_spy SPY_PID LAUNCH_PID SECONDS: the spy's exit status; 124 (spy SIGKILLed) if it outlives SECONDS or
+# the launcher exits first (a stage that cannot start ends the launcher at once).
+wait_for_spy() {
+  local deadline=$((SECONDS + $3))
+  while kill -0 "$1" 2>/dev/null && kill -0 "$2" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.05; done
+  sleep 0.2  # the spy may have been about to exit as the launcher did
+  if kill -0 "$1" 2>/dev/null; then
+    kill -9 "$1"
+    wait "$1" 2>/dev/null || true
+    return 124
+  fi
+  wait "$1"
+}
+
 # stop_launcher PID: Ctrl-C twice (the second SIGKILLs every stage still running: they are in their own process
 # groups and would outlive a SIGKILLed launcher), then SIGKILL if it still runs.
 stop_launcher() {

@@ -33,7 +33,7 @@ spy_pid=$!
   --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" 2>"$work/launch.log" &
 launch_pid=$!
 rc=0
-wait_bounded "$spy_pid" 60 || rc=$?
+wait_for_spy "$spy_pid" "$launch_pid" 60 || rc=$?
 spy_pid=
 [ $rc -eq 0 ] || fail "no 30 track lists within 60 s (spy exit $rc)"
 pid=$(stage_pid "$stage")

@@ -6,8 +6,8 @@
 # pipeline: the restarted ingest replays from frame 1 and the tracker must refuse the frames going backwards.
 # VARIANT stop: SIGSTOP for 5 s, then SIGCONT, instead of SIGKILL (no restart); the launcher's summary must show
 # the samples the stopped stage lost, as its health counted them (for ingest: what its readers lost), at least as
-# many losses as frames missing from the tracks, and the health table sync's status while it processes the
-# sequence.
+# many losses as frames missing from the tracks, the health table the stopped stage as silent (its health
+# stopped coming) and sync's status while it processes the sequence.
 # Usage: shipped_realtime_fault.sh BUILD_DIR SOURCE_DIR DOMAIN_ID STAGE [FRAMES] [VARIANT]
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?stage}; frames=${5:-300}
@@ -42,7 +42,7 @@ table=(--no-table)
   --var dataset="$work/data" --var seq="$seq_name" --var out="$work/tracks.txt" 2>"$work/launch.log" &
 launch_pid=$!
 rc=0
-wait_bounded "$spy_pid" 60 || rc=$?
+wait_for_spy "$spy_pid" "$launch_pid" 60 || rc=$?
 spy_pid=
 [ $rc -eq 0 ] || fail "no 60 track lists within 60 s (spy exit $rc)"
 pid=$(stage_pid "$stage")
@@ -64,6 +64,9 @@ if [ "$variant" = stop ]; then
   summary_losses "$stage" >/dev/null
   grep -Eq "^sync +[0-9]+ running .* synchronising $seq_name\$" "$work/launch.log" ||
     fail "sync's status in the health table never said it was synchronising $seq_name"
+  # While it was stopped, its health stopped coming: the table must say so (it used to show it running).
+  grep -Eq "^$stage +$pid running +0 silent [0-9]+s " "$work/launch.log" ||
+    fail "the health table never showed $stage silent while it was stopped"
 else
   grep -q "$stage started again" "$work/launch.log" || fail "$stage was not restarted"
 fi

@@ -50,7 +50,19 @@ struct LatestHealth {
   std::map<std::string, std::uint64_t> lost;
   std::uint64_t frames_missing_at_end = 0, frames_backwards = 0;
   std::string status;
+  std::int64_t received_ns = 0;  // when the last sample came (monotonic)
 };
+
+// A running stage whose health has not come for this long is shown as silent (stopped, hung, or cut off from
+// the bus): the stages publish it every second.
+constexpr std::int64_t kSilentAfterNs = 3'000'000'000;
+
+// The table's health column: the stage's state, or "silent Ns" when its health stopped coming.
+std::string health_text(const LatestHealth& h, bool running, std::int64_t now_ns) {
+  if (running && h.received_ns > 0 && now_ns - h.received_ns > kSilentAfterNs)
+    return "silent " + std::to_string((now_ns - h.received_ns) / 1'000'000'000) + "s";
+  return h.state;
+}
 
 std::uint64_t total_lost(const LatestHealth& h) {
   std::uint64_t n = 0;
@@ -73,7 +85,8 @@ const char* state_name(usvt_msg_StageState s) {
   return "?";
 }
 
-void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_t, LatestHealth>& health) {
+void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_t, LatestHealth>& health,
+                 std::int64_t now_ns) {
   std::fprintf(stderr, "%-10s %8s %-11s %4s %-9s %10s %8s %8s %7s %8s %8s  %s\n", "stage", "pid", "process",
                "rst", "health", "processed", "dropped", "lost", "errors", "p50 ms", "p99 ms", "status");
   for (const auto& s : supervisor.stages()) {
@@ -83,9 +96,10 @@ void print_table(const usvt::launch::Supervisor& supervisor, const std::map<pid_
     if (it != health.end()) h = it->second;
     std::fprintf(stderr, "%-10s %8d %-11s %4u %-9s %10llu %8llu %8llu %7llu %8.2f %8.2f  %s\n",
                  s.spec.name.c_str(), static_cast<int>(s.pid), usvt::launch::to_string(s.status), s.restarts,
-                 h.state.c_str(), static_cast<unsigned long long>(h.processed),
-                 static_cast<unsigned long long>(h.dropped), static_cast<unsigned long long>(total_lost(h)),
-                 static_cast<unsigned long long>(h.errors), h.p50_ms, h.p99_ms,
+                 health_text(h, s.status == StageStatus::kRunning, now_ns).c_str(),
+                 static_cast<unsigned long long>(h.processed), static_cast<unsigned long long>(h.dropped),
+                 static_cast<unsigned long long>(total_lost(h)), static_cast<unsigned long long>(h.errors),
+                 h.p50_ms, h.p99_ms,
                  s.status == StageStatus::kRunning ? h.status.c_str() : s.last_exit_text.c_str());
   }
 }
@@ -96,8 +110,10 @@ void take_health(usvt::dds::Reader<usvt_msg_StageHealth>& reader, std::map<pid_t
     samples.clear();
     auto n = reader.take(samples, 64);
     if (!n || *n == 0) return;
+    const std::int64_t now = usvt::runtime::monotonic_ns();
     for (auto& s : samples) {
       auto& h = health[static_cast<pid_t>(s->pid)];
+      h.received_ns = now;
       h.stage = s->stage;
       h.state = state_name(s->state);
       h.processed = s->processed;
@@ -379,7 +395,7 @@ int main(int argc, char** argv) {
     if (!end && spec->health_period_s > 0 &&
         now - last_table > static_cast<std::int64_t>(spec->health_period_s * 1e9)) {
       last_table = now;
-      print_table(supervisor, health);
+      print_table(supervisor, health, now);
     }
   }
   const int exit_code = end->exit_code;
