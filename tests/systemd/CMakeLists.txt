@@ -6,3 +6,6 @@ set_tests_properties(systemd_units_verify PROPERTIES LABELS "deploy" TIMEOUT 120
 add_test(NAME systemd_units_boot COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/boot_units.sh" "${CMAKE_BINARY_DIR}"
                                          "${USVT_SOURCE_DIR}")
 set_tests_properties(systemd_units_boot PROPERTIES LABELS "deploy" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The runtime's watchdog pings with a stand-in NOTIFY_SOCKET (no systemd needed): they follow the main loop's
+# heartbeats, stop while it is stuck and resume.
+usvt_add_test(usvt_systemd_watchdog_tests SOURCES watchdog_test.cpp LIBS usvt::runtime LABELS unit)
