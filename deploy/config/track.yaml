@@ -85,3 +85,5 @@ track:
     position_reset_misses: 3  # outliers in a row that restart the filter
     position_gate: true       # coast only on clusters inside the gate (chosen on train splits)
     coast_min_updates: 2      # coast / relax only once the track's filter has taken this many clusters (it gates then)
+    detections_first: true    # clusters behind left-over detections are matched first (chosen on train splits)
+    refind_min_iou: 0.1       # a coasting track re-finds a left-over detection at this IoU (0: off; train splits)

@@ -53,6 +53,10 @@ struct Scene {
   std::function<double(std::uint32_t)> sway = [](std::uint32_t) { return 0.0; };
   // Whether the radar sees boat b in frame f (default: always, at the radar's rate).
   std::function<bool(std::size_t, std::uint32_t)> radar = [](std::size_t, std::uint32_t) { return true; };
+  // Image shift of boat b's cluster alone in frame f (its points from another part of the hull).
+  std::function<double(std::size_t, std::uint32_t)> cluster_shift = [](std::size_t, std::uint32_t) {
+    return 0.0;
+  };
   // The range a boat's cluster reports (default: its own).
   std::function<double(std::size_t, std::uint32_t)> range;
   bool radar_every_frame = false;  // default: 15 Hz radar, 30 Hz camera
@@ -71,7 +75,7 @@ FrameInput scene_frame(const Scene& s, std::uint32_t f) {
       in.detections.push_back(det(box.left, box.top, box.width, box.height, 0.9));
     }
     if (in.radar_available && s.radar(b, f)) {
-      usvt::RadarCluster c = cluster_of(s.boats[b], f, shift);
+      usvt::RadarCluster c = cluster_of(s.boats[b], f, shift + s.cluster_shift(b, f));
       if (s.range) c.range_m = s.range(b, f);
       in.clusters.push_back(c);
     }
@@ -249,6 +253,80 @@ TEST_CASE("Fusion re-finds a detection through its cluster after a sway jump bey
     const std::uint64_t camera_id = id_near(camera, 39, s.boats[0].box(39));
     CHECK(id_near(camera, 42, jumped) != camera_id);
   }
+}
+
+TEST_CASE("A coasting track whose box drifted with its cluster re-finds the returning detection by IoU",
+          "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  // Frames 31-60: the camera misses the boat; the radar's points come from its stern from then on, 45 px
+  // (three quarters of a box width) to the side, so the coasted box drifts there and the detection that
+  // returns at frame 61 overlaps it by IoU ~0.14 and has no radar evidence of its own.
+  s.camera = [](std::size_t, std::uint32_t f) { return f < 31 || f > 60; };
+  s.cluster_shift = [](std::size_t, std::uint32_t f) { return f >= 31 ? 45.0 : 0.0; };
+  const TrackerConfig config = fusion_config(kind, true);
+  REQUIRE(config.fusion.refind_min_iou == Approx(0.1));
+  const Outputs fused = run(s, config, 80);
+  const std::uint64_t id = id_near(fused, 30, s.boats[0].box(30));
+  REQUIRE(id != 0);
+  CHECK(id_near(fused, 50, s.boats[0].box(50)) == 0);  // coasting beside the boat
+  CHECK(id_near(fused, 80, s.boats[0].box(80)) == id);
+
+  SECTION("without the re-find the returning boat gets a new id") {
+    TrackerConfig off = config;
+    off.fusion.refind_min_iou = 0.0;
+    const Outputs other = run(s, off, 80);
+    const std::uint64_t before = id_near(other, 30, s.boats[0].box(30));
+    REQUIRE(before != 0);
+    const std::uint64_t after = id_near(other, 80, s.boats[0].box(80));
+    CHECK(after != 0);
+    CHECK(after != before);
+  }
+}
+
+TEST_CASE("Fusion matches clusters behind left-over detections before the others", "[track][fusion]") {
+  Boat boat;
+  const std::uint32_t f = 20;
+  RadarAnchor anchor;
+  FusionConfig fc;
+  fc.coast_min_updates = 0;
+  fc.position_gate = false;
+  const FusionStep step{f, kRate, nullptr};
+  usvt::RadarCluster own = cluster_of(boat, f - 1);
+  anchor_observe_camera(anchor, boat.box(f - 1), &own, {f - 1, kRate, nullptr}, fc);
+  // Two clusters: one right on the prediction without a detection (a second one of the hull, clutter) and
+  // one 20 px off behind a detection the camera stages left over.
+  const std::vector<usvt::RadarCluster> clusters{cluster_of(boat, f), cluster_of(boat, f, 20.0)};
+  const std::vector<AnchorQuery> queries{{boat.box(f), &anchor, nullptr}};
+  const std::vector<char> taken(2, 0);
+  const std::vector<char> backing{0, 1};
+  const RcmConfig rcm;
+  CHECK(match_anchor_clusters_detections_first(queries, clusters, taken, backing, step, fc, rcm) ==
+        std::vector<int>{1});
+  fc.detections_first = false;
+  CHECK(match_anchor_clusters_detections_first(queries, clusters, taken, backing, step, fc, rcm) ==
+        std::vector<int>{0});
+  SECTION("a query without a detection's cluster in its gates still coasts on the nearest other") {
+    fc.detections_first = true;
+    const std::vector<char> none(2, 0);
+    CHECK(match_anchor_clusters_detections_first(queries, clusters, taken, none, step, fc, rcm) ==
+          std::vector<int>{0});
+  }
+}
+
+TEST_CASE("refind_coasting_pairs pairs by decreasing IoU, sizes compatible, each detection once",
+          "[track][fusion]") {
+  FusionConfig fc;
+  fc.refind_min_iou = 0.1;
+  const std::vector<usvt::BoxTlwh> tracks{{0, 0, 60, 30}, {40, 0, 60, 30}};
+  // Detection 0 overlaps track 1 more than track 0; detection 1 is twice the size (refused); detection 2
+  // overlaps track 0 by IoU 0.2.
+  const std::vector<usvt::BoxTlwh> dets{{30, 0, 60, 30}, {0, 0, 130, 60}, {-40, 0, 60, 30}};
+  CHECK(refind_coasting_pairs(tracks, dets, fc) == std::vector<int>{2, 0});
+  fc.refind_min_iou = 0.0;
+  CHECK(refind_coasting_pairs(tracks, dets, fc) == std::vector<int>{-1, -1});
 }
 
 TEST_CASE("Fusion without radar input gives the camera-only tracks", "[track][fusion]") {

@@ -187,6 +187,15 @@ std::vector<char> FrameRadar::taken_clusters(const FrameInput& input, const std:
   return taken;
 }
 
+std::vector<char> FrameRadar::free_detection_clusters(const FrameInput& input,
+                                                      const std::vector<char>& free_det,
+                                                      double low_thresh) const {
+  std::vector<char> matched(free_det.size(), 0);
+  for (std::size_t k = 0; k < free_det.size(); ++k)
+    matched[k] = free_det[k] != 0 ? 0 : 1;
+  return taken_clusters(input, matched, low_thresh);
+}
+
 std::uint64_t count_invalid(const Detection& det) {
   const BoxTlwh& b = det.box;
   const bool finite = std::isfinite(b.left) && std::isfinite(b.top) && std::isfinite(b.width) &&

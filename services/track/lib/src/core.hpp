@@ -209,6 +209,10 @@ class FrameRadar {
   // matched); such clusters are not for coasting. `free_det` is by input index.
   [[nodiscard]] std::vector<char> taken_clusters(const FrameInput& input, const std::vector<char>& free_det,
                                                  double low_thresh) const;
+  // Per cluster, whether it explains an input detection above `low_thresh` that is free (left over).
+  [[nodiscard]] std::vector<char> free_detection_clusters(const FrameInput& input,
+                                                          const std::vector<char>& free_det,
+                                                          double low_thresh) const;
 
  private:
   std::vector<RadarEvidence> evidence_;                  // per input detection, this frame

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <tuple>
 
+#include "usvt/geometry/iou.hpp"
+
 namespace usvt::track {
 namespace {
 
@@ -163,6 +165,56 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
     if (out[q] >= 0 || used[c] != 0) continue;
     out[q] = static_cast<int>(c);
     used[c] = 1;
+  }
+  return out;
+}
+
+std::vector<int> match_anchor_clusters_detections_first(const std::vector<AnchorQuery>& queries,
+                                                        const std::vector<RadarCluster>& clusters,
+                                                        const std::vector<char>& taken,
+                                                        const std::vector<char>& backing,
+                                                        const FusionStep& step, const FusionConfig& fusion,
+                                                        const RcmConfig& rcm) {
+  if (!fusion.detections_first) return match_anchor_clusters(queries, clusters, taken, step, fusion, rcm);
+  std::vector<char> first_pass(clusters.size(), 1);
+  for (std::size_t c = 0; c < clusters.size(); ++c)
+    first_pass[c] = (c < taken.size() && taken[c] != 0) || c >= backing.size() || backing[c] == 0 ? 1 : 0;
+  std::vector<int> found = match_anchor_clusters(queries, clusters, first_pass, step, fusion, rcm);
+  std::vector<char> second_pass(clusters.size(), 0);
+  for (std::size_t c = 0; c < clusters.size() && c < taken.size(); ++c)
+    second_pass[c] = taken[c];
+  std::vector<AnchorQuery> rest = queries;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    if (found[q] < 0) continue;
+    second_pass[static_cast<std::size_t>(found[q])] = 1;
+    rest[q].anchor = nullptr;  // has its cluster
+  }
+  const std::vector<int> coasting = match_anchor_clusters(rest, clusters, second_pass, step, fusion, rcm);
+  for (std::size_t q = 0; q < queries.size(); ++q)
+    if (found[q] < 0) found[q] = coasting[q];
+  return found;
+}
+
+std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
+                                       const std::vector<BoxTlwh>& detections, const FusionConfig& config) {
+  std::vector<int> out(tracks.size(), -1);
+  if (!(config.refind_min_iou > 0.0)) return out;
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // (-IoU, track, detection)
+  for (std::size_t t = 0; t < tracks.size(); ++t) {
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      const double overlap =
+          geometry::iou_plain(geometry::to_tlbr(tracks[t]), geometry::to_tlbr(detections[d]));
+      if (overlap >= config.refind_min_iou && relaxed_size_compatible(detections[d], tracks[t], config))
+        pairs.emplace_back(-overlap, t, d);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> used(detections.size(), 0);
+  for (const auto& [negative_iou, t, d] : pairs) {
+    (void)negative_iou;
+    if (out[t] >= 0 || used[d] != 0) continue;
+    out[t] = static_cast<int>(d);
+    used[d] = 1;
   }
   return out;
 }

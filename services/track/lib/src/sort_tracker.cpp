@@ -212,6 +212,10 @@ class SortTracker final : public Tracker {
   // prediction, from the unmatched high ones, the unused low ones, then the young trackers' (merged away).
   const Det* take_relaxed_detection(int cluster, const BoxTlwh& predicted, Frame& f,
                                     const std::vector<std::pair<int, int>>& young);
+  // Fusion: coasting trackers among `asking` re-find a detection by IoU (fusion.refind_min_iou) from the
+  // unmatched high ones and the young trackers' (merged away); returns the others.
+  std::vector<int> refind_coasting(const std::vector<int>& asking, Frame& f,
+                                   const std::vector<std::pair<int, int>>& young);
   // Fusion: tracker k held on its prediction (taken as the observation: no information, it stays on output).
   void hold(int k, const Frame& f);
   // Fusion: tracker k coasts on its cluster (radar-placed box, radar velocity).
@@ -476,6 +480,10 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
       hold(k, f);
     return rest;
   }
+  if (fusion_.refind_min_iou > 0.0 && !asking.empty()) {
+    std::vector<char> scratch(input.detections.size(), 0);
+    asking = refind_coasting(asking, f, young_matches(f, scratch));
+  }
   if (asking.empty()) return rest;
   if (!input.radar_available) {
     for (int k : asking) {
@@ -500,8 +508,9 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
     queries.push_back({geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)]), &t.anchor,
                        t.radar.valid ? &t.radar : nullptr});
   }
-  const std::vector<int> found =
-      match_anchor_clusters(queries, input.clusters, taken, fusion_step(), fusion_, rcm_);
+  const std::vector<int> found = match_anchor_clusters_detections_first(
+      queries, input.clusters, taken, radar_.free_detection_clusters(input, free_det, params_.low_thresh),
+      fusion_step(), fusion_, rcm_);
   for (std::size_t q = 0; q < asking.size(); ++q) {
     const int k = asking[q];
     Track& t = *trackers_[static_cast<std::size_t>(k)];
@@ -534,6 +543,58 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
 }
 
 template <int M>
+std::vector<int> SortTracker<M>::refind_coasting(const std::vector<int>& asking, Frame& f,
+                                                 const std::vector<std::pair<int, int>>& young) {
+  std::vector<std::size_t> coasting;  // into `asking`: trackers whose box comes from the radar
+  std::vector<BoxTlwh> boxes;
+  for (std::size_t q = 0; q < asking.size(); ++q) {
+    if (trackers_[static_cast<std::size_t>(asking[q])]->anchor.coast_steps == 0) continue;
+    coasting.push_back(q);
+    boxes.push_back(geometry::to_tlwh(f.trks[static_cast<std::size_t>(asking[q])]));
+  }
+  // Candidates: the unmatched high detections, then the young trackers' (index into `young` + offset).
+  std::vector<BoxTlwh> detections;
+  for (int d : f.unmatched_dets)
+    detections.push_back(geometry::to_tlwh(corners(f.high[static_cast<std::size_t>(d)].obs)));
+  const std::size_t young_from = detections.size();
+  for (const auto& [d, k] : young) {
+    (void)k;
+    detections.push_back(geometry::to_tlwh(corners(f.high[static_cast<std::size_t>(d)].obs)));
+  }
+  if (coasting.empty() || detections.empty()) return asking;
+  const std::vector<int> pairs = refind_coasting_pairs(boxes, detections, fusion_);
+  std::vector<char> refound(asking.size(), 0);
+  std::vector<char> used(young_from, 0);
+  for (std::size_t i = 0; i < coasting.size(); ++i) {
+    if (pairs[i] < 0) continue;
+    const auto c = static_cast<std::size_t>(pairs[i]);
+    int det = 0;
+    if (c < young_from) {
+      det = f.unmatched_dets[c];
+      used[c] = 1;
+    } else {
+      const auto& [d, k] = young[c - young_from];
+      Track& other = *trackers_[static_cast<std::size_t>(k)];
+      if (other.time_since_update > max_age_) continue;  // already merged into another tracker
+      other.time_since_update = max_age_ + 1;            // merged: removed at the end of this update
+      other.hit_streak = 0;
+      det = d;
+    }
+    observe(*trackers_[static_cast<std::size_t>(asking[coasting[i]])], f.high[static_cast<std::size_t>(det)]);
+    ++stats_.fusion_relaxed_matches;
+    refound[coasting[i]] = 1;
+  }
+  std::vector<int> left;
+  for (std::size_t d = 0; d < f.unmatched_dets.size(); ++d)
+    if (used[d] == 0) left.push_back(f.unmatched_dets[d]);
+  f.unmatched_dets = std::move(left);
+  std::vector<int> rest;
+  for (std::size_t q = 0; q < asking.size(); ++q)
+    if (refound[q] == 0) rest.push_back(asking[q]);
+  return rest;
+}
+
+template <int M>
 std::vector<std::pair<int, int>> SortTracker<M>::young_matches(const Frame& f,
                                                                std::vector<char>& free_det) const {
   // A tracker started a moment ago (between two scans, when the confirmed one could not re-find its box)
@@ -542,7 +603,7 @@ std::vector<std::pair<int, int>> SortTracker<M>::young_matches(const Frame& f,
   std::vector<std::pair<int, int>> young;  // (det, tracker)
   for (const auto& [d, k] : f.matches) {
     const Track& t = *trackers_[static_cast<std::size_t>(k)];
-    if (t.hit_streak < params_.min_hits && t.age <= young_steps) {
+    if (t.hit_streak < params_.min_hits && t.age <= young_steps && t.time_since_update <= max_age_) {
       young.emplace_back(d, k);
       free_det[static_cast<std::size_t>(f.high[static_cast<std::size_t>(d)].input_index)] = 1;
     }

@@ -169,6 +169,10 @@ class TwoStageTracker final : public Tracker {
                                        std::vector<TrackPtr>& activated);
   // Fusion, relaxed association: the first leftover detection (high, then low) explained by `cluster` and
   // of a size compatible with the prediction, taken out of its list.
+  // Fusion: coasting tracks re-find a left-over high detection by IoU (fusion.refind_min_iou), taken out of
+  // `high_left`; returns the others.
+  std::vector<TrackPtr> refind_coasting(const std::vector<TrackPtr>& asking, std::vector<Det>& high_left,
+                                        std::vector<TrackPtr>& activated);
   std::optional<Det> take_relaxed_detection(int cluster, const BoxTlwh& predicted,
                                             std::vector<Det>& high_left, std::vector<Det>& low_left) const;
   void coast(StTrack& t, const RadarCluster& cluster);
@@ -281,6 +285,7 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
       rest.push_back(t);
     }
   }
+  if (fusion_.refind_min_iou > 0.0) asking = refind_coasting(asking, high_left, activated);
   if (asking.empty()) return rest;
   if (!input.radar_available) {
     // Between scans (radar slower than the camera): held on the prediction for radar_gap_s.
@@ -303,8 +308,9 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
   std::vector<AnchorQuery> queries;
   for (const auto& t : asking)
     queries.push_back({kalman_.box(t->kf.mean), &t->anchor, t->radar.valid ? &t->radar : nullptr});
-  const std::vector<int> found =
-      match_anchor_clusters(queries, input.clusters, taken, fusion_step(), fusion_, rcm_);
+  const std::vector<int> found = match_anchor_clusters_detections_first(
+      queries, input.clusters, taken, radar_.free_detection_clusters(input, free_det, params_.low_thresh),
+      fusion_step(), fusion_, rcm_);
   for (std::size_t q = 0; q < asking.size(); ++q) {
     StTrack& t = *asking[q];
     if (found[q] < 0) {
@@ -338,6 +344,42 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
       rest.push_back(asking[q]);
     }
   }
+  return rest;
+}
+
+std::vector<TrackPtr> TwoStageTracker::refind_coasting(const std::vector<TrackPtr>& asking,
+                                                       std::vector<Det>& high_left,
+                                                       std::vector<TrackPtr>& activated) {
+  std::vector<std::size_t> coasting;  // into `asking`: tracks whose box comes from the radar
+  std::vector<BoxTlwh> boxes;
+  for (std::size_t q = 0; q < asking.size(); ++q) {
+    if (asking[q]->anchor.coast_steps == 0) continue;
+    coasting.push_back(q);
+    boxes.push_back(kalman_.box(asking[q]->kf.mean));
+  }
+  if (coasting.empty() || high_left.empty()) return asking;
+  std::vector<BoxTlwh> detections;
+  for (const Det& d : high_left)
+    detections.push_back(d.tlwh);
+  const std::vector<int> pairs = refind_coasting_pairs(boxes, detections, fusion_);
+  std::vector<char> refound(asking.size(), 0);
+  std::vector<char> used(high_left.size(), 0);
+  for (std::size_t i = 0; i < coasting.size(); ++i) {
+    if (pairs[i] < 0) continue;
+    const Det& det = high_left[static_cast<std::size_t>(pairs[i])];
+    absorb(*asking[coasting[i]], det, evidence_of(det), false);
+    activated.push_back(asking[coasting[i]]);
+    ++stats_.fusion_relaxed_matches;
+    refound[coasting[i]] = 1;
+    used[static_cast<std::size_t>(pairs[i])] = 1;
+  }
+  std::vector<Det> left;
+  for (std::size_t d = 0; d < high_left.size(); ++d)
+    if (used[d] == 0) left.push_back(high_left[d]);
+  high_left = std::move(left);
+  std::vector<TrackPtr> rest;
+  for (std::size_t q = 0; q < asking.size(); ++q)
+    if (refound[q] == 0) rest.push_back(asking[q]);
   return rest;
 }
 

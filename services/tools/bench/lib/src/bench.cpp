@@ -178,6 +178,10 @@ std::vector<Variant> default_variants() {
     part("no-position-gate", "no position gate",
          [](track::TrackerConfig& c) { c.fusion.position_gate = false; });
     part("no-relaxed", "no relaxed association", [](track::TrackerConfig& c) { c.fusion.relaxed = false; });
+    part("no-refind", "no IoU re-find of coasting tracks",
+         [](track::TrackerConfig& c) { c.fusion.refind_min_iou = 0.0; });
+    part("no-detections-first", "one cluster pass (no detections first)",
+         [](track::TrackerConfig& c) { c.fusion.detections_first = false; });
     part("no-coast", "no coasting", [](track::TrackerConfig& c) { c.fusion.coast = false; });
     part("radar-births", "with radar-backed births (not kept)",
          [](track::TrackerConfig& c) { c.fusion.radar_births = true; });

@@ -138,6 +138,8 @@ struct FusionConfig {
   unsigned position_reset_misses = 3;  // that many outliers in a row restart the filter on the new cluster
   bool position_gate = true;           // coasting only on clusters inside the gate
   unsigned coast_min_updates = 2;      // coasting / relaxed pairs only for tracks whose filter took this many
+  double refind_min_iou = 0.1;         // coasting tracks re-find left-over detections at this IoU (0: off)
+  bool detections_first = true;        // clusters behind left-over detections are matched before the others
 };
 
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies

@@ -84,6 +84,24 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
                                        const std::vector<char>& taken, const FusionStep& step,
                                        const FusionConfig& fusion, const RcmConfig& rcm);
 
+// match_anchor_clusters in two passes with detections_first: first only the clusters in `backing` (those
+// behind a detection the camera stages left over), so that a track the camera sees again re-finds its
+// detection even where another cluster (a second one of its hull, clutter) is closer; then, for the queries
+// still without one, every other cluster not `taken` (coasting). Without detections_first, one pass.
+std::vector<int> match_anchor_clusters_detections_first(const std::vector<AnchorQuery>& queries,
+                                                        const std::vector<RadarCluster>& clusters,
+                                                        const std::vector<char>& taken,
+                                                        const std::vector<char>& backing,
+                                                        const FusionStep& step, const FusionConfig& fusion,
+                                                        const RcmConfig& rcm);
+
+// With refind_min_iou > 0: pairs of coasting tracks (their box comes from the radar, its error is the
+// cluster's) and detections left over: IoU at least refind_min_iou and sizes within relaxed_max_size_ratio,
+// taken by decreasing IoU (ties: lower track, then lower detection), each once. Per track the detection's
+// index, or -1.
+std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
+                                       const std::vector<BoxTlwh>& detections, const FusionConfig& config);
+
 // Where the track's box is, by the cluster: centred at the cluster's image-box centre plus the track's
 // offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);
