@@ -98,11 +98,11 @@ for edit in "dataset_root: $data" "sequence: $seq_name" "loop: true"; do
 done
 grep -q "^    file: $calib " "$root/etc/usvt/sync.yaml" || { echo "FAIL: could not set the calibration in sync.yaml"; exit 1; }
 
-# Boot. Without systemd as this machine's PID 1 there is no bus to ask for a scope: the container stays in the
-# caller's cgroup (--keep-unit) and is not registered with machined.
-nspawn_args=(--quiet --directory="$root" --boot --private-network --machine="usvt-boot-$$"
+# Boot. Not registered with machined; without systemd as this machine's PID 1 there is no bus to ask for a scope
+# either: the container then stays in the caller's cgroup (--keep-unit).
+nspawn_args=(--quiet --directory="$root" --boot --private-network --machine="usvt-boot-$$" --register=no
   --bind-ro="$src:/usvt-test/src" --bind-ro="$build:/usvt-test/build")
-[ -d /run/systemd/system ] || nspawn_args+=(--register=no --keep-unit)
+[ -d /run/systemd/system ] || nspawn_args+=(--keep-unit)
 say "booting systemd in systemd-nspawn (console: $work/console.log)"
 t_boot=$(date +%s)
 systemd-nspawn "${nspawn_args[@]}" systemd.unit=usvt-boot-test.target </dev/null >"$work/console.log" 2>&1 &
@@ -199,8 +199,8 @@ victim=cluster
 old=${pid_before[$victim]}
 restarts=$(prop "$victim" NRestarts)
 t0=$(date +%s)
-ct kill -KILL "$old"
-if wait_for 30 restarted "$victim" "$old"; then
+# (never `kill 0`: that would signal this script's process group)
+if [[ "$old" =~ ^[1-9][0-9]*$ ]] && ct kill -KILL "$old" && wait_for 30 restarted "$victim" "$old"; then
   echo "ok: usvt-$victim killed with SIGKILL (pid $old) is active again as pid $(prop "$victim" MainPID) after $(( $(date +%s) - t0 )) s"
 else
   echo "FAIL: usvt-$victim was not restarted within 30 s of SIGKILL"
@@ -216,10 +216,10 @@ check "the journal has usvt-$victim's failure result 'signal' and its restart" \
 #    SIGKILL) and Restart=on-failure starts it again.
 victim=track
 old=${pid_before[$victim]}
-watchdog_s=$(( $(prop "$victim" WatchdogUSec | sed 's/s$//') ))
+watchdog_s=$(prop "$victim" WatchdogUSec | sed -n 's/^\([0-9]*\)s$/\1/p')
+[ -n "$watchdog_s" ] || { echo "FAIL: usvt-$victim's WatchdogUSec is '$(prop "$victim" WatchdogUSec)', not whole seconds"; exit 1; }
 t0=$(date +%s)
-ct kill -STOP "$old"
-if wait_for $((watchdog_s + 30)) restarted "$victim" "$old"; then
+if [[ "$old" =~ ^[1-9][0-9]*$ ]] && ct kill -STOP "$old" && wait_for $((watchdog_s + 30)) restarted "$victim" "$old"; then
   t_restart=$(( $(date +%s) - t0 ))
   echo "ok: usvt-$victim stopped with SIGSTOP (pid $old) was restarted by the watchdog as pid $(prop "$victim" MainPID) after $t_restart s (WatchdogSec=${watchdog_s}s)"
   # The last WATCHDOG=1 came up to WatchdogSec=/2 before the SIGSTOP (the stages ping at half the interval).
