@@ -6,7 +6,8 @@
 #   3. a stage killed with SIGKILL is restarted (Restart=on-failure), the others keep running;
 #   4. a stage that stops sending WATCHDOG=1 (SIGSTOP) is killed by the watchdog after WatchdogSec= and restarted;
 #      the stages left alone are never restarted (their WATCHDOG=1 keeps coming);
-#   5. the journal holds systemd's lines and the stages' own log lines.
+#   5. the journal holds systemd's lines and the stages' own log lines;
+#   6. `systemctl stop usvt.target` stops every stage cleanly (SIGTERM, no SIGKILL, not failed).
 # The container's OS is this machine's own: an overlay on its / (the stages find the libraries they were built
 # against; every write goes to a scratch layer on a tmpfs, removed at the end), with a private network (loopback
 # only: no DDS traffic meets the host's), a fresh machine id and a boot target that pulls in basic.target only
@@ -251,6 +252,22 @@ for s in "${stages[@]}"; do
 done
 check "the journal has 'Started usvt-cluster.service'" grep -q "Started usvt-cluster.service" <<<"$journal"
 echo "    journal: $(wc -l <<<"$journal") lines from usvt-* since boot"
+
+# 6. `systemctl stop usvt.target` stops every stage (PartOf=usvt.target), each cleanly on SIGTERM: inactive,
+#    not failed, and well within TimeoutStopSec= (no SIGKILL).
+all_inactive() {
+  local s
+  for s in "${stages[@]}"; do [ "$(prop "$s" ActiveState)" = inactive ] || return 1; done
+}
+t0=$(date +%s)
+ct systemctl stop usvt.target
+if wait_for 15 all_inactive; then
+  echo "ok: systemctl stop usvt.target: all 5 stages inactive (not failed) after $(( $(date +%s) - t0 )) s"
+else
+  echo "FAIL: after systemctl stop usvt.target: $(for s in "${stages[@]}"; do printf 'usvt-%s %s ' "$s" "$(prop "$s" ActiveState)"; done)"
+  failures=$((failures + 1))
+fi
+check "no stage needed SIGKILL to stop" [ "$(ct journalctl -b --no-pager -o cat -u 'usvt-*' | grep -c 'State .stop-sigterm. timed out')" = 0 ]
 
 if [ "$failures" -ne 0 ]; then
   dump
