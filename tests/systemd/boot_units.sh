@@ -37,6 +37,17 @@ done
 sim="$build/services/tools/sim/usvt-sim"
 [ -x "$sim" ] || { echo "FAIL: $sim is not built"; exit 1; }
 
+# What a killed earlier run left mounted (its owner process is gone): unmount it.
+for stale in /var/tmp/usvt-boot-units.*; do
+  [ -d "$stale" ] && mountpoint -q "$stale" || continue
+  owner=$(cat "$stale/owner" 2>/dev/null || echo 0)
+  if [ "$owner" = 0 ] || ! kill -0 "$owner" 2>/dev/null; then
+    echo "unmounting $stale, left by an earlier run"
+    umount "$stale/root" 2>/dev/null || umount -l "$stale/root" 2>/dev/null || true
+    umount "$stale" 2>/dev/null || umount -l "$stale" || true
+    rmdir "$stale" 2>/dev/null || true
+  fi
+done
 work=$(mktemp -d /var/tmp/usvt-boot-units.XXXXXX)
 root="$work/root"
 nspawn_pid=""
@@ -66,6 +77,7 @@ trap 'exit 130' INT TERM
 # The scratch layer lives on a tmpfs: nothing the container writes reaches this machine's disk.
 mount -t tmpfs -o mode=0755,size=2g usvt-boot-units "$work" || skip "cannot mount a tmpfs"
 mounted+=("$work")
+echo $$ >"$work/owner"
 mkdir -p "$work/upper" "$work/overlay-work" "$root"
 mount -t overlay usvt-boot-units -o "lowerdir=/,upperdir=$work/upper,workdir=$work/overlay-work" "$root" ||
   skip "cannot mount an overlay on / (overlayfs)"
@@ -106,7 +118,10 @@ nspawn_args=(--quiet --directory="$root" --boot --private-network --machine="usv
 [ -d /run/systemd/system ] || nspawn_args+=(--keep-unit)
 say "booting systemd in systemd-nspawn (console: $work/console.log)"
 t_boot=$(date +%s)
-systemd-nspawn "${nspawn_args[@]}" systemd.unit=usvt-boot-test.target </dev/null >"$work/console.log" 2>&1 &
+# If this script is killed (a ctest timeout), nspawn gets SIGTERM and powers the container off.
+pdeath=()
+! setpriv --help 2>/dev/null | grep -q -- --pdeathsig || pdeath=(setpriv --pdeathsig TERM --)
+"${pdeath[@]}" systemd-nspawn "${nspawn_args[@]}" systemd.unit=usvt-boot-test.target </dev/null >"$work/console.log" 2>&1 &
 nspawn_pid=$!
 for i in $(seq 100); do
   leader=$(pgrep -P "$nspawn_pid" -x systemd | head -1 || true)
