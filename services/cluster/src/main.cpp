@@ -13,6 +13,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -81,29 +82,29 @@ int main(int argc, char** argv) {
                     : usvt::config::ConfigReader::from_file(config_path);
   if (!reader) {
     logger.error("{}", reader.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto config = usvt::cluster::load_cluster_config(*reader, "cluster");
   if (!config) {
     logger.error("{}", config.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (auto st = reader->finish(); !st.is_ok()) {
     logger.error("{}", st.to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   // Command-line overrides, validated like the configuration keys.
   if (eps_opt->count() > 0) {
     if (!(eps > 0.0)) {
       logger.error("--eps must be > 0 (got {})", eps);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     config->dbscan.eps = eps;
   }
   if (min_opt->count() > 0) {
     if (min_points < 1) {
       logger.error("--min-points must be >= 1 (got {})", min_points);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     config->dbscan.min_samples = static_cast<std::size_t>(min_points);
   }
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
     auto weights = parse_weights(weights_text);
     if (!weights) {
       logger.error("{}", weights.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     config->features.weight_x = (*weights)[0];
     config->features.weight_y = (*weights)[1];
@@ -132,7 +133,7 @@ int main(int argc, char** argv) {
       config->features.velocity = usvt::cluster::VelocityFeature::kNone;
     } else {
       logger.error("--velocity must be none, comp or doppler (got '{}')", velocity_text);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
   }
   logger.info("eps {} min_points {} weights {},{},{} velocity {} (weight {})", config->dbscan.eps,
@@ -142,15 +143,15 @@ int main(int argc, char** argv) {
 
   if (offline.input_csv.empty()) {
     logger.error("no --input given: the DDS mode of usvt-cluster is not part of this build");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (offline.labels_csv.empty()) {
     logger.error("--output is required with --input");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (auto st = usvt::cluster::app::run_offline(offline, *config); !st.is_ok()) {
     logger.error("{}", st.to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   return 0;
 }

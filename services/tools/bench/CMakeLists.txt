@@ -14,5 +14,5 @@ target_link_libraries(usvt_bench
   PRIVATE usvt::detect usvt::warnings opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
 
 add_executable(usvt-bench src/main.cpp)
-target_link_libraries(usvt-bench PRIVATE usvt::bench CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-bench PRIVATE usvt::bench usvt::runtime CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -13,5 +13,5 @@ target_link_libraries(usvt_calib PUBLIC usvt::common Eigen3::Eigen PRIVATE usvt:
                       usvt::warnings)
 
 add_executable(usvt-calib src/main.cpp)
-target_link_libraries(usvt-calib PRIVATE usvt::calib usvt::dataset usvt::geometry usvt::common CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-calib PRIVATE usvt::calib usvt::dataset usvt::geometry usvt::common usvt::runtime CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-calib RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,5 +14,5 @@ target_compile_options(usvt_eval PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-con
 set_target_properties(usvt_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(usvt-eval src/main.cpp)
-target_link_libraries(usvt-eval PRIVATE usvt::eval usvt::common CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-eval PRIVATE usvt::eval usvt::common usvt::runtime CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

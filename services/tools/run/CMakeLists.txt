@@ -7,4 +7,4 @@ target_link_libraries(usvt_pipeline
   PRIVATE usvt::ingest usvt::warnings)
 
 add_executable(usvt-run src/main.cpp)
-target_link_libraries(usvt-run PRIVATE usvt::pipeline CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-run PRIVATE usvt::pipeline usvt::runtime CLI11::CLI11 usvt::warnings)

@@ -7,6 +7,6 @@ target_link_libraries(usvt_viz PUBLIC usvt::common usvt::dataset usvt::geometry 
                       PRIVATE opencv_imgproc usvt::warnings)
 
 add_executable(usvt-viz src/main.cpp)
-target_link_libraries(usvt-viz PRIVATE usvt::viz usvt::dataset usvt::cluster CLI11::CLI11 opencv_imgcodecs
+target_link_libraries(usvt-viz PRIVATE usvt::viz usvt::dataset usvt::cluster usvt::runtime CLI11::CLI11 opencv_imgcodecs
                       opencv_imgproc usvt::warnings)
 install(TARGETS usvt-viz RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

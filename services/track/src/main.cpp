@@ -17,6 +17,7 @@
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/classes.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/sync/sync_config.hpp"
 #include "usvt/track/offline_radar.hpp"
 #include "usvt/track/tracker.hpp"
@@ -92,23 +93,23 @@ int run_offline(const OfflineOptions& opt) {
     auto reader = usvt::config::ConfigReader::from_file(opt.config_path);
     if (!reader) {
       log.error("{}", reader.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     config = usvt::track::load_tracker_config(*reader, "track");
     if (const usvt::Status s = reader->finish(); !s.is_ok()) {
       log.error("{}", s.to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
   } else {
     const auto kind = usvt::track::tracker_kind_from_string(opt.tracker);
     const auto preset = usvt::track::preset_from_string(opt.preset);
     if (!kind) {
       log.error("--tracker: unknown tracker '{}' (bytetrack, ocsort, botsort, hybridsort)", opt.tracker);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     if (!preset) {
       log.error("--preset: unknown preset '{}' (usvtrack, reference)", opt.preset);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     config = usvt::track::make_preset(*kind, *preset);
   }
@@ -121,7 +122,7 @@ int run_offline(const OfflineOptions& opt) {
   if (opt.no_per_class) config.per_class = false;
   if (opt.radar_dir.empty() != opt.calib_path.empty()) {
     log.error("--radar-dir and --calib go together");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (config.rcm.enabled && opt.radar_dir.empty())
     log.warn("--rcm without radar input: every pair uses the missing-radar distance");
@@ -131,14 +132,14 @@ int run_offline(const OfflineOptions& opt) {
   auto tracker = usvt::track::make_tracker(config);
   if (!tracker) {
     log.error("{}", tracker.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto dets = usvt::track::read_det_file(opt.det_path, opt.class_column);
   if (!dets) {
     log.error("{}", dets.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
-  if (!report_det(*dets, opt.det_path)) return 1;
+  if (!report_det(*dets, opt.det_path)) return usvt::runtime::kExitFailure;
   std::unique_ptr<usvt::track::OfflineRadar> radar;
   if (!opt.radar_dir.empty()) {
     usvt::track::OfflineRadarOptions radar_options;
@@ -163,19 +164,19 @@ int run_offline(const OfflineOptions& opt) {
           radar_options.cluster = *cluster;
           return usvt::Status::ok();
         })) {
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     auto opened = usvt::track::OfflineRadar::open(radar_options);
     if (!opened) {
       log.error("{}", opened.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     radar = std::move(*opened);
   }
   std::FILE* out = std::fopen(opt.out_path.c_str(), "w");
   if (out == nullptr) {
     log.error("cannot write '{}'", opt.out_path);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   std::size_t rows = 0;
   for (std::uint32_t frame = 1; frame <= dets->last_frame; ++frame) {
@@ -202,7 +203,7 @@ int run_offline(const OfflineOptions& opt) {
   const bool write_ok = std::fclose(out) == 0;
   if (!write_ok) {
     log.error("error while writing '{}'", opt.out_path);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto& st = (*tracker)->stats();
   log.info(

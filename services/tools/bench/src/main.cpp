@@ -12,6 +12,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/eval/report.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   if (usvt::cli::print_version_if_requested(argc, argv, "usvt-bench")) return 0;
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   options.detection = !no_detection;
   if (options.jobs < 1) {
     logger.error("--jobs must be >= 1, got {}", options.jobs);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (options.out_dir.empty()) options.out_dir = "out/bench-" + options.suite;
   if (options.data_dir.empty())
@@ -54,13 +55,13 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) {
     logger.error("cannot create {}: {}", options.out_dir, ec.message());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
 
   auto base = usvt::pipeline::load_pipeline_config(config_dir);
   if (!base) {
     logger.error("{}", base.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto started = std::chrono::steady_clock::now();
   const auto progress = [&](const std::string& line) {
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
   auto result = usvt::bench::run_benchmark(options, *base, progress);
   if (!result) {
     logger.error("{}", result.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
 
   std::string command = "usvt-bench --suite " + options.suite;
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
   }
   if (auto s = usvt::bench::write_chart_png(*result, chart_path); !s.is_ok()) {
     logger.error("{}", s.to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   for (const auto& n : notes)
     result->notes.push_back(n);
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
     if (path.empty()) continue;
     if (auto s = usvt::eval::write_text_file(path, page); !s.is_ok()) {
       logger.error("{}", s.to_string());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
   }
   std::fwrite(page.data(), 1, page.size(), stdout);

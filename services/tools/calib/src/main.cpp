@@ -23,6 +23,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 #include "usvt/geometry/angles.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -173,7 +174,7 @@ int main(int argc, char** argv) {
       std::isnan(border_margin_frac) ? (boxes == "gt" ? 0.0 : 0.15) : border_margin_frac;
   if (boxes == "tracks" && obs_options.tracks_path.empty()) {
     usvt::log::get().error("--boxes tracks needs --tracks FILE");
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   obs_options.instance_source = instances == "radar"       ? usvt::calib::InstanceSource::kRadarColumn
                                 : instances == "associate" ? usvt::calib::InstanceSource::kBoxAssociation
@@ -182,14 +183,14 @@ int main(int argc, char** argv) {
     auto prior = read_calibration_file(association_prior_path);
     if (!prior) {
       usvt::log::get().error("{}", prior.status().to_string());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     obs_options.association_prior.assign(prior->radar_to_camera.begin(), prior->radar_to_camera.end());
   }
   auto obs = usvt::calib::read_sequence_observations(root, sequence, obs_options);
   if (!obs) {
     usvt::log::get().error("{}", obs.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   std::printf("sequence %s: %zu radar scans, %zu instance centroids, %zu boxes\n", sequence.c_str(),
               obs->radar_scans, obs->radar.size(), obs->image.size());
@@ -212,7 +213,7 @@ int main(int argc, char** argv) {
     std::FILE* f = std::fopen(write_boxes_path.c_str(), "w");
     if (f == nullptr) {
       usvt::log::get().error("{}: cannot open for writing", write_boxes_path);
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     for (std::size_t i = 0; i < obs->boxes.size(); ++i) {
       const auto& b = obs->boxes[i];
@@ -224,7 +225,7 @@ int main(int argc, char** argv) {
   auto est = usvt::calib::estimate(obs->radar, obs->image, obs->calibration, config);
   if (!est) {
     usvt::log::get().error("{}", est.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   std::array<double, 16> radar_to_camera = est->radar_to_camera;
   std::int64_t time_offset_ns = est->time_offset_ns;
@@ -239,20 +240,20 @@ int main(int argc, char** argv) {
           "{}: {} target(s) with both boxes and radar returns, need {} (--min-targets): with so few the "
           "extrinsic is not determined",
           sequence, targets, min_targets);
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     auto r = usvt::calib::refine_waterline(obs->footprints, obs->boxes, obs->calibration,
                                            est->radar_to_camera, est->time_offset_ns, refine_config);
     if (!r) {
       usvt::log::get().error("{}", r.status().to_string());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     // The association again with this estimate instead of the prior, then the refinement from the estimate.
     for (int round = 0; obs->instances_from_association && round < reassociate_rounds; ++round) {
       auto again = usvt::calib::reassociate_and_refine(root, sequence, obs_options, *r, refine_config);
       if (!again) {
         usvt::log::get().error("{}", again.status().to_string());
-        return 1;
+        return usvt::runtime::kExitFailure;
       }
       const usvt::calib::SequenceObservations& obs2 = again->observations;
       std::printf(
@@ -354,7 +355,7 @@ int main(int argc, char** argv) {
     auto truth = read_calibration_file(truth_path);
     if (!truth) {
       usvt::log::get().error("{}", truth.status().to_string());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     const double true_offset_ns = std::isnan(truth_offset_ms)
                                       ? static_cast<double>(truth->radar_time_offset_ns)
@@ -372,12 +373,12 @@ int main(int argc, char** argv) {
           static_cast<std::int64_t>(std::llround(true_offset_ns)), refine_config);
       if (!res) {
         usvt::log::get().error("{}", res.status().to_string());
-        return 1;
+        return usvt::runtime::kExitFailure;
       }
       std::FILE* f = std::fopen(residuals_path.c_str(), "w");
       if (f == nullptr) {
         usvt::log::get().error("{}: cannot open for writing", residuals_path);
-        return 1;
+        return usvt::runtime::kExitFailure;
       }
       std::fprintf(f,
                    "stamp_ns,instance,box_width_px,residual_u_px,residual_v_px,depth_m,bearing_deg,points\n");
@@ -407,7 +408,7 @@ int main(int argc, char** argv) {
     const usvt::Status s = usvt::dataset::write_calibration_yaml(out_path, out);
     if (!s.is_ok()) {
       usvt::log::get().error("{}", s.to_string());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     std::printf("written %s\n", out_path.c_str());
   }

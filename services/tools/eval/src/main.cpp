@@ -15,6 +15,7 @@
 #include "usvt/eval/mot_input.hpp"
 #include "usvt/eval/report.hpp"
 #include "usvt/eval/trackeval.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -49,7 +50,7 @@ usvt::Expected<int> resolve_numbering(const std::string& numbering,
 
 int fail(const usvt::Status& status) {
   usvt::log::get().error("{}", status.to_string());
-  return 1;
+  return usvt::runtime::kExitFailure;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/pipeline/runner.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   if (usvt::cli::print_version_if_requested(argc, argv, "usvt-run")) return 0;
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   auto config = usvt::pipeline::load_pipeline_config(config_dir);
   if (!config) {
     logger.error("{}", config.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (!detector.empty()) {
     if (detector == "classic")
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
       config->detect.backend = usvt::detect::Backend::kFile;
     else {
       logger.error("--detector: unknown backend '{}' (classic, onnx, file)", detector);
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
   }
   if (!preset.empty() || !tracker.empty()) {
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
       const auto parsed = usvt::track::tracker_kind_from_string(tracker);
       if (!parsed) {
         logger.error("--tracker: unknown tracker '{}'", tracker);
-        return 2;
+        return usvt::runtime::kExitUsage;
       }
       kind = *parsed;
     }
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
       const auto p = usvt::track::preset_from_string(preset);
       if (!p) {
         logger.error("--preset: unknown preset '{}' (usvtrack, reference)", preset);
-        return 2;
+        return usvt::runtime::kExitUsage;
       }
       const auto rcm_config = config->track.rcm;
       config->track = usvt::track::make_preset(kind, *p);
@@ -75,18 +76,18 @@ int main(int argc, char** argv) {
   }
   if (!usvt::track::apply_rcm_mode(config->track, rcm)) {
     logger.error("--rcm: expected off, on, fusion or config, got '{}'", rcm);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   config->use_radar = !no_radar;
   if (auto s = usvt::track::validate(config->track); !s.is_ok()) {
     logger.error("{}", s.to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
 
   auto dataset = usvt::dataset::Dataset::open(dataset_root);
   if (!dataset) {
     logger.error("{}", dataset.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (sequences.empty()) {  // a split is listed: say which folders are not sequences
     for (const auto& seqinfo : dataset->missing_seqinfo())
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
       auto paths = dataset->sequence(name);
       if (!paths) {
         logger.error("{}", paths.status().to_string());
-        return 2;
+        return usvt::runtime::kExitUsage;
       }
       selected.push_back(*paths);
     }
@@ -109,17 +110,17 @@ int main(int argc, char** argv) {
         dataset->sequences(split == "test" ? usvt::dataset::Split::kTest : usvt::dataset::Split::kTrain);
   } else {
     logger.error("--split: expected train, test or all, got '{}'", split);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (selected.empty()) {
     logger.error("no sequences selected under {}", dataset_root);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
     logger.error("cannot create {}: {}", out_dir, ec.message());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
 
   logger.info("tracker {} (rcm {}), detector {}, radar {}, {} sequence(s)",

@@ -19,6 +19,7 @@
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/dataset/track_radar_csv.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/viz/radar_uv.hpp"
 #include "usvt/viz/render.hpp"
 
@@ -83,27 +84,27 @@ int main(int argc, char** argv) {
   auto& logger = *usvt::log::init("usvt-viz", log_level);
   if (out_dir.empty() && video.empty()) {
     logger.error("nothing to write: give --out and/or --video");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (step < 1 || scale <= 0.0 || scale > 4.0) {
     logger.error("--step must be >= 1 and --scale in (0, 4]");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
 
   auto dataset = usvt::dataset::Dataset::open(root);
   if (!dataset) {
     logger.error("{}", dataset.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto paths = dataset->sequence(sequence);
   if (!paths) {
     logger.error("{}", paths.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto info = usvt::dataset::read_seqinfo(paths->seqinfo);
   if (!info) {
     logger.error("{}", info.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   std::vector<std::pair<std::string, BoxesByFrame>> panels;
   usvt::dataset::ParseReport parse_report;  // rows skipped in the gt/tracks files, counted as problems
@@ -116,10 +117,12 @@ int main(int argc, char** argv) {
     return true;
   };
   if (tracks_path.empty() || gt_too) {
-    if (!add_panel("ground truth", load_gt(paths->gt, parse_report))) return 2;
+    if (!add_panel("ground truth", load_gt(paths->gt, parse_report))) return usvt::runtime::kExitUsage;
   }
-  if (!tracks_path.empty() && !add_panel(label, load_tracks(tracks_path, parse_report))) return 2;
-  if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path, parse_report))) return 2;
+  if (!tracks_path.empty() && !add_panel(label, load_tracks(tracks_path, parse_report)))
+    return usvt::runtime::kExitUsage;
+  if (!tracks2_path.empty() && !add_panel(label2, load_tracks(tracks2_path, parse_report)))
+    return usvt::runtime::kExitUsage;
 
   if (parse_report.bad_rows() > 0) logger.warn("skipped rows: {}", parse_report.summary());
 
@@ -134,7 +137,7 @@ int main(int argc, char** argv) {
     auto rows = usvt::dataset::read_track_radar_csv(track_radar_path);
     if (!rows) {
       logger.error("{}", rows.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     for (auto& r : *rows)
       track_radar[r.frame].push_back(r);
@@ -146,16 +149,16 @@ int main(int argc, char** argv) {
     auto reader = usvt::config::ConfigReader::from_file(config_dir + "/cluster.yaml");
     if (!reader) {
       logger.error("{}", reader.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     auto loaded = usvt::cluster::load_cluster_config(*reader, "cluster");
     if (!loaded) {
       logger.error("{}", loaded.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     if (auto s = reader->finish(); !s.is_ok()) {
       logger.error("{}", s.to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     cluster_config = *loaded;
   }
@@ -238,7 +241,7 @@ int main(int argc, char** argv) {
       const std::string png = out_dir + "/" + usvt::dataset::frame_file_stem(f) + ".png";
       if (!cv::imwrite(png, composed)) {
         logger.error("{}: cannot write", png);
-        return 1;
+        return usvt::runtime::kExitFailure;
       }
     }
     if (!video.empty()) {
@@ -246,7 +249,7 @@ int main(int argc, char** argv) {
         const double rate = fps > 0 ? fps : info->frame_rate_hz / step;
         if (auto s = sink.open(video, rate, composed.size()); !s.is_ok()) {
           logger.error("{}", s.to_string());
-          return 1;
+          return usvt::runtime::kExitFailure;
         }
         sink_open = true;
         if (sink.fell_back()) {
@@ -256,7 +259,7 @@ int main(int argc, char** argv) {
       }
       if (auto s = sink.write(composed); !s.is_ok()) {
         logger.error("{}", s.to_string());
-        return 1;
+        return usvt::runtime::kExitFailure;
       }
     }
     ++written;
