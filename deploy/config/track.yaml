@@ -67,6 +67,7 @@ track:
     radar_births: false       # low detections backed by an unclaimed cluster start tracks (measured, not kept)
     radar_birth_min_score: 0.2
     coast_max_s: 2.0          # at most this long since the camera last saw the track
+    coast_hidden_max_s: 5.0   # then kept on its cluster without output up to this long: the id survives (train splits)
     radar_gap_s: 0.1          # coasting tracks held on their prediction between radar scans
     image_gate: 0.5           # cluster within the predicted box grown by this x its size ...
     image_gate_pad_px: 24.0   # ... plus this

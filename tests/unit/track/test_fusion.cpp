@@ -181,6 +181,48 @@ TEST_CASE("Fusion stops coasting after coast_max_s and without radar", "[track][
   }
 }
 
+TEST_CASE("Fusion keeps a track on the radar without output past coast_max_s: the id survives a 4 s blackout",
+          "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  s.boats.push_back(Boat{});
+  s.camera = [](std::size_t, std::uint32_t f) { return f <= 30 || f > 150; };  // frames 31-150 hidden
+  TrackerConfig config = fusion_config(kind, true);
+  // The trackers' own buffers at 1 s (the preset's 100 frames bridge this constant-velocity gap by
+  // themselves).
+  for (ByteTrackConfig* b : {&config.bytetrack, &config.botsort.base}) {
+    b->track_buffer_frames = 30;
+    b->track_buffer_s = 1.0;
+  }
+  for (OcSortConfig* o : {&config.ocsort, &config.hybridsort.base}) {
+    o->max_age_frames = 30;
+    o->max_age_s = 1.0;
+  }
+  REQUIRE(config.fusion.coast_max_s == Approx(2.0));
+  REQUIRE(config.fusion.coast_hidden_max_s == Approx(5.0));
+  const Outputs fused = run(s, config, 170);
+  const std::uint64_t id = id_near(fused, 30, s.boats[0].box(30));
+  REQUIRE(id != 0);
+  CHECK(id_near(fused, 85, s.boats[0].box(85)) == id);  // coasting, output
+  for (std::uint32_t f = 100; f <= 150; ++f) {
+    CAPTURE(f);
+    CHECK(fused.count(f) == 0);  // kept, not output
+  }
+  CHECK(id_near(fused, 170, s.boats[0].box(170)) == id);
+
+  SECTION("without it the boat comes back with a new id") {
+    TrackerConfig off = config;
+    off.fusion.coast_hidden_max_s = 0.0;
+
+    const Outputs other = run(s, off, 170);
+    const std::uint64_t before = id_near(other, 30, s.boats[0].box(30));
+    const std::uint64_t after = id_near(other, 170, s.boats[0].box(170));
+    CHECK(after != 0);
+    CHECK(after != before);
+  }
+}
+
 TEST_CASE("Fusion keeps both ids when two boats cross at different ranges", "[track][fusion]") {
   const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
   CAPTURE(to_string(kind));
@@ -391,6 +433,11 @@ TEST_CASE("Anchor helpers: range gate, coasting window, cluster matching", "[tra
     CHECK_FALSE(anchor_range_consistent(a, 100.0, 2, kRate, fc));
   }
   SECTION("coasting window and the hold between scans") {
+    CHECK(anchor_may_coast(a, 1 + 150, kRate, fc));  // coast_hidden_max_s 5 s
+    CHECK_FALSE(anchor_may_coast(a, 1 + 151, kRate, fc));
+    CHECK_FALSE(anchor_hidden(a, 1 + 60, kRate, fc));  // output for coast_max_s 2 s
+    CHECK(anchor_hidden(a, 1 + 61, kRate, fc));
+    fc.coast_hidden_max_s = 0.0;
     CHECK(anchor_may_coast(a, 1 + 60, kRate, fc));
     CHECK_FALSE(anchor_may_coast(a, 1 + 61, kRate, fc));
     CHECK(anchor_may_hold(a, 4, kRate, fc));

@@ -214,6 +214,7 @@ void validate_fusion(std::string& p, const FusionConfig& f) {
   check(p, non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
         "must be > 0");
   check(p, f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
+  check(p, non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
   check(p, unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
 }
 
@@ -244,6 +245,7 @@ void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at
   f.position_reset_misses = r.optional<unsigned>(at + ".position_reset_misses", f.position_reset_misses);
   f.position_gate = r.optional<bool>(at + ".position_gate", f.position_gate);
   f.coast_min_updates = r.optional<unsigned>(at + ".coast_min_updates", f.coast_min_updates);
+  f.coast_hidden_max_s = r.optional<double>(at + ".coast_hidden_max_s", f.coast_hidden_max_s);
   f.refind_min_iou = r.optional<double>(at + ".refind_min_iou", f.refind_min_iou);
   f.detections_first = r.optional<bool>(at + ".detections_first", f.detections_first);
 }

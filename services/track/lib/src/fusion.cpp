@@ -96,7 +96,14 @@ bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uin
 
 bool anchor_may_coast(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
                       const FusionConfig& config) {
-  return anchor.camera_frame > 0 && since(frame, anchor.camera_frame) <=
+  const double limit_s = std::max(config.coast_max_s, config.coast_hidden_max_s);
+  return anchor.camera_frame > 0 &&
+         since(frame, anchor.camera_frame) <= static_cast<std::uint32_t>(fusion_steps(limit_s, rate_hz));
+}
+
+bool anchor_hidden(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                   const FusionConfig& config) {
+  return anchor.camera_frame > 0 && since(frame, anchor.camera_frame) >
                                         static_cast<std::uint32_t>(fusion_steps(config.coast_max_s, rate_hz));
 }
 

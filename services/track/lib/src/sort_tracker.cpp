@@ -1165,6 +1165,7 @@ std::vector<TrackOutput> SortTracker<M>::emit_outputs() const {
                        (trk.hit_streak >= params_.min_hits ||
                         frame_count_ <= static_cast<std::uint32_t>(std::max(0, params_.min_hits)));
     if (!shown) continue;
+    if (fusion_.enabled && anchor_hidden(trk.anchor, frame_count_, params_.frame_rate_hz, fusion_)) continue;
     geometry::BoxTlbr b;
     if (sum(trk.last_observation) < 0.0) {
       sort_state_to_corners(trk.kf.x(), SortKalman<M>::kRatio, b.x1, b.y1, b.x2, b.y2);

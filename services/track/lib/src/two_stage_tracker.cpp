@@ -749,6 +749,7 @@ std::vector<TrackOutput> TwoStageTracker::emit_outputs() const {
   std::vector<TrackOutput> out;
   for (const auto& t : tracked_) {
     if (!t->activated) continue;
+    if (fusion_.enabled && anchor_hidden(t->anchor, frame_id_, params_.frame_rate_hz, fusion_)) continue;
     TrackOutput o;
     o.id = t->id;
     o.class_id = class_filter_ != kAllClasses ? class_filter_ : t->votes.best();

@@ -178,6 +178,8 @@ std::vector<Variant> default_variants() {
     part("no-position-gate", "no position gate",
          [](track::TrackerConfig& c) { c.fusion.position_gate = false; });
     part("no-relaxed", "no relaxed association", [](track::TrackerConfig& c) { c.fusion.relaxed = false; });
+    part("no-hidden", "no hidden coasting past coast_max_s",
+         [](track::TrackerConfig& c) { c.fusion.coast_hidden_max_s = 0.0; });
     part("no-refind", "no IoU re-find of coasting tracks",
          [](track::TrackerConfig& c) { c.fusion.refind_min_iou = 0.0; });
     part("no-detections-first", "one cluster pass (no detections first)",

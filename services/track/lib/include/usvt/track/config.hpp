@@ -116,6 +116,7 @@ struct FusionConfig {
   double radar_birth_min_score = 0.2;
   bool coast_without_radar = false;  // ablation control: coast on the prediction alone, no cluster needed
   double coast_max_s = 2.0;          // at most this long since the last camera update
+  double coast_hidden_max_s = 5.0;   // then kept on the radar without output up to this long (0: off)
   double radar_gap_s = 0.1;          // a coasting track is held on its prediction between scans this long
   double image_gate = 0.5;           // cluster centre within the predicted box grown by this x its size ...
   double image_gate_pad_px = 24.0;   // ... plus this

@@ -57,9 +57,12 @@ void anchor_observe_radar(RadarAnchor& anchor, const RadarCluster& cluster, cons
 bool anchor_range_consistent(const RadarAnchor& anchor, double range_m, std::uint32_t frame, double rate_hz,
                              const FusionConfig& config);
 
-// May the track coast at `frame`: camera last seen at most coast_max_s ago.
+// May the track coast at `frame`: camera last seen at most max(coast_max_s, coast_hidden_max_s) ago.
 bool anchor_may_coast(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
                       const FusionConfig& config);
+// Is a coasting track kept without output at `frame`: camera last seen more than coast_max_s ago.
+bool anchor_hidden(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
+                   const FusionConfig& config);
 // May a coasting track be held on its prediction in a frame without a radar scan: a cluster was associated
 // at most radar_gap_s ago.
 bool anchor_may_hold(const RadarAnchor& anchor, std::uint32_t frame, double rate_hz,
