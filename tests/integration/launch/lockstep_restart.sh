@@ -12,16 +12,8 @@ build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; stage=${4:?
 max_missing=${5:?bound on the frames missing}
 work=$(mktemp -d)
 launch_pid= spy_pid=
-# stop_launcher PID: Ctrl-C twice (the second SIGKILLs every stage still running: they are in their own process
-# groups and would outlive a SIGKILLed launcher), then SIGKILL if it still runs.
-stop_launcher() {
-  local pid=$1 i
-  for i in 1 2; do
-    kill -INT "$pid" 2>/dev/null || return 0
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
-  done
-  kill -9 "$pid" 2>/dev/null || true
-}
+# shellcheck source=common.sh
+source "$(dirname "$0")/common.sh"
 cleanup() {
   [ -n "$spy_pid" ] && kill -9 "$spy_pid" 2>/dev/null
   [ -n "$launch_pid" ] && stop_launcher "$launch_pid"
@@ -32,24 +24,6 @@ frames=3000  # about 3 s of lockstep replay: the kill lands mid-run
 "$build/services/tools/sim/usvt-sim" --preset wide_river_day_clear --frames $frames --width 320 --height 180 \
   --seed 7 --out "$work/data" --quiet >/dev/null
 seq_name=$(ls "$work/data/images/"*/ | head -1)
-fail() {
-  echo "FAIL: $*"
-  cat "$work/launch.log"
-  for log in "$work"/logs/*.log; do [ -s "$log" ] && { echo "--- $(basename "$log")"; tail -n 15 "$log"; }; done
-  exit 1
-}
-# wait_bounded PID SECONDS [STOP]: the exit status; 124 if the process outlives SECONDS (then stopped with STOP,
-# default SIGKILL).
-wait_bounded() {
-  local pid=$1 deadline=$((SECONDS + $2)) stop=${3:-kill -9}
-  while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.05; done
-  if kill -0 "$pid" 2>/dev/null; then
-    $stop "$pid"
-    wait "$pid" 2>/dev/null || true
-    return 124
-  fi
-  wait "$pid"
-}
 sed 's/^  max_restarts: 0$/  max_restarts: 3/' "$src/deploy/pipeline-lockstep.yaml" >"$work/pipeline.yaml"
 grep -q '^  max_restarts: 3$' "$work/pipeline.yaml" || fail "could not allow restarts in the lockstep pipeline"
 # The event the kill waits for: 30 track lists on the bus.
@@ -62,10 +36,10 @@ spy_pid=$!
   --var out="$work/tracks.txt" 2>"$work/launch.log" &
 launch_pid=$!
 rc=0
-wait_bounded "$spy_pid" 60 || rc=$?
+wait_for_spy "$spy_pid" "$launch_pid" 60 || rc=$?
 spy_pid=
 [ $rc -eq 0 ] || fail "no 30 track lists within 60 s (spy exit $rc)"
-pid=$(sed -n "s/.*started $stage (pid \([0-9]*\)).*/\1/p" "$work/launch.log" | head -1)
+pid=$(stage_pid "$stage")
 [ -n "$pid" ] || fail "no pid of $stage in the launcher's log"
 kill -9 "$pid"
 killed_s=$SECONDS
