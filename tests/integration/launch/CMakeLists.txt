@@ -77,7 +77,17 @@ foreach(case IN ITEMS "56;sync;20" "57;track;60")
 endforeach()
 
 # A played-back run reports its processing latency, not the recording's age: the shipped real-time pipeline
-# recorded with usvt-record, its stages without ingest fed by usvt-play (domain 69).
-add_test(NAME launch_playback_latency
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/playback_latency.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 69)
-set_tests_properties(launch_playback_latency PROPERTIES LABELS integration TIMEOUT 180)
+# recorded with usvt-record, its stages without ingest (real time, or lockstep with usvt-play --lockstep) fed by
+# usvt-play. Domains 69-70.
+foreach(case IN ITEMS "69;realtime" "70;lockstep")
+  list(GET case 0 domain)
+  list(GET case 1 mode)
+  set(name launch_playback_latency)
+  if(mode STREQUAL "lockstep")
+    set(name launch_playback_latency_lockstep)
+  endif()
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/playback_latency.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
+                   ${domain} ${mode})
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 180)
+endforeach()

@@ -5,9 +5,11 @@
 # recorded samples carry the first run's source stamps (usvt-play keeps their bytes), seconds old by then; the
 # stages measure from when usvt-play wrote them, so every stage's latency in the launcher's summary must be well
 # under a second (it used to be the recording's age).
-# Usage: playback_latency.sh BUILD_DIR SOURCE_DIR DOMAIN_ID
+# MODE lockstep: the replay goes into the lockstep pipeline without ingest (deploy/pipeline-lockstep.yaml) with
+# `usvt-play --lockstep`, and the run ends when the tracker has tracked the sequence.
+# Usage: playback_latency.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [MODE: realtime (default) | lockstep]
 set -euo pipefail
-build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}
+build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; mode=${4:-realtime}
 work=$(mktemp -d)
 launch_pid= record_pid= play_pid=
 # shellcheck source=common.sh
@@ -36,8 +38,8 @@ topics='usvt/(camera|radar|gps|imu)/.*|usvt/control/(sequence|end_of_sequence)'
 record_pid=$!
 recorded_at=$(date +%s%N)
 mkdir -p "$work/logs"
-"$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --no-table --config-dir "$src/deploy/config" \
-  "${dds[@]}" --log-level info --log-dir "$work/logs" --var dataset="$work/data" --var seq="$seq_name" \
+"$build/services/tools/launch/usvt-launch" "$src/deploy/pipeline.yaml" --no-table \
+  --config-dir "$src/deploy/config" "${dds[@]}" --log-level info --log-dir "$work/logs" --var dataset="$work/data" --var seq="$seq_name" \
   --var out="$work/tracks1.txt" 2>"$work/launch.log" &
 launch_pid=$!
 wait_for_log "$work/logs/track.log" "end of sequence" 60
@@ -56,26 +58,31 @@ record_pid=
 grep -q "usvt/camera/image" "$work/info.txt" || { cat "$work/info.txt"; fail "no camera images recorded"; }
 
 # 2. The replay: the pipeline without ingest, fed by usvt-play.
+pipeline="$src/deploy/pipeline.yaml" launch_args=(--no-table) play_args=()
+if [ "$mode" = lockstep ]; then
+  pipeline="$src/deploy/pipeline-lockstep.yaml" launch_args=(--exit-when track) play_args=(--lockstep)
+fi
 sed -e 's/^  order: \[sync, detect, cluster, track, ingest\]$/  order: [sync, detect, cluster, track]/' \
-  -e '/^    ingest:$/,$d' "$src/deploy/pipeline.yaml" >"$work/pipeline.yaml"
-grep -q "order: \[sync, detect, cluster, track\]$" "$work/pipeline.yaml" && ! grep -q "usvt-ingest" "$work/pipeline.yaml" ||
-  fail "could not take ingest out of the pipeline"
+  -e '/^    ingest:$/,$d' "$pipeline" >"$work/pipeline.yaml"
+grep -q "order: \[sync, detect, cluster, track\]$" "$work/pipeline.yaml" &&
+  ! grep -q "usvt-ingest" "$work/pipeline.yaml" || fail "could not take ingest out of the pipeline"
 mv "$work/launch.log" "$work/launch1.log"
 rm -rf "$work/logs"
-"$build/services/tools/launch/usvt-launch" "$work/pipeline.yaml" --no-table --config-dir "$src/deploy/config" \
-  "${dds[@]}" --log-level info --log-dir "$work/logs" --var dataset="$work/data" --var seq="$seq_name" \
+"$build/services/tools/launch/usvt-launch" "$work/pipeline.yaml" "${launch_args[@]}" \
+  --config-dir "$src/deploy/config" "${dds[@]}" --log-level info --log-dir "$work/logs" --var dataset="$work/data" --var seq="$seq_name" \
   --var out="$work/tracks2.txt" 2>"$work/launch.log" &
 launch_pid=$!
 for stage in sync detect cluster track; do wait_for_log "$work/logs/$stage.log" "DDS domain $domain" 30; done
 played_at=$(date +%s%N)
-"$build/services/tools/record/usvt-play" "$work/run.mcap" "${dds[@]}" --wait-readers 10 >"$work/play.txt" 2>&1 &
+"$build/services/tools/record/usvt-play" "$work/run.mcap" "${play_args[@]}" "${dds[@]}" --wait-readers 10 \
+  >"$work/play.txt" 2>&1 &
 play_pid=$!
 rc=0
 wait_bounded "$play_pid" 60 || rc=$?
 play_pid=
 [ $rc -eq 0 ] || { cat "$work/play.txt"; fail "usvt-play exited $rc"; }
 wait_for_log "$work/logs/track.log" "end of sequence" 30
-kill -INT "$launch_pid"
+[ "$mode" = lockstep ] || kill -INT "$launch_pid"  # lockstep: the launcher ends with the tracker
 rc=0
 wait_bounded "$launch_pid" 60 stop_launcher || rc=$?
 launch_pid=
@@ -91,9 +98,12 @@ for stage in sync detect cluster track; do
   [[ $line =~ processed\ ([0-9]+), ]] && [ "${BASH_REMATCH[1]}" -gt 0 ] || fail "$stage processed nothing: $line"
   [[ $line =~ latency\ p50\ ([0-9.]+)\ ms\ p99\ ([0-9.]+)\ ms ]] || fail "no latency for $stage: $line"
   p50=${BASH_REMATCH[1]} p99=${BASH_REMATCH[2]}
-  echo "played back ($age_ms ms after the recording started): $stage latency p50 $p50 ms, p99 $p99 ms"
-  # Well under a second (the recording is at least 3 s old).
-  awk -v a="$p50" -v b="$p99" 'BEGIN { exit !(a < 250 && b < 750) }' || {
+  echo "played back ($mode, $age_ms ms after the recording started): $stage latency p50 $p50 ms, p99 $p99 ms"
+  # Well under a second (the recording is at least 3 s old). Lockstep: usvt-play waits for every sample's
+  # acknowledgement and sync holds a frame until the samples after it came, so about 200 ms more.
+  bound50=250 bound99=750
+  [ "$mode" = lockstep ] && bound50=400 bound99=800
+  awk -v a="$p50" -v b="$p99" -v c="$bound50" -v d="$bound99" 'BEGIN { exit !(a < c && b < d) }' || {
     echo "$stage: latency p50 $p50 ms p99 $p99 ms: not the processing latency"
     bad=1
   }

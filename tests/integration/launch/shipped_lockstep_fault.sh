@@ -60,7 +60,8 @@ if [ "$fault" = stop ]; then
   awk -F, -v stage="$stage" -v took="$took" -v ref="$work/inproc/$seq_name.txt" -v lost="$lost" '
     BEGIN { while ((getline line < ref) > 0) { split(line, c, ","); want[c[1] + 0] = want[c[1] + 0] line "\n" } }
     { key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
-      if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 } last = $1 + 0; got[$1 + 0] = got[$1 + 0] $0 "\n" }
+      if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 }
+      last = $1 + 0; got[$1 + 0] = got[$1 + 0] $0 "\n" }
     END { frames = 0; missing = 0; differ = 0
           for (f in want) { frames++; if (!(f in got)) missing++; else if (got[f] != want[f]) differ++ }
           for (f in got) if (!(f in want)) { print "frame " f " is not in the undisturbed run"; bad = 1 }
