@@ -44,6 +44,22 @@ void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, const FusionS
   a.y_m = cl.centroid_y_m;
 }
 
+// Per row, its column in the pairs (cost, row, column) taken by increasing cost (ties: lower row, then lower
+// column), each row and column once; -1 for a row without one.
+std::vector<int> greedy_pairs(std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs,
+                              std::size_t rows, std::size_t columns) {
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> out(rows, -1);
+  std::vector<char> used(columns, 0);
+  for (const auto& [cost, row, column] : pairs) {
+    (void)cost;
+    if (out[row] >= 0 || used[column] != 0) continue;
+    out[row] = static_cast<int>(column);
+    used[column] = 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 int fusion_steps(double seconds, double rate_hz) {
@@ -121,7 +137,6 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
   const std::uint32_t frame = step.frame;
   const double rate_hz = step.rate_hz;
   const FrameGeometry& geo = geometry_of(step);
-  std::vector<int> out(queries.size(), -1);
   // (normalised distance, query, cluster) of every admissible pair.
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t q = 0; q < queries.size(); ++q) {
@@ -165,15 +180,7 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
       pairs.emplace_back(cost, q, c);
     }
   }
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<char> used(clusters.size(), 0);
-  for (const auto& [cost, q, c] : pairs) {
-    (void)cost;
-    if (out[q] >= 0 || used[c] != 0) continue;
-    out[q] = static_cast<int>(c);
-    used[c] = 1;
-  }
-  return out;
+  return greedy_pairs(pairs, queries.size(), clusters.size());
 }
 
 std::vector<int> match_anchor_clusters_detections_first(const std::vector<AnchorQuery>& queries,
@@ -204,8 +211,7 @@ std::vector<int> match_anchor_clusters_detections_first(const std::vector<Anchor
 
 std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
                                        const std::vector<BoxTlwh>& detections, const FusionConfig& config) {
-  std::vector<int> out(tracks.size(), -1);
-  if (!(config.refind_min_iou > 0.0)) return out;
+  if (!(config.refind_min_iou > 0.0)) return std::vector<int>(tracks.size(), -1);
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // (-IoU, track, detection)
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
@@ -215,15 +221,7 @@ std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
         pairs.emplace_back(-overlap, t, d);
     }
   }
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<char> used(detections.size(), 0);
-  for (const auto& [negative_iou, t, d] : pairs) {
-    (void)negative_iou;
-    if (out[t] >= 0 || used[d] != 0) continue;
-    out[t] = static_cast<int>(d);
-    used[d] = 1;
-  }
-  return out;
+  return greedy_pairs(pairs, tracks.size(), detections.size());
 }
 
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted) {
