@@ -10,6 +10,7 @@ add_library(usvt_track STATIC
   lib/src/sort_tracker.cpp
   lib/src/tracker.cpp
   lib/src/cmc.cpp
+  lib/src/frame_join.cpp
 )
 add_library(usvt::track ALIAS usvt_track)
 target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/include")

@@ -1,10 +1,7 @@
-// usvt-track as a DDS process.
-//
-// Join: detections and clusters of the same camera frame are tracked together, frames in increasing order.
-// Each input stream arrives in frame order, so when the oldest waiting frames of the two streams differ, the
-// older one will never get its partner: it is tracked alone (detections without radar) or dropped (clusters
-// without detections), and counted. In live mode a frame whose partner is later than --join-timeout-ms is
-// tracked camera-only. In lockstep mode nothing is lost and every frame is joined exactly.
+// usvt-track as a DDS process: the samples are converted to plain types and joined per camera frame by
+// FrameJoin (usvt/track/frame_join.hpp: detections, clusters and ego pose; camera-only after
+// --join-timeout-ms in live mode, exact in lockstep mode); each joined frame is tracked, written to the
+// tracks file and published.
 #include "dds_node.hpp"
 
 #include "frame_order.hpp"
@@ -13,7 +10,6 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <map>
 #include <optional>
 #include <vector>
 
@@ -26,6 +22,7 @@
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
 #include "usvt/track/cmc.hpp"
+#include "usvt/track/frame_join.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace usvt::track {
@@ -34,18 +31,6 @@ namespace {
 
 using dds::make_input;
 using dds::take_all;
-
-struct PendingFrame {
-  FrameDetections detections;
-  std::int64_t source_stamp_ns = 0;
-  std::int64_t arrival_ns = 0;
-};
-
-struct PendingClusters {
-  FrameClusters clusters;
-  std::int64_t source_stamp_ns =
-      0;  // when the newer of the frame's camera image and radar scan was published
-};
 
 // Percentiles over the last kWindow latencies (the stage health keeps the camera-to-tracks figure).
 class LatencyWindow {
@@ -322,20 +307,21 @@ int run_dds_node(int argc, char** argv) {
       if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
     }
   }
-  std::map<std::uint32_t, EgoPose> poses;  // ego pose per camera frame (need_pose only)
-  constexpr std::size_t kMaxPoses = 1024;  // bound while detections do not come
   std::uint32_t last_motion_frame = 0;
   auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
-  std::map<std::uint32_t, PendingFrame> pending_dets;
-  std::map<std::uint32_t, PendingClusters> pending_clusters;
+  FrameJoinOptions join_options;
+  join_options.radar = !no_radar;
+  join_options.need_pose = need_pose;
+  join_options.lockstep = options.lockstep;
+  join_options.join_timeout_ns = join_timeout_ms * 1'000'000LL;
+  join_options.eos_grace_ns = eos_grace_ms * 1'000'000LL;
+  FrameJoin join(join_options, runtime::monotonic_ns());
   // A source stamp is when the sample entered this run: usvt-play's write time for a replayed one.
   dds::EntryTime detections_entry, clusters_entry;
   LatencyWindow input_latency;
   std::vector<dataset::TrackRow> rows;
-  std::optional<usvt_msg_EndOfSequence> end;
-  std::uint64_t seq = 0, frames_done = 0, snapshot_seq = 0;
-  std::int64_t last_input_ns = runtime::monotonic_ns();
+  std::uint64_t seq = 0, snapshot_seq = 0;
   std::string sequence;
   auto& health = node.health();
   const char* kind_name = to_string(config.kind);
@@ -346,12 +332,15 @@ int run_dds_node(int argc, char** argv) {
     frame_order.resume(persistence.resumed_sequence(), persistence.resumed_frame(),
                        persistence.resumed_stamp_ns());
   }
-  std::uint64_t frames_backwards = 0;
+  const auto accepts = [&](const FrameDetections& d) {
+    return frame_order.accepts(d.sequence, d.frame, d.stamp_ns);
+  };
   const auto refuse_backwards = [&](const std::string& name, std::uint32_t frame) {
     health.add("frames_backwards");
-    if (worth_logging(++frames_backwards)) {
+    const std::uint64_t refused = join.counters().frames_refused;
+    if (worth_logging(refused)) {
       logger.warn("{}: frame {} after frame {}: refused, frames go backwards ({} refused so far)", name,
-                  frame, frame_order.newest(), frames_backwards);
+                  frame, frame_order.newest(), refused);
     }
   };
   const auto save_snapshot = [&](std::uint32_t frame, std::int64_t stamp_ns, bool periodic) {
@@ -372,8 +361,8 @@ int run_dds_node(int argc, char** argv) {
     health.set("input_latency_p50_us", input_latency.percentile_us(0.50));
     health.set("input_latency_p99_us", input_latency.percentile_us(0.99));
   };
-  const auto track_frame = [&](PendingFrame&& frame, const FrameClusters* radar,
-                               std::int64_t radar_source_ns) -> bool {
+  // `camera_only`: radar is on but the frame's clusters did not come.
+  const auto track_frame = [&](JoinedFrame&& frame, bool camera_only) -> bool {
     frame_order.tracked(frame.detections.sequence, frame.detections.frame, frame.detections.stamp_ns);
     FrameInput input;
     input.frame = frame.detections.frame;
@@ -381,11 +370,9 @@ int run_dds_node(int argc, char** argv) {
     input.detections = std::move(frame.detections.detections);
     if (input.frame <= last_motion_frame) cmc.reset();  // a new sequence (or a replay): no previous attitude
     last_motion_frame = input.frame;
-    const auto pose = poses.find(input.frame);
-    input.motion = cmc.select(frame.detections.motion, pose != poses.end() ? &pose->second : nullptr);
-    if (pose != poses.end()) input.ego = pose->second;
+    input.motion = cmc.select(frame.detections.motion, frame.pose ? &*frame.pose : nullptr);
+    if (frame.pose) input.ego = *frame.pose;
     if (need_pose) {
-      poses.erase(poses.begin(), pose != poses.end() ? std::next(pose) : poses.lower_bound(input.frame));
       const CmcCounters& c = cmc.counters();
       health.set("cmc_image_frames", c.image_used);
       health.set("cmc_imu_frames", c.imu_used);
@@ -395,9 +382,9 @@ int run_dds_node(int argc, char** argv) {
       health.set("cmc_imu_rejected_frames", c.imu_rejected);
       health.set("cmc_imu_from_rates_frames", c.imu_from_rates);
     }
-    if (radar != nullptr && !radar->radar_less) {
+    if (frame.clusters && !frame.clusters->radar_less) {
       input.radar_available = true;
-      input.clusters = radar->clusters;
+      input.clusters = std::move(frame.clusters->clusters);
     }
     const auto outputs = (*tracker)->update(input);
     rows.clear();
@@ -411,15 +398,14 @@ int run_dds_node(int argc, char** argv) {
       row.class_id = t.class_id;
       rows.push_back(row);
     }
-    ++frames_done;
+    const std::uint64_t frames_done = join.counters().frames_released;
     // Before publishing: an id others saw is never handed out again, and the rows are on disk first.
     save_snapshot(input.frame, input.stamp_ns,
                   snapshot_every > 0 && frames_done % static_cast<std::uint64_t>(snapshot_every) == 0);
     persistence.append(rows, runtime::monotonic_ns());
     dds::TrackListMessage message;
     dds::to_message(outputs, frame.detections.sequence, input.frame, input.stamp_ns, kind_name,
-                    config.rcm.enabled, radar == nullptr && !no_radar, {++seq, frame.source_stamp_ns},
-                    message);
+                    config.rcm.enabled, camera_only, {++seq, frame.source_stamp_ns}, message);
     if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
       if (s.code() == StatusCode::kCancelled) return false;
       logger.error("{}", s.to_string());
@@ -430,7 +416,7 @@ int run_dds_node(int argc, char** argv) {
     // own latency, without the wait for a radar scan sensed after the image).
     const std::int64_t published_ns = runtime::wall_time_ns();
     health.record_latency_ns(published_ns - frame.source_stamp_ns);
-    input_latency.record(published_ns - std::max(frame.source_stamp_ns, radar_source_ns));
+    input_latency.record(published_ns - std::max(frame.source_stamp_ns, frame.radar_source_ns));
     if (frames_done % 30 == 0) publish_input_latency();
     return true;
   };
@@ -447,29 +433,26 @@ int run_dds_node(int argc, char** argv) {
       return 4;
     }
     const std::int64_t now = runtime::monotonic_ns();
-    if (!woke->empty()) last_input_ns = now;
+    if (!woke->empty()) join.input_arrived(now);
     for (auto& s : take_all(*detections, health)) {
       health.record_received(dds::topics::kDetections, s->header.seq);
       if (sequence != s->header.sequence_name) sequence = s->header.sequence_name;
-      pending_dets[s->header.frame] = {dds::from_message(s.get()),
-                                       detections_entry.of(detections->reader, s, s->header.source_stamp_ns),
-                                       now};
+      join.add_detections(dds::from_message(s.get()),
+                          detections_entry.of(detections->reader, s, s->header.source_stamp_ns), now);
     }
     for (auto& s : take_all(*clusters, health)) {
       health.record_received(dds::topics::kClusters, s->header.seq);
-      if (!no_radar)
-        pending_clusters[s->header.frame] = {
-            dds::from_message(s.get()), clusters_entry.of(clusters->reader, s, s->header.source_stamp_ns)};
+      join.add_clusters(dds::from_message(s.get()),
+                        clusters_entry.of(clusters->reader, s, s->header.source_stamp_ns));
     }
     for (auto& s : take_all(*eos, health)) {
-      end = s.get();
+      join.end_of_sequence({s->sequence_name, s->last_frame, s->camera_frames});
       frame_order.end_of_sequence(s->sequence_name);
     }
     if (need_pose) {
       for (auto& s : take_all(*synced, health)) {
         health.record_received(dds::topics::kSyncedFrame, s->header.seq);
-        poses[s->header.frame] = dds::from_message(s->ego);
-        if (poses.size() > kMaxPoses) poses.erase(poses.begin());
+        join.add_pose(s->header.frame, dds::from_message(s->ego));
       }
       for (auto& s : take_all(*calibration, health)) {
         if (auto st = cmc.set_camera(dds::from_message(s.get())); !st.is_ok()) {
@@ -483,55 +466,27 @@ int run_dds_node(int argc, char** argv) {
     }
 
     bool stopped = false;
-    while (!pending_dets.empty() && !stopped) {
-      auto det = pending_dets.begin();
-      if (!frame_order.accepts(det->second.detections.sequence, det->first,
-                               det->second.detections.stamp_ns)) {
-        refuse_backwards(det->second.detections.sequence, det->first);
-        pending_clusters.erase(det->first);
-        pending_dets.erase(det);
-        continue;
-      }
-      // The frame's ego pose comes with its synced frame, which may arrive after the detections: wait for it
-      // as for the clusters (a later frame's pose means this one will not come).
-      if (need_pose && poses.count(det->first) == 0 && poses.upper_bound(det->first) == poses.end() &&
-          (options.lockstep || now - det->second.arrival_ns <= join_timeout_ms * 1'000'000LL)) {
-        break;
-      }
-      if (no_radar) {
-        stopped = !track_frame(std::move(det->second), nullptr, 0);
-        pending_dets.erase(det);
-        continue;
-      }
-      if (!pending_clusters.empty() && pending_clusters.begin()->first < det->first) {
-        pending_clusters.erase(pending_clusters.begin());  // its detections are gone
-        health.add("clusters_without_detections");
-        continue;
-      }
-      const auto radar = pending_clusters.find(det->first);
-      if (radar != pending_clusters.end()) {
-        stopped =
-            !track_frame(std::move(det->second), &radar->second.clusters, radar->second.source_stamp_ns);
-        pending_clusters.erase(radar);
-        pending_dets.erase(det);
-      } else if (!pending_clusters.empty() ||
-                 (!options.lockstep && now - det->second.arrival_ns > join_timeout_ms * 1'000'000LL)) {
-        health.add("camera_only_frames");
-        stopped = !track_frame(std::move(det->second), nullptr, 0);
-        pending_dets.erase(det);
-      } else {
-        break;  // wait for this frame's clusters
+    while (!stopped) {
+      auto step = join.next(now, accepts);
+      if (!step) break;
+      switch (step->kind) {
+        case JoinStep::Kind::kRefused:
+          refuse_backwards(step->frame.detections.sequence, step->frame.detections.frame);
+          break;
+        case JoinStep::Kind::kClustersWithoutDetections:
+          health.add("clusters_without_detections");
+          break;
+        case JoinStep::Kind::kTrack:
+          if (step->camera_only) health.add("camera_only_frames");
+          stopped = !track_frame(std::move(step->frame), step->camera_only);
+          break;
       }
     }
-    // Live mode: frames lost upstream never come; give them up once the input has been quiet for a while.
-    const bool given_up = !options.lockstep && now - last_input_ns > eos_grace_ms * 1'000'000LL;
-    // A resumed tracker never counts the frames its predecessor tracked: it is done with the announced last
-    // frame.
-    const bool last_frame_tracked = end && persistence.resumed() &&
-                                    frame_order.sequence() == end->sequence_name &&
-                                    frame_order.newest() >= end->last_frame;
-    if (end && pending_dets.empty() &&
-        (frames_done >= end->camera_frames || given_up || last_frame_tracked)) {
+    const auto end =
+        join.take_completed(now, {persistence.resumed(), frame_order.sequence(), frame_order.newest()});
+    if (end) {
+      const std::uint64_t frames_done = join.counters().frames_released;
+      const std::uint64_t frames_backwards = join.counters().frames_refused;
       publish_input_latency();
       persistence.sync(runtime::monotonic_ns());
       if (frames_done < end->camera_frames) {
@@ -539,14 +494,13 @@ int run_dds_node(int argc, char** argv) {
         logger.warn(
             "{}: {} of {} announced frames tracked by this process (the rest were lost upstream or "
             "before a restart)",
-            end->sequence_name, frames_done, end->camera_frames);
+            end->sequence, frames_done, end->camera_frames);
       }
       if (frames_backwards > 0)
-        logger.warn("{}: {} frames refused, they went backwards", end->sequence_name, frames_backwards);
-      logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence_name, frames_done,
+        logger.warn("{}: {} frames refused, they went backwards", end->sequence, frames_backwards);
+      logger.info("{}: end of sequence after {} frames, {} track rows{}", end->sequence, frames_done,
                   persistence.rows_written(), out_path.empty() ? "" : " -> " + out_path);
-      node.service().status("sequence " + std::string(end->sequence_name) + " done");
-      end.reset();
+      node.service().status("sequence " + end->sequence + " done");
       if (exit_after_sequence) {
         (void)dds_wait_for_acks(writer->handle(), DDS_SECS(5));
         return 0;
@@ -554,7 +508,7 @@ int run_dds_node(int argc, char** argv) {
     }
   }
   persistence.sync(runtime::monotonic_ns());
-  logger.info("stopping after {} frames", frames_done);
+  logger.info("stopping after {} frames", join.counters().frames_released);
   return 0;
 }
 

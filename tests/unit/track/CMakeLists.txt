@@ -15,3 +15,7 @@ usvt_add_test(usvt_track_cmc_sim_tests
   SOURCES test_cmc_sim.cpp
   LIBS usvt::track usvt::sim usvt::sync usvt::detect
   LABELS unit)
+usvt_add_test(usvt_track_frame_join_tests
+  SOURCES test_frame_join.cpp
+  LIBS usvt::track
+  LABELS unit)
