@@ -25,11 +25,13 @@ target_link_libraries(usvt_track_offline PUBLIC usvt::track usvt::sync usvt::clu
                       usvt::warnings)
 
 # usvt::track_process: the tracker process's own pieces that need no DDS (the offline det.txt reader, the
-# tracks and state files, the frame order guard).
-add_library(usvt_track_process STATIC src/det_file.cpp src/tracker_files.cpp src/frame_order.cpp)
+# tracks and state files and their persistence with health counters, the frame order guard).
+add_library(usvt_track_process STATIC src/det_file.cpp src/tracker_files.cpp src/persistence.cpp
+            src/frame_order.cpp)
 add_library(usvt::track_process ALIAS usvt_track_process)
 target_include_directories(usvt_track_process PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
-target_link_libraries(usvt_track_process PUBLIC usvt::common usvt::dataset PRIVATE usvt::warnings)
+target_link_libraries(usvt_track_process PUBLIC usvt::common usvt::dataset usvt::runtime usvt::track
+                      PRIVATE usvt::warnings)
 
 add_executable(usvt-track src/main.cpp src/dds_node.cpp)
 target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track usvt::track_offline

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -99,6 +101,17 @@ TEST_CASE("tracks file: a failed write is reported with the path, counted, and r
   const auto missing = TracksFile::open("/nonexistent/dir/tracks.txt", true, 0);
   REQUIRE_FALSE(missing);
   CHECK_THAT(missing.status().message(), Catch::Contains("/nonexistent/dir/tracks.txt"));
+  // A file where the directory should be (ENOTDIR, which root gets too).
+  const std::string plain = temp_path("plain");
+  { std::ofstream(plain) << "x"; }
+  for (const bool fresh : {true, false}) {
+    const auto under_file = TracksFile::open(plain + "/tracks.txt", fresh, 0);
+    REQUIRE_FALSE(under_file);
+    CHECK(under_file.status().code() == usvt::StatusCode::kIoError);
+    CHECK_THAT(under_file.status().message(),
+               Catch::Contains(plain + "/tracks.txt") && Catch::Contains(std::strerror(ENOTDIR)));
+  }
+  std::remove(plain.c_str());
 }
 
 TEST_CASE("state file: the envelope round trips; a bare snapshot is still read", "[track]") {
@@ -142,6 +155,17 @@ TEST_CASE("state file: replaced atomically; a failed step names itself and leave
     const auto s = replace_file("/nonexistent/dir/state", {1}, true);
     REQUIRE_FALSE(s.is_ok());
     CHECK_THAT(s.message(), Catch::Contains("/nonexistent/dir/state.tmp: create"));
+  }
+  SECTION("a file where the directory should be") {
+    const std::string plain = temp_path("plain_state");
+    { std::ofstream(plain) << "x"; }
+    const auto s = replace_file(plain + "/state", {1}, true);
+    REQUIRE_FALSE(s.is_ok());
+    CHECK(s.code() == usvt::StatusCode::kIoError);
+    CHECK_THAT(s.message(),
+               Catch::Contains(plain + "/state.tmp: create") && Catch::Contains(std::strerror(ENOTDIR)));
+    CHECK(slurp(plain) == "x");
+    std::remove(plain.c_str());
   }
   std::remove(path.c_str());
 }
