@@ -3,7 +3,9 @@
 // without --det it is the DDS process.
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -175,10 +177,11 @@ int run_offline(const OfflineOptions& opt) {
   }
   std::FILE* out = std::fopen(opt.out_path.c_str(), "w");
   if (out == nullptr) {
-    log.error("cannot write '{}'", opt.out_path);
+    log.error("cannot write '{}': {}", opt.out_path, std::strerror(errno));
     return usvt::runtime::kExitUsage;
   }
   std::size_t rows = 0;
+  int write_errno = 0;  // the first failed write, flush or close
   for (std::uint32_t frame = 1; frame <= dets->last_frame; ++frame) {
     usvt::track::FrameInput input;
     input.frame = frame;
@@ -193,16 +196,19 @@ int run_offline(const OfflineOptions& opt) {
     }
     if (radar) radar->fill(input);
     for (const usvt::TrackOutput& t : (*tracker)->update(input)) {
-      std::fprintf(out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame,
-                   static_cast<unsigned long long>(t.id), t.box.left, t.box.top, t.box.width, t.box.height,
-                   t.score,
-                   usvt::dataset::class_to_file(t.class_id, usvt::dataset::ClassNumbering::kOneBased));
+      const int n = std::fprintf(
+          out, "%u,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,-1,-1\n", frame, static_cast<unsigned long long>(t.id),
+          t.box.left, t.box.top, t.box.width, t.box.height, t.score,
+          usvt::dataset::class_to_file(t.class_id, usvt::dataset::ClassNumbering::kOneBased));
+      if (n < 0 && write_errno == 0) write_errno = errno != 0 ? errno : EIO;
       ++rows;
     }
   }
-  const bool write_ok = std::fclose(out) == 0;
-  if (!write_ok) {
-    log.error("error while writing '{}'", opt.out_path);
+  if (std::fflush(out) != 0 && write_errno == 0) write_errno = errno;
+  if (std::ferror(out) != 0 && write_errno == 0) write_errno = EIO;
+  if (std::fclose(out) != 0 && write_errno == 0) write_errno = errno;
+  if (write_errno != 0) {
+    log.error("error while writing '{}': {}", opt.out_path, std::strerror(write_errno));
     return usvt::runtime::kExitUsage;
   }
   const auto& st = (*tracker)->stats();

@@ -118,3 +118,18 @@ TEST_CASE("usvt-track offline: an empty det.txt is an error with a reason, refus
   std::remove(det.c_str());
   std::remove(out.c_str());
 }
+
+TEST_CASE("usvt-track offline: a tracks file that cannot be written is an error naming it and errno",
+          "[track]") {
+  const std::string exe = std::string(USVT_BINARY_DIR) + "/services/track/usvt-track";
+  const std::string det = temp_path("det_full.txt");
+  { std::ofstream(det) << "1,-1,10,20,30,40,0.9\n2,-1,10,20,30,40,0.9\n3,-1,10,20,30,40,0.9\n"; }
+  const Run full = run(exe + " --det " + det + " --out /dev/full");
+  CHECK(full.status == 2);
+  CHECK_THAT(full.output, Catch::Contains("error while writing '/dev/full': No space left on device"));
+  const Run missing = run(exe + " --det " + det + " --out /nonexistent/dir/tracks.txt");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.output,
+             Catch::Contains("cannot write '/nonexistent/dir/tracks.txt': No such file or directory"));
+  std::remove(det.c_str());
+}
