@@ -246,13 +246,7 @@ int run_dds_node(int argc, char** argv) {
     rows.clear();
     for (const auto& t : outputs) {
       if (out_path.empty()) break;  // rows are kept only for the tracks file
-      dataset::TrackRow row;
-      row.frame = input.frame;
-      row.id = static_cast<int>(t.id);
-      row.box = t.box;
-      row.score = t.score;
-      row.class_id = t.class_id;
-      rows.push_back(row);
+      rows.push_back(dataset::track_row(input.frame, t));
     }
     const std::uint64_t frames_done = join.counters().frames_released;
     // Before publishing: an id others saw is never handed out again, and the rows are on disk first.

@@ -82,13 +82,7 @@ std::vector<usvt::dataset::TrackRow> run_offline(const Fixture& f, const usvt::t
                      [](const usvt::Detection& a, const usvt::Detection& b) { return a.score > b.score; });
     (*radar)->fill(input);
     for (const auto& t : (*tracker)->update(input)) {
-      usvt::dataset::TrackRow row;
-      row.frame = frame;
-      row.id = static_cast<int>(t.id);
-      row.box = t.box;
-      row.score = t.score;
-      row.class_id = t.class_id;
-      rows.push_back(row);
+      rows.push_back(usvt::dataset::track_row(frame, t));
     }
   }
   counters = (*radar)->counters();

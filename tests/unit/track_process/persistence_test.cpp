@@ -43,13 +43,7 @@ std::vector<usvt::dataset::TrackRow> track_frame(Tracker& tracker, std::uint32_t
   input.detections = {{{100.0, 100.0, 50.0, 40.0}, 0, 0.9}, {{400.0, 120.0, 60.0, 30.0}, 0, 0.9}};
   std::vector<usvt::dataset::TrackRow> rows;
   for (const auto& t : tracker.update(input)) {
-    usvt::dataset::TrackRow row;
-    row.frame = frame;
-    row.id = static_cast<int>(t.id);
-    row.box = t.box;
-    row.score = t.score;
-    row.class_id = t.class_id;
-    rows.push_back(row);
+    rows.push_back(usvt::dataset::track_row(frame, t));
   }
   return rows;
 }

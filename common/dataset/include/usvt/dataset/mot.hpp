@@ -23,6 +23,7 @@
 #include "usvt/dataset/classes.hpp"
 #include "usvt/dataset/parse_report.hpp"
 #include "usvt/types/geometry.hpp"
+#include "usvt/types/perception.hpp"
 
 namespace usvt::dataset {
 
@@ -50,6 +51,17 @@ struct TrackRow {
   double score = 1.0;
   int class_id = -1;  // 0-based internal class, -1 none
 };
+
+// The results row of a tracker output in `frame`.
+inline TrackRow track_row(std::uint32_t frame, const TrackOutput& track) {
+  TrackRow row;
+  row.frame = frame;
+  row.id = static_cast<int>(track.id);
+  row.box = track.box;
+  row.score = track.score;
+  row.class_id = track.class_id;
+  return row;
+}
 
 template <typename Row>
 struct MotFile {

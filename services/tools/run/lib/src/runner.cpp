@@ -167,13 +167,7 @@ Expected<SequenceResult> run_sequence(const dataset::SequencePaths& paths, const
         result.stats.clusters += input.clusters.size();
       }
       for (const auto& t : (*tracker)->update(input)) {
-        dataset::TrackRow row;
-        row.frame = synced.frame;
-        row.id = static_cast<int>(t.id);
-        row.box = t.box;
-        row.score = t.score;
-        row.class_id = t.class_id;
-        result.tracks.push_back(row);
+        result.tracks.push_back(dataset::track_row(synced.frame, t));
         if (t.radar_position_valid || t.world.valid) {
           result.radar.push_back({synced.frame, t.id, t.range_m, t.bearing_deg, t.radar_x_m, t.radar_y_m,
                                   t.radar_velocity_x_mps, t.radar_velocity_y_mps, t.radar_position_valid,
