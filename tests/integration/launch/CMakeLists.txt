@@ -5,6 +5,7 @@ foreach(stage IN ITEMS ingest sync detect cluster track)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_replay.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${fault_domain} ${stage})
   set_tests_properties(launch_kill_restart_${stage} PROPERTIES LABELS integration TIMEOUT 150)
+  usvt_test_domains(launch_kill_restart_${stage} ${fault_domain})
   math(EXPR fault_domain "${fault_domain} + 1")
 endforeach()
 
@@ -13,6 +14,7 @@ endforeach()
 add_test(NAME launch_exit_codes
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR} 17)
 set_tests_properties(launch_exit_codes PROPERTIES LABELS integration TIMEOUT 240)
+usvt_test_domains(launch_exit_codes 17)
 
 # The shipped lockstep pipeline (no restarts) with one stage SIGKILLed mid-replay: usvt-launch stops and exits 1
 # naming the stage, within a bound; a killed tracker leaves a prefix of the undisturbed run's tracks holding every
@@ -24,6 +26,7 @@ foreach(case IN ITEMS "18;sync" "19;detect" "20;cluster" "22;ingest" "23;track")
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_lockstep_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${stage})
   set_tests_properties(launch_shipped_lockstep_kill_${stage} PROPERTIES LABELS integration TIMEOUT 150)
+  usvt_test_domains(launch_shipped_lockstep_kill_${stage} ${domain})
 endforeach()
 
 # The shipped lockstep pipeline with one stage SIGSTOPped 5 s mid-replay, then SIGCONTed: back-pressure holds the
@@ -36,6 +39,7 @@ foreach(case IN ITEMS "60;sync" "61;detect" "62;cluster" "63;ingest" "64;track")
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_lockstep_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${stage} stop)
   set_tests_properties(launch_shipped_lockstep_stop_${stage} PROPERTIES LABELS integration TIMEOUT 200)
+  usvt_test_domains(launch_shipped_lockstep_stop_${stage} ${domain})
 endforeach()
 
 # The shipped real-time pipeline with one stage SIGKILLed mid-replay and restarted: the sequence ends, no
@@ -60,6 +64,7 @@ foreach(case IN ITEMS "24;track;shipped" "29;ingest;shipped" "30;ingest;without-
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shipped_realtime_fault.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${stage} 300 ${variant})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 180)
+  usvt_test_domains(${name} ${domain})
 endforeach()
 
 # The shipped lockstep pipeline with restarts allowed (max_restarts 3) and one stage SIGKILLed mid-replay: the
@@ -74,6 +79,7 @@ foreach(case IN ITEMS "56;sync;20" "57;track;60")
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_restart.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${stage} ${max_missing})
   set_tests_properties(launch_lockstep_restart_${stage} PROPERTIES LABELS integration TIMEOUT 180)
+  usvt_test_domains(launch_lockstep_restart_${stage} ${domain})
 endforeach()
 
 # A played-back run reports its processing latency, not the recording's age: the shipped real-time pipeline
@@ -90,4 +96,5 @@ foreach(case IN ITEMS "69;realtime" "70;lockstep")
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/playback_latency.sh ${CMAKE_BINARY_DIR} ${USVT_SOURCE_DIR}
                    ${domain} ${mode})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 180)
+  usvt_test_domains(${name} ${domain})
 endforeach()

@@ -73,7 +73,9 @@ fi
 grep -q "lockstep mode" "$work/launch.log" && fail "the launcher says lockstep mode for a real-time pipeline"
 [ -s "$work/tracks.txt" ] || fail "no tracks written"
 # After a tracker restart: every id written before frame F (where it resumed) is at most K (its last id at
-# resume), so no id is handed out again; ids at most K seen after F continue tracks alive shortly before F.
+# resume), so no id is handed out again; ids at most K seen after F continue tracks alive shortly before F, or
+# are tentative tracks of the snapshot (never written before F) confirmed within 30 frames of the first frame
+# written after F.
 last_id=0 resume_frame=0
 if [ "$stage" = track ] && [ "$variant" != stop ]; then
   line=$(grep -m1 "resumed from" "$work/logs/track.log") || fail "the restarted tracker did not resume"
@@ -90,9 +92,11 @@ awk -F, -v frames="$reference" -v stage="$stage" -v fault="$fault" -v K="$last_i
     -v missing_file="$work/missing" '
   { key = $1 "," $2; if (key in seen) { print "duplicate row " key; bad = 1 } seen[key] = 1
     if ($1 + 0 < last) { print "frame " $1 " after " last; bad = 1 } last = $1 + 0; covered[$1] = 1
+    if (F > 0 && $1 + 0 > F && R == 0) R = $1 + 0
     if (F > 0 && $1 + 0 > F && $2 + 0 <= K && !($2 in checked)) {
       checked[$2] = 1
-      if (!($2 in last_before) || $1 - last_before[$2] > 60) {
+      # Never written before F: a tentative track of the snapshot, confirmed on the first frames after the resume.
+      if (($2 in last_before) ? $1 - last_before[$2] > 60 : $1 - R > 30) {
         print "id " $2 " (<= last id " K ") at frame " $1 " after the resume at " F ", last seen at " last_before[$2]
         bad = 1 } }
     if ($1 + 0 <= F) { last_before[$2] = $1 + 0; if ($2 + 0 > max_before) max_before = $2 + 0 } }

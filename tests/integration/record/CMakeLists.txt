@@ -5,7 +5,8 @@ target_link_libraries(usvt_test_record_publisher PRIVATE usvt::dds usvt_test_sup
 usvt_add_test(usvt_integration_record_tests
   SOURCES record_test.cpp
   LIBS usvt::mcap usvt::dds usvt_test_support
-  LABELS integration)
+  LABELS integration
+  DOMAINS 34 35 36)
 add_dependencies(usvt_integration_record_tests usvt-record usvt-play usvt_test_record_publisher)
 
 # Interop with npm's @mcap/core and @foxglove/omgidl-serialization; skipped (77) without node/npm.
@@ -14,3 +15,4 @@ add_test(NAME usvt_integration_record_interop
                  $<TARGET_FILE:usvt_test_record_publisher> "${CMAKE_CURRENT_SOURCE_DIR}/js"
                  "${CMAKE_CURRENT_BINARY_DIR}/interop" "${USVT_SOURCE_DIR}/deploy/cyclonedds/loopback.xml" 33)
 set_tests_properties(usvt_integration_record_interop PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+usvt_test_domains(usvt_integration_record_interop 33)

@@ -18,6 +18,7 @@ endif()
 usvt_add_test(usvt_integration_spy_tests
   SOURCES spy_test.cpp
   LIBS usvt_test_support
-  LABELS integration)
+  LABELS integration
+  DOMAINS 32)
 target_compile_definitions(usvt_integration_spy_tests PRIVATE USVT_IDLC="${USVT_SPY_IDLC}")
 add_dependencies(usvt_integration_spy_tests usvt_test_spy_publisher usvt-spy usvt-sim usvt-sync usvt-ingest)

@@ -6,5 +6,6 @@ target_link_libraries(usvt_test_calibration_late_reader PRIVATE usvt::dds usvt::
 usvt_add_test(usvt_integration_sync_tests
   SOURCES late_joiner_test.cpp
   LIBS usvt::dds usvt::dataset usvt_test_support
-  LABELS integration)
+  LABELS integration
+  DOMAINS 41)
 add_dependencies(usvt_integration_sync_tests usvt_test_calibration_late_reader usvt-sync)
