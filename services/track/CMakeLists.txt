@@ -17,13 +17,6 @@ target_include_directories(usvt_track PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/lib/in
 target_link_libraries(usvt_track PUBLIC usvt::common usvt::geometry Eigen3::Eigen PRIVATE usvt::warnings)
 set_target_properties(usvt_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# usvt::track_offline: radar evidence for the offline mode (dataset CSVs, sync pairing/projection, clustering).
-add_library(usvt_track_offline STATIC offline/src/offline_radar.cpp)
-add_library(usvt::track_offline ALIAS usvt_track_offline)
-target_include_directories(usvt_track_offline PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/offline/include")
-target_link_libraries(usvt_track_offline PUBLIC usvt::track usvt::sync usvt::cluster PRIVATE usvt::dataset
-                      usvt::warnings)
-
 # usvt::track_process: the tracker process's own pieces that need no DDS (the offline det.txt reader, the
 # tracks and state files and their persistence with health counters, the frame order guard).
 add_library(usvt_track_process STATIC src/det_file.cpp src/tracker_files.cpp src/persistence.cpp
@@ -34,6 +27,6 @@ target_link_libraries(usvt_track_process PUBLIC usvt::common usvt::dataset usvt:
                       PRIVATE usvt::warnings)
 
 add_executable(usvt-track src/main.cpp src/dds_node.cpp)
-target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track usvt::track_offline
+target_link_libraries(usvt-track PRIVATE usvt::dds usvt::dataset usvt::track usvt::offline_radar
                       usvt::track_process CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

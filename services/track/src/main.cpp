@@ -14,14 +14,12 @@
 
 #include "dds_node.hpp"
 #include "det_file.hpp"
-#include "usvt/cluster/cluster_config.hpp"
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/classes.hpp"
+#include "usvt/pipeline/offline_radar.hpp"
 #include "usvt/runtime/exit_codes.hpp"
-#include "usvt/sync/sync_config.hpp"
-#include "usvt/track/offline_radar.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace {
@@ -67,25 +65,6 @@ bool report_det(const usvt::track::DetFile& dets, const std::string& path) {
   log.error("{}: no detection rows{}: nothing to track", path,
             dets.refused > 0 ? " usable (" + std::to_string(dets.refused) + " refused)" : " (empty file)");
   return false;
-}
-
-// Reads a YAML file's section with `load` (unknown and bad keys named); an empty path keeps the defaults.
-template <typename Load>
-bool load_section(const std::string& path, Load&& load) {
-  if (path.empty()) return true;
-  auto& log = usvt::log::get();
-  auto reader = usvt::config::ConfigReader::from_file(path);
-  if (!reader) {
-    log.error("{}", reader.status().to_string());
-    return false;
-  }
-  usvt::Status status = load(*reader);
-  if (status.is_ok()) status = reader->finish();
-  if (!status.is_ok()) {
-    log.error("{}", status.to_string());
-    return false;
-  }
-  return true;
 }
 
 int run_offline(const OfflineOptions& opt) {
@@ -142,9 +121,9 @@ int run_offline(const OfflineOptions& opt) {
     return usvt::runtime::kExitUsage;
   }
   if (!report_det(*dets, opt.det_path)) return usvt::runtime::kExitFailure;
-  std::unique_ptr<usvt::track::OfflineRadar> radar;
+  std::unique_ptr<usvt::pipeline::OfflineRadar> radar;
   if (!opt.radar_dir.empty()) {
-    usvt::track::OfflineRadarOptions radar_options;
+    usvt::pipeline::OfflineRadarOptions radar_options;
     radar_options.radar_dir = opt.radar_dir;
     radar_options.calib_path = opt.calib_path;
     radar_options.timestamps_path = opt.timestamps_path;
@@ -154,21 +133,13 @@ int run_offline(const OfflineOptions& opt) {
     radar_options.frame_rate_hz = opt.frame_rate_hz;
     radar_options.image_width_px = opt.image_width_px;
     radar_options.image_height_px = opt.image_height_px;
-    if (!load_section(opt.sync_config_path,
-                      [&](usvt::config::ConfigReader& r) {
-                        radar_options.sync = usvt::sync::read_sync_config(r, "sync");
-                        r.accept_subtree("sync.calibration");
-                        return usvt::Status::ok();
-                      }) ||
-        !load_section(opt.cluster_config_path, [&](usvt::config::ConfigReader& r) {
-          auto cluster = usvt::cluster::load_cluster_config(r, "cluster");
-          if (!cluster) return cluster.status();
-          radar_options.cluster = *cluster;
-          return usvt::Status::ok();
-        })) {
+    if (const usvt::Status s = usvt::pipeline::load_offline_radar_config(
+            opt.sync_config_path, opt.cluster_config_path, radar_options);
+        !s.is_ok()) {
+      log.error("{}", s.to_string());
       return usvt::runtime::kExitUsage;
     }
-    auto opened = usvt::track::OfflineRadar::open(radar_options);
+    auto opened = usvt::pipeline::OfflineRadar::open(radar_options);
     if (!opened) {
       log.error("{}", opened.status().to_string());
       return usvt::runtime::kExitUsage;

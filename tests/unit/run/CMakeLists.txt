@@ -5,3 +5,7 @@ usvt_add_test(usvt_run_tests
   LABELS unit)
 target_compile_definitions(usvt_run_tests PRIVATE USVT_RUN="$<TARGET_FILE:usvt-run>")
 add_dependencies(usvt_run_tests usvt-run)
+usvt_add_test(usvt_offline_radar_tests
+  SOURCES test_offline_radar.cpp
+  LIBS usvt::offline_radar usvt::pipeline usvt::sim
+  LABELS unit)

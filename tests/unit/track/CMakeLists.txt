@@ -4,8 +4,8 @@ usvt_add_test(usvt_track_tests
   LIBS usvt::track
   LABELS unit)
 usvt_add_test(usvt_track_offline_tests
-  SOURCES test_offline_radar.cpp test_det_class.cpp
-  LIBS usvt::track_offline usvt::pipeline usvt::sim
+  SOURCES test_det_class.cpp
+  LIBS usvt::pipeline usvt::sim
   LABELS unit)
 usvt_add_test(usvt_track_cmc_tests
   SOURCES test_cmc.cpp

@@ -1,4 +1,4 @@
-// Offline radar evidence (usvt::track_offline) against the in-process pipeline (usvt-run's library) on a
+// Offline radar evidence (usvt::offline_radar) against the in-process pipeline (usvt-run's library) on a
 // small simulated sequence: the same det.txt, radar CSVs, calibration and configuration must give the same
 // tracks with RCM.
 
@@ -11,9 +11,9 @@
 
 #include "usvt/dataset/layout.hpp"
 #include "usvt/dataset/mot.hpp"
+#include "usvt/pipeline/offline_radar.hpp"
 #include "usvt/pipeline/runner.hpp"
 #include "usvt/sim/generator.hpp"
-#include "usvt/track/offline_radar.hpp"
 #include "usvt/track/tracker.hpp"
 
 namespace fs = std::filesystem;
@@ -53,8 +53,8 @@ Fixture make_fixture() {
 }
 
 std::vector<usvt::dataset::TrackRow> run_offline(const Fixture& f, const usvt::track::TrackerConfig& tc,
-                                                 usvt::track::OfflineRadarCounters& counters) {
-  usvt::track::OfflineRadarOptions options;
+                                                 usvt::pipeline::OfflineRadarCounters& counters) {
+  usvt::pipeline::OfflineRadarOptions options;
   options.radar_dir = f.paths.radar_dir;
   options.calib_path = f.paths.calib_yaml;
   options.timestamps_path = f.paths.timestamps;
@@ -63,7 +63,7 @@ std::vector<usvt::dataset::TrackRow> run_offline(const Fixture& f, const usvt::t
   options.frames = f.frames;
   options.sync = f.config.sync;
   options.cluster = f.config.cluster;
-  auto radar = usvt::track::OfflineRadar::open(options);
+  auto radar = usvt::pipeline::OfflineRadar::open(options);
   REQUIRE(radar);
   auto det = usvt::dataset::read_det(f.paths.det);
   REQUIRE(det);
@@ -121,7 +121,7 @@ TEST_CASE("offline radar evidence gives usvt-run's RCM and fusion tracks on a si
     REQUIRE(pipeline);
     REQUIRE(pipeline->stats.clusters > 0);  // the comparison is about radar evidence
     REQUIRE(pipeline->tracks.size() > 10);
-    usvt::track::OfflineRadarCounters counters;
+    usvt::pipeline::OfflineRadarCounters counters;
     const auto offline = run_offline(f, tc, counters);
     CHECK(counters.clusters == pipeline->stats.clusters);
     CHECK(counters.radar_less_frames == pipeline->stats.radar_less_frames);
@@ -131,20 +131,20 @@ TEST_CASE("offline radar evidence gives usvt-run's RCM and fusion tracks on a si
 
 TEST_CASE("offline radar names a missing calibration, radar directory or timestamps file",
           "[track][offline]") {
-  usvt::track::OfflineRadarOptions options;
+  usvt::pipeline::OfflineRadarOptions options;
   options.radar_dir = "/nonexistent/radar";
   options.calib_path = "/nonexistent/calib.yaml";
-  auto a = usvt::track::OfflineRadar::open(options);
+  auto a = usvt::pipeline::OfflineRadar::open(options);
   REQUIRE_FALSE(a);
   CHECK(a.status().message().find("/nonexistent/radar") != std::string::npos);
   const fs::path dir = fs::temp_directory_path() / "usvt_track_offline_radar_errors";
   fs::create_directories(dir);
   options.radar_dir = dir.string();
-  auto b = usvt::track::OfflineRadar::open(options);
+  auto b = usvt::pipeline::OfflineRadar::open(options);
   REQUIRE_FALSE(b);
   CHECK(b.status().message().find("calib.yaml") != std::string::npos);
   options.timestamps_path = (dir / "stamps.txt").string();
-  auto c = usvt::track::OfflineRadar::open(options);
+  auto c = usvt::pipeline::OfflineRadar::open(options);
   REQUIRE_FALSE(c);
   CHECK(c.status().message().find("stamps.txt") != std::string::npos);
 }

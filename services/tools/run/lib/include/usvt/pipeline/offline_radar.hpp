@@ -2,7 +2,8 @@
 // Radar evidence for the offline tracker (usvt-track --det ... --radar-dir DIR --calib FILE): the sequence's
 // radar CSVs (radar/<seq>/NNNNNN.csv) paired with the camera frames, projected and clustered by the same
 // libraries and the same rules as usvt-run (usvt::sync's lockstep Synchronizer, usvt::cluster's Clusterer),
-// so RCM offline sees the clusters usvt-run would give the tracker.
+// so RCM offline sees the clusters usvt-run would give the tracker. A composition of stage libraries, so it
+// lives with usvt-run's (library usvt::offline_radar): no stage includes another.
 //
 // Camera stamps: from `timestamps_path` ("frame,timestamp_ns", img1/timestamps.csv) when given, else derived
 // at frame_rate_hz from the first radar scan moved back to frame 1 (the replay's rule). GPS and IMU
@@ -21,7 +22,7 @@
 #include "usvt/track/tracker.hpp"
 #include "usvt/types/perception.hpp"
 
-namespace usvt::track {
+namespace usvt::pipeline {
 
 struct OfflineRadarOptions {
   std::string radar_dir;             // directory of NNNNNN.csv scans
@@ -45,6 +46,13 @@ struct OfflineRadarCounters {
   std::uint64_t clusters = 0;
 };
 
+// Reads the `sync:` section of sync_config_path and the `cluster:` section of cluster_config_path into
+// options.sync and options.cluster (unknown and bad keys named with file:line); an empty path keeps the
+// defaults. The first file with a problem is reported (kNotFound, kInvalidArgument).
+[[nodiscard]] Status load_offline_radar_config(const std::string& sync_config_path,
+                                               const std::string& cluster_config_path,
+                                               OfflineRadarOptions& options);
+
 class OfflineRadar {
  public:
   // kNotFound / kParseError naming the file for a missing or bad calibration or timestamps file; a missing
@@ -53,7 +61,7 @@ class OfflineRadar {
 
   // Sets input.stamp_ns, input.radar_available, input.clusters and input.ego for camera frame input.frame
   // (frames in increasing order, each once).
-  void fill(FrameInput& input);
+  void fill(track::FrameInput& input);
 
   [[nodiscard]] const OfflineRadarCounters& counters() const { return counters_; }
 
@@ -64,4 +72,4 @@ class OfflineRadar {
   OfflineRadarCounters counters_;
 };
 
-}  // namespace usvt::track
+}  // namespace usvt::pipeline

@@ -1,10 +1,11 @@
-#include "usvt/track/offline_radar.hpp"
+#include "usvt/pipeline/offline_radar.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <vector>
 
+#include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dataset/calibration_io.hpp"
 #include "usvt/dataset/layout.hpp"
@@ -13,7 +14,7 @@
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/sync/synchronizer.hpp"
 
-namespace usvt::track {
+namespace usvt::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
@@ -33,7 +34,32 @@ Expected<Calibration> read_calibration(const OfflineRadarOptions& options) {
   return calib;
 }
 
+// Reads a YAML file's section with `load` (unknown and bad keys named); an empty path keeps the defaults.
+template <typename Load>
+Status load_section(const std::string& path, Load&& load) {
+  if (path.empty()) return Status::ok();
+  auto reader = config::ConfigReader::from_file(path);
+  if (!reader) return reader.status();
+  USVT_RETURN_IF_ERROR(load(*reader));
+  return reader->finish();
+}
+
 }  // namespace
+
+Status load_offline_radar_config(const std::string& sync_config_path, const std::string& cluster_config_path,
+                                 OfflineRadarOptions& options) {
+  USVT_RETURN_IF_ERROR(load_section(sync_config_path, [&](config::ConfigReader& r) {
+    options.sync = sync::read_sync_config(r, "sync");
+    r.accept_subtree("sync.calibration");
+    return Status::ok();
+  }));
+  return load_section(cluster_config_path, [&](config::ConfigReader& r) {
+    auto cluster = cluster::load_cluster_config(r, "cluster");
+    if (!cluster) return cluster.status();
+    options.cluster = *cluster;
+    return Status::ok();
+  });
+}
 
 Expected<std::unique_ptr<OfflineRadar>> OfflineRadar::open(const OfflineRadarOptions& options) {
   auto& log = log::get();
@@ -136,7 +162,7 @@ Expected<std::unique_ptr<OfflineRadar>> OfflineRadar::open(const OfflineRadarOpt
   return radar;
 }
 
-void OfflineRadar::fill(FrameInput& input) {
+void OfflineRadar::fill(track::FrameInput& input) {
   const auto it = frames_.find(input.frame);
   if (it == frames_.end()) return;
   SyncedFrame& synced = it->second;
@@ -153,4 +179,4 @@ void OfflineRadar::fill(FrameInput& input) {
   frames_.erase(frames_.begin(), std::next(it));
 }
 
-}  // namespace usvt::track
+}  // namespace usvt::pipeline
