@@ -17,17 +17,6 @@
 
 namespace {
 
-// Built-in defaults (the values of deploy/config/cluster.yaml) when no --config is given.
-constexpr const char* kDefaultConfig = R"(cluster:
-  dbscan:
-    eps: 3.0
-    min_points: 5
-  features:
-    weight_x: 1.0
-    weight_y: 1.0
-    weight_z: 0.5
-)";
-
 usvt::Expected<std::vector<double>> parse_weights(const std::string& text) {
   std::vector<double> weights;
   std::stringstream ss(text);
@@ -45,6 +34,18 @@ usvt::Expected<std::vector<double>> parse_weights(const std::string& text) {
     return usvt::error(usvt::StatusCode::kInvalidArgument, "--weights: expected x,y,z or x,y,z,v");
   }
   return weights;
+}
+
+// The configuration of --config (its 'cluster' section, every key checked), or without one the library's
+// offline defaults (the DBSCAN settings of deploy/config/cluster.yaml, no pre-filter).
+usvt::Expected<usvt::cluster::ClusterConfig> load_config(const std::string& path) {
+  if (path.empty()) return usvt::cluster::offline_defaults();
+  auto reader = usvt::config::ConfigReader::from_file(path);
+  if (!reader) return reader.status();
+  auto config = usvt::cluster::load_cluster_config(*reader, "cluster");
+  if (!config) return config.status();
+  USVT_RETURN_IF_ERROR(reader->finish());
+  return config;
 }
 
 }  // namespace
@@ -77,20 +78,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   auto& logger = *usvt::log::init("usvt-cluster", log_level);
 
-  auto reader = config_path.empty()
-                    ? usvt::config::ConfigReader::from_string(kDefaultConfig, "<built-in defaults>")
-                    : usvt::config::ConfigReader::from_file(config_path);
-  if (!reader) {
-    logger.error("{}", reader.status().to_string());
-    return usvt::runtime::kExitUsage;
-  }
-  auto config = usvt::cluster::load_cluster_config(*reader, "cluster");
+  auto config = load_config(config_path);
   if (!config) {
     logger.error("{}", config.status().to_string());
-    return usvt::runtime::kExitUsage;
-  }
-  if (auto st = reader->finish(); !st.is_ok()) {
-    logger.error("{}", st.to_string());
     return usvt::runtime::kExitUsage;
   }
   // Command-line overrides, validated like the configuration keys.
@@ -125,16 +115,12 @@ int main(int argc, char** argv) {
     }
   }
   if (!velocity_text.empty()) {
-    if (velocity_text == "comp") {
-      config->features.velocity = usvt::cluster::VelocityFeature::kCompensated;
-    } else if (velocity_text == "doppler") {
-      config->features.velocity = usvt::cluster::VelocityFeature::kDoppler;
-    } else if (velocity_text == "none") {
-      config->features.velocity = usvt::cluster::VelocityFeature::kNone;
-    } else {
+    const auto velocity = usvt::cluster::velocity_feature_from_string(velocity_text);
+    if (!velocity) {
       logger.error("--velocity must be none, comp or doppler (got '{}')", velocity_text);
       return usvt::runtime::kExitUsage;
     }
+    config->features.velocity = *velocity;
   }
   logger.info("eps {} min_points {} weights {},{},{} velocity {} (weight {})", config->dbscan.eps,
               config->dbscan.min_samples, config->features.weight_x, config->features.weight_y,

@@ -91,6 +91,36 @@ TEST_CASE("deployed cluster.yaml loads", "[cluster][config]") {
   CHECK(reader->finish().is_ok());
 }
 
+TEST_CASE("offline defaults are the deployed cluster.yaml's DBSCAN settings without pre-filters",
+          "[cluster][config]") {
+  auto reader =
+      usvt::config::ConfigReader::from_file(std::string(USVT_SOURCE_DIR) + "/deploy/config/cluster.yaml");
+  REQUIRE(reader.has_value());
+  auto deployed = usvt::cluster::load_cluster_config(*reader, "cluster");
+  REQUIRE(deployed.has_value());
+  const usvt::cluster::ClusterConfig defaults = usvt::cluster::offline_defaults();
+  CHECK(defaults.dbscan.eps == deployed->dbscan.eps);
+  CHECK(defaults.dbscan.min_samples == deployed->dbscan.min_samples);
+  CHECK(defaults.features.weight_x == deployed->features.weight_x);
+  CHECK(defaults.features.weight_y == deployed->features.weight_y);
+  CHECK(defaults.features.weight_z == deployed->features.weight_z);
+  CHECK(defaults.features.velocity == usvt::cluster::VelocityFeature::kNone);
+  const usvt::cluster::PreFilterConfig off;
+  CHECK(defaults.filter.min_range_m == off.min_range_m);
+  CHECK(defaults.filter.max_azimuth_deg == off.max_azimuth_deg);
+  CHECK_FALSE(defaults.filter.outlier.enabled);
+}
+
+TEST_CASE("velocity feature names are read alike by the config and the command line", "[cluster][config]") {
+  using usvt::cluster::VelocityFeature;
+  CHECK(usvt::cluster::velocity_feature_from_string("none") == VelocityFeature::kNone);
+  CHECK(usvt::cluster::velocity_feature_from_string("comp") == VelocityFeature::kCompensated);
+  CHECK(usvt::cluster::velocity_feature_from_string("comp_velocity") == VelocityFeature::kCompensated);
+  CHECK(usvt::cluster::velocity_feature_from_string("doppler") == VelocityFeature::kDoppler);
+  CHECK_FALSE(usvt::cluster::velocity_feature_from_string("speed").has_value());
+  CHECK_FALSE(usvt::cluster::velocity_feature_from_string("").has_value());
+}
+
 TEST_CASE("NaN and inf points are dropped, counted and labelled -1", "[cluster][filter]") {
   std::vector<RadarPoint> pts = {point_at(0, 0), point_at(0.5, 0), point_at(1.0, 0)};
   pts.push_back(point_at(0.2, 0));
@@ -422,6 +452,20 @@ TEST_CASE("offline mode refuses a velocity column the file does not have", "[clu
     const CliRun run = run_offline_cli(dir, dir / "none.csv", "--eps 1 --min-points 1 --velocity comp");
     CHECK(run.status != 0);
     CHECK_THAT(run.log, Catch::Contains("none.csv:1: no column 'comp_velocity'"));
+  }
+  SECTION("--velocity comp_velocity, as features.velocity takes it, on a file without the column") {
+    std::string text = "x,y,z,range,doppler,azimuth,elevation,power\n1,0,0,1,0,0,0,10\n";
+    write_file(dir / "none.csv", text);
+    const CliRun run =
+        run_offline_cli(dir, dir / "none.csv", "--eps 1 --min-points 1 --velocity comp_velocity");
+    CHECK(run.status != 0);
+    CHECK_THAT(run.log, Catch::Contains("none.csv:1: no column 'comp_velocity'"));
+  }
+  SECTION("an unknown --velocity is refused naming the option") {
+    write_file(dir / "scan.csv", csv_text("x,y,z,range,doppler,azimuth,elevation,power,comp_velocity", "\n"));
+    const CliRun run = run_offline_cli(dir, dir / "scan.csv", "--eps 1 --min-points 1 --velocity speed");
+    CHECK(run.status != 0);
+    CHECK_THAT(run.log, Catch::Contains("--velocity must be none, comp or doppler (got 'speed')"));
   }
   SECTION("without a velocity feature the column is not needed") {
     write_file(dir / "typo.csv", csv_text("x,y,z,range,doppler,azimuth,elevation,power,comp_velocty", "\n"));

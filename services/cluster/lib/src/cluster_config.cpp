@@ -61,6 +61,23 @@ const char* to_string(VelocityFeature v) {
   return "none";
 }
 
+std::optional<VelocityFeature> velocity_feature_from_string(std::string_view text) {
+  if (text == "none") return VelocityFeature::kNone;
+  if (text == "comp" || text == "comp_velocity") return VelocityFeature::kCompensated;
+  if (text == "doppler") return VelocityFeature::kDoppler;
+  return std::nullopt;
+}
+
+ClusterConfig offline_defaults() {
+  ClusterConfig c;
+  c.dbscan.eps = 3.0;
+  c.dbscan.min_samples = 5;
+  c.features.weight_x = 1.0;
+  c.features.weight_y = 1.0;
+  c.features.weight_z = 0.5;
+  return c;
+}
+
 Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const std::string& prefix) {
   Loader in(reader, prefix);
   ClusterConfig c;
@@ -87,12 +104,8 @@ Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const 
     if (!(value >= 0.0 && std::isfinite(value))) in.reject(name, "must be a finite weight >= 0");
   }
   const std::string velocity = in.optional<std::string>("features.velocity", "none");
-  if (velocity == "none") {
-    f.velocity = VelocityFeature::kNone;
-  } else if (velocity == "comp" || velocity == "comp_velocity") {
-    f.velocity = VelocityFeature::kCompensated;
-  } else if (velocity == "doppler") {
-    f.velocity = VelocityFeature::kDoppler;
+  if (const auto feature = velocity_feature_from_string(velocity)) {
+    f.velocity = *feature;
   } else {
     in.reject("features.velocity", "must be none, comp or doppler (got '" + velocity + "')");
   }

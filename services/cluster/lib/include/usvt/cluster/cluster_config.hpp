@@ -3,7 +3,9 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "usvt/cluster/dbscan.hpp"
 #include "usvt/common/config.hpp"
@@ -78,5 +80,13 @@ struct ClusterConfig {
                                                           const std::string& prefix);
 
 [[nodiscard]] const char* to_string(VelocityFeature v);
+// "none", "comp" (or "comp_velocity") and "doppler", as features.velocity and usvt-cluster's --velocity take
+// them; nullopt for anything else.
+[[nodiscard]] std::optional<VelocityFeature> velocity_feature_from_string(std::string_view text);
+
+// usvt-cluster's offline settings without --config: the DBSCAN settings of deploy/config/cluster.yaml
+// (dbscan.eps 3.0, dbscan.min_points 5, features.weight_x/y/z 1.0/1.0/0.5) and every other key at its
+// default, so no pre-filter (tests/unit/cluster checks them against the deployed file).
+[[nodiscard]] ClusterConfig offline_defaults();
 
 }  // namespace usvt::cluster
