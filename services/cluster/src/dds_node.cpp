@@ -9,6 +9,8 @@
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
+#include "usvt/dds/stage_loop.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace usvt::cluster {
 
@@ -28,6 +30,33 @@ void publish_health(runtime::Health& health, const ClusterHealth& h) {
   health.set("velocity_ill_conditioned", h.velocity_ill_conditioned);
 }
 
+// One pass: the synced frames there are (at most 8), each clustered and published.
+dds::Pass cluster_frames(dds::Node& node, dds::Input<usvt_msg_SyncedFrame>& input,
+                         dds::Writer<usvt_msg_RadarClusters>& writer, Clusterer& clusterer,
+                         std::uint64_t& seq) {
+  auto& health = node.health();
+  std::vector<dds::Owned<usvt_msg_SyncedFrame>> samples;
+  if (auto taken = input.reader.take(samples, 8); !taken) {
+    log::get().error("{}", taken.status().to_string());
+    health.add_error();
+    return dds::Pass::kContinue;
+  }
+  for (auto& sample : samples) {
+    health.record_received(dds::topics::kSyncedFrame, sample->header.seq);
+    const SyncedFrame frame = dds::from_message(sample.get());
+    const FrameClusters clusters = clusterer.process(frame);
+    dds::ClustersMessage message;
+    dds::to_message(clusters, {++seq, sample->header.source_stamp_ns}, message);
+    const auto written = dds::write_output(node, writer, message.msg);
+    if (written == dds::WriteResult::kCancelled) break;
+    if (written == dds::WriteResult::kDropped) continue;
+    health.add_processed();
+    health.record_latency_ns(runtime::wall_time_ns() - sample->header.source_stamp_ns);
+  }
+  publish_health(health, clusterer.health());
+  return dds::Pass::kContinue;
+}
+
 }  // namespace
 
 int run_dds_node(int argc, char** argv) {
@@ -45,66 +74,29 @@ int run_dds_node(int argc, char** argv) {
       options.config, [](config::ConfigReader& r) { return load_cluster_config(r, "cluster"); });
   if (!config) {
     logger.error("{}", config.status().to_string());
-    return 2;
+    return runtime::kExitUsage;
   }
-  if (!node.start().is_ok()) return 3;
+  if (!node.start().is_ok()) return runtime::kExitDdsSetup;
 
   const auto& p = node.participant();
-  auto in_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
-  auto out_topic = dds::Topic<usvt_msg_RadarClusters>::create(p, dds::topics::kClusters);
-  if (!in_topic || !out_topic) {
-    logger.error("creating DDS topics: {}", dds::first_error(in_topic, out_topic).to_string());
-    return 3;
+  const auto qos = node.data_qos(dds::QosProfile::kReliable);
+  auto input = dds::make_input<usvt_msg_SyncedFrame>(p, dds::topics::kSyncedFrame, qos, 8);
+  auto output = dds::make_output<usvt_msg_RadarClusters>(p, dds::topics::kClusters, qos);
+  auto loop = dds::StageLoop::create(node);
+  Status setup = dds::first_error(input, output, loop);
+  if (setup.is_ok()) setup = loop->attach(input->reader.handle());
+  if (!setup.is_ok()) {
+    logger.error("creating DDS endpoints failed: {}", setup.to_string());
+    return runtime::kExitDdsSetup;
   }
-  auto reader =
-      dds::Reader<usvt_msg_SyncedFrame>::create(p, *in_topic, node.data_qos(dds::QosProfile::kReliable));
-  auto writer =
-      dds::Writer<usvt_msg_RadarClusters>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
-  auto waitset = dds::WaitSet::create(p);
-  if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
-    logger.error("creating DDS endpoints failed: {}", dds::first_error(reader, writer, waitset).to_string());
-    return 3;
-  }
-  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
   Clusterer clusterer(*config);
   std::uint64_t seq = 0;
-  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
-  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
-  node.service().ready("clustering");
-  std::vector<dds::Owned<usvt_msg_SyncedFrame>> samples;
-  while (!node.service().stop_requested()) {
-    node.service().heartbeat();
-    auto woke = waitset->wait(std::chrono::milliseconds(200));
-    if (!woke) {
-      logger.error("{}", woke.status().to_string());
-      return 4;
-    }
-    samples.clear();
-    if (auto taken = reader->take(samples, 8); !taken) {
-      logger.error("{}", taken.status().to_string());
-      node.health().add_error();
-      continue;
-    }
-    for (auto& sample : samples) {
-      node.health().record_received(dds::topics::kSyncedFrame, sample->header.seq);
-      const SyncedFrame frame = dds::from_message(sample.get());
-      const FrameClusters clusters = clusterer.process(frame);
-      dds::ClustersMessage message;
-      dds::to_message(clusters, {++seq, sample->header.source_stamp_ns}, message);
-      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
-        if (s.code() == StatusCode::kCancelled) break;
-        logger.error("{}", s.to_string());
-        node.health().add_dropped();
-        continue;
-      }
-      node.health().add_processed();
-      node.health().record_latency_ns(runtime::wall_time_ns() - sample->header.source_stamp_ns);
-    }
-    publish_health(node.health(), clusterer.health());
-  }
-  logger.info("stopping after {} frames", node.health().processed());
-  return 0;
+  const auto end = loop->run({"clustering", output->writer.handle(), downstream_readers}, [&](const auto&) {
+    return cluster_frames(node, *input, output->writer, clusterer, seq);
+  });
+  if (end == dds::LoopEnd::kStopped) logger.info("stopping after {} frames", node.health().processed());
+  return dds::exit_code(end);
 }
 
 }  // namespace usvt::cluster
