@@ -99,12 +99,15 @@ struct ConfigReader::Impl {
   std::vector<std::string> accepted_prefixes;
   std::vector<std::string> errors;
 
-  // Follows the dotted path; returns an undefined node if any part is missing.
+  // Follows the dotted path; returns an undefined node if any part is missing. The nodes are the file's own
+  // (read through const access, so nothing is inserted), so their marks give the key's line.
   [[nodiscard]] YAML::Node find(const std::string& key) const {
-    YAML::Node node = YAML::Clone(root);
+    YAML::Node node;
+    node.reset(root);
     for (const auto& part : split_key(key)) {
       if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-      YAML::Node child = node[part];
+      const YAML::Node& current = node;
+      YAML::Node child = current[part];
       if (!child.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
       node.reset(child);
     }
@@ -251,6 +254,35 @@ std::string ConfigReader::effective_yaml() const {
 
 const std::string& ConfigReader::source() const {
   return impl_->source;
+}
+
+const std::vector<std::string>& ConfigReader::problems() const {
+  return impl_->errors;
+}
+
+Section::Section(ConfigReader& reader, std::string prefix)
+    : reader_(reader), prefix_(std::move(prefix)), first_problem_(reader.problems().size()) {}
+
+std::string Section::key(const std::string& name) const {
+  return prefix_.empty() ? name : prefix_ + "." + name;
+}
+
+bool Section::ok() const {
+  return reader_.problems().size() <= first_problem_;
+}
+
+Status Section::first_error() const {
+  if (ok()) return Status::ok();
+  return error(StatusCode::kInvalidArgument, reader_.problems()[first_problem_]);
+}
+
+Status Section::status() const {
+  if (ok()) return Status::ok();
+  const std::vector<std::string>& all = reader_.problems();
+  std::string message;
+  for (std::size_t i = first_problem_; i < all.size(); ++i)
+    message += (message.empty() ? "" : "; ") + all[i];
+  return error(StatusCode::kInvalidArgument, message);
 }
 
 #define USVT_CONFIG_INSTANTIATE(T)                          \

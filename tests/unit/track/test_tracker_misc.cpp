@@ -146,6 +146,22 @@ TEST_CASE("Tracker configuration loads from YAML and names bad keys", "[track][c
   }
 }
 
+TEST_CASE("Tracker configuration names each out-of-range value at its own key and line", "[track][config]") {
+  auto reader = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  bytetrack:\n    high_thresh: 1.5\n  rcm:\n    lambda: 0\n", "t.yaml");
+  REQUIRE(reader);
+  (void)load_tracker_config(*reader);
+  const usvt::Status s = reader->finish();
+  REQUIRE_FALSE(s.is_ok());
+  CHECK_THAT(s.message(), Catch::Contains("t.yaml:4: key 'track.bytetrack.high_thresh' must be in [0, 1]"));
+  CHECK_THAT(s.message(), Catch::Contains("t.yaml:6: key 'track.rcm.lambda' must be > 0"));
+  TrackerConfig bad = make_preset(TrackerKind::kByteTrack, Preset::kUsvtrack);
+  bad.rcm.alpha = 2.0;
+  const usvt::Status v = validate(bad);
+  REQUIRE_FALSE(v.is_ok());
+  CHECK_THAT(v.message(), Catch::Contains("tracker configuration: key 'rcm.alpha' must be in [0, 1]"));
+}
+
 TEST_CASE("The deployed track.yaml loads without problems", "[track][config]") {
   auto reader =
       usvt::config::ConfigReader::from_file(std::string(USVT_SOURCE_DIR) + "/deploy/config/track.yaml");

@@ -4,50 +4,6 @@
 #include <string>
 
 namespace usvt::cluster {
-namespace {
-
-class Loader {
- public:
-  Loader(config::ConfigReader& reader, const std::string& prefix)
-      : reader_(reader), prefix_(prefix.empty() ? std::string() : prefix + ".") {}
-
-  std::string key(const std::string& name) const { return prefix_ + name; }
-
-  template <typename T>
-  T optional(const std::string& name, const T& fallback) {
-    return reader_.optional<T>(key(name), fallback);
-  }
-
-  template <typename T>
-  T required(const std::string& name) {
-    if (!reader_.has(key(name))) note(name, "missing required key");
-    return reader_.required<T>(key(name));
-  }
-
-  void reject(const std::string& name, const std::string& why) {
-    reader_.reject(key(name), why);
-    note(name, why);
-  }
-
-  void check_finite(const std::string& name, double value) {
-    if (std::isnan(value)) reject(name, "must be a number");
-  }
-
-  [[nodiscard]] Status status() const { return first_; }
-
- private:
-  void note(const std::string& name, const std::string& why) {
-    if (first_.is_ok()) {
-      first_ = error(StatusCode::kInvalidArgument, reader_.source() + ": '" + key(name) + "' " + why);
-    }
-  }
-
-  config::ConfigReader& reader_;
-  std::string prefix_;
-  Status first_;
-};
-
-}  // namespace
 
 const char* to_string(VelocityFeature v) {
   switch (v) {
@@ -79,15 +35,15 @@ ClusterConfig offline_defaults() {
 }
 
 Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const std::string& prefix) {
-  Loader in(reader, prefix);
+  config::Section in(reader, prefix);
   ClusterConfig c;
 
   c.dbscan.eps = in.required<double>("dbscan.eps");
-  if (reader.has(in.key("dbscan.eps")) && !(c.dbscan.eps > 0.0 && std::isfinite(c.dbscan.eps))) {
+  if (in.has("dbscan.eps") && !(c.dbscan.eps > 0.0 && std::isfinite(c.dbscan.eps))) {
     in.reject("dbscan.eps", "must be > 0 (got " + std::to_string(c.dbscan.eps) + ")");
   }
   const long min_points = in.required<long>("dbscan.min_points");
-  if (reader.has(in.key("dbscan.min_points")) && min_points < 1) {
+  if (in.has("dbscan.min_points") && min_points < 1) {
     in.reject("dbscan.min_points", "must be >= 1 (got " + std::to_string(min_points) + ")");
   }
   c.dbscan.min_samples = min_points < 1 ? 1 : static_cast<std::size_t>(min_points);
@@ -125,7 +81,7 @@ Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const 
   if (!(g.min_elevation_deg <= g.max_elevation_deg)) {
     in.reject("filter.max_elevation_deg", "must be >= filter.min_elevation_deg");
   }
-  in.check_finite("filter.min_power_db", g.min_power_db);
+  in.require(!std::isnan(g.min_power_db), "filter.min_power_db", "must be a number");
   g.fov_warn_fraction = in.optional<double>("filter.fov_warn_fraction", g.fov_warn_fraction);
   g.fov_warn_window_points = in.optional<unsigned>("filter.fov_warn_window_points", g.fov_warn_window_points);
   if (!(g.fov_warn_fraction > 0.0 && g.fov_warn_fraction <= 1.0)) {
@@ -166,7 +122,7 @@ Expected<ClusterConfig> load_cluster_config(config::ConfigReader& reader, const 
   h.vessel_min_speed_mps =
       in.optional<double>("cluster_features.class_hint.vessel_min_speed_mps", h.vessel_min_speed_mps);
 
-  if (!in.status().is_ok()) return in.status();
+  if (!in.ok()) return in.first_error();
   return c;
 }
 

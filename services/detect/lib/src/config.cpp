@@ -30,33 +30,6 @@ const char* to_string(YoloLayout layout) {
 
 namespace {
 
-// Collects domain errors: recorded in the reader (so finish() reports them with everything else) and counted.
-class Checker {
- public:
-  Checker(config::ConfigReader& reader, std::string prefix) : reader_(reader), prefix_(std::move(prefix)) {}
-
-  [[nodiscard]] std::string key(const std::string& name) const {
-    return prefix_.empty() ? name : prefix_ + "." + name;
-  }
-  void reject(const std::string& name, const std::string& why) {
-    reader_.reject(key(name), why);
-    errors_ += (errors_.empty() ? "" : "; ") + key(name) + ": " + why;
-  }
-  void require(bool ok, const std::string& name, const std::string& why) {
-    if (!ok) reject(name, why);
-  }
-  template <typename T>
-  T get(const std::string& name, const T& fallback) {
-    return reader_.optional<T>(key(name), fallback);
-  }
-  [[nodiscard]] const std::string& errors() const { return errors_; }
-
- private:
-  config::ConfigReader& reader_;
-  std::string prefix_;
-  std::string errors_;
-};
-
 int class_from_name(const std::string& name) {
   if (name == "ship") return 0;
   if (name == "boat") return 1;
@@ -65,8 +38,8 @@ int class_from_name(const std::string& name) {
   return -2;
 }
 
-void load_class(Checker& c, const std::string& name, int& out) {
-  const std::string text = c.get<std::string>(name, out == 0 ? "ship" : out == 2 ? "vessel" : "boat");
+void load_class(config::Section& c, const std::string& name, int& out) {
+  const std::string text = c.optional<std::string>(name, out == 0 ? "ship" : out == 2 ? "vessel" : "boat");
   const int id = class_from_name(text);
   if (id < 0) {
     c.reject(name, "'" + text + "' is not a class (ship, boat or vessel)");
@@ -75,14 +48,14 @@ void load_class(Checker& c, const std::string& name, int& out) {
   }
 }
 
-void load_onnx(Checker& c, OnnxConfig& o, bool selected) {
-  o.model_path = c.get<std::string>("onnx.model", o.model_path);
+void load_onnx(config::Section& c, OnnxConfig& o, bool selected) {
+  o.model_path = c.optional<std::string>("onnx.model", o.model_path);
   if (selected && o.model_path.empty()) c.reject("onnx.model", "required when backend is onnx");
-  o.input_width = c.get<int>("onnx.input_width", o.input_width);
-  o.input_height = c.get<int>("onnx.input_height", o.input_height);
+  o.input_width = c.optional<int>("onnx.input_width", o.input_width);
+  o.input_height = c.optional<int>("onnx.input_height", o.input_height);
   c.require(o.input_width >= 8 && o.input_width <= 8192, "onnx.input_width", "must be in [8, 8192]");
   c.require(o.input_height >= 8 && o.input_height <= 8192, "onnx.input_height", "must be in [8, 8192]");
-  const std::string order = c.get<std::string>("onnx.channel_order", o.swap_rb ? "rgb" : "bgr");
+  const std::string order = c.optional<std::string>("onnx.channel_order", o.swap_rb ? "rgb" : "bgr");
   if (order == "rgb") {
     o.swap_rb = true;
   } else if (order == "bgr") {
@@ -90,10 +63,10 @@ void load_onnx(Checker& c, OnnxConfig& o, bool selected) {
   } else {
     c.reject("onnx.channel_order", "'" + order + "' is not rgb or bgr");
   }
-  o.scale = c.get<double>("onnx.scale", o.scale);
+  o.scale = c.optional<double>("onnx.scale", o.scale);
   c.require(std::isfinite(o.scale) && o.scale > 0.0, "onnx.scale", "must be > 0");
-  o.mean = c.get<std::vector<double>>("onnx.mean", o.mean);
-  o.std_dev = c.get<std::vector<double>>("onnx.std", o.std_dev);
+  o.mean = c.optional<std::vector<double>>("onnx.mean", o.mean);
+  o.std_dev = c.optional<std::vector<double>>("onnx.std", o.std_dev);
   c.require(o.mean.size() == 3, "onnx.mean", "must have 3 values (network channel order)");
   c.require(o.std_dev.size() == 3, "onnx.std", "must have 3 values (network channel order)");
   for (double s : o.std_dev) {
@@ -102,9 +75,9 @@ void load_onnx(Checker& c, OnnxConfig& o, bool selected) {
       break;
     }
   }
-  o.pad_value = c.get<int>("onnx.pad_value", o.pad_value);
+  o.pad_value = c.optional<int>("onnx.pad_value", o.pad_value);
   c.require(o.pad_value >= 0 && o.pad_value <= 255, "onnx.pad_value", "must be in [0, 255]");
-  const std::string layout = c.get<std::string>("onnx.layout", to_string(o.layout));
+  const std::string layout = c.optional<std::string>("onnx.layout", to_string(o.layout));
   if (layout == "auto") {
     o.layout = YoloLayout::kAuto;
   } else if (layout == "v5") {
@@ -114,12 +87,12 @@ void load_onnx(Checker& c, OnnxConfig& o, bool selected) {
   } else {
     c.reject("onnx.layout", "'" + layout + "' is not auto, v5 or v8");
   }
-  o.nms_iou = c.get<double>("onnx.nms_iou", o.nms_iou);
+  o.nms_iou = c.optional<double>("onnx.nms_iou", o.nms_iou);
   c.require(o.nms_iou > 0.0 && o.nms_iou <= 1.0, "onnx.nms_iou", "must be in (0, 1]");
   std::vector<std::string> names;
   for (int id : o.class_map)
     names.emplace_back(id == 0 ? "ship" : id == 1 ? "boat" : id == 2 ? "vessel" : "ignore");
-  names = c.get<std::vector<std::string>>("onnx.class_map", names);
+  names = c.optional<std::vector<std::string>>("onnx.class_map", names);
   o.class_map.clear();
   for (std::size_t i = 0; i < names.size(); ++i) {
     const int id = class_from_name(names[i]);
@@ -129,113 +102,114 @@ void load_onnx(Checker& c, OnnxConfig& o, bool selected) {
     o.class_map.push_back(id < -1 ? -1 : id);
   }
   c.require(!o.class_map.empty(), "onnx.class_map", "must list at least one model class");
-  o.max_candidates = c.get<int>("onnx.max_candidates", o.max_candidates);
+  o.max_candidates = c.optional<int>("onnx.max_candidates", o.max_candidates);
   c.require(o.max_candidates >= 1, "onnx.max_candidates", "must be >= 1");
 }
 
-void load_file(Checker& c, FileConfig& f, bool selected) {
-  f.det_path = c.get<std::string>("file.det_path", f.det_path);
+void load_file(config::Section& c, FileConfig& f, bool selected) {
+  f.det_path = c.optional<std::string>("file.det_path", f.det_path);
   if (selected && f.det_path.empty()) c.reject("file.det_path", "required when backend is file");
   load_class(c, "file.class", f.class_id);
 }
 
-void load_classic(Checker& c, ClassicConfig& k) {
-  k.decode_reduction = c.get<int>("classic.decode_reduction", k.decode_reduction);
+void load_classic(config::Section& c, ClassicConfig& k) {
+  k.decode_reduction = c.optional<int>("classic.decode_reduction", k.decode_reduction);
   c.require(k.decode_reduction == 1 || k.decode_reduction == 2 || k.decode_reduction == 4 ||
                 k.decode_reduction == 8,
             "classic.decode_reduction", "must be 1, 2, 4 or 8");
-  k.work_width = c.get<int>("classic.work_width", k.work_width);
+  k.work_width = c.optional<int>("classic.work_width", k.work_width);
   c.require(k.work_width >= 64 && k.work_width <= 4096, "classic.work_width", "must be in [64, 4096]");
-  k.water_threshold = c.get<double>("classic.water_threshold", k.water_threshold);
+  k.water_threshold = c.optional<double>("classic.water_threshold", k.water_threshold);
   c.require(k.water_threshold > 0.0, "classic.water_threshold", "must be > 0");
-  k.water_guard = c.get<double>("classic.water_guard", k.water_guard);
+  k.water_guard = c.optional<double>("classic.water_guard", k.water_guard);
   c.require(k.water_guard >= 1.0, "classic.water_guard", "must be >= 1");
-  k.water_step = c.get<double>("classic.water_step", k.water_step);
+  k.water_step = c.optional<double>("classic.water_step", k.water_step);
   c.require(k.water_step >= 0.0, "classic.water_step", "must be >= 0");
-  k.water_step_baseline_frac = c.get<double>("classic.water_step_baseline_frac", k.water_step_baseline_frac);
+  k.water_step_baseline_frac =
+      c.optional<double>("classic.water_step_baseline_frac", k.water_step_baseline_frac);
   c.require(k.water_step_baseline_frac >= 0.0 && k.water_step_baseline_frac <= 0.05,
             "classic.water_step_baseline_frac", "must be in [0, 0.05]");
-  k.min_water_frac = c.get<double>("classic.min_water_frac", k.min_water_frac);
+  k.min_water_frac = c.optional<double>("classic.min_water_frac", k.min_water_frac);
   c.require(k.min_water_frac >= 0.0 && k.min_water_frac < 1.0, "classic.min_water_frac", "must be in [0, 1)");
-  k.leak_growth_frac = c.get<double>("classic.leak_growth_frac", k.leak_growth_frac);
+  k.leak_growth_frac = c.optional<double>("classic.leak_growth_frac", k.leak_growth_frac);
   c.require(k.leak_growth_frac > 0.0 && k.leak_growth_frac <= 1.0, "classic.leak_growth_frac",
             "must be in (0, 1]");
-  k.reference_follow = c.get<double>("classic.reference_follow", k.reference_follow);
+  k.reference_follow = c.optional<double>("classic.reference_follow", k.reference_follow);
   c.require(k.reference_follow > 0.0 && k.reference_follow <= 1.0, "classic.reference_follow",
             "must be in (0, 1]");
-  k.deviation_threshold = c.get<double>("classic.deviation_threshold", k.deviation_threshold);
+  k.deviation_threshold = c.optional<double>("classic.deviation_threshold", k.deviation_threshold);
   c.require(k.deviation_threshold > 0.0, "classic.deviation_threshold", "must be > 0");
-  k.noise_floor = c.get<double>("classic.noise_floor", k.noise_floor);
+  k.noise_floor = c.optional<double>("classic.noise_floor", k.noise_floor);
   c.require(k.noise_floor > 0.0, "classic.noise_floor", "must be > 0");
-  k.noise_ceiling = c.get<double>("classic.noise_ceiling", k.noise_ceiling);
+  k.noise_ceiling = c.optional<double>("classic.noise_ceiling", k.noise_ceiling);
   c.require(k.noise_ceiling >= k.noise_floor, "classic.noise_ceiling", "must be >= classic.noise_floor");
-  k.shore_close_frac = c.get<double>("classic.shore_close_frac", k.shore_close_frac);
+  k.shore_close_frac = c.optional<double>("classic.shore_close_frac", k.shore_close_frac);
   c.require(k.shore_close_frac >= 0.0 && k.shore_close_frac <= 1.0, "classic.shore_close_frac",
             "must be in [0, 1]");
-  k.dip_min_px = c.get<int>("classic.dip_min_px", k.dip_min_px);
+  k.dip_min_px = c.optional<int>("classic.dip_min_px", k.dip_min_px);
   c.require(k.dip_min_px >= 1, "classic.dip_min_px", "must be >= 1");
-  k.shore_band_px = c.get<int>("classic.shore_band_px", k.shore_band_px);
+  k.shore_band_px = c.optional<int>("classic.shore_band_px", k.shore_band_px);
   c.require(k.shore_band_px >= 0 && k.shore_band_px <= 32, "classic.shore_band_px", "must be in [0, 32]");
-  k.shore_band_window_frac = c.get<double>("classic.shore_band_window_frac", k.shore_band_window_frac);
+  k.shore_band_window_frac = c.optional<double>("classic.shore_band_window_frac", k.shore_band_window_frac);
   c.require(k.shore_band_window_frac > 0.0 && k.shore_band_window_frac <= 0.5,
             "classic.shore_band_window_frac", "must be in (0, 0.5]");
-  k.shore_band_contrast = c.get<double>("classic.shore_band_contrast", k.shore_band_contrast);
+  k.shore_band_contrast = c.optional<double>("classic.shore_band_contrast", k.shore_band_contrast);
   c.require(k.shore_band_contrast > 0.0, "classic.shore_band_contrast", "must be > 0");
-  k.shore_band_min_run_px = c.get<int>("classic.shore_band_min_run_px", k.shore_band_min_run_px);
+  k.shore_band_min_run_px = c.optional<int>("classic.shore_band_min_run_px", k.shore_band_min_run_px);
   c.require(k.shore_band_min_run_px >= 1, "classic.shore_band_min_run_px", "must be >= 1");
-  k.min_area_px = c.get<int>("classic.min_area_px", k.min_area_px);
+  k.min_area_px = c.optional<int>("classic.min_area_px", k.min_area_px);
   c.require(k.min_area_px >= 1, "classic.min_area_px", "must be >= 1");
-  k.max_width_frac = c.get<double>("classic.max_width_frac", k.max_width_frac);
+  k.max_width_frac = c.optional<double>("classic.max_width_frac", k.max_width_frac);
   c.require(k.max_width_frac > 0.0 && k.max_width_frac <= 1.0, "classic.max_width_frac", "must be in (0, 1]");
-  k.max_aspect = c.get<double>("classic.max_aspect", k.max_aspect);
+  k.max_aspect = c.optional<double>("classic.max_aspect", k.max_aspect);
   c.require(k.max_aspect > 0.0, "classic.max_aspect", "must be > 0");
-  k.despeckle = c.get<bool>("classic.despeckle", k.despeckle);
-  k.close_kernel_px = c.get<int>("classic.close_kernel_px", k.close_kernel_px);
+  k.despeckle = c.optional<bool>("classic.despeckle", k.despeckle);
+  k.close_kernel_px = c.optional<int>("classic.close_kernel_px", k.close_kernel_px);
   c.require(k.close_kernel_px >= 0 && k.close_kernel_px <= 31, "classic.close_kernel_px",
             "must be in [0, 31]");
-  k.rise_contrast = c.get<double>("classic.rise_contrast", k.rise_contrast);
+  k.rise_contrast = c.optional<double>("classic.rise_contrast", k.rise_contrast);
   c.require(k.rise_contrast > 0.0, "classic.rise_contrast", "must be > 0");
-  k.rise_min_fraction = c.get<double>("classic.rise_min_fraction", k.rise_min_fraction);
+  k.rise_min_fraction = c.optional<double>("classic.rise_min_fraction", k.rise_min_fraction);
   c.require(k.rise_min_fraction > 0.0 && k.rise_min_fraction <= 1.0, "classic.rise_min_fraction",
             "must be in (0, 1]");
-  k.rise_max_ratio = c.get<double>("classic.rise_max_ratio", k.rise_max_ratio);
+  k.rise_max_ratio = c.optional<double>("classic.rise_max_ratio", k.rise_max_ratio);
   c.require(k.rise_max_ratio >= 0.0 && k.rise_max_ratio <= 10.0, "classic.rise_max_ratio",
             "must be in [0, 10]");
-  k.nms_iou = c.get<double>("classic.nms_iou", k.nms_iou);
+  k.nms_iou = c.optional<double>("classic.nms_iou", k.nms_iou);
   c.require(k.nms_iou > 0.0 && k.nms_iou <= 1.0, "classic.nms_iou", "must be in (0, 1]");
-  k.box_padding_frac = c.get<double>("classic.box_padding_frac", k.box_padding_frac);
+  k.box_padding_frac = c.optional<double>("classic.box_padding_frac", k.box_padding_frac);
   c.require(k.box_padding_frac >= 0.0 && k.box_padding_frac <= 1.0, "classic.box_padding_frac",
             "must be in [0, 1]");
-  k.waterline_weight = c.get<double>("classic.waterline_weight", k.waterline_weight);
+  k.waterline_weight = c.optional<double>("classic.waterline_weight", k.waterline_weight);
   c.require(k.waterline_weight >= 0.0 && k.waterline_weight <= 1.0, "classic.waterline_weight",
             "must be in [0, 1]");
   k.min_aspect_for_full_score =
-      c.get<double>("classic.min_aspect_for_full_score", k.min_aspect_for_full_score);
+      c.optional<double>("classic.min_aspect_for_full_score", k.min_aspect_for_full_score);
   c.require(k.min_aspect_for_full_score >= 0.0 && k.min_aspect_for_full_score <= 20.0,
             "classic.min_aspect_for_full_score", "must be in [0, 20]");
-  k.debug_dir = c.get<std::string>("classic.debug_dir", k.debug_dir);
-  k.dark_water_level = c.get<double>("classic.dark_water_level", k.dark_water_level);
+  k.debug_dir = c.optional<std::string>("classic.debug_dir", k.debug_dir);
+  k.dark_water_level = c.optional<double>("classic.dark_water_level", k.dark_water_level);
   c.require(k.dark_water_level >= 0.0 && k.dark_water_level <= 255.0, "classic.dark_water_level",
             "must be in [0, 255]");
   load_class(c, "classic.class", k.class_id);
 }
 
-void load_motion(Checker& c, MotionConfig& m) {
-  m.enabled = c.get<bool>("motion.enabled", m.enabled);
-  m.work_width = c.get<int>("motion.work_width", m.work_width);
+void load_motion(config::Section& c, MotionConfig& m) {
+  m.enabled = c.optional<bool>("motion.enabled", m.enabled);
+  m.work_width = c.optional<int>("motion.work_width", m.work_width);
   c.require(m.work_width >= 32 && m.work_width <= 4096, "motion.work_width", "must be in [32, 4096]");
-  m.max_features = c.get<int>("motion.max_features", m.max_features);
+  m.max_features = c.optional<int>("motion.max_features", m.max_features);
   c.require(m.max_features >= 4, "motion.max_features", "must be >= 4");
-  m.feature_quality = c.get<double>("motion.feature_quality", m.feature_quality);
+  m.feature_quality = c.optional<double>("motion.feature_quality", m.feature_quality);
   c.require(m.feature_quality > 0.0 && m.feature_quality < 1.0, "motion.feature_quality",
             "must be in (0, 1)");
-  m.min_feature_distance_px = c.get<double>("motion.min_feature_distance_px", m.min_feature_distance_px);
+  m.min_feature_distance_px = c.optional<double>("motion.min_feature_distance_px", m.min_feature_distance_px);
   c.require(m.min_feature_distance_px >= 1.0, "motion.min_feature_distance_px", "must be >= 1");
-  m.min_features = c.get<int>("motion.min_features", m.min_features);
+  m.min_features = c.optional<int>("motion.min_features", m.min_features);
   c.require(m.min_features >= 3, "motion.min_features", "must be >= 3");
-  m.min_inliers = c.get<int>("motion.min_inliers", m.min_inliers);
+  m.min_inliers = c.optional<int>("motion.min_inliers", m.min_inliers);
   c.require(m.min_inliers >= 3, "motion.min_inliers", "must be >= 3");
-  m.ransac_reproj_px = c.get<double>("motion.ransac_reproj_px", m.ransac_reproj_px);
+  m.ransac_reproj_px = c.optional<double>("motion.ransac_reproj_px", m.ransac_reproj_px);
   c.require(m.ransac_reproj_px > 0.0, "motion.ransac_reproj_px", "must be > 0");
 }
 
@@ -243,8 +217,8 @@ void load_motion(Checker& c, MotionConfig& m) {
 
 Expected<DetectorConfig> load_detect_config(config::ConfigReader& reader, const std::string& prefix) {
   DetectorConfig cfg;
-  Checker c(reader, prefix);
-  const std::string backend = c.get<std::string>("backend", to_string(cfg.backend));
+  config::Section c(reader, prefix);
+  const std::string backend = c.optional<std::string>("backend", to_string(cfg.backend));
   if (backend == "classic") {
     cfg.backend = Backend::kClassic;
   } else if (backend == "onnx") {
@@ -254,15 +228,15 @@ Expected<DetectorConfig> load_detect_config(config::ConfigReader& reader, const 
   } else {
     c.reject("backend", "'" + backend + "' is not classic, onnx or file");
   }
-  cfg.score_threshold = c.get<double>("score_threshold", cfg.score_threshold);
+  cfg.score_threshold = c.optional<double>("score_threshold", cfg.score_threshold);
   c.require(cfg.score_threshold >= 0.0 && cfg.score_threshold <= 1.0, "score_threshold", "must be in [0, 1]");
-  cfg.max_detections = c.get<int>("max_detections", cfg.max_detections);
+  cfg.max_detections = c.optional<int>("max_detections", cfg.max_detections);
   c.require(cfg.max_detections >= 1, "max_detections", "must be >= 1");
   load_onnx(c, cfg.onnx, cfg.backend == Backend::kOnnx);
   load_file(c, cfg.file, cfg.backend == Backend::kFile);
   load_classic(c, cfg.classic);
   load_motion(c, cfg.motion);
-  if (!c.errors().empty()) return Status(StatusCode::kInvalidArgument, reader.source() + ": " + c.errors());
+  if (!c.ok()) return c.status();
   return cfg;
 }
 

@@ -13,48 +13,42 @@ std::string lower(std::string s) {
   return s;
 }
 
-void check(std::string& problems, bool ok, const std::string& field, const std::string& rule) {
-  if (ok) return;
-  if (!problems.empty()) problems += "; ";
-  problems += field + " " + rule;
-}
-
 bool unit_interval(double v) {
   return std::isfinite(v) && v >= 0.0 && v <= 1.0;
 }
 
-void validate_byte(std::string& p, const ByteTrackConfig& c, const std::string& at) {
-  check(p, unit_interval(c.high_thresh), at + ".high_thresh", "must be in [0, 1]");
-  check(p, unit_interval(c.low_thresh) && c.low_thresh <= c.high_thresh, at + ".low_thresh",
-        "must be in [0, high_thresh]");
-  check(p, std::isfinite(c.new_track_thresh), at + ".new_track_thresh", "must be finite");
-  check(p, c.match_thresh > 0.0 && c.match_thresh < 1.0, at + ".match_thresh", "must be in (0, 1)");
-  check(p, c.second_match_thresh > 0.0 && c.second_match_thresh < 1.0, at + ".second_match_thresh",
-        "must be in (0, 1)");
-  check(p, c.unconfirmed_match_thresh > 0.0 && c.unconfirmed_match_thresh < 1.0,
-        at + ".unconfirmed_match_thresh", "must be in (0, 1)");
-  check(p, unit_interval(c.duplicate_iou_distance), at + ".duplicate_iou_distance", "must be in [0, 1]");
-  check(p, c.track_buffer_frames >= 0, at + ".track_buffer_frames", "must be >= 0");
-  check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
-  check(p, std::isfinite(c.track_buffer_s) && c.track_buffer_s >= 0.0, at + ".track_buffer_s",
-        "must be >= 0");
+void validate_byte(config::Section& p, const ByteTrackConfig& c, const std::string& at) {
+  p.require(unit_interval(c.high_thresh), at + ".high_thresh", "must be in [0, 1]");
+  p.require(unit_interval(c.low_thresh) && c.low_thresh <= c.high_thresh, at + ".low_thresh",
+            "must be in [0, high_thresh]");
+  p.require(std::isfinite(c.new_track_thresh), at + ".new_track_thresh", "must be finite");
+  p.require(c.match_thresh > 0.0 && c.match_thresh < 1.0, at + ".match_thresh", "must be in (0, 1)");
+  p.require(c.second_match_thresh > 0.0 && c.second_match_thresh < 1.0, at + ".second_match_thresh",
+            "must be in (0, 1)");
+  p.require(c.unconfirmed_match_thresh > 0.0 && c.unconfirmed_match_thresh < 1.0,
+            at + ".unconfirmed_match_thresh", "must be in (0, 1)");
+  p.require(unit_interval(c.duplicate_iou_distance), at + ".duplicate_iou_distance", "must be in [0, 1]");
+  p.require(c.track_buffer_frames >= 0, at + ".track_buffer_frames", "must be >= 0");
+  p.require(c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
+  p.require(std::isfinite(c.track_buffer_s) && c.track_buffer_s >= 0.0, at + ".track_buffer_s",
+            "must be >= 0");
 }
 
-void validate_sort(std::string& p, const OcSortConfig& c, const std::string& at) {
-  check(p, unit_interval(c.det_thresh), at + ".det_thresh", "must be in [0, 1]");
-  check(p, unit_interval(c.low_thresh) && c.low_thresh <= c.det_thresh, at + ".low_thresh",
-        "must be in [0, det_thresh]");
-  check(p, c.max_age_frames >= 0, at + ".max_age_frames", "must be >= 0");
-  check(p, c.min_hits >= 0, at + ".min_hits", "must be >= 0");
-  check(p, c.iou_thresh > 0.0 && c.iou_thresh < 1.0, at + ".iou_thresh", "must be in (0, 1)");
-  check(p, c.delta_t >= 1, at + ".delta_t", "must be >= 1");
-  check(p, std::isfinite(c.inertia) && c.inertia >= 0.0, at + ".inertia", "must be >= 0");
-  check(p, c.dense_assignment_max_cells >= 0, at + ".dense_assignment_max_cells", "must be >= 0");
-  check(p, c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
-  check(p, std::isfinite(c.max_age_s) && c.max_age_s >= 0.0, at + ".max_age_s", "must be >= 0");
+void validate_sort(config::Section& p, const OcSortConfig& c, const std::string& at) {
+  p.require(unit_interval(c.det_thresh), at + ".det_thresh", "must be in [0, 1]");
+  p.require(unit_interval(c.low_thresh) && c.low_thresh <= c.det_thresh, at + ".low_thresh",
+            "must be in [0, det_thresh]");
+  p.require(c.max_age_frames >= 0, at + ".max_age_frames", "must be >= 0");
+  p.require(c.min_hits >= 0, at + ".min_hits", "must be >= 0");
+  p.require(c.iou_thresh > 0.0 && c.iou_thresh < 1.0, at + ".iou_thresh", "must be in (0, 1)");
+  p.require(c.delta_t >= 1, at + ".delta_t", "must be >= 1");
+  p.require(std::isfinite(c.inertia) && c.inertia >= 0.0, at + ".inertia", "must be >= 0");
+  p.require(c.dense_assignment_max_cells >= 0, at + ".dense_assignment_max_cells", "must be >= 0");
+  p.require(c.frame_rate_hz > 0.0 && std::isfinite(c.frame_rate_hz), at + ".frame_rate_hz", "must be > 0");
+  p.require(std::isfinite(c.max_age_s) && c.max_age_s >= 0.0, at + ".max_age_s", "must be >= 0");
 }
 
-void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& at) {
+void read_byte(config::Section& r, ByteTrackConfig& c, const std::string& at) {
   c.high_thresh = r.optional<double>(at + ".high_thresh", c.high_thresh);
   c.low_thresh = r.optional<double>(at + ".low_thresh", c.low_thresh);
   c.new_track_thresh = r.optional<double>(at + ".new_track_thresh", c.new_track_thresh);
@@ -72,7 +66,7 @@ void read_byte(config::ConfigReader& r, ByteTrackConfig& c, const std::string& a
   c.fuse_score = r.optional<bool>(at + ".fuse_score", c.fuse_score);
 }
 
-void read_sort(config::ConfigReader& r, OcSortConfig& c, const std::string& at) {
+void read_sort(config::Section& r, OcSortConfig& c, const std::string& at) {
   c.det_thresh = r.optional<double>(at + ".det_thresh", c.det_thresh);
   c.low_thresh = r.optional<double>(at + ".low_thresh", c.low_thresh);
   c.max_age_frames = r.optional<int>(at + ".max_age_frames", c.max_age_frames);
@@ -190,35 +184,35 @@ TrackerConfig make_preset(TrackerKind kind, Preset preset) {
 
 namespace {
 
-void validate_fusion(std::string& p, const FusionConfig& f) {
+void validate_fusion(config::Section& p, const FusionConfig& f) {
   const auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  check(p, non_negative(f.coast_max_s), "fusion.coast_max_s", "must be >= 0");
-  check(p, non_negative(f.radar_gap_s), "fusion.radar_gap_s", "must be >= 0");
-  check(p, non_negative(f.image_gate), "fusion.image_gate", "must be >= 0");
-  check(p, non_negative(f.image_gate_pad_px), "fusion.image_gate_pad_px", "must be >= 0");
-  check(p, non_negative(f.range_gate_m), "fusion.range_gate_m", "must be >= 0");
-  check(p, non_negative(f.range_gate_frac), "fusion.range_gate_frac", "must be >= 0");
-  check(p, non_negative(f.range_gate_rate_mps), "fusion.range_gate_rate_mps", "must be >= 0");
-  check(p, std::isfinite(f.relaxed_max_size_ratio) && f.relaxed_max_size_ratio >= 1.0,
-        "fusion.relaxed_max_size_ratio", "must be >= 1");
-  check(p, unit_interval(f.offset_smoothing) && f.offset_smoothing > 0.0, "fusion.offset_smoothing",
-        "must be in (0, 1]");
-  check(p, non_negative(f.accel_noise_mps2) && f.accel_noise_mps2 > 0.0, "fusion.accel_noise_mps2",
-        "must be > 0");
-  check(p, non_negative(f.centroid_noise_m) && f.centroid_noise_m > 0.0, "fusion.centroid_noise_m",
-        "must be > 0");
-  check(p, non_negative(f.centroid_noise_frac), "fusion.centroid_noise_frac", "must be >= 0");
-  check(p, unit_interval(f.radar_birth_min_score), "fusion.radar_birth_min_score", "must be in [0, 1]");
-  check(p, non_negative(f.centroid_bias_m), "fusion.centroid_bias_m", "must be >= 0");
-  check(p, non_negative(f.centroid_bias_frac), "fusion.centroid_bias_frac", "must be >= 0");
-  check(p, non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
-        "must be > 0");
-  check(p, f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
-  check(p, non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
-  check(p, unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
+  p.require(non_negative(f.coast_max_s), "fusion.coast_max_s", "must be >= 0");
+  p.require(non_negative(f.radar_gap_s), "fusion.radar_gap_s", "must be >= 0");
+  p.require(non_negative(f.image_gate), "fusion.image_gate", "must be >= 0");
+  p.require(non_negative(f.image_gate_pad_px), "fusion.image_gate_pad_px", "must be >= 0");
+  p.require(non_negative(f.range_gate_m), "fusion.range_gate_m", "must be >= 0");
+  p.require(non_negative(f.range_gate_frac), "fusion.range_gate_frac", "must be >= 0");
+  p.require(non_negative(f.range_gate_rate_mps), "fusion.range_gate_rate_mps", "must be >= 0");
+  p.require(std::isfinite(f.relaxed_max_size_ratio) && f.relaxed_max_size_ratio >= 1.0,
+            "fusion.relaxed_max_size_ratio", "must be >= 1");
+  p.require(unit_interval(f.offset_smoothing) && f.offset_smoothing > 0.0, "fusion.offset_smoothing",
+            "must be in (0, 1]");
+  p.require(non_negative(f.accel_noise_mps2) && f.accel_noise_mps2 > 0.0, "fusion.accel_noise_mps2",
+            "must be > 0");
+  p.require(non_negative(f.centroid_noise_m) && f.centroid_noise_m > 0.0, "fusion.centroid_noise_m",
+            "must be > 0");
+  p.require(non_negative(f.centroid_noise_frac), "fusion.centroid_noise_frac", "must be >= 0");
+  p.require(unit_interval(f.radar_birth_min_score), "fusion.radar_birth_min_score", "must be in [0, 1]");
+  p.require(non_negative(f.centroid_bias_m), "fusion.centroid_bias_m", "must be >= 0");
+  p.require(non_negative(f.centroid_bias_frac), "fusion.centroid_bias_frac", "must be >= 0");
+  p.require(non_negative(f.position_gate_chi2) && f.position_gate_chi2 > 0.0, "fusion.position_gate_chi2",
+            "must be > 0");
+  p.require(f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
+  p.require(non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
+  p.require(unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
 }
 
-void read_fusion(config::ConfigReader& r, FusionConfig& f, const std::string& at) {
+void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.enabled = r.optional<bool>(at + ".enabled", f.enabled);
   f.range_gate = r.optional<bool>(at + ".range_gate", f.range_gate);
   f.relaxed = r.optional<bool>(at + ".relaxed", f.relaxed);
@@ -265,92 +259,52 @@ const char* rcm_mode_name(const TrackerConfig& config) {
   return config.rcm.enabled ? "on" : "off";
 }
 
-Status validate(const TrackerConfig& c) {
-  std::string p;
+namespace {
+
+// Every rule of validate(), each problem recorded at its key under the section.
+void check_tracker(config::Section& p, const TrackerConfig& c) {
   validate_byte(p, c.bytetrack, "bytetrack");
   validate_byte(p, c.botsort.base, "botsort");
   validate_sort(p, c.ocsort, "ocsort");
   validate_sort(p, c.hybridsort.base, "hybridsort");
-  check(p, std::isfinite(c.hybridsort.tcm_first_weight) && c.hybridsort.tcm_first_weight >= 0.0,
-        "hybridsort.tcm_first_weight", "must be >= 0");
-  check(p, std::isfinite(c.hybridsort.tcm_byte_weight) && c.hybridsort.tcm_byte_weight >= 0.0,
-        "hybridsort.tcm_byte_weight", "must be >= 0");
-  check(p, c.max_lost_tracks >= 1, "max_lost_tracks", "must be >= 1");
-  check(p, c.max_tracks >= 1, "max_tracks", "must be >= 1");
-  check(p, c.max_classes >= 1, "max_classes", "must be >= 1");
+  p.require(std::isfinite(c.hybridsort.tcm_first_weight) && c.hybridsort.tcm_first_weight >= 0.0,
+            "hybridsort.tcm_first_weight", "must be >= 0");
+  p.require(std::isfinite(c.hybridsort.tcm_byte_weight) && c.hybridsort.tcm_byte_weight >= 0.0,
+            "hybridsort.tcm_byte_weight", "must be >= 0");
+  p.require(c.max_lost_tracks >= 1, "max_lost_tracks", "must be >= 1");
+  p.require(c.max_tracks >= 1, "max_tracks", "must be >= 1");
+  p.require(c.max_classes >= 1, "max_classes", "must be >= 1");
   const RcmConfig& r = c.rcm;
-  check(p, unit_interval(r.theta_rcm), "rcm.theta_rcm", "must be in [0, 1]");
-  check(p, unit_interval(r.theta_iou), "rcm.theta_iou", "must be in [0, 1]");
-  check(p, unit_interval(r.alpha), "rcm.alpha", "must be in [0, 1]");
-  check(p, std::isfinite(r.lambda) && r.lambda > 0.0, "rcm.lambda", "must be > 0");
-  check(p, unit_interval(r.missing_radar_distance), "rcm.missing_radar_distance", "must be in [0, 1]");
-  check(p, r.assignment_thresh > 0.0 && r.assignment_thresh < 1.0, "rcm.assignment_thresh",
-        "must be in (0, 1)");
-  check(p, std::isfinite(r.velocity_process_noise_mps) && r.velocity_process_noise_mps >= 0.0,
-        "rcm.velocity_process_noise_mps", "must be >= 0");
-  check(p, std::isfinite(r.min_velocity_std_mps) && r.min_velocity_std_mps > 0.0, "rcm.min_velocity_std_mps",
-        "must be > 0");
-  check(p, r.radar_state_max_age_frames >= 0, "rcm.radar_state_max_age_frames", "must be >= 0");
-  check(p, std::isfinite(r.radar_state_max_age_s) && r.radar_state_max_age_s >= 0.0,
-        "rcm.radar_state_max_age_s", "must be >= 0");
-  check(p, std::isfinite(r.radial_init_std_mps) && r.radial_init_std_mps > 0.0, "rcm.radial_init_std_mps",
-        "must be > 0");
-  check(p,
-        std::isfinite(r.radar_gate_probability) && r.radar_gate_probability >= 0.0 &&
-            r.radar_gate_probability < 1.0,
-        "rcm.radar_gate_probability", "must be in [0, 1)");
-  check(p, unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
-  check(p, r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
-  check(p, unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
+  p.require(unit_interval(r.theta_rcm), "rcm.theta_rcm", "must be in [0, 1]");
+  p.require(unit_interval(r.theta_iou), "rcm.theta_iou", "must be in [0, 1]");
+  p.require(unit_interval(r.alpha), "rcm.alpha", "must be in [0, 1]");
+  p.require(std::isfinite(r.lambda) && r.lambda > 0.0, "rcm.lambda", "must be > 0");
+  p.require(unit_interval(r.missing_radar_distance), "rcm.missing_radar_distance", "must be in [0, 1]");
+  p.require(r.assignment_thresh > 0.0 && r.assignment_thresh < 1.0, "rcm.assignment_thresh",
+            "must be in (0, 1)");
+  p.require(std::isfinite(r.velocity_process_noise_mps) && r.velocity_process_noise_mps >= 0.0,
+            "rcm.velocity_process_noise_mps", "must be >= 0");
+  p.require(std::isfinite(r.min_velocity_std_mps) && r.min_velocity_std_mps > 0.0, "rcm.min_velocity_std_mps",
+            "must be > 0");
+  p.require(r.radar_state_max_age_frames >= 0, "rcm.radar_state_max_age_frames", "must be >= 0");
+  p.require(std::isfinite(r.radar_state_max_age_s) && r.radar_state_max_age_s >= 0.0,
+            "rcm.radar_state_max_age_s", "must be >= 0");
+  p.require(std::isfinite(r.radial_init_std_mps) && r.radial_init_std_mps > 0.0, "rcm.radial_init_std_mps",
+            "must be > 0");
+  p.require(std::isfinite(r.radar_gate_probability) && r.radar_gate_probability >= 0.0 &&
+                r.radar_gate_probability < 1.0,
+            "rcm.radar_gate_probability", "must be in [0, 1)");
+  p.require(unit_interval(r.stage1_gate), "rcm.stage1_gate", "must be in [0, 1]");
+  p.require(r.keepalive_max_frames >= 0, "rcm.keepalive_max_frames", "must be >= 0");
+  p.require(unit_interval(r.keepalive_min_iou), "rcm.keepalive_min_iou", "must be in [0, 1]");
   validate_fusion(p, c.fusion);
-  check(p, std::isfinite(c.cmc.radar_yaw_in_body_deg), "cmc.radar_yaw_in_body_deg", "must be finite");
-  check(p, std::isfinite(c.cmc.max_rotation_deg) && c.cmc.max_rotation_deg > 0.0, "cmc.max_rotation_deg",
-        "must be > 0");
-  if (!p.empty()) return error(StatusCode::kInvalidArgument, "tracker configuration: " + p);
-  return Status::ok();
+  p.require(std::isfinite(c.cmc.radar_yaw_in_body_deg), "cmc.radar_yaw_in_body_deg", "must be finite");
+  p.require(std::isfinite(c.cmc.max_rotation_deg) && c.cmc.max_rotation_deg > 0.0, "cmc.max_rotation_deg",
+            "must be > 0");
 }
 
-TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& prefix) {
-  const std::string name = r.required<std::string>(prefix + ".tracker");
-  TrackerKind kind = TrackerKind::kByteTrack;
-  if (auto k = tracker_kind_from_string(name)) {
-    kind = *k;
-  } else if (!name.empty()) {
-    r.reject(prefix + ".tracker", "unknown tracker '" + name + "' (bytetrack, ocsort, botsort, hybridsort)");
-  }
-  const std::string preset_name = r.optional<std::string>(prefix + ".preset", std::string("usvtrack"));
-  Preset preset = Preset::kUsvtrack;
-  if (auto p = preset_from_string(preset_name)) {
-    preset = *p;
-  } else {
-    r.reject(prefix + ".preset", "unknown preset '" + preset_name + "' (usvtrack, reference)");
-  }
-  TrackerConfig c = make_preset(kind, preset);
-  c.per_class = r.optional<bool>(prefix + ".per_class", c.per_class);
-  const std::string base_name =
-      r.optional<std::string>(prefix + ".time_base", std::string(to_string(c.time_base)));
-  if (auto b = time_base_from_string(base_name)) {
-    c.time_base = *b;
-  } else {
-    r.reject(prefix + ".time_base", "unknown time base '" + base_name + "' (frames, seconds)");
-  }
-  c.max_lost_tracks = r.optional<int>(prefix + ".max_lost_tracks", c.max_lost_tracks);
-  c.max_tracks = r.optional<int>(prefix + ".max_tracks", c.max_tracks);
-  c.max_classes = r.optional<int>(prefix + ".max_classes", c.max_classes);
-  read_byte(r, c.bytetrack, prefix + ".bytetrack");
-  read_byte(r, c.botsort.base, prefix + ".botsort");
-  c.botsort.camera_motion_compensation =
-      r.optional<bool>(prefix + ".botsort.camera_motion_compensation", c.botsort.camera_motion_compensation);
-  read_sort(r, c.ocsort, prefix + ".ocsort");
-  read_sort(r, c.hybridsort.base, prefix + ".hybridsort");
-  c.hybridsort.tcm_first_weight =
-      r.optional<double>(prefix + ".hybridsort.tcm_first_weight", c.hybridsort.tcm_first_weight);
-  c.hybridsort.tcm_byte_weight =
-      r.optional<double>(prefix + ".hybridsort.tcm_byte_weight", c.hybridsort.tcm_byte_weight);
-  c.hybridsort.height_modulated_iou =
-      r.optional<bool>(prefix + ".hybridsort.height_modulated_iou", c.hybridsort.height_modulated_iou);
-  const std::string at = prefix + ".rcm";
-  RcmConfig& m = c.rcm;
+void read_rcm(config::Section& r, RcmConfig& m) {
+  const std::string at = "rcm";
   m.enabled = r.optional<bool>(at + ".enabled", m.enabled);
   m.theta_rcm = r.optional<double>(at + ".theta_rcm", m.theta_rcm);
   m.theta_iou = r.optional<double>(at + ".theta_iou", m.theta_iou);
@@ -375,20 +329,72 @@ TrackerConfig load_tracker_config(config::ConfigReader& r, const std::string& pr
   m.radar_keepalive = r.optional<bool>(at + ".radar_keepalive", m.radar_keepalive);
   m.keepalive_max_frames = r.optional<int>(at + ".keepalive_max_frames", m.keepalive_max_frames);
   m.keepalive_min_iou = r.optional<double>(at + ".keepalive_min_iou", m.keepalive_min_iou);
-  read_fusion(r, c.fusion, prefix + ".fusion");
-  CmcConfig& cmc = c.cmc;
-  const std::string mode_name =
-      r.optional<std::string>(prefix + ".cmc.mode", std::string(to_string(cmc.mode)));
+}
+
+void read_cmc(config::Section& r, CmcConfig& cmc) {
+  const std::string mode_name = r.optional<std::string>("cmc.mode", std::string(to_string(cmc.mode)));
   if (auto mode = cmc_mode_from_string(mode_name)) {
     cmc.mode = *mode;
   } else {
-    r.reject(prefix + ".cmc.mode", "unknown mode '" + mode_name + "' (off, image, imu, image_then_imu)");
+    r.reject("cmc.mode", "unknown mode '" + mode_name + "' (off, image, imu, image_then_imu)");
   }
-  cmc.radar_yaw_in_body_deg =
-      r.optional<double>(prefix + ".cmc.radar_yaw_in_body_deg", cmc.radar_yaw_in_body_deg);
-  cmc.max_rotation_deg = r.optional<double>(prefix + ".cmc.max_rotation_deg", cmc.max_rotation_deg);
-  const Status s = validate(c);
-  if (!s.is_ok()) r.reject(prefix, s.message());
+  cmc.radar_yaw_in_body_deg = r.optional<double>("cmc.radar_yaw_in_body_deg", cmc.radar_yaw_in_body_deg);
+  cmc.max_rotation_deg = r.optional<double>("cmc.max_rotation_deg", cmc.max_rotation_deg);
+}
+
+}  // namespace
+
+Status validate(const TrackerConfig& c) {
+  auto reader = config::ConfigReader::from_string("{}", "tracker configuration");
+  if (!reader) return reader.status();
+  config::Section section(*reader, "");
+  check_tracker(section, c);
+  return section.status();
+}
+
+TrackerConfig load_tracker_config(config::ConfigReader& reader, const std::string& prefix) {
+  config::Section r(reader, prefix);
+  const std::string name = r.required<std::string>("tracker");
+  TrackerKind kind = TrackerKind::kByteTrack;
+  if (auto k = tracker_kind_from_string(name)) {
+    kind = *k;
+  } else if (!name.empty()) {
+    r.reject("tracker", "unknown tracker '" + name + "' (bytetrack, ocsort, botsort, hybridsort)");
+  }
+  const std::string preset_name = r.optional<std::string>("preset", std::string("usvtrack"));
+  Preset preset = Preset::kUsvtrack;
+  if (auto p = preset_from_string(preset_name)) {
+    preset = *p;
+  } else {
+    r.reject("preset", "unknown preset '" + preset_name + "' (usvtrack, reference)");
+  }
+  TrackerConfig c = make_preset(kind, preset);
+  c.per_class = r.optional<bool>("per_class", c.per_class);
+  const std::string base_name = r.optional<std::string>("time_base", std::string(to_string(c.time_base)));
+  if (auto b = time_base_from_string(base_name)) {
+    c.time_base = *b;
+  } else {
+    r.reject("time_base", "unknown time base '" + base_name + "' (frames, seconds)");
+  }
+  c.max_lost_tracks = r.optional<int>("max_lost_tracks", c.max_lost_tracks);
+  c.max_tracks = r.optional<int>("max_tracks", c.max_tracks);
+  c.max_classes = r.optional<int>("max_classes", c.max_classes);
+  read_byte(r, c.bytetrack, "bytetrack");
+  read_byte(r, c.botsort.base, "botsort");
+  c.botsort.camera_motion_compensation =
+      r.optional<bool>("botsort.camera_motion_compensation", c.botsort.camera_motion_compensation);
+  read_sort(r, c.ocsort, "ocsort");
+  read_sort(r, c.hybridsort.base, "hybridsort");
+  c.hybridsort.tcm_first_weight =
+      r.optional<double>("hybridsort.tcm_first_weight", c.hybridsort.tcm_first_weight);
+  c.hybridsort.tcm_byte_weight =
+      r.optional<double>("hybridsort.tcm_byte_weight", c.hybridsort.tcm_byte_weight);
+  c.hybridsort.height_modulated_iou =
+      r.optional<bool>("hybridsort.height_modulated_iou", c.hybridsort.height_modulated_iou);
+  read_rcm(r, c.rcm);
+  read_fusion(r, c.fusion, "fusion");
+  read_cmc(r, c.cmc);
+  check_tracker(r, c);
   return c;
 }
 

@@ -124,9 +124,10 @@ struct DetectorConfig {
   MotionConfig motion;
 };
 
-// Reads `<prefix>.*` (prefix without trailing dot; empty for top level). Problems are recorded in `reader`
-// with the full key (e.g. "detect.onnx.nms_iou must be in (0, 1]"); the returned Status is kInvalidArgument
-// when any key under the prefix was bad. The caller still calls reader.finish() for unknown keys.
+// Reads `<prefix>.*` (prefix without trailing dot; empty for top level) as a config::Section. Problems are
+// recorded in `reader` with the full key and file:line (e.g. "detect.yaml:4: key 'detect.onnx.nms_iou' must
+// be in (0, 1]"); the returned Status is kInvalidArgument listing every problem of the section (wrong types
+// included) when any key under the prefix was bad. The caller still calls reader.finish() for unknown keys.
 Expected<DetectorConfig> load_detect_config(config::ConfigReader& reader, const std::string& prefix);
 
 }  // namespace usvt::detect
