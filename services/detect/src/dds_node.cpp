@@ -11,9 +11,135 @@
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
+#include "usvt/dds/stage_loop.hpp"
 #include "usvt/detect/detector.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace usvt::detect {
+
+namespace {
+
+// The stage's work on the camera images one loop pass takes: detect, publish, report health.
+class DetectStage {
+ public:
+  // `dataset`: the file backend follows the replayed sequence (a detector per sequence); else `detector`
+  // (null only then) is used for every frame.
+  DetectStage(dds::Node& node, dds::Input<usvt_msg_CameraImage>& input,
+              dds::Writer<usvt_msg_Detections2D>& writer, const DetectorConfig& config,
+              std::optional<dataset::Dataset> dataset, std::unique_ptr<Detector> detector)
+      : node_(node),
+        input_(input),
+        writer_(writer),
+        config_(config),
+        dataset_(std::move(dataset)),
+        detector_(std::move(detector)),
+        backend_(to_string(config.backend)) {}
+
+  [[nodiscard]] const std::string& backend() const { return backend_; }
+
+  dds::Pass pass() {
+    auto& health = node_.health();
+    std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
+    if (auto taken = input_.reader.take(samples, 4); !taken) {
+      log::get().error("{}", taken.status().to_string());
+      health.add_error();
+      return dds::Pass::kContinue;
+    }
+    for (auto& sample : samples) {
+      health.record_received(dds::topics::kCameraImage, sample->header.seq);
+      // When the image entered this run (usvt-play's write time for a replayed one), passed on downstream.
+      const std::int64_t entered_ns = entry_time_.of(input_.reader, sample, sample->header.source_stamp_ns);
+      const CameraFrame frame = dds::from_message(sample.get());
+      if (dataset_ && frame.sequence != detector_sequence_) switch_sequence(frame.sequence);
+      const FrameDetections detections = detect(frame);
+      dds::DetectionsMessage message;
+      dds::to_message(detections, backend_, {++seq_, entered_ns}, message);
+      const auto written = dds::write_output(node_, writer_, message.msg);
+      if (written == dds::WriteResult::kCancelled) break;
+      if (written == dds::WriteResult::kDropped) continue;
+      health.add_processed();
+      health.record_latency_ns(runtime::wall_time_ns() - entered_ns);
+    }
+    publish_health();
+    return dds::Pass::kContinue;
+  }
+
+ private:
+  // The file backend: the detector of `sequence`'s det.txt (none if it cannot be made: frames then count
+  // as errors).
+  void switch_sequence(const std::string& sequence) {
+    detector_sequence_ = sequence;
+    auto paths = dataset_->sequence(sequence);
+    DetectorConfig sequence_config = config_;
+    if (paths) sequence_config.file.det_path = paths->det;
+    auto made = paths ? make_detector(sequence_config) : Expected<std::unique_ptr<Detector>>(paths.status());
+    if (!made) {
+      log::get().error("{}", made.status().to_string());
+      detector_.reset();
+    } else {
+      detector_ = std::move(*made);
+      log::get().info("{}", detector_->describe());
+    }
+  }
+
+  FrameDetections detect(const CameraFrame& frame) {
+    FrameDetections detections;
+    detections.sequence = frame.sequence;
+    detections.frame = frame.frame;
+    detections.stamp_ns = frame.stamp_ns;
+    if (!detector_) {
+      node_.health().add_error();
+      return detections;
+    }
+    auto result = detector_->detect(frame);
+    if (!result) {
+      // The frame is still published (empty), so the tracker's per-frame join never waits for it.
+      log::get().warn("{}", result.status().to_string());
+      node_.health().add_error();
+      return detections;
+    }
+    return std::move(*result);
+  }
+
+  void publish_health() {
+    if (!detector_) return;
+    auto& health = node_.health();
+    const auto h = detector_->health();
+    health.set("decode_failures", h.decode_failures);
+    health.set("bad_frames", h.bad_frames);
+    health.set("inference_failures", h.inference_failures);
+    health.set("detections_out", h.detections_out);
+    health.set("motion_invalid", h.motion_invalid);
+  }
+
+  dds::Node& node_;
+  dds::Input<usvt_msg_CameraImage>& input_;
+  dds::Writer<usvt_msg_Detections2D>& writer_;
+  const DetectorConfig config_;
+  std::optional<dataset::Dataset> dataset_;
+  std::unique_ptr<Detector> detector_;
+  std::string detector_sequence_;
+  const std::string backend_;
+  dds::EntryTime entry_time_;
+  std::uint64_t seq_ = 0;
+};
+
+// detect.backend, or the --backend override; false (logged) for an unknown name.
+bool apply_backend_override(DetectorConfig& config, const std::string& name) {
+  if (name == "classic")
+    config.backend = Backend::kClassic;
+  else if (name == "onnx")
+    config.backend = Backend::kOnnx;
+  else if (name == "file")
+    config.backend = Backend::kFile;
+  else if (!name.empty()) {
+    log::get().error("--backend: unknown backend '{}' (classic, onnx, file)", name);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 int run_dds_node(int argc, char** argv) {
   CLI::App app{"usvt-detect: camera detection stage (DDS process)"};
@@ -34,139 +160,52 @@ int run_dds_node(int argc, char** argv) {
       options.config, [](config::ConfigReader& r) { return load_detect_config(r, "detect"); });
   if (!config) {
     logger.error("{}", config.status().to_string());
-    return 2;
+    return runtime::kExitUsage;
   }
-  if (backend_override == "classic")
-    config->backend = Backend::kClassic;
-  else if (backend_override == "onnx")
-    config->backend = Backend::kOnnx;
-  else if (backend_override == "file")
-    config->backend = Backend::kFile;
-  else if (!backend_override.empty()) {
-    logger.error("--backend: unknown backend '{}' (classic, onnx, file)", backend_override);
-    return 2;
-  }
+  if (!apply_backend_override(*config, backend_override)) return runtime::kExitUsage;
   std::optional<dataset::Dataset> dataset;
   if (!dataset_root.empty()) {
     auto opened = dataset::Dataset::open(dataset_root);
     if (!opened) {
       logger.error("{}", opened.status().to_string());
-      return 2;
+      return runtime::kExitUsage;
     }
     dataset = std::move(*opened);
   }
   // The file backend follows the sequence being replayed; the others are built once, now.
   const bool per_sequence = config->backend == Backend::kFile && dataset.has_value();
+  if (!per_sequence) dataset.reset();
   std::unique_ptr<Detector> detector;
-  std::string detector_sequence;
   if (!per_sequence) {
     auto made = make_detector(*config);
     if (!made) {
       logger.error("{}", made.status().to_string());
-      return 2;
+      return runtime::kExitUsage;
     }
     detector = std::move(*made);
     logger.info("{}", detector->describe());
   }
-  if (!node.start().is_ok()) return 3;
+  if (!node.start().is_ok()) return runtime::kExitDdsSetup;
 
   const auto& p = node.participant();
-  auto in_topic = dds::Topic<usvt_msg_CameraImage>::create(p, dds::topics::kCameraImage);
-  auto out_topic = dds::Topic<usvt_msg_Detections2D>::create(p, dds::topics::kDetections);
-  if (!in_topic || !out_topic) {
-    logger.error("creating DDS topics: {}", dds::first_error(in_topic, out_topic).to_string());
-    return 3;
+  auto input = dds::make_input<usvt_msg_CameraImage>(p, dds::topics::kCameraImage,
+                                                     node.data_qos(dds::QosProfile::kSensor), 4);
+  auto output = dds::make_output<usvt_msg_Detections2D>(p, dds::topics::kDetections,
+                                                        node.data_qos(dds::QosProfile::kReliable));
+  auto loop = dds::StageLoop::create(node);
+  Status setup = dds::first_error(input, output, loop);
+  if (setup.is_ok()) setup = loop->attach(input->reader.handle());
+  if (!setup.is_ok()) {
+    logger.error("creating DDS endpoints failed: {}", setup.to_string());
+    return runtime::kExitDdsSetup;
   }
-  auto reader =
-      dds::Reader<usvt_msg_CameraImage>::create(p, *in_topic, node.data_qos(dds::QosProfile::kSensor), 4);
-  auto writer =
-      dds::Writer<usvt_msg_Detections2D>::create(p, *out_topic, node.data_qos(dds::QosProfile::kReliable));
-  auto waitset = dds::WaitSet::create(p);
-  if (!reader || !writer || !waitset || !waitset->attach_reader(reader->handle(), 1).is_ok()) {
-    logger.error("creating DDS endpoints failed: {}", dds::first_error(reader, writer, waitset).to_string());
-    return 3;
-  }
-  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
 
-  std::uint64_t seq = 0;
-  auto& health = node.health();
-  const std::string backend = to_string(config->backend);
-  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
-  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
-  node.service().ready("detecting (" + backend + ")");
-  std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
-  dds::EntryTime entry_time;
-  while (!node.service().stop_requested()) {
-    node.service().heartbeat();
-    auto woke = waitset->wait(std::chrono::milliseconds(200));
-    if (!woke) {
-      logger.error("{}", woke.status().to_string());
-      return 4;
-    }
-    samples.clear();
-    if (auto taken = reader->take(samples, 4); !taken) {
-      logger.error("{}", taken.status().to_string());
-      health.add_error();
-      continue;
-    }
-    for (auto& sample : samples) {
-      health.record_received(dds::topics::kCameraImage, sample->header.seq);
-      // When the image entered this run (usvt-play's write time for a replayed one), passed on downstream.
-      const std::int64_t entered_ns = entry_time.of(*reader, sample, sample->header.source_stamp_ns);
-      const CameraFrame frame = dds::from_message(sample.get());
-      if (per_sequence && frame.sequence != detector_sequence) {
-        detector_sequence = frame.sequence;
-        auto paths = dataset->sequence(frame.sequence);
-        DetectorConfig sequence_config = *config;
-        if (paths) sequence_config.file.det_path = paths->det;
-        auto made =
-            paths ? make_detector(sequence_config) : Expected<std::unique_ptr<Detector>>(paths.status());
-        if (!made) {
-          logger.error("{}", made.status().to_string());
-          detector.reset();
-        } else {
-          detector = std::move(*made);
-          logger.info("{}", detector->describe());
-        }
-      }
-      FrameDetections detections;
-      detections.sequence = frame.sequence;
-      detections.frame = frame.frame;
-      detections.stamp_ns = frame.stamp_ns;
-      if (detector) {
-        auto result = detector->detect(frame);
-        if (result) {
-          detections = std::move(*result);
-        } else {
-          // The frame is still published (empty), so the tracker's per-frame join never waits for it.
-          logger.warn("{}", result.status().to_string());
-          health.add_error();
-        }
-      } else {
-        health.add_error();
-      }
-      dds::DetectionsMessage message;
-      dds::to_message(detections, backend, {++seq, entered_ns}, message);
-      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
-        if (s.code() == StatusCode::kCancelled) break;
-        logger.error("{}", s.to_string());
-        health.add_dropped();
-        continue;
-      }
-      health.add_processed();
-      health.record_latency_ns(runtime::wall_time_ns() - entered_ns);
-    }
-    if (detector) {
-      const auto h = detector->health();
-      health.set("decode_failures", h.decode_failures);
-      health.set("bad_frames", h.bad_frames);
-      health.set("inference_failures", h.inference_failures);
-      health.set("detections_out", h.detections_out);
-      health.set("motion_invalid", h.motion_invalid);
-    }
-  }
-  logger.info("stopping after {} frames", health.processed());
-  return 0;
+  DetectStage stage(node, *input, output->writer, *config, std::move(dataset), std::move(detector));
+  const auto end =
+      loop->run({"detecting (" + stage.backend() + ")", output->writer.handle(), downstream_readers},
+                [&](const auto&) { return stage.pass(); });
+  if (end == dds::LoopEnd::kStopped) logger.info("stopping after {} frames", node.health().processed());
+  return dds::exit_code(end);
 }
 
 }  // namespace usvt::detect
