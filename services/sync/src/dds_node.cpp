@@ -4,7 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <map>
+#include <optional>
+#include <string>
+#include <utility>
 
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
@@ -15,6 +19,8 @@
 #include "usvt/dds/input.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/dds/stage_config.hpp"
+#include "usvt/dds/stage_loop.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/sync/calibration_source.hpp"
 #include "usvt/sync/stream_ends.hpp"
 #include "usvt/sync/synchronizer.hpp"
@@ -43,6 +49,274 @@ static_assert(kSyncForcedRelease == usvt_msg_SYNC_FORCED_RELEASE, "SYNC_FORCED_R
 struct CalibrationSettings {
   std::string file;
   std::uint32_t width = 0, height = 0;
+};
+
+struct Endpoints {
+  dds::Input<usvt_msg_CameraImage> camera;
+  dds::Input<usvt_msg_RadarScan> radar;
+  dds::Input<usvt_msg_GpsFix> gps;
+  dds::Input<usvt_msg_ImuSample> imu;
+  dds::Input<usvt_msg_SequenceInfo> info;
+  dds::Input<usvt_msg_EndOfSequence> eos;
+  dds::Output<usvt_msg_SyncedFrame> frames;
+  dds::Output<usvt_msg_Calibration> calibration;  // latched
+};
+
+Expected<Endpoints> make_endpoints(const dds::Node& node) {
+  const auto& p = node.participant();
+  const QosProfile sensor = node.data_qos(QosProfile::kSensor);
+  const QosProfile reliable = node.data_qos(QosProfile::kReliable);
+  auto camera = make_input<usvt_msg_CameraImage>(p, dds::topics::kCameraImage, sensor);
+  auto radar = make_input<usvt_msg_RadarScan>(p, dds::topics::kRadarScan, sensor);
+  auto gps = make_input<usvt_msg_GpsFix>(p, dds::topics::kGpsFix, sensor, 64);
+  auto imu = make_input<usvt_msg_ImuSample>(p, dds::topics::kImuSample, sensor, 64);
+  auto info = make_input<usvt_msg_SequenceInfo>(p, dds::topics::kSequenceInfo, QosProfile::kLatched);
+  auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, reliable);
+  auto frames = dds::make_output<usvt_msg_SyncedFrame>(p, dds::topics::kSyncedFrame, reliable);
+  auto calibration =
+      dds::make_output<usvt_msg_Calibration>(p, dds::topics::kCalibration, QosProfile::kLatched);
+  if (auto s = dds::first_error(camera, radar, gps, imu, info, eos, frames, calibration); !s.is_ok())
+    return s;
+  return Endpoints{std::move(*camera), std::move(*radar), std::move(*gps),    std::move(*imu),
+                   std::move(*info),   std::move(*eos),   std::move(*frames), std::move(*calibration)};
+}
+
+// Without --dataset: the calibration of sync.calibration.file, loaded into `synchronizer` now; false (logged)
+// when there is none or it is bad.
+bool load_calibration_file(const CalibrationSettings& settings, const std::string& config_path,
+                           Synchronizer& synchronizer, std::optional<CalibrationFile>& file) {
+  auto& logger = log::get();
+  if (settings.file.empty()) {
+    logger.error("{}: no calibration: set sync.calibration.file or pass --dataset", config_path);
+    return false;
+  }
+  file.emplace(settings.file, CalibrationFile::Options{settings.width, settings.height});
+  auto calib = file->load();
+  if (!calib) {
+    logger.error("{}", calib.status().to_string());
+    return false;
+  }
+  if (auto s = synchronizer.set_calibration(*calib); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return false;
+  }
+  return true;
+}
+
+// The stage's work in each loop pass: calibration reloads, new sequences, the sensor samples into the
+// synchronizer, the ends of the streams, the released frames out, the health.
+class SyncStage {
+ public:
+  SyncStage(dds::Node& node, Endpoints& endpoints, Synchronizer& synchronizer,
+            std::optional<dataset::Dataset> dataset, std::optional<CalibrationFile> calib_file,
+            int eos_grace_ms)
+      : node_(node),
+        io_(endpoints),
+        synchronizer_(synchronizer),
+        dataset_(std::move(dataset)),
+        calib_file_(std::move(calib_file)),
+        eos_grace_ms_(eos_grace_ms),
+        lockstep_(node.options().lockstep),
+        stream_ends_(std::int64_t{eos_grace_ms} * 1'000'000, lockstep_) {}
+
+  [[nodiscard]] bool from_dataset() const { return dataset_.has_value(); }
+  // SIGHUP (runtime thread): the next pass reloads the calibration file if it changed.
+  void request_reload() { reload_ = true; }
+
+  // The calibration file's, published at start (latched, for late joiners).
+  void publish_initial_calibration() {
+    if (!calib_file_) return;
+    auto calib = calib_file_->load();
+    if (!calib) {
+      log::get().error("{}", calib.status().to_string());
+      return;
+    }
+    publish_calibration(*calib);
+  }
+
+  dds::Pass pass() {
+    if (reload_.exchange(false) && calib_file_) reload_calibration();
+    take_sequence_info();
+    const std::int64_t now = runtime::monotonic_ns();
+    take_sensor_samples(now);
+    end_streams(now);
+    publish_frames(now);
+    publish_health();
+    return dds::Pass::kContinue;
+  }
+
+ private:
+  void publish_calibration(const Calibration& calib) {
+    usvt_msg_Calibration msg;
+    dds::to_message(calib, "camera0", ++calib_revision_, msg);
+    if (auto s = io_.calibration.writer.write(msg); !s.is_ok()) log::get().error("{}", s.to_string());
+  }
+
+  void reload_calibration() {
+    auto& logger = log::get();
+    auto changed = calib_file_->reload_if_changed();
+    if (!changed) {
+      logger.error("calibration reload: {} (keeping the previous one)", changed.status().to_string());
+      node_.health().add_error();
+    } else if (*changed) {
+      if (auto s = synchronizer_.set_calibration(**changed); s.is_ok()) {
+        publish_calibration(**changed);
+        logger.info("calibration reloaded from {}", calib_file_->path());
+      } else {
+        logger.error("{}", s.to_string());
+      }
+    }
+  }
+
+  void take_sequence_info() {
+    for (auto& s : take_all(io_.info, node_.health())) {
+      if (sequence_ == s->sequence_name) continue;
+      // A new sequence starts from scratch; the first one keeps what arrived ahead of its (latched) info.
+      if (!sequence_.empty()) {
+        synchronizer_.reset();
+        stream_ends_.reset();
+      }
+      sequence_ = s->sequence_name;
+      node_.service().status("synchronising " + sequence_);
+      synchronizer_.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
+      log::get().info("sequence {}: radar {}, gps {}, imu {}", sequence_, s->has_radar, s->has_gps,
+                      s->has_imu);
+      if (dataset_) load_sequence_calibration();
+    }
+  }
+
+  // Replay: the calibration of the sequence just announced, from the dataset.
+  void load_sequence_calibration() {
+    auto& logger = log::get();
+    auto& health = node_.health();
+    auto paths = dataset_->sequence(sequence_);
+    if (!paths) {
+      logger.error("{}", paths.status().to_string());
+      health.add_error();
+      return;
+    }
+    auto seqinfo = dataset::read_seqinfo(paths->seqinfo);
+    auto calib =
+        seqinfo ? dataset::load_calibration(*paths, *seqinfo) : Expected<Calibration>(seqinfo.status());
+    if (!calib) {
+      logger.error("{}", calib.status().to_string());
+      health.add_error();
+    } else if (auto st = synchronizer_.set_calibration(*calib); !st.is_ok()) {
+      logger.error("{}", st.to_string());
+      health.add_error();
+    } else {
+      publish_calibration(*calib);
+    }
+  }
+
+  void take_sensor_samples(std::int64_t now) {
+    auto& health = node_.health();
+    for (auto& s : take_all(io_.radar, health)) {
+      health.record_received(dds::topics::kRadarScan, s->header.seq);
+      stream_ends_.received(Stream::kRadar, s->header.seq, now);
+      radar_sources_[s->header.frame] = radar_entry_.of(io_.radar.reader, s, s->header.source_stamp_ns);
+      if (radar_sources_.size() > kMaxRadarSources) radar_sources_.erase(radar_sources_.begin());
+      synchronizer_.push_radar(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(io_.gps, health)) {
+      health.record_received(dds::topics::kGpsFix, s->header.seq);
+      stream_ends_.received(Stream::kGps, s->header.seq, now);
+      synchronizer_.push_gps(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(io_.imu, health)) {
+      health.record_received(dds::topics::kImuSample, s->header.seq);
+      stream_ends_.received(Stream::kImu, s->header.seq, now);
+      synchronizer_.push_imu(dds::from_message(s.get()));
+    }
+    for (auto& s : take_all(io_.camera, health)) {
+      health.record_received(dds::topics::kCameraImage, s->header.seq);
+      stream_ends_.received(Stream::kCamera, s->header.seq, now);
+      CameraFrameMeta meta{s->header.sequence_name, s->header.frame, s->header.stamp_ns, s->header.seq,
+                           lockstep_ ? 0 : now};
+      synchronizer_.push_camera(meta);
+      camera_samples_[s->header.frame] = {s->header.seq,
+                                          camera_entry_.of(io_.camera.reader, s, s->header.source_stamp_ns)};
+    }
+    for (auto& s : take_all(io_.eos, health)) {
+      // The marker carries each stream's last sequence number (its writer's count).
+      stream_ends_.end_of_sequence({s->camera_frames, s->radar_scans, s->gps_fixes, s->imu_samples}, now);
+    }
+  }
+
+  void end_streams(std::int64_t now) {
+    const bool all_ended_before = stream_ends_.all_ended();
+    for (const auto& e : stream_ends_.poll(now)) {
+      synchronizer_.mark_end_of_stream(e.stream);
+      if (e.given_up) {
+        log::get().warn(
+            "{}: {} stream ended without its last sample (seq {} of {}), quiet {} ms after the "
+            "end-of-sequence marker",
+            sequence_, to_string(e.stream), stream_ends_.last_seq(e.stream), stream_ends_.announced(e.stream),
+            eos_grace_ms_);
+        node_.health().set("streams_given_up_at_end", stream_ends_.given_up());
+      }
+    }
+    if (!all_ended_before && stream_ends_.all_ended())
+      node_.service().status("sequence " + sequence_ + " ended");
+  }
+
+  void publish_frames(std::int64_t now) {
+    auto& health = node_.health();
+    for (const auto& frame : synchronizer_.poll(now, lockstep_)) {
+      dds::SyncedFrameMessage message;
+      std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};
+      if (const auto it = camera_samples_.find(frame.frame); it != camera_samples_.end()) {
+        camera_sample = it->second;
+        camera_samples_.erase(camera_samples_.begin(), std::next(it));
+      }
+      const std::int64_t camera_source_ns = camera_sample.second;
+      if (const auto it = radar_sources_.find(frame.radar_frame);
+          frame.radar_frame != 0 && it != radar_sources_.end())
+        camera_sample.second = std::max(camera_sample.second, it->second);
+      dds::to_message(frame, camera_sample.first, synchronizer_.calibration_revision(),
+                      {++seq_, camera_sample.second}, message);
+      const auto written = dds::write_output(node_, io_.frames.writer, message.msg);
+      if (written == dds::WriteResult::kCancelled) break;
+      if (written == dds::WriteResult::kDropped) continue;
+      health.add_processed();
+      // Camera image published -> synced frame published: includes the wait for the frame's radar scan.
+      health.record_latency_ns(runtime::wall_time_ns() - camera_source_ns);
+    }
+  }
+
+  void publish_health() {
+    auto& health = node_.health();
+    const auto& c = synchronizer_.counters();
+    health.set("frames_released", c.frames_released);
+    health.set("radar_less", c.radar_less);
+    health.set("late_radar", c.late_radar);
+    health.set("pose_extrapolated", c.pose_extrapolated);
+    health.set("no_pose", c.no_pose);
+    health.set("non_finite_points_dropped", c.non_finite_points_dropped);
+  }
+
+  dds::Node& node_;
+  Endpoints& io_;
+  Synchronizer& synchronizer_;
+  std::optional<dataset::Dataset> dataset_;
+  std::optional<CalibrationFile> calib_file_;
+  const int eos_grace_ms_;
+  const bool lockstep_;
+  std::atomic<bool> reload_{false};
+  std::uint64_t calib_revision_ = 0;
+  std::uint64_t seq_ = 0;
+  // A stream ends from the end-of-sequence marker and the writer's sequence numbers, never from how many
+  // samples this process received (a restarted process never receives what was published while it was down).
+  StreamEnds stream_ends_;
+  std::string sequence_;
+  std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
+      camera_samples_;  // frame -> (seq, source stamp)
+  // Radar scan frame -> source stamp: a synced frame entered the pipeline when the newer of its camera image
+  // and its radar scan did, so downstream latencies exclude the wait for a scan that is sensed later.
+  std::map<std::uint32_t, std::int64_t> radar_sources_;
+  static constexpr std::size_t kMaxRadarSources = 256;
+  // A source stamp is when the sample entered this run: usvt-play's write time for a replayed one.
+  dds::EntryTime camera_entry_, radar_entry_;
 };
 
 }  // namespace
@@ -76,233 +350,47 @@ int run_dds_node(int argc, char** argv) {
   });
   if (!loaded) {
     logger.error("{}", loaded.status().to_string());
-    return 2;
+    return runtime::kExitUsage;
   }
-  const SyncConfig config = loaded->first;
-  const CalibrationSettings calib_settings = loaded->second;
   std::optional<dataset::Dataset> dataset;
   if (!dataset_root.empty()) {
     auto opened = dataset::Dataset::open(dataset_root);
     if (!opened) {
       logger.error("{}", opened.status().to_string());
-      return 2;
+      return runtime::kExitUsage;
     }
     dataset = std::move(*opened);
   }
+  Synchronizer synchronizer(loaded->first);
   std::optional<CalibrationFile> calib_file;
-  Synchronizer synchronizer(config);
-  if (!dataset) {
-    if (calib_settings.file.empty()) {
-      logger.error("{}: no calibration: set sync.calibration.file or pass --dataset", options.config);
-      return 2;
-    }
-    calib_file.emplace(calib_settings.file,
-                       CalibrationFile::Options{calib_settings.width, calib_settings.height});
-    auto calib = calib_file->load();
-    if (!calib) {
-      logger.error("{}", calib.status().to_string());
-      return 2;
-    }
-    if (auto s = synchronizer.set_calibration(*calib); !s.is_ok()) {
-      logger.error("{}", s.to_string());
-      return 2;
-    }
-  }
-  if (!node.start().is_ok()) return 3;
+  if (!dataset && !load_calibration_file(loaded->second, options.config, synchronizer, calib_file))
+    return runtime::kExitUsage;
+  if (!node.start().is_ok()) return runtime::kExitDdsSetup;
 
-  const auto& p = node.participant();
-  const QosProfile sensor = node.data_qos(QosProfile::kSensor);
-  auto camera = make_input<usvt_msg_CameraImage>(p, dds::topics::kCameraImage, sensor);
-  auto radar = make_input<usvt_msg_RadarScan>(p, dds::topics::kRadarScan, sensor);
-  auto gps = make_input<usvt_msg_GpsFix>(p, dds::topics::kGpsFix, sensor, 64);
-  auto imu = make_input<usvt_msg_ImuSample>(p, dds::topics::kImuSample, sensor, 64);
-  auto info = make_input<usvt_msg_SequenceInfo>(p, dds::topics::kSequenceInfo, QosProfile::kLatched);
-  auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence,
-                                                node.data_qos(QosProfile::kReliable));
-  auto out_topic = dds::Topic<usvt_msg_SyncedFrame>::create(p, dds::topics::kSyncedFrame);
-  auto calib_topic = dds::Topic<usvt_msg_Calibration>::create(p, dds::topics::kCalibration);
-  if (!camera || !radar || !gps || !imu || !info || !eos || !out_topic || !calib_topic) {
-    logger.error("creating DDS endpoints failed: {}",
-                 dds::first_error(camera, radar, gps, imu, info, eos, out_topic, calib_topic).to_string());
-    return 3;
+  auto endpoints = make_endpoints(node);
+  auto loop = dds::StageLoop::create(node);
+  Status setup = dds::first_error(endpoints, loop);
+  if (setup.is_ok()) {
+    for (dds_entity_t r :
+         {endpoints->camera.reader.handle(), endpoints->radar.reader.handle(), endpoints->gps.reader.handle(),
+          endpoints->imu.reader.handle(), endpoints->info.reader.handle(), endpoints->eos.reader.handle()}) {
+      if (setup.is_ok()) setup = loop->attach(r);
+    }
   }
-  auto writer =
-      dds::Writer<usvt_msg_SyncedFrame>::create(p, *out_topic, node.data_qos(QosProfile::kReliable));
-  auto calib_writer = dds::Writer<usvt_msg_Calibration>::create(p, *calib_topic, QosProfile::kLatched);
-  auto waitset = dds::WaitSet::create(p);
-  if (!writer || !calib_writer || !waitset) {
-    logger.error("creating DDS endpoints failed: {}",
-                 dds::first_error(writer, calib_writer, waitset).to_string());
-    return 3;
+  if (!setup.is_ok()) {
+    logger.error("creating DDS endpoints failed: {}", setup.to_string());
+    return runtime::kExitDdsSetup;
   }
-  dds_attach_t id = 0;
-  for (dds_entity_t r : {camera->reader.handle(), radar->reader.handle(), gps->reader.handle(),
-                         imu->reader.handle(), info->reader.handle(), eos->reader.handle()}) {
-    if (!waitset->attach_reader(r, ++id).is_ok()) return 3;
-  }
-  std::atomic<bool> reload{false};
-  auto registration_1 = node.service().on_stop([&] { waitset->wake(); });
-  auto registration_2 = node.service().on_reload([&] {
-    reload = true;
-    waitset->wake();
-  });
 
-  std::uint64_t calib_revision = 0;
-  const auto publish_calibration = [&](const Calibration& calib) {
-    usvt_msg_Calibration msg;
-    dds::to_message(calib, "camera0", ++calib_revision, msg);
-    if (auto s = calib_writer->write(msg); !s.is_ok()) logger.error("{}", s.to_string());
-  };
-  if (calib_file) publish_calibration(*calib_file->load());
-
-  std::uint64_t seq = 0;
-  // A stream ends from the end-of-sequence marker and the writer's sequence numbers, never from how many
-  // samples this process received (a restarted process never receives what was published while it was down).
-  StreamEnds stream_ends(std::int64_t{eos_grace_ms} * 1'000'000, options.lockstep);
-  std::string sequence;
-  std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
-      camera_samples;  // frame -> (seq, source stamp)
-  // Radar scan frame -> source stamp: a synced frame entered the pipeline when the newer of its camera image
-  // and its radar scan did, so downstream latencies exclude the wait for a scan that is sensed later.
-  std::map<std::uint32_t, std::int64_t> radar_sources;
-  constexpr std::size_t kMaxRadarSources = 256;
-  // A source stamp is when the sample entered this run: usvt-play's write time for a replayed one.
-  dds::EntryTime camera_entry, radar_entry;
-  auto& health = node.health();
-  // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
-  if (!node.wait_for_downstream(writer->handle(), downstream_readers).is_ok()) return 0;
-  node.service().ready(dataset ? "waiting for a sequence" : "synchronising");
-  while (!node.service().stop_requested()) {
-    node.service().heartbeat();
-    auto woke = waitset->wait(std::chrono::milliseconds(100));
-    if (!woke) {
-      logger.error("{}", woke.status().to_string());
-      return 4;
-    }
-    if (reload.exchange(false) && calib_file) {
-      auto changed = calib_file->reload_if_changed();
-      if (!changed) {
-        logger.error("calibration reload: {} (keeping the previous one)", changed.status().to_string());
-        health.add_error();
-      } else if (*changed) {
-        if (auto s = synchronizer.set_calibration(**changed); s.is_ok()) {
-          publish_calibration(**changed);
-          logger.info("calibration reloaded from {}", calib_file->path());
-        } else {
-          logger.error("{}", s.to_string());
-        }
-      }
-    }
-    for (auto& s : take_all(*info, health)) {
-      if (sequence == s->sequence_name) continue;
-      // A new sequence starts from scratch; the first one keeps what arrived ahead of its (latched) info.
-      if (!sequence.empty()) {
-        synchronizer.reset();
-        stream_ends.reset();
-      }
-      sequence = s->sequence_name;
-      node.service().status("synchronising " + sequence);
-      synchronizer.set_expected_streams(s->has_radar, s->has_gps, s->has_imu);
-      logger.info("sequence {}: radar {}, gps {}, imu {}", sequence, s->has_radar, s->has_gps, s->has_imu);
-      if (dataset) {
-        auto paths = dataset->sequence(sequence);
-        if (!paths) {
-          logger.error("{}", paths.status().to_string());
-          health.add_error();
-          continue;
-        }
-        auto seqinfo = dataset::read_seqinfo(paths->seqinfo);
-        auto calib =
-            seqinfo ? dataset::load_calibration(*paths, *seqinfo) : Expected<Calibration>(seqinfo.status());
-        if (!calib) {
-          logger.error("{}", calib.status().to_string());
-          health.add_error();
-        } else if (auto st = synchronizer.set_calibration(*calib); !st.is_ok()) {
-          logger.error("{}", st.to_string());
-          health.add_error();
-        } else {
-          publish_calibration(*calib);
-        }
-      }
-    }
-    const std::int64_t now = runtime::monotonic_ns();
-    for (auto& s : take_all(*radar, health)) {
-      health.record_received(dds::topics::kRadarScan, s->header.seq);
-      stream_ends.received(Stream::kRadar, s->header.seq, now);
-      radar_sources[s->header.frame] = radar_entry.of(radar->reader, s, s->header.source_stamp_ns);
-      if (radar_sources.size() > kMaxRadarSources) radar_sources.erase(radar_sources.begin());
-      synchronizer.push_radar(dds::from_message(s.get()));
-    }
-    for (auto& s : take_all(*gps, health)) {
-      health.record_received(dds::topics::kGpsFix, s->header.seq);
-      stream_ends.received(Stream::kGps, s->header.seq, now);
-      synchronizer.push_gps(dds::from_message(s.get()));
-    }
-    for (auto& s : take_all(*imu, health)) {
-      health.record_received(dds::topics::kImuSample, s->header.seq);
-      stream_ends.received(Stream::kImu, s->header.seq, now);
-      synchronizer.push_imu(dds::from_message(s.get()));
-    }
-    for (auto& s : take_all(*camera, health)) {
-      health.record_received(dds::topics::kCameraImage, s->header.seq);
-      stream_ends.received(Stream::kCamera, s->header.seq, now);
-      CameraFrameMeta meta{s->header.sequence_name, s->header.frame, s->header.stamp_ns, s->header.seq,
-                           options.lockstep ? 0 : now};
-      synchronizer.push_camera(meta);
-      camera_samples[s->header.frame] = {s->header.seq,
-                                         camera_entry.of(camera->reader, s, s->header.source_stamp_ns)};
-    }
-    for (auto& s : take_all(*eos, health)) {
-      // The marker carries each stream's last sequence number (its writer's count).
-      stream_ends.end_of_sequence({s->camera_frames, s->radar_scans, s->gps_fixes, s->imu_samples}, now);
-    }
-    const bool all_ended_before = stream_ends.all_ended();
-    for (const auto& e : stream_ends.poll(now)) {
-      synchronizer.mark_end_of_stream(e.stream);
-      if (e.given_up) {
-        logger.warn(
-            "{}: {} stream ended without its last sample (seq {} of {}), quiet {} ms after the "
-            "end-of-sequence marker",
-            sequence, to_string(e.stream), stream_ends.last_seq(e.stream), stream_ends.announced(e.stream),
-            eos_grace_ms);
-        health.set("streams_given_up_at_end", stream_ends.given_up());
-      }
-    }
-    if (!all_ended_before && stream_ends.all_ended())
-      node.service().status("sequence " + sequence + " ended");
-    for (const auto& frame : synchronizer.poll(now, options.lockstep)) {
-      dds::SyncedFrameMessage message;
-      std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};
-      if (const auto it = camera_samples.find(frame.frame); it != camera_samples.end()) {
-        camera_sample = it->second;
-        camera_samples.erase(camera_samples.begin(), std::next(it));
-      }
-      const std::int64_t camera_source_ns = camera_sample.second;
-      if (const auto it = radar_sources.find(frame.radar_frame);
-          frame.radar_frame != 0 && it != radar_sources.end())
-        camera_sample.second = std::max(camera_sample.second, it->second);
-      dds::to_message(frame, camera_sample.first, synchronizer.calibration_revision(),
-                      {++seq, camera_sample.second}, message);
-      if (auto s = writer->write(message.msg, node.cancel_flag()); !s.is_ok()) {
-        if (s.code() == StatusCode::kCancelled) break;
-        logger.error("{}", s.to_string());
-        health.add_dropped();
-        continue;
-      }
-      health.add_processed();
-      // Camera image published -> synced frame published: includes the wait for the frame's radar scan.
-      health.record_latency_ns(runtime::wall_time_ns() - camera_source_ns);
-    }
-    const auto& c = synchronizer.counters();
-    health.set("frames_released", c.frames_released);
-    health.set("radar_less", c.radar_less);
-    health.set("late_radar", c.late_radar);
-    health.set("pose_extrapolated", c.pose_extrapolated);
-    health.set("no_pose", c.no_pose);
-    health.set("non_finite_points_dropped", c.non_finite_points_dropped);
-  }
-  logger.info("stopping after {} frames", health.processed());
-  return 0;
+  SyncStage stage(node, *endpoints, synchronizer, std::move(dataset), std::move(calib_file), eos_grace_ms);
+  auto reload_registration = loop->on_reload([&stage] { stage.request_reload(); });
+  stage.publish_initial_calibration();
+  const std::string ready = stage.from_dataset() ? "waiting for a sequence" : "synchronising";
+  const auto end = loop->run(
+      {ready, endpoints->frames.writer.handle(), downstream_readers, std::chrono::milliseconds(100)},
+      [&](const auto&) { return stage.pass(); });
+  if (end == dds::LoopEnd::kStopped) logger.info("stopping after {} frames", node.health().processed());
+  return dds::exit_code(end);
 }
 
 }  // namespace usvt::sync
