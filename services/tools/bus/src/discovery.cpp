@@ -256,6 +256,12 @@ Expected<std::size_t> Discovery::wait(dds_duration_t timeout) {
   return poll();
 }
 
+Status Discovery::attach(usvt::dds::WaitSet& waitset, dds_attach_t id) const {
+  for (const usvt::dds::Entity* reader : {&participant_reader_, &publication_reader_, &subscription_reader_})
+    USVT_RETURN_IF_ERROR(waitset.attach_reader(reader->handle(), id));
+  return Status::ok();
+}
+
 Status Discovery::collect(dds_duration_t window) {
   const dds_time_t deadline = dds_time() + window;
   while (true) {

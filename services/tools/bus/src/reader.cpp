@@ -23,6 +23,46 @@ dds_duration_t bounded(dds_duration_t timeout, dds_time_t deadline) {
 
 }  // namespace
 
+Expected<usvt::dds::Entity> make_topic(
+    dds_entity_t participant, const EndpointInfo& endpoint, dds_time_t deadline,
+    const std::function<const dds_topic_descriptor_t*(const std::string& type_name)>& compiled_type) {
+  if (!endpoint.type_info)
+    return error(StatusCode::kUnsupported,
+                 "topic '" + endpoint.topic + "': its endpoints announce no XTypes type information");
+  dds_domainid_t domain = 0;
+  (void)dds_get_domainid(participant, &domain);
+  const std::string where = "topic '" + endpoint.topic + "' on domain " + std::to_string(domain);
+  // dds_find_topic clones the remote topic (name, type and topic QoS), but only with topic discovery, which a
+  // secure bus has off: there it would wait out its whole timeout. So: a remote topic already known, else a
+  // topic from the announced type information, else the compiled type, and only then a wait for the remote
+  // topic (types Cyclone cannot build a topic from).
+  const auto find_remote_topic = [&](dds_duration_t timeout) {
+    return dds_find_topic(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.topic.c_str(),
+                          endpoint.type_info.get(), timeout);
+  };
+  dds_entity_t topic = find_remote_topic(0);
+  if (topic <= 0) {
+    dds_topic_descriptor_t* descriptor = nullptr;
+    const dds_return_t rc =
+        dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(),
+                                    bounded(DDS_INFINITY, deadline), &descriptor);
+    if (rc == DDS_RETCODE_OK) {
+      topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
+      (void)dds_delete_topic_descriptor(descriptor);
+    } else {
+      topic = rc;
+    }
+  }
+  if (topic <= 0 && compiled_type) {
+    if (const dds_topic_descriptor_t* compiled = compiled_type(endpoint.type_name))
+      topic = dds_create_topic(participant, compiled, endpoint.topic.c_str(), nullptr, nullptr);
+  }
+  if (topic <= 0) topic = find_remote_topic(bounded(DDS_INFINITY, deadline));
+  if (topic <= 0)
+    return usvt::dds::dds_error(topic == 0 ? DDS_RETCODE_TIMEOUT : topic, "topic for the type of " + where);
+  return usvt::dds::Entity(topic);
+}
+
 Expected<RawReader> RawReader::create(dds_entity_t participant, const std::string& topic,
                                       const RawReaderOptions& options) {
   auto discovery = Discovery::create(participant);
@@ -49,34 +89,9 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
   // One budget for all the steps below (type_timeout, cut at the deadline).
   const dds_time_t type_deadline =
       std::min(options.deadline, dds_time() + bounded(options.type_timeout, options.deadline));
-  // dds_find_topic clones the remote topic (name, type and topic QoS), but only with topic discovery, which a
-  // secure bus has off: there it would wait out its whole timeout. So: a remote topic already known, else a
-  // topic from the announced type information, else the compiled type, and only then a wait for the remote
-  // topic (types Cyclone cannot build a topic from).
-  const auto find_remote_topic = [&](dds_duration_t timeout) {
-    return dds_find_topic(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.topic.c_str(),
-                          endpoint.type_info.get(), timeout);
-  };
-  dds_entity_t topic = find_remote_topic(0);
-  if (topic <= 0) {
-    dds_topic_descriptor_t* descriptor = nullptr;
-    const dds_return_t rc =
-        dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, participant, endpoint.type_info.get(),
-                                    bounded(DDS_INFINITY, type_deadline), &descriptor);
-    if (rc == DDS_RETCODE_OK) {
-      topic = dds_create_topic(participant, descriptor, endpoint.topic.c_str(), nullptr, nullptr);
-      (void)dds_delete_topic_descriptor(descriptor);
-    } else {
-      topic = rc;
-    }
-  }
-  if (topic <= 0 && options.compiled_type) {
-    if (const dds_topic_descriptor_t* compiled = options.compiled_type(endpoint.type_name))
-      topic = dds_create_topic(participant, compiled, endpoint.topic.c_str(), nullptr, nullptr);
-  }
-  if (topic <= 0) topic = find_remote_topic(bounded(DDS_INFINITY, type_deadline));
-  if (topic <= 0) return usvt::dds::dds_error(topic, "topic for the type of " + where);
-  reader.topic_ = usvt::dds::Entity(topic);
+  auto topic = make_topic(participant, endpoint, type_deadline, options.compiled_type);
+  if (!topic) return topic.status();
+  reader.topic_ = std::move(*topic);
 
   auto type = resolve_type(participant, endpoint.type_info.get(), bounded(DDS_INFINITY, type_deadline));
   if (!type) return error(type.status().code(), where + ": " + type.status().message());
@@ -112,7 +127,8 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
   dds_qset_history(dds_qos.get(), options.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
                    options.depth);
 
-  reader.reader_ = usvt::dds::Entity(dds_create_reader(participant, topic, dds_qos.get(), nullptr));
+  reader.reader_ =
+      usvt::dds::Entity(dds_create_reader(participant, reader.topic_.handle(), dds_qos.get(), nullptr));
   if (!reader.reader_.valid()) return usvt::dds::dds_error(reader.reader_.handle(), "reader of " + where);
   reader.waitset_ = usvt::dds::Entity(dds_create_waitset(participant));
   if (!reader.waitset_.valid()) return usvt::dds::dds_error(reader.waitset_.handle(), "dds_create_waitset");

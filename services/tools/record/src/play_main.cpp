@@ -36,8 +36,12 @@ int main(int argc, char** argv) {
 
   usvt::runtime::Service service("usvt-play");
   std::atomic<bool> stop{false};
-  const auto on_stop = service.on_stop([&] { stop.store(true, std::memory_order_release); });
-  const auto stats = usvt::record::play(options, stop);
+  usvt::record::Player player;
+  const auto on_stop = service.on_stop([&] {
+    stop.store(true, std::memory_order_release);
+    player.wake();
+  });
+  const auto stats = player.play(options, stop);
   if (!stats) {
     usvt::log::get().error("{}", stats.status().to_string());
     return 1;

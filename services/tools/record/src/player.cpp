@@ -8,8 +8,9 @@
 #include <memory>
 #include <regex>
 #include <set>
-#include <thread>
 
+#include "usvt/bus/discovery.hpp"
+#include "usvt/bus/reader.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/endpoint.hpp"
 #include "usvt/dds/entry_time.hpp"
@@ -28,19 +29,82 @@ struct TopicWriter {
   PlayedTopic stats;
 };
 
-// Sleeps until `target` in short slices so a stop request is seen promptly.
-void sleep_until(std::chrono::steady_clock::time_point target, const std::atomic<bool>& stop) {
+// Waits on `waitset` (discovery news, Player::wake) until `target` or a stop; discovery news is taken as it
+// comes, so the waitset does not stay triggered.
+Status wait_until(std::chrono::steady_clock::time_point target, dds::WaitSet& waitset,
+                  bus::Discovery& discovery, const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_acquire)) {
     const auto now = std::chrono::steady_clock::now();
-    if (now >= target) return;
-    std::this_thread::sleep_for(
-        std::min<std::chrono::steady_clock::duration>(target - now, std::chrono::milliseconds(50)));
+    if (now >= target) return Status::ok();
+    // Rounded up: never early.
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(target - now);
+    const auto woken = waitset.wait(left);
+    if (!woken) return woken.status();
+    const auto news = discovery.poll();
+    if (!news) return news.status();
   }
+  return Status::ok();
+}
+
+// The type of each topic from the readers already on the bus (their DCPSSubscription type information,
+// through usvt::bus), until every topic has one or `discovery_s` has passed.
+Status find_bus_types(const std::map<std::string, std::string>& type_of_topic, double discovery_s,
+                      dds_entity_t participant, dds::WaitSet& waitset, bus::Discovery& discovery,
+                      std::map<std::string, std::unique_ptr<TopicWriter>>& writers,
+                      const std::atomic<bool>& stop) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(discovery_s));
+  while (std::chrono::steady_clock::now() < deadline && writers.size() < type_of_topic.size() &&
+         !stop.load()) {
+    const auto news = discovery.poll();
+    if (!news) return news.status();
+    for (const auto& [guid, endpoint] : discovery.endpoints()) {
+      const std::string& name = endpoint.topic;
+      if (endpoint.is_writer || type_of_topic.count(name) == 0 || writers.count(name) != 0) continue;
+      auto topic = bus::make_topic(participant, endpoint, dds_time() + DDS_SECS(3));
+      if (!topic) continue;  // no type information, or Cyclone cannot use it: the compiled type, later
+      auto tw = std::make_unique<TopicWriter>();
+      tw->topic = std::move(*topic);
+      tw->stats.type_source = "bus reader";
+      writers[name] = std::move(tw);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (writers.size() < type_of_topic.size() && now < deadline && !stop.load()) {
+      // Until discovery news (polled at the top), wake() or the deadline.
+      const auto woken = waitset.wait(std::chrono::ceil<std::chrono::milliseconds>(deadline - now));
+      if (!woken) return woken.status();
+    }
+  }
+  return Status::ok();
 }
 
 }  // namespace
 
-Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>& stop) {
+// Makes `waitset` the one Player::wake() triggers while it lives.
+class Player::WakeRegistration {
+ public:
+  WakeRegistration(Player& player, dds::WaitSet& waitset) : player_(player) {
+    const std::lock_guard<std::mutex> lock(player_.mutex_);
+    player_.waitset_ = &waitset;
+  }
+  ~WakeRegistration() {
+    const std::lock_guard<std::mutex> lock(player_.mutex_);
+    player_.waitset_ = nullptr;
+  }
+  WakeRegistration(const WakeRegistration&) = delete;
+  WakeRegistration& operator=(const WakeRegistration&) = delete;
+
+ private:
+  Player& player_;
+};
+
+void Player::wake() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (waitset_ != nullptr) waitset_->wake();
+}
+
+Expected<PlayerStats> Player::play(const PlayerOptions& options, const std::atomic<bool>& stop) {
   if (options.rate <= 0.0) return error(StatusCode::kInvalidArgument, "--rate must be > 0");
   auto reader = mcap::Reader::open(options.input);
   if (!reader) return reader.status();
@@ -87,41 +151,17 @@ Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>
   if (!participant) return participant.status();
   const dds_entity_t pp = participant->handle();
 
-  // Types from the readers already on the bus.
+  // Readers and their types through usvt::bus, as usvt-spy finds them; the waits (discovery, pacing) are on a
+  // waitset that discovery news and wake() trigger.
+  auto discovery = bus::Discovery::create(pp);
+  if (!discovery) return discovery.status();
+  auto waitset = dds::WaitSet::create(*participant);
+  if (!waitset) return waitset.status();
+  USVT_RETURN_IF_ERROR(discovery->attach(*waitset, 0));
+  const WakeRegistration registration(*this, *waitset);
   std::map<std::string, std::unique_ptr<TopicWriter>> writers;
-  {
-    dds::Entity subscriptions(dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
-    if (!subscriptions.valid())
-      return dds::dds_error(subscriptions.handle(), "create DCPSSubscription reader");
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(options.discovery_s);
-    while (std::chrono::steady_clock::now() < deadline && writers.size() < type_of_topic.size() &&
-           !stop.load()) {
-      constexpr std::uint32_t kBatch = 64;
-      void* samples[kBatch] = {};
-      dds_sample_info_t infos[kBatch];
-      const dds_return_t n =
-          dds_read_mask(subscriptions.handle(), samples, infos, kBatch, kBatch, DDS_ANY_STATE);
-      if (n < 0) return dds::dds_error(n, "read DCPSSubscription");
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        auto* ep = static_cast<dds_builtintopic_endpoint_t*>(samples[i]);
-        const std::string name = ep->topic_name;
-        if (type_of_topic.count(name) == 0 || writers.count(name) != 0) continue;
-        const dds_typeinfo_t* type_info = nullptr;
-        if (dds_builtintopic_get_endpoint_type_info(ep, &type_info) != DDS_RETCODE_OK || type_info == nullptr)
-          continue;
-        auto tw = std::make_unique<TopicWriter>();
-        tw->topic =
-            dds::Entity(dds_find_topic(DDS_FIND_SCOPE_GLOBAL, pp, name.c_str(), type_info, DDS_SECS(3)));
-        if (!tw->topic.valid()) continue;
-        tw->stats.type_source = "bus reader";
-        writers[name] = std::move(tw);
-      }
-      (void)dds_return_loan(subscriptions.handle(), samples, n);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  }
+  USVT_RETURN_IF_ERROR(
+      find_bus_types(type_of_topic, options.discovery_s, pp, *waitset, *discovery, writers, stop));
 
   PlayerStats stats;
   for (const auto& [topic, type_name] : type_of_topic) {
@@ -202,8 +242,13 @@ Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>
           if (!options.lockstep && t > base_time) {
             const auto offset =
                 std::chrono::duration<double>(static_cast<double>(t - base_time) * 1e-9 / options.rate);
-            sleep_until(base_wall + std::chrono::duration_cast<std::chrono::steady_clock::duration>(offset),
-                        stop);
+            const Status waited = wait_until(
+                base_wall + std::chrono::duration_cast<std::chrono::steady_clock::duration>(offset), *waitset,
+                *discovery, stop);
+            if (!waited.is_ok()) {
+              failure = waited;
+              return false;
+            }
           }
           if (stop.load()) return false;
           const Status w = write_raw_cdr(tw.writer.handle(), m.data.data(), m.data.size());

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "usvt/common/status.hpp"
+#include "usvt/dds/endpoint.hpp"
 #include "usvt/dds/entity.hpp"
 
 namespace usvt::bus {
@@ -68,6 +69,10 @@ class Discovery {
   [[nodiscard]] Expected<std::size_t> poll();
   // Blocks until a built-in topic has news or `timeout` passes, then polls. Returns the number of changes.
   [[nodiscard]] Expected<std::size_t> wait(dds_duration_t timeout);
+  // Attaches the built-in readers to `waitset` (of the same participant) under `id`, so that one wait there
+  // wakes on discovery news as well as on the caller's own readers and wake(); poll() then takes the news
+  // (until it does, the waitset stays triggered).
+  [[nodiscard]] Status attach(usvt::dds::WaitSet& waitset, dds_attach_t id) const;
   // Polls until `window` has passed (discovery of an already running system takes a few hundred ms).
   [[nodiscard]] Status collect(dds_duration_t window);
   // Waits until an endpoint of `topic` with type information is known; kTimeout naming topic and domain.

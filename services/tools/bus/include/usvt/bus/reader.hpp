@@ -44,6 +44,15 @@ struct RawReaderOptions {
   std::function<const dds_topic_descriptor_t*(const std::string& type_name)> compiled_type;
 };
 
+// A local topic of `endpoint`'s name and type: a remote topic already known, else one built from the
+// announced type information, else `compiled_type`'s (when given and it knows the type name), else the remote
+// topic once it is discovered, waiting until `deadline` (dds_time). Works without topic discovery (a secure
+// bus has it off). kUnsupported when the endpoint announced no type information; kDdsError (Cyclone's code)
+// naming the topic and domain when nothing worked.
+[[nodiscard]] Expected<usvt::dds::Entity> make_topic(
+    dds_entity_t participant, const EndpointInfo& endpoint, dds_time_t deadline,
+    const std::function<const dds_topic_descriptor_t*(const std::string& type_name)>& compiled_type = {});
+
 class RawReader {
  public:
   // Waits for an endpoint of `topic`, resolves its type and creates a reader with a QoS that matches its

@@ -5,10 +5,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "usvt/common/status.hpp"
+#include "usvt/dds/endpoint.hpp"
 
 namespace usvt::record {
 
@@ -44,8 +46,20 @@ struct PlayerStats {
 };
 
 // Plays until the end (or until `stop` with loop). The type for each topic comes from the readers already
-// on the bus (their DCPSSubscription type information); failing that, from the compiled usvt types by the
-// schema's type name; topics with neither are skipped and listed.
-Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>& stop);
+// on the bus (their DCPSSubscription type information, found through usvt::bus as usvt-spy finds them);
+// failing that, from the compiled usvt types by the schema's type name; topics with neither are skipped and
+// listed. The waits for readers and between paced samples are on a DDS waitset, woken by discovery news and
+// by wake().
+class Player {
+ public:
+  [[nodiscard]] Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>& stop);
+  // Wakes a running play() at once, from another thread (e.g. Service::on_stop, after setting `stop`).
+  void wake();
+
+ private:
+  class WakeRegistration;
+  std::mutex mutex_;
+  dds::WaitSet* waitset_ = nullptr;  // of the running play(), under mutex_
+};
 
 }  // namespace usvt::record
