@@ -4,7 +4,9 @@
 #include <dds/dds.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "usvt/bus/cdr.hpp"
 #include "usvt/bus/discovery.hpp"
 #include "usvt/bus/reader.hpp"
+#include "usvt/dds/endpoint.hpp"
 #include "usvt/dds/participant.hpp"
 
 namespace {
@@ -123,4 +126,57 @@ TEST_CASE("an unknown topic times out with an error naming topic and domain", "[
   REQUIRE_FALSE(reader);
   CHECK(reader.status().code() == usvt::StatusCode::kTimeout);
   CHECK_THAT(reader.status().message(), Catch::Contains("bus_raw/nobody") && Catch::Contains("domain 31"));
+}
+
+TEST_CASE("a waitset attached to discovery wakes on a new reader, whose type make_topic writes with",
+          "[bus][discovery]") {
+  auto tool = usvt::dds::Participant::create({kDomain, usvt::test::loopback_config()});
+  REQUIRE(tool);
+  auto discovery = usvt::bus::Discovery::create(tool->handle());
+  REQUIRE(discovery);
+  auto waitset = usvt::dds::WaitSet::create(*tool);
+  REQUIRE(waitset);
+  constexpr dds_attach_t kNews = 7;
+  REQUIRE(discovery->attach(*waitset, kNews).is_ok());
+
+  SECTION("wake() ends a wait at once") {
+    waitset->wake();
+    auto woken = waitset->wait(std::chrono::seconds(10));
+    REQUIRE(woken);
+    CHECK(std::find(woken->begin(), woken->end(), usvt::dds::WaitSet::kWakeId) != woken->end());
+  }
+
+  SECTION("a reader on the bus is found by waiting, and make_topic gives its topic a matching writer") {
+    auto peer = usvt::dds::Participant::create({kDomain, ""});
+    REQUIRE(peer);
+    const dds_entity_t topic =
+        dds_create_topic(peer->handle(), &usvt_msg_StageHealth_desc, "bus_attach/health", nullptr, nullptr);
+    REQUIRE(topic > 0);
+    const dds_entity_t reader = dds_create_reader(peer->handle(), topic, nullptr, nullptr);
+    REQUIRE(reader > 0);
+    const dds_time_t deadline = dds_time() + DDS_SECS(10);
+    const usvt::bus::EndpointInfo* found = nullptr;
+    while (found == nullptr && dds_time() < deadline) {
+      auto woken = waitset->wait(std::chrono::seconds(10));
+      REQUIRE(woken);
+      REQUIRE(discovery->poll());
+      for (const auto& [guid, endpoint] : discovery->endpoints())
+        if (endpoint.topic == "bus_attach/health" && !endpoint.is_writer) found = &endpoint;
+    }
+    REQUIRE(found != nullptr);
+    REQUIRE(found->type_info != nullptr);
+    auto made = usvt::bus::make_topic(tool->handle(), *found, dds_time() + DDS_SECS(5));
+    INFO(made.status().to_string());
+    REQUIRE(made);
+    const dds_entity_t writer = dds_create_writer(tool->handle(), made->handle(), nullptr, nullptr);
+    REQUIRE(writer > 0);
+    wait_matched(writer);
+
+    usvt::bus::EndpointInfo untyped = *found;
+    untyped.type_info.reset();
+    auto refused = usvt::bus::make_topic(tool->handle(), untyped, dds_time());
+    REQUIRE_FALSE(refused);
+    CHECK(refused.status().code() == usvt::StatusCode::kUnsupported);
+    CHECK_THAT(refused.status().message(), Catch::Contains("bus_attach/health"));
+  }
 }
