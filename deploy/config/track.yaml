@@ -88,3 +88,5 @@ track:
     coast_min_updates: 2      # coast / relax only once the track's filter has taken this many clusters (it gates then)
     detections_first: true    # clusters behind left-over detections are matched first (chosen on train splits)
     refind_min_iou: 0.1       # a coasting track re-finds a left-over detection at this IoU (0: off; train splits)
+    revive_max_s: 10.0        # a lost track a new detection's cluster lies in the world gate of is revived (0: off; train)
+    revive_gate_chi2: 9.21    # that gate (squared Mahalanobis, 2 dof); with the ego pose only

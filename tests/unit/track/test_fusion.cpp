@@ -7,6 +7,7 @@
 #include <set>
 
 #include "test_util.hpp"
+#include "usvt/common/config.hpp"
 #include "usvt/track/fusion.hpp"
 
 using namespace usvt::track;
@@ -526,4 +527,131 @@ TEST_CASE("Fusion's position gate refuses to coast on another object's cluster",
   };
   CHECK(coast_frames(false) >= 30);  // without the gate it follows the other object's cluster
   CHECK(coast_frames(true) <= 6);    // with it: held for radar_gap_s, then let go
+}
+
+namespace {
+
+// The frame with an ego pose at rest at the ENU origin, heading east (the world state runs in ENU).
+FrameInput with_pose(FrameInput in) {
+  in.ego.position_valid = in.ego.attitude_valid = true;
+  in.ego.yaw_deg = 90.0;
+  return in;
+}
+
+Outputs run_with_pose(const Scene& s, const TrackerConfig& config, std::uint32_t frames) {
+  auto tracker = make(config);
+  Outputs out;
+  for (std::uint32_t f = 1; f <= frames; ++f)
+    for (const usvt::TrackOutput& o : tracker->update(with_pose(scene_frame(s, f))))
+      out[f][o.id] = o.box;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Fusion revives a lost track where the radar last had it after the camera turned away",
+          "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  Scene s;
+  Boat boat;
+  boat.vx_px = 0.0;  // at rest
+  s.boats.push_back(boat);
+  // Frames 31-120: neither sensor sees the boat (behind a pier); meanwhile the camera turned, so from frame
+  // 121 its box is 300 px to the side of where the tracker predicts it. The radar puts it where it was.
+  s.camera = [](std::size_t, std::uint32_t f) { return f <= 30 || f > 120; };
+  s.radar = [](std::size_t, std::uint32_t f) { return f <= 30 || f > 120; };
+  s.sway = [](std::uint32_t f) { return f > 120 ? 300.0 : 0.0; };
+  TrackerConfig config = fusion_config(kind, true);
+  // The trackers' own buffers at 1 s: the lost track would be gone when the boat is back.
+  for (ByteTrackConfig* b : {&config.bytetrack, &config.botsort.base}) {
+    b->track_buffer_frames = 30;
+    b->track_buffer_s = 1.0;
+  }
+  for (OcSortConfig* o : {&config.ocsort, &config.hybridsort.base}) {
+    o->max_age_frames = 30;
+    o->max_age_s = 1.0;
+  }
+  config.fusion.revive_max_s = 5.0;
+  usvt::BoxTlwh back = s.boats[0].box(140);
+  back.left += 300.0;
+  const Outputs revived = run_with_pose(s, config, 140);
+  const std::uint64_t id = id_near(revived, 30, s.boats[0].box(30));
+  REQUIRE(id != 0);
+  CHECK(id_near(revived, 140, back) == id);
+
+  SECTION("off, or longer than revive_max_s, the boat comes back with a new id") {
+    TrackerConfig off = config;
+    off.fusion.revive_max_s = GENERATE(0.0, 2.5);
+    CAPTURE(off.fusion.revive_max_s);
+    const Outputs other = run_with_pose(s, off, 140);
+    const std::uint64_t after = id_near(other, 140, back);
+    CHECK(after != 0);
+    CHECK(after != id_near(other, 30, s.boats[0].box(30)));
+  }
+  SECTION("without the ego pose (no world frame) there is no revival") {
+    const Outputs plain = run(s, config, 140);
+    const std::uint64_t after = id_near(plain, 140, back);
+    CHECK(after != 0);
+    CHECK(after != id_near(plain, 30, s.boats[0].box(30)));
+  }
+}
+
+TEST_CASE("revive_lost_pairs: inside the gate, one track's alone, of a compatible size, recent enough",
+          "[track][fusion]") {
+  FusionConfig fc;
+  fc.revive_max_s = 5.0;
+  FrameGeometry enu;
+  enu.frame = StateFrame::kEnu;
+  // A lost track whose clusters sat 80 m ahead (the geometry's identity rotation: radar frame = filter
+  // frame), last seen at step 10 with a 60 x 30 px box at 80 m.
+  Boat boat;
+  RadarAnchor a;
+  for (std::uint32_t f = 1; f <= 10; ++f) {
+    const usvt::RadarCluster cl = cluster_of(boat, f);
+    anchor_observe_camera(a, boat.box(f), &cl, {f, kRate, &enu}, fc);
+  }
+  REQUIRE(a.world.updates >= 2);
+  const FusionStep step{40, kRate, &enu};  // 1 s later
+  usvt::RadarCluster here = cluster_of(boat, 40);
+  usvt::RadarCluster far = here;
+  far.centroid_y_m += 30.0;  // 30 m to the side: outside the gate
+  const usvt::BoxTlwh box{900.0, 500.0, 60.0, 30.0};
+  const usvt::BoxTlwh huge{900.0, 500.0, 200.0, 100.0};
+  const std::vector<ReviveQuery> one{{&a}};
+  CHECK(revive_lost_pairs(one, {{box, &far}, {box, &here}}, step, fc) == std::vector<int>{1});
+  CHECK(revive_lost_pairs(one, {{huge, &here}}, step, fc) == std::vector<int>{-1});
+  CHECK(revive_lost_pairs(one, {{box, nullptr}}, step, fc) == std::vector<int>{-1});
+  SECTION("a cluster inside two lost tracks' gates revives neither") {
+    const RadarAnchor twin = a;
+    const std::vector<ReviveQuery> two{{&a}, {&twin}};
+    CHECK(revive_lost_pairs(two, {{box, &here}}, step, fc) == std::vector<int>{-1, -1});
+  }
+  SECTION("too old, off, or not in ENU") {
+    const FusionStep late{10 + 6 * 30, kRate, &enu};
+    CHECK(revive_lost_pairs(one, {{box, &here}}, late, fc) == std::vector<int>{-1});
+    CHECK_FALSE(anchor_revivable(a, late, fc));
+    CHECK(anchor_revivable(a, step, fc));
+    FusionConfig off = fc;
+    off.revive_max_s = 0.0;
+    CHECK(revive_lost_pairs(one, {{box, &here}}, step, off) == std::vector<int>{-1});
+    CHECK(revive_lost_pairs(one, {{box, &here}}, {40, kRate, nullptr}, fc) == std::vector<int>{-1});
+  }
+}
+
+TEST_CASE("The revival keys load from YAML and refuse negative values", "[track][fusion][config]") {
+  auto reader = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  fusion:\n    revive_max_s: 7.5\n    revive_gate_chi2: 4.0\n");
+  REQUIRE(reader);
+  const TrackerConfig c = load_tracker_config(*reader);
+  REQUIRE(reader->finish().is_ok());
+  CHECK(c.fusion.revive_max_s == Approx(7.5));
+  CHECK(c.fusion.revive_gate_chi2 == Approx(4.0));
+  auto bad = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  fusion:\n    revive_max_s: -1\n", "t.yaml");
+  REQUIRE(bad);
+  (void)load_tracker_config(*bad);
+  const usvt::Status s = bad->finish();
+  REQUIRE_FALSE(s.is_ok());
+  CHECK_THAT(s.message(), Catch::Contains("t.yaml:4: key 'track.fusion.revive_max_s' must be >= 0"));
 }

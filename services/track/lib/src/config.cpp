@@ -210,6 +210,9 @@ void validate_fusion(config::Section& p, const FusionConfig& f) {
   p.require(f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
   p.require(non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
   p.require(unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
+  p.require(non_negative(f.revive_max_s), "fusion.revive_max_s", "must be >= 0");
+  p.require(non_negative(f.revive_gate_chi2) && f.revive_gate_chi2 > 0.0, "fusion.revive_gate_chi2",
+            "must be > 0");
 }
 
 void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
@@ -242,6 +245,8 @@ void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.coast_hidden_max_s = r.optional<double>(at + ".coast_hidden_max_s", f.coast_hidden_max_s);
   f.refind_min_iou = r.optional<double>(at + ".refind_min_iou", f.refind_min_iou);
   f.detections_first = r.optional<bool>(at + ".detections_first", f.detections_first);
+  f.revive_max_s = r.optional<double>(at + ".revive_max_s", f.revive_max_s);
+  f.revive_gate_chi2 = r.optional<double>(at + ".revive_gate_chi2", f.revive_gate_chi2);
 }
 
 }  // namespace

@@ -44,6 +44,18 @@ void take_cluster_position(RadarAnchor& a, const RadarCluster& cl, const FusionS
   a.y_m = cl.centroid_y_m;
 }
 
+// The range gate of an anchor `dt` seconds after its last cluster.
+double range_gate_after(const RadarAnchor& a, double dt, const FusionConfig& config) {
+  return config.range_gate_m + config.range_gate_frac * a.range_m + config.range_gate_rate_mps * dt;
+}
+
+// The track's last camera box size at `range_m` (0 x 0 when unknown).
+BoxTlwh camera_size_at(const RadarAnchor& a, double range_m) {
+  if (!(a.camera_range_m > 0.0 && range_m > 0.0 && a.camera_width_px > 0.0)) return {};
+  const double ratio = std::clamp(a.camera_range_m / range_m, 0.5, 2.0);
+  return {0.0, 0.0, a.camera_width_px * ratio, a.camera_height_px * ratio};
+}
+
 // Per row, its column in the pairs (cost, row, column) taken by increasing cost (ties: lower row, then lower
 // column), each row and column once; -1 for a row without one.
 std::vector<int> greedy_pairs(std::vector<std::tuple<double, std::size_t, std::size_t>>& pairs,
@@ -152,8 +164,7 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
         0.5 * query.predicted.height + fusion.image_gate * query.predicted.height + fusion.image_gate_pad_px;
     const double dt = steps_to_seconds(since(frame, a.radar_frame), rate_hz);
     const double predicted_range = a.range_m;
-    const double range_gate =
-        fusion.range_gate_m + fusion.range_gate_frac * predicted_range + fusion.range_gate_rate_mps * dt;
+    const double range_gate = range_gate_after(a, dt, fusion);
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       const RadarCluster& cl = clusters[c];
       if ((c < taken.size() && taken[c] != 0) || !anchor_cluster_usable(cl, fusion)) continue;
@@ -224,14 +235,54 @@ std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
   return greedy_pairs(pairs, tracks.size(), detections.size());
 }
 
-BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted) {
-  double w = predicted.width;
-  double h = predicted.height;
-  if (anchor.camera_range_m > 0.0 && cluster.range_m > 0.0 && anchor.camera_width_px > 0.0) {
-    const double ratio = std::clamp(anchor.camera_range_m / cluster.range_m, 0.5, 2.0);
-    w = anchor.camera_width_px * ratio;
-    h = anchor.camera_height_px * ratio;
+bool anchor_revivable(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config) {
+  return config.revive_max_s > 0.0 && anchor.valid && anchor.world.frame == StateFrame::kEnu &&
+         anchor.world.updates >= config.coast_min_updates &&
+         since(step.frame, anchor.radar_frame) <=
+             static_cast<std::uint32_t>(fusion_steps(config.revive_max_s, step.rate_hz));
+}
+
+std::vector<int> revive_lost_pairs(const std::vector<ReviveQuery>& queries,
+                                   const std::vector<ReviveCandidate>& candidates, const FusionStep& step,
+                                   const FusionConfig& config) {
+  std::vector<int> none(queries.size(), -1);
+  const FrameGeometry& geo = geometry_of(step);
+  if (!(config.revive_max_s > 0.0) || geo.frame != StateFrame::kEnu) return none;
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // (distance, query, candidate)
+  std::vector<int> gates(candidates.size(), 0);                     // lost tracks whose gate holds it
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const RadarAnchor* a = queries[q].anchor;
+    if (a == nullptr || !anchor_revivable(*a, step, config)) continue;
+    const std::uint32_t age = since(step.frame, a->radar_frame);
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const RadarCluster* cl = candidates[c].cluster;
+      if (cl == nullptr || !anchor_cluster_usable(*cl, config)) continue;
+      const double d =
+          world_filter_distance(a->world, to_state_frame(geo, cl->centroid_x_m, cl->centroid_y_m),
+                                cl->range_m, step.frame, step.rate_hz, geo.frame, config);
+      if (d < 0.0 || d > config.revive_gate_chi2) continue;
+      ++gates[c];
+      if (std::abs(cl->range_m - a->range_m) >
+          range_gate_after(*a, steps_to_seconds(age, step.rate_hz), config))
+        continue;
+      // The last camera box at the cluster's range; as it was when that update had no cluster (the range
+      // gate bounds the change).
+      BoxTlwh expected = camera_size_at(*a, cl->range_m);
+      if (!(expected.width > 0.0)) expected = {0.0, 0.0, a->camera_width_px, a->camera_height_px};
+      if (!relaxed_size_compatible(candidates[c].box, expected, config)) continue;
+      pairs.emplace_back(d, q, c);
+    }
   }
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                             [&gates](const auto& p) { return gates[std::get<2>(p)] > 1; }),
+              pairs.end());
+  return greedy_pairs(pairs, queries.size(), candidates.size());
+}
+
+BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted) {
+  const BoxTlwh size = camera_size_at(anchor, cluster.range_m);
+  const double w = size.width > 0.0 ? size.width : predicted.width;
+  const double h = size.width > 0.0 ? size.height : predicted.height;
   const double cx = cluster.image_box.center_x() + (anchor.offset_valid ? anchor.offset_u_px : 0.0);
   const double cy = cluster.image_box.center_y() + (anchor.offset_valid ? anchor.offset_v_px : 0.0);
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};

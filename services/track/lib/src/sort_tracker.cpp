@@ -69,6 +69,7 @@ struct SortTrack {
   std::uint32_t start_frame = 0;
   double score = 0.0;
   bool radar_supported = false;
+  bool merged = false;  // fusion: its detection went to a coasting tracker; removed at the end of the update
   ClassVotes votes;
   RadarVelocityState radar;
   RadarAnchor anchor;
@@ -216,6 +217,16 @@ class SortTracker final : public Tracker {
   // unmatched high ones and the young trackers' (merged away); returns the others.
   std::vector<int> refind_coasting(const std::vector<int>& asking, Frame& f,
                                    const std::vector<std::pair<int, int>>& young);
+  // Fusion, radar revival (fusion.revive_max_s): unmatched trackers take the detections that would start
+  // trackers where their cluster lies in the tracker's world-filter gate (out of `f.unmatched_dets` and
+  // `f.unmatched_trks`).
+  void revive_lost(Frame& f);
+  // The tracker's prediction `from` moved (translated) to be centred on the observation `to`.
+  void move_prediction(Track& t, const BoxTlwh& from, const Obs& to) const {
+    const geometry::BoxTlbr b = corners(to);
+    t.kf.x()(kSortCx) += 0.5 * (b.x1 + b.x2) - from.center_x();
+    t.kf.x()(kSortCy) += 0.5 * (b.y1 + b.y2) - from.center_y();
+  }
   // Fusion: tracker k held on its prediction (taken as the observation: no information, it stays on output).
   void hold(int k, const Frame& f);
   // Fusion: tracker k coasts on its cluster (radar-placed box, radar velocity).
@@ -527,9 +538,7 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
     const Det* hit = fusion_.relaxed ? take_relaxed_detection(found[q], p, f, young) : nullptr;
     if (hit != nullptr) {
       // The prediction is moved to the box first (the displacement is the camera's), then updated.
-      const geometry::BoxTlbr hb = corners(hit->obs);
-      t.kf.x()(kSortCx) += 0.5 * (hb.x1 + hb.x2) - p.center_x();
-      t.kf.x()(kSortCy) += 0.5 * (hb.y1 + hb.y2) - p.center_y();
+      move_prediction(t, p, hit->obs);
       observe(t, *hit);
       ++stats_.fusion_relaxed_matches;
     } else if (fusion_.coast) {
@@ -575,8 +584,9 @@ std::vector<int> SortTracker<M>::refind_coasting(const std::vector<int>& asking,
     } else {
       const auto& [d, k] = young[c - young_from];
       Track& other = *trackers_[static_cast<std::size_t>(k)];
-      if (other.time_since_update > max_age_) continue;  // already merged into another tracker
-      other.time_since_update = max_age_ + 1;            // merged: removed at the end of this update
+      if (other.merged) continue;              // already merged into another tracker
+      other.merged = true;                     // removed at the end of this update
+      other.time_since_update = max_age_ + 1;  // never output
       other.hit_streak = 0;
       det = d;
     }
@@ -592,6 +602,42 @@ std::vector<int> SortTracker<M>::refind_coasting(const std::vector<int>& asking,
   for (std::size_t q = 0; q < asking.size(); ++q)
     if (refound[q] == 0) rest.push_back(asking[q]);
   return rest;
+}
+
+template <int M>
+void SortTracker<M>::revive_lost(Frame& f) {
+  if (f.unmatched_trks.empty() || f.unmatched_dets.empty()) return;
+  std::vector<ReviveQuery> queries;
+  for (int k : f.unmatched_trks)
+    queries.push_back({&trackers_[static_cast<std::size_t>(k)]->anchor});
+  std::vector<ReviveCandidate> candidates;
+  for (int d : f.unmatched_dets) {
+    const Det& det = f.high[static_cast<std::size_t>(d)];
+    candidates.push_back({geometry::to_tlwh(corners(det.obs)), radar_.cluster_of(evidence_of(det))});
+  }
+  const std::vector<int> pairs = revive_lost_pairs(queries, candidates, fusion_step(), fusion_);
+  std::vector<char> taken(f.unmatched_dets.size(), 0);
+  std::vector<int> rest;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const int k = f.unmatched_trks[q];
+    if (pairs[q] < 0) {
+      rest.push_back(k);
+      continue;
+    }
+    const auto c = static_cast<std::size_t>(pairs[q]);
+    const Det& det = f.high[static_cast<std::size_t>(f.unmatched_dets[c])];
+    Track& t = *trackers_[static_cast<std::size_t>(k)];
+    // As a relaxed pair: the prediction is moved to the detection (it drifted while lost), then updated.
+    move_prediction(t, geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)]), det.obs);
+    observe(t, det);
+    taken[c] = 1;
+    ++stats_.fusion_revivals;
+  }
+  std::vector<int> left;
+  for (std::size_t c = 0; c < f.unmatched_dets.size(); ++c)
+    if (taken[c] == 0) left.push_back(f.unmatched_dets[c]);
+  f.unmatched_dets = std::move(left);
+  f.unmatched_trks = std::move(rest);
 }
 
 template <int M>
@@ -632,8 +678,9 @@ const typename SortTracker<M>::Det* SortTracker<M>::take_relaxed_detection(
   }
   for (const auto& [d, k] : young) {
     Track& other = *trackers_[static_cast<std::size_t>(k)];
-    if (other.time_since_update > max_age_ || !explains(f.high[static_cast<std::size_t>(d)])) continue;
-    other.time_since_update = max_age_ + 1;  // merged: removed at the end of this update, never output
+    if (other.merged || !explains(f.high[static_cast<std::size_t>(d)])) continue;
+    other.merged = true;                     // removed at the end of this update
+    other.time_since_update = max_age_ + 1;  // never output
     other.hit_streak = 0;
     return &f.high[static_cast<std::size_t>(d)];
   }
@@ -792,6 +839,7 @@ std::vector<TrackOutput> SortTracker<M>::update(const FrameInput& input) {
     coasted_clusters_.assign(input.clusters.size(), 0);
     f.unmatched_trks = fuse_unmatched(input, f);
     if (fusion_.radar_births) add_radar_backed(input, f);
+    if (fusion_.revive_max_s > 0.0) revive_lost(f);
   }
   mark_unmatched(f);
   cap_tracks(f.unmatched_dets.size());
@@ -1195,11 +1243,15 @@ std::vector<TrackOutput> SortTracker<M>::emit_outputs() const {
 
 template <int M>
 void SortTracker<M>::remove_expired() {
-  // Trackers past max_age go, in one stable pass.
-  trackers_.erase(
-      std::remove_if(trackers_.begin(), trackers_.end(),
-                     [this](const std::unique_ptr<Track>& t) { return t->time_since_update > max_age_; }),
-      trackers_.end());
+  // Trackers past max_age go (unless kept for a radar revival), in one stable pass.
+  const FusionStep step = fusion_step();
+  trackers_.erase(std::remove_if(trackers_.begin(), trackers_.end(),
+                                 [this, &step](const std::unique_ptr<Track>& t) {
+                                   if (t->merged) return true;
+                                   return t->time_since_update > max_age_ &&
+                                          !(fusion_.enabled && anchor_revivable(t->anchor, step, fusion_));
+                                 }),
+                  trackers_.end());
 }
 
 void write_obs(ByteWriter& w, const Obs& o) {

@@ -107,6 +107,9 @@ class PerClassTracker final : public Tracker {
       stats_.tracks_created += s.tracks_created;
       stats_.rcm_matches += s.rcm_matches;
       stats_.radar_keepalive_frames += s.radar_keepalive_frames;
+      stats_.fusion_coast_frames += s.fusion_coast_frames;
+      stats_.fusion_relaxed_matches += s.fusion_relaxed_matches;
+      stats_.fusion_revivals += s.fusion_revivals;
       stats_.invalid_detections = std::max(stats_.invalid_detections, s.invalid_detections);
       stats_.out_of_order_frames = std::max(stats_.out_of_order_frames, s.out_of_order_frames);
       stats_.capped_frames += s.capped_frames;

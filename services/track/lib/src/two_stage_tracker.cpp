@@ -176,6 +176,11 @@ class TwoStageTracker final : public Tracker {
   std::optional<Det> take_relaxed_detection(int cluster, const BoxTlwh& predicted,
                                             std::vector<Det>& high_left, std::vector<Det>& low_left) const;
   void coast(StTrack& t, const RadarCluster& cluster);
+  // The track's prediction `from` moved (translated) to be centred on `to`.
+  void move_prediction(StTrack& t, const BoxTlwh& from, const BoxTlwh& to) const;
+  // Fusion, radar revival (fusion.revive_max_s): lost tracks take the left-over detections that would start
+  // tracks where their cluster lies in the track's world-filter gate; returns the detections not taken.
+  std::vector<Det> revive_lost(const std::vector<Det>& births, Frame& f);
   // Fusion, radar-backed births: the low detections left whose cluster no detection or track claims.
   std::vector<Det> radar_backed(const FrameInput& input, const std::vector<Det>& high_left,
                                 const std::vector<Det>& low_left) const;
@@ -226,6 +231,13 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
   if (fusion_.enabled)
     anchor_observe_camera(t.anchor, det.tlwh, radar_.cluster_of(ev), fusion_step(), fusion_);
+}
+
+void TwoStageTracker::move_prediction(StTrack& t, const BoxTlwh& from, const BoxTlwh& to) const {
+  GlobalMotion shift;
+  shift.valid = true;
+  shift.affine = {1.0, 0.0, to.center_x() - from.center_x(), 0.0, 1.0, to.center_y() - from.center_y()};
+  kalman_.apply_affine(t.kf, shift);
 }
 
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
@@ -329,11 +341,7 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
     if (det) {
       // The radar says the object is where the box is: the prediction is moved there first (the
       // displacement is the camera's, as a wave slam or a heading change), then updated.
-      GlobalMotion shift;
-      shift.valid = true;
-      shift.affine = {1.0, 0.0, det->tlwh.center_x() - p.center_x(),
-                      0.0, 1.0, det->tlwh.center_y() - p.center_y()};
-      kalman_.apply_affine(t.kf, shift);
+      move_prediction(t, p, det->tlwh);
       absorb(t, *det, evidence_of(*det), false);
       activated.push_back(asking[q]);
       ++stats_.fusion_relaxed_matches;
@@ -481,7 +489,9 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
   mark_lost(unmatched_tracked, f);
 
   // Unconfirmed tracks vs the high detections left, then new tracks from what is still left.
-  start_tracks(associate_unconfirmed(left, f), f);
+  std::vector<Det> births = associate_unconfirmed(left, f);
+  if (fusion_.enabled && fusion_.revive_max_s > 0.0) births = revive_lost(births, f);
+  start_tracks(births, f);
 
   remove_expired_lost(input, f);
   merge_lists(f);
@@ -517,7 +527,9 @@ void TwoStageTracker::take_detections(const FrameInput& input, Frame& f) {
 void TwoStageTracker::drop_lost_in_gap() {
   // Lost tracks whose buffer ran out during the dropped frames are gone before this frame's matching.
   auto expired = [this](const TrackPtr& t) {
-    return static_cast<std::int64_t>(frame_id_) - 1 - static_cast<std::int64_t>(t->frame_id) > max_time_lost_;
+    return static_cast<std::int64_t>(frame_id_) - 1 - static_cast<std::int64_t>(t->frame_id) >
+               max_time_lost_ &&
+           !(fusion_.enabled && anchor_revivable(t->anchor, fusion_step(), fusion_));
   };
   for (const auto& t : lost_)
     if (expired(t)) t->state = StState::kRemoved;
@@ -641,6 +653,41 @@ std::vector<Det> TwoStageTracker::associate_unconfirmed(const std::vector<Det>& 
   return pick(high_left, third.unmatched_cols);
 }
 
+std::vector<Det> TwoStageTracker::revive_lost(const std::vector<Det>& births, Frame& f) {
+  std::vector<TrackPtr> lost;
+  std::vector<ReviveQuery> queries;
+  for (const TrackPtr& t : lost_) {
+    if (t->state != StState::kLost) continue;
+    lost.push_back(t);
+    queries.push_back({&t->anchor});
+  }
+  std::vector<std::size_t> eligible;  // into `births`: those that would start a track
+  std::vector<ReviveCandidate> candidates;
+  for (std::size_t d = 0; d < births.size(); ++d) {
+    if (births[d].score < params_.new_track_thresh) continue;
+    eligible.push_back(d);
+    candidates.push_back({births[d].tlwh, radar_.cluster_of(evidence_of(births[d]))});
+  }
+  if (queries.empty() || candidates.empty()) return births;
+  const std::vector<int> pairs = revive_lost_pairs(queries, candidates, fusion_step(), fusion_);
+  std::vector<char> taken(births.size(), 0);
+  for (std::size_t q = 0; q < lost.size(); ++q) {
+    if (pairs[q] < 0) continue;
+    const Det& det = births[eligible[static_cast<std::size_t>(pairs[q])]];
+    StTrack& t = *lost[q];
+    // As a relaxed pair: the prediction is moved to the detection (it drifted while lost), then updated.
+    move_prediction(t, kalman_.box(t.kf.mean), det.tlwh);
+    absorb(t, det, evidence_of(det), true);
+    f.refind.push_back(lost[q]);
+    taken[eligible[static_cast<std::size_t>(pairs[q])]] = 1;
+    ++stats_.fusion_revivals;
+  }
+  std::vector<Det> rest;
+  for (std::size_t d = 0; d < births.size(); ++d)
+    if (taken[d] == 0) rest.push_back(births[d]);
+  return rest;
+}
+
 void TwoStageTracker::start_tracks(const std::vector<Det>& unmatched, Frame& f) {
   for (const Det& det : unmatched) {
     if (det.score < params_.new_track_thresh) continue;
@@ -673,6 +720,9 @@ void TwoStageTracker::remove_expired_lost(const FrameInput& input, Frame& f) {
         ++stats_.radar_keepalive_frames;
         continue;
       }
+      if (t->state == StState::kLost && fusion_.enabled &&
+          anchor_revivable(t->anchor, fusion_step(), fusion_))
+        continue;  // kept for a radar revival (fusion.revive_max_s)
       t->state = StState::kRemoved;
       f.removed_now.push_back(t);
     }

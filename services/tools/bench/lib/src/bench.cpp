@@ -185,6 +185,8 @@ std::vector<Variant> default_variants() {
     part("no-detections-first", "one cluster pass (no detections first)",
          [](track::TrackerConfig& c) { c.fusion.detections_first = false; });
     part("no-coast", "no coasting", [](track::TrackerConfig& c) { c.fusion.coast = false; });
+    part("no-revive", "no radar revival of lost tracks",
+         [](track::TrackerConfig& c) { c.fusion.revive_max_s = 0.0; });
     part("radar-births", "with radar-backed births (not kept)",
          [](track::TrackerConfig& c) { c.fusion.radar_births = true; });
     part("coast-prediction", "coasting on the prediction alone (control)",

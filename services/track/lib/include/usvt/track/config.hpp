@@ -141,6 +141,12 @@ struct FusionConfig {
   unsigned coast_min_updates = 2;      // coasting / relaxed pairs only for tracks whose filter took this many
   double refind_min_iou = 0.1;         // coasting tracks re-find left-over detections at this IoU (0: off)
   bool detections_first = true;        // clusters behind left-over detections are matched before the others
+  // Radar revival (docs/fusion.md): a new detection whose cluster lies inside a lost track's world-filter
+  // gate (ENU only, revive_gate_chi2) revives that track instead of starting one, when the track's last
+  // cluster is at most revive_max_s old (0: off) and the cluster is inside no other lost track's gate
+  // (chosen on train splits).
+  double revive_max_s = 10.0;
+  double revive_gate_chi2 = 9.21;
 };
 
 // Camera-motion compensation source (docs/tracking.md, "Camera-motion compensation"). Only BoT-SORT applies

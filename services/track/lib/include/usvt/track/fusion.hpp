@@ -105,6 +105,29 @@ std::vector<int> match_anchor_clusters_detections_first(const std::vector<Anchor
 std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
                                        const std::vector<BoxTlwh>& detections, const FusionConfig& config);
 
+// May a lost track still be revived at the step (and so be kept past the tracker's lost buffer): revive_max_s
+// > 0, its world filter in ENU with coast_min_updates updates, its last cluster at most revive_max_s old.
+bool anchor_revivable(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config);
+
+// A lost track that a new detection may revive, and a detection that would start a track.
+struct ReviveQuery {
+  const RadarAnchor* anchor = nullptr;
+};
+struct ReviveCandidate {
+  BoxTlwh box;
+  const RadarCluster* cluster = nullptr;  // the detection's radar evidence cluster (nullptr: none)
+};
+
+// Per query, the candidate that revives it, or -1. A pair needs an anchor_revivable track (and the step's
+// geometry in ENU); the candidate's cluster usable, inside the filter's gate (revive_gate_chi2) and inside no
+// other query's gate (ambiguous: a birth as without radar), its range within the range gate, and the
+// detection's size within relaxed_max_size_ratio of the track's last camera box scaled by the range ratio
+// (unscaled when that update had no cluster).
+// Pairs are taken by increasing distance (ties: lower query, then lower candidate), each once.
+std::vector<int> revive_lost_pairs(const std::vector<ReviveQuery>& queries,
+                                   const std::vector<ReviveCandidate>& candidates, const FusionStep& step,
+                                   const FusionConfig& config);
+
 // Where the track's box is, by the cluster: centred at the cluster's image-box centre plus the track's
 // offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);

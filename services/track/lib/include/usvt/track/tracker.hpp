@@ -38,6 +38,7 @@ struct TrackerStats {
   std::uint64_t radar_keepalive_frames = 0;    // track-frames kept alive on radar alone
   std::uint64_t fusion_coast_frames = 0;       // fusion: track-frames output on radar alone (or held)
   std::uint64_t fusion_relaxed_matches = 0;    // fusion: detections re-found through the track's cluster
+  std::uint64_t fusion_revivals = 0;           // fusion: lost tracks revived by a new detection's cluster
   std::uint64_t invalid_detections = 0;        // non-finite or non-positive boxes dropped
   std::uint64_t out_of_order_frames = 0;       // frame index not increasing (still processed)
   std::uint64_t capped_frames = 0;             // frames where a memory bound (max_*) removed tracks
