@@ -71,9 +71,11 @@ enum class Pass {
 
 // Why StageLoop::run returned.
 enum class LoopEnd {
-  kStopped,     // a stop was requested while looping
-  kFinished,    // a pass returned Pass::kFinished
-  kNotStarted,  // lockstep: the wait for the downstream readers ended without them (a stop); no pass ran
+  kStopped,   // a stop was requested while looping
+  kFinished,  // a pass returned Pass::kFinished
+  // Lockstep: the wait for the downstream readers ended without them, no pass ran: a stop, or (not logged,
+  // as every stage has done) a DDS failure of the matched-status wait.
+  kNotStarted,
   kWaitFailed,  // the waitset's wait failed (logged)
 };
 
