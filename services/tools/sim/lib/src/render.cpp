@@ -133,6 +133,467 @@ Palette palette(TimeOfDay time, Weather weather) {
   return p;
 }
 
+// The light and fog of a scene: an albedo seen from `distance_m` (Renderer::shade).
+struct Shading {
+  double light = 1.0;  // ambient light factor
+  cv::Vec3d fog_color;
+  double extinction_per_m = 0.0;  // [1/m]
+
+  [[nodiscard]] cv::Vec3d shade(const std::array<double, 3>& albedo, double distance_m) const {
+    const double e = std::exp(-distance_m * extinction_per_m);
+    return cv::Vec3d(albedo[0], albedo[1], albedo[2]) * (light * e) + fog_color * (1.0 - e);
+  }
+};
+
+// The background canvas (undistorted, the image with a margin around it) and the nominal camera that
+// projects the world onto it.
+struct Canvas {
+  cv::Mat image;
+  int w = 0, h = 0;                    // camera image [px]
+  int cw = 0, ch = 0;                  // canvas [px]
+  double f = 0.0, cx = 0.0, cy = 0.0;  // focal length and principal point on the canvas [px]
+  double horizon = 0.0;                // row of the horizon: level camera, points at infinity [px]
+  double cam_h = 0.0;                  // camera height above the water [m]
+  Eigen::Isometry3d w_to_cam = Eigen::Isometry3d::Identity();
+  Palette pal{};
+  Shading shading;
+  bool night = false, dusk = false;
+
+  [[nodiscard]] cv::Vec3d shade(const std::array<double, 3>& albedo, double distance_m) const {
+    return shading.shade(albedo, distance_m);
+  }
+
+  // Undistorted canvas projection; `ok` false behind the camera.
+  Eigen::Vector2d project(const Eigen::Vector3d& pw, bool* ok) const {
+    const Eigen::Vector3d pc = w_to_cam * pw;
+    *ok = pc.z() > 0.3;
+    const double z = std::max(pc.z(), 0.3);
+    return Eigen::Vector2d(cx + f * pc.x() / z, cy + f * pc.y() / z);
+  }
+
+  // The convex hull of the projections of the world points in front of the camera (empty with fewer than
+  // three of them).
+  [[nodiscard]] std::vector<Eigen::Vector2d> poly_w(const std::vector<Eigen::Vector3d>& pts) const {
+    std::vector<Eigen::Vector3d> cam;
+    cam.reserve(pts.size());
+    for (const auto& p : pts)
+      cam.push_back(w_to_cam * p);
+    // Reuse the clipped convex projection, then shift into the canvas (undistorted).
+    std::vector<Eigen::Vector2d> out;
+    std::vector<Eigen::Vector3d> front;
+    for (const auto& p : cam) {
+      if (p.z() > 0.5) front.push_back(p);
+    }
+    if (front.size() < 3) return out;
+    std::vector<cv::Point2f> img;
+    for (const auto& p : front)
+      img.emplace_back(static_cast<float>(cx + f * p.x() / p.z()),
+                       static_cast<float>(cy + f * p.y() / p.z()));
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(img, hull);
+    for (const auto& p : hull)
+      out.emplace_back(p.x, p.y);
+    return out;
+  }
+};
+
+// Sky gradient and water base colour by row (distance of the water at that row).
+void paint_sky_and_water(Canvas& canvas) {
+  const Palette& pal = canvas.pal;
+  for (int y = 0; y < canvas.ch; ++y) {
+    cv::Vec3d c;
+    if (y < canvas.horizon) {
+      const double t = std::pow(std::max(0.0, (canvas.horizon - y) / canvas.horizon), 0.6);
+      c = lerp(pal.sky_horizon, pal.sky_top, t);
+    } else {
+      const double dist = canvas.cam_h * canvas.f / std::max(0.5, y - canvas.horizon);
+      const double t = std::exp(-dist / 60.0);  // near water darker
+      c = lerp(pal.water_far, pal.water_near, t);
+      const double e = std::exp(-dist * canvas.shading.extinction_per_m);
+      c = c * e + canvas.shading.fog_color * (1.0 - e);
+    }
+    canvas.image.row(y).setTo(scalar(c));
+  }
+}
+
+// Clouds (day, nightfall, overcast).
+void paint_clouds(Canvas& canvas, Weather weather, Rng& rng) {
+  if (canvas.night || weather == Weather::kFog) return;
+  const int cw = canvas.cw, ch = canvas.ch;
+  cv::Mat clouds(ch, cw, CV_8UC3, cv::Scalar(0, 0, 0));
+  const int n = weather == Weather::kClear ? 10 : 25;
+  for (int i = 0; i < n; ++i) {
+    const cv::Point c(static_cast<int>(rng.uniform(0.0, cw)),
+                      static_cast<int>(rng.uniform(0.0, canvas.horizon * 0.85)));
+    const cv::Size axes(static_cast<int>(rng.uniform(0.05, 0.2) * cw),
+                        static_cast<int>(rng.uniform(0.01, 0.04) * ch));
+    const double b = (weather == Weather::kClear ? 45.0 : 25.0) * canvas.pal.light;
+    cv::ellipse(clouds, c, axes, 0.0, 0.0, 360.0, cv::Scalar(b, b, b), -1);
+  }
+  cv::GaussianBlur(clouds, clouds, cv::Size(0, 0), 0.02 * cw);
+  cv::add(canvas.image, clouds, canvas.image);
+}
+
+// Water texture: anisotropic noise, stronger near the camera.
+void paint_water_texture(Canvas& canvas, Rng& rng) {
+  const int cw = canvas.cw;
+  const int rows = canvas.ch - static_cast<int>(canvas.horizon);
+  cv::Mat noise(rows, cw, CV_32F);
+  for (int y = 0; y < rows; ++y) {
+    auto* row = noise.ptr<float>(y);
+    for (int x = 0; x < cw; ++x)
+      row[x] = static_cast<float>(rng.normal());
+  }
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 0.006 * cw + 1.0, 0.8);
+  const double amplitude = 22.0 * std::max(0.25, canvas.pal.light);
+  for (int y = 0; y < rows; ++y) {
+    const double near = std::min(1.0, (y + 1.0) / (0.5 * rows));
+    const double a = amplitude * (0.25 + near);
+    auto* out = canvas.image.ptr<cv::Vec3b>(y + static_cast<int>(canvas.horizon));
+    const auto* in = noise.ptr<float>(y);
+    for (int x = 0; x < cw; ++x) {
+      const double v = a * in[x];
+      for (int c = 0; c < 3; ++c)
+        out[x][c] = cv::saturate_cast<uchar>(out[x][c] + v);
+    }
+  }
+}
+
+// Distance of the far shore across the waterway (a bend, or the other side of the lake) [m].
+double far_shore_m(WaterwayType type) {
+  return type == WaterwayType::kLake        ? 2200.0
+         : type == WaterwayType::kWideRiver ? 1500.0
+         : type == WaterwayType::kDock      ? 900.0
+                                            : 600.0;
+}
+
+// The far shore with a tree line, and hazy mountains behind a lake.
+void paint_far_shore(Canvas& canvas, const Waterway& ww, double far_shore, Rng& rng) {
+  const WaterwayType type = ww.type;
+  const cv::Vec3d shore = lerp(canvas.shade({70, 95, 80}, far_shore), canvas.shading.fog_color, 0.2);
+  const double y0 = ww.right_bank_y_m - 2000.0, y1 = ww.left_bank_y_m + 2000.0;
+  const auto band =
+      canvas.poly_w({{far_shore, y0, 0.0}, {far_shore, y1, 0.0}, {far_shore, y1, 4.0}, {far_shore, y0, 4.0}});
+  fill_polygon(canvas.image, band, shore);
+  for (double y = y0; y < y1; y += rng.uniform(8.0, 40.0)) {
+    const double top = rng.uniform(6.0, type == WaterwayType::kLake ? 30.0 : 20.0);
+    const double width = rng.uniform(10.0, 50.0);
+    fill_polygon(canvas.image,
+                 canvas.poly_w({{far_shore, y, 0.0},
+                                {far_shore, y + width, 0.0},
+                                {far_shore, y + width, top},
+                                {far_shore, y, top}}),
+                 shore * rng.uniform(0.9, 1.05));
+  }
+  if (type == WaterwayType::kLake) {  // hazy mountains behind
+    for (int i = 0; i < 5; ++i) {
+      const double yc = rng.uniform(-2500.0, 2500.0);
+      const double hw = rng.uniform(500.0, 1500.0);
+      const double top = rng.uniform(80.0, 250.0);
+      const double d = far_shore + 2500.0;
+      const cv::Vec3d c = lerp(canvas.shade({110, 110, 100}, d), canvas.shading.fog_color, 0.5);
+      fill_polygon(canvas.image, canvas.poly_w({{d, yc - hw, 0.0}, {d, yc + hw, 0.0}, {d, yc, top}}), c);
+    }
+    fill_polygon(canvas.image, band, shore);
+  }
+}
+
+std::array<double, 3> bank_color(WaterwayType type, bool left) {
+  switch (type) {
+    case WaterwayType::kCanal:
+      return {150, 155, 160};
+    case WaterwayType::kMoat:
+      return {90, 110, 135};
+    case WaterwayType::kDock:
+      return left ? std::array<double, 3>{70, 120, 90} : std::array<double, 3>{130, 130, 135};
+    default:
+      return {70, 120, 90};
+  }
+}
+
+double bank_y(const Waterway& ww, bool left) {
+  return left ? ww.left_bank_y_m : ww.right_bank_y_m;
+}
+
+double outward(bool left) {
+  return left ? 1.0 : -1.0;
+}
+
+// Something standing on a bank, `setback` behind its top.
+struct BankFeature {
+  enum Kind { kTree, kBuilding, kContainerStack, kCrane, kLamp, kWallMerlon };
+  double x;
+  bool left;
+  int kind;  // Kind
+  double setback, width, depth, height;
+  std::array<double, 3> color;
+};
+
+// One feature at `x` on a bank: containers and cranes on a quay, merlons on a moat's walls, buildings
+// (more on canals and wide rivers), else trees.
+BankFeature draw_bank_feature(WaterwayType type, bool left, bool quay, double x, Rng& rng) {
+  BankFeature ft{};
+  ft.x = x;
+  ft.left = left;
+  const double u = rng.uniform();
+  if (quay) {
+    ft.kind = u < 0.75 ? BankFeature::kContainerStack : BankFeature::kCrane;
+    ft.setback = rng.uniform(2.0, 12.0);
+    ft.width = ft.kind == BankFeature::kContainerStack ? rng.uniform(6.0, 12.0) : 2.0;
+    ft.depth = ft.kind == BankFeature::kContainerStack ? 2.5 : 2.0;
+    ft.height =
+        ft.kind == BankFeature::kContainerStack ? 2.6 * rng.uniform_int(1, 4) : rng.uniform(25.0, 40.0);
+    ft.color = ft.kind == BankFeature::kContainerStack
+                   ? std::array<double, 3>{rng.uniform(30, 200), rng.uniform(30, 160), rng.uniform(60, 220)}
+                   : std::array<double, 3>{40, 140, 200};
+  } else if (type == WaterwayType::kMoat && u < 0.35) {
+    ft.kind = BankFeature::kWallMerlon;
+    ft.setback = 0.0;
+    ft.width = 1.5;
+    ft.depth = 1.5;
+    ft.height = 1.2;
+    ft.color = bank_color(type, left);
+  } else if (u < (type == WaterwayType::kCanal || type == WaterwayType::kWideRiver ? 0.45 : 0.25)) {
+    ft.kind = BankFeature::kBuilding;
+    ft.setback = rng.uniform(3.0, 25.0);
+    ft.width = rng.uniform(8.0, 25.0);
+    ft.depth = rng.uniform(8.0, 15.0);
+    ft.height = rng.uniform(6.0, type == WaterwayType::kWideRiver ? 45.0 : 18.0);
+    const double g = rng.uniform(120, 220);
+    ft.color = {g * rng.uniform(0.85, 1.0), g * rng.uniform(0.85, 1.0), g};
+  } else {
+    ft.kind = BankFeature::kTree;
+    ft.setback = rng.uniform(1.0, 15.0);
+    ft.width = rng.uniform(4.0, 9.0);
+    ft.depth = ft.width;
+    ft.height = rng.uniform(5.0, 14.0);
+    ft.color = {rng.uniform(30, 60), rng.uniform(80, 120), rng.uniform(40, 70)};
+  }
+  return ft;
+}
+
+// The features along both banks out to the far shore, denser near the camera; street lamps at night.
+std::vector<BankFeature> place_bank_features(WaterwayType type, double far_shore, bool night, Rng& rng) {
+  std::vector<BankFeature> features;
+  for (int side = 0; side < 2; ++side) {
+    const bool left = side == 0;
+    const bool quay = type == WaterwayType::kDock && !left;
+    for (double x = 3.0; x < far_shore; x += rng.uniform(6.0, 22.0) * (x > 300 ? 2.0 : 1.0)) {
+      features.push_back(draw_bank_feature(type, left, quay, x, rng));
+      if (night && rng.bernoulli(0.35)) {
+        BankFeature lamp{};
+        lamp.x = x + 2.0;
+        lamp.left = left;
+        lamp.kind = BankFeature::kLamp;
+        lamp.height = 4.5;
+        lamp.color = {120, 200, 255};
+        features.push_back(lamp);
+      }
+    }
+  }
+  return features;
+}
+
+// Bank faces in segments from far to near so near ones overlap, and the land behind a bank lower than the
+// camera.
+void paint_bank_faces(Canvas& canvas, const Waterway& ww, double far_shore) {
+  const double hb = ww.bank_height_m;
+  std::vector<double> xs;
+  for (double x = far_shore; x > 0.4; x *= 0.93)
+    xs.push_back(x);
+  for (int side = 0; side < 2; ++side) {
+    const bool left = side == 0;
+    const double yb = bank_y(ww, left);
+    const double slope = ww.vertical_walls ? 0.0 : 4.0;
+    for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+      const double xa = xs[i], xb = xs[i + 1];
+      const double d = 0.5 * (xa + xb);
+      const double ty = yb + outward(left) * slope;
+      const double top_h = hb;
+      const auto face = canvas.poly_w({{xa, yb, 0.0}, {xb, yb, 0.0}, {xb, ty, top_h}, {xa, ty, top_h}});
+      fill_polygon(canvas.image, face, canvas.shade(bank_color(ww.type, left), std::hypot(d, yb)));
+      // Land behind the bank top (visible when the bank is lower than the camera).
+      if (top_h < canvas.cam_h) {
+        const auto land = canvas.poly_w({{xa, ty, top_h},
+                                         {xb, ty, top_h},
+                                         {xb, ty + outward(left) * 400.0, top_h},
+                                         {xa, ty + outward(left) * 400.0, top_h}});
+        fill_polygon(canvas.image, land,
+                     canvas.shade({60, 105, 85}, std::hypot(d, yb + outward(left) * 40.0)));
+      }
+    }
+  }
+}
+
+// Where a feature stands: `yb` its near side's lateral position [m], `dist` its distance [m], `hb` the
+// bank's height [m].
+struct FeaturePlace {
+  double yb, y_near, y_far, dist, hb;
+};
+
+// Tree: trunk and round crown.
+void paint_tree(Canvas& canvas, const BankFeature& ft, const FeaturePlace& at) {
+  bool ok = false;
+  const Eigen::Vector2d c = canvas.project({ft.x, at.yb, at.hb + 0.6 * ft.height}, &ok);
+  if (!ok) return;
+  const Eigen::Vector3d pc = canvas.w_to_cam * Eigen::Vector3d(ft.x, at.yb, at.hb);
+  const double r = canvas.f * 0.5 * ft.width / std::max(0.5, pc.z());
+  const Eigen::Vector2d base = canvas.project({ft.x, at.yb, at.hb}, &ok);
+  cv::line(canvas.image, cv::Point(static_cast<int>(base.x()), static_cast<int>(base.y())),
+           cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
+           scalar(canvas.shade({30, 50, 70}, at.dist)), std::max(1, static_cast<int>(0.15 * r)));
+  cv::ellipse(canvas.image, cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
+              cv::Size(std::max(1, static_cast<int>(r)),
+                       std::max(1, static_cast<int>(0.8 * r * ft.height / ft.width))),
+              0.0, 0.0, 360.0, scalar(canvas.shade(ft.color, at.dist)), -1, cv::LINE_AA);
+}
+
+// Building, container stack or wall merlon: a box; a building's windows lit at night and nightfall.
+void paint_block(Canvas& canvas, const BankFeature& ft, const FeaturePlace& at, Rng& rng) {
+  const double z0 = at.hb;
+  const auto poly = canvas.poly_w({{ft.x, at.y_near, z0},
+                                   {ft.x + ft.width, at.y_near, z0},
+                                   {ft.x + ft.width, at.y_far, z0},
+                                   {ft.x, at.y_far, z0},
+                                   {ft.x, at.y_near, z0 + ft.height},
+                                   {ft.x + ft.width, at.y_near, z0 + ft.height},
+                                   {ft.x + ft.width, at.y_far, z0 + ft.height},
+                                   {ft.x, at.y_far, z0 + ft.height}});
+  fill_polygon(canvas.image, poly, canvas.shade(ft.color, at.dist));
+  if (ft.kind != BankFeature::kBuilding || !(canvas.night || canvas.dusk)) return;
+  for (int k = 0; k < 6; ++k) {  // lit windows
+    if (!rng.bernoulli(0.5)) continue;
+    const double wx = ft.x + rng.uniform(0.1, 0.9) * ft.width;
+    const double wz = at.hb + rng.uniform(0.15, 0.9) * ft.height;
+    bool ok = false;
+    const Eigen::Vector2d p = canvas.project({wx, at.y_near, wz}, &ok);
+    if (ok)
+      add_glow(canvas.image, {p.x(), p.y()}, std::max(1.5, canvas.f * 0.8 / at.dist), {60, 160, 220}, 1.0);
+  }
+}
+
+// Crane: tower and boom.
+void paint_crane(Canvas& canvas, const BankFeature& ft, const FeaturePlace& at) {
+  const double hb = at.hb, y_near = at.y_near;
+  const auto tower = canvas.poly_w({{ft.x, y_near, hb},
+                                    {ft.x + 2.0, y_near, hb},
+                                    {ft.x + 2.0, y_near, hb + ft.height},
+                                    {ft.x, y_near, hb + ft.height}});
+  fill_polygon(canvas.image, tower, canvas.shade(ft.color, at.dist));
+  const double boom_y = y_near - outward(ft.left) * 20.0;
+  const auto boom = canvas.poly_w({{ft.x, y_near, hb + ft.height},
+                                   {ft.x + 1.5, y_near, hb + ft.height},
+                                   {ft.x + 1.5, boom_y, hb + ft.height - 1.0},
+                                   {ft.x, boom_y, hb + ft.height - 1.0}});
+  fill_polygon(canvas.image, boom, canvas.shade(ft.color, at.dist));
+}
+
+// Street lamp and its reflection on the water.
+void paint_lamp(Canvas& canvas, const BankFeature& ft, const FeaturePlace& at, const Waterway& ww) {
+  bool ok = false;
+  const Eigen::Vector2d p = canvas.project({ft.x, bank_y(ww, ft.left), at.hb + ft.height}, &ok);
+  if (!ok || at.dist > 900.0) return;
+  const double r = std::max(1.5, canvas.f * 0.3 / at.dist);
+  add_glow(canvas.image, {p.x(), p.y()}, 6.0 * r, {70, 130, 170}, 0.8);
+  cv::circle(canvas.image, cv::Point(static_cast<int>(p.x()), static_cast<int>(p.y())), static_cast<int>(r),
+             cv::Scalar(200, 235, 255), -1, cv::LINE_AA);
+  const Eigen::Vector2d q = canvas.project({ft.x, bank_y(ww, ft.left) - outward(ft.left) * 2.0, 0.0}, &ok);
+  if (ok) {
+    const double len = 3.0 * (q.y() - canvas.horizon) + 4.0;
+    cv::line(canvas.image, cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y())),
+             cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y() + len)), cv::Scalar(60, 110, 150),
+             std::max(1, static_cast<int>(r)), cv::LINE_AA);
+  }
+}
+
+// The bank features from far to near.
+void paint_bank_features(Canvas& canvas, const Waterway& ww, std::vector<BankFeature> features, Rng& rng) {
+  std::sort(features.begin(), features.end(),
+            [](const BankFeature& a, const BankFeature& b) { return a.x > b.x; });
+  for (const BankFeature& ft : features) {
+    FeaturePlace at{};
+    at.yb = bank_y(ww, ft.left) + outward(ft.left) * ((ww.vertical_walls ? 0.0 : 4.0) + ft.setback);
+    at.y_near = at.yb;
+    at.y_far = at.yb + outward(ft.left) * ft.depth;
+    at.dist = std::hypot(ft.x, at.yb);
+    at.hb = ww.bank_height_m;
+    switch (ft.kind) {
+      case BankFeature::kTree:
+        paint_tree(canvas, ft, at);
+        break;
+      case BankFeature::kBuilding:
+      case BankFeature::kContainerStack:
+      case BankFeature::kWallMerlon:
+        paint_block(canvas, ft, at, rng);
+        break;
+      case BankFeature::kCrane:
+        paint_crane(canvas, ft, at);
+        break;
+      case BankFeature::kLamp:
+        paint_lamp(canvas, ft, at, ww);
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+// Sun glare: bloom, a glittering sun path on the water and flare ghosts.
+void paint_sun_glare(Canvas& canvas, Rng& rng) {
+  const double f = canvas.f, cx = canvas.cx, cy = canvas.cy, horizon = canvas.horizon;
+  const int cw = canvas.cw;
+  const double su = cx + f * std::tan(12.0 * kPi / 180.0);
+  const double sv = horizon - f * std::tan(6.0 * kPi / 180.0);
+  add_glow(canvas.image, {su, sv}, 0.45 * cw, {160, 190, 210}, 1.0);
+  add_glow(canvas.image, {su, sv}, 0.06 * cw, {255, 255, 255}, 1.5);
+  for (int y = static_cast<int>(horizon); y < canvas.ch; ++y) {
+    const double spread = 0.01 * cw + 0.25 * (y - horizon);
+    auto* row = canvas.image.ptr<cv::Vec3b>(y);
+    const int n = static_cast<int>(spread * 0.35);
+    for (int k = 0; k < n; ++k) {
+      const int x = static_cast<int>(su + rng.normal(0.0, spread));
+      if (x < 0 || x >= cw) continue;
+      row[x] = cv::Vec3b(250, 252, 255);
+    }
+  }
+  const cv::Point2d centre(cx, cy);
+  for (int k = 1; k <= 3; ++k) {
+    const double t = 0.5 + 0.45 * k;
+    const cv::Point2d p = cv::Point2d(su, sv) + (centre - cv::Point2d(su, sv)) * t;
+    add_glow(canvas.image, p, 0.02 * cw * k, {40, 60, 50}, 0.8);
+  }
+}
+
+// Vignetting: darker towards the image corners.
+void apply_vignetting(Canvas& canvas) {
+  for (int y = 0; y < canvas.ch; ++y) {
+    auto* row = canvas.image.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < canvas.cw; ++x) {
+      const double dx = (x - canvas.cx) / (0.5 * canvas.w), dy = (y - canvas.cy) / (0.5 * canvas.h);
+      const double g = 1.0 - 0.12 * (dx * dx + dy * dy) * 0.5;
+      for (int c = 0; c < 3; ++c)
+        row[x][c] = cv::saturate_cast<uchar>(row[x][c] * g);
+    }
+  }
+}
+
+// Lens distortion: each (distorted) canvas pixel samples the undistorted canvas.
+cv::Mat distort(const Canvas& canvas, const geometry::CameraModel& cam, int margin_px) {
+  cv::Mat map_x(canvas.ch, canvas.cw, CV_32F), map_y(canvas.ch, canvas.cw, CV_32F);
+  for (int y = 0; y < canvas.ch; ++y) {
+    auto* mx = map_x.ptr<float>(y);
+    auto* my = map_y.ptr<float>(y);
+    for (int x = 0; x < canvas.cw; ++x) {
+      const Eigen::Vector2d uv = cam.undistort_to_pixel({x - margin_px, y - margin_px});
+      mx[x] = static_cast<float>(uv.x() + margin_px);
+      my[x] = static_cast<float>(uv.y() + margin_px);
+    }
+  }
+  cv::Mat out;
+  cv::remap(canvas.image, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
 }  // namespace
 
 Renderer::Renderer(const Scenario& scenario, const World& world, const SensorRig& rig,
@@ -159,383 +620,46 @@ Renderer::Renderer(const Scenario& scenario, const World& world, const SensorRig
 }
 
 cv::Vec3d Renderer::shade(const std::array<double, 3>& albedo, double distance_m) const {
-  const double e = std::exp(-distance_m * extinction_per_m_);
-  return cv::Vec3d(albedo[0], albedo[1], albedo[2]) * (light_ * e) + fog_color_ * (1.0 - e);
+  return Shading{light_, fog_color_, extinction_per_m_}.shade(albedo, distance_m);
 }
 
 void Renderer::build_background() {
   const Scenario& s = scenario_;
-  const int w = rig_.width_px(), h = rig_.height_px();
-  margin_px_ = static_cast<int>(std::lround(0.07 * w)) + 4;
-  const int cw = w + 2 * margin_px_, ch = h + 2 * margin_px_;
-  const double f = rig_.fx();
-  const double cx = 0.5 * w + margin_px_, cy = 0.5 * h + margin_px_;
-  const double cam_h = s.camera.mount_height_m;
+  Canvas canvas;
+  canvas.w = rig_.width_px();
+  canvas.h = rig_.height_px();
+  margin_px_ = static_cast<int>(std::lround(0.07 * canvas.w)) + 4;
+  canvas.cw = canvas.w + 2 * margin_px_;
+  canvas.ch = canvas.h + 2 * margin_px_;
+  canvas.f = rig_.fx();
+  canvas.cx = 0.5 * canvas.w + margin_px_;
+  canvas.cy = 0.5 * canvas.h + margin_px_;
+  canvas.horizon = canvas.cy;
+  canvas.cam_h = s.camera.mount_height_m;
+  canvas.pal = palette(s.world.time_of_day, s.world.weather);
+  canvas.shading = Shading{light_, fog_color_, extinction_per_m_};
+  canvas.night = s.world.time_of_day == TimeOfDay::kNight;
+  canvas.dusk = s.world.time_of_day == TimeOfDay::kNightfall;
   Rng rng(mix_seed(seed_, 0xB6));
-  const Palette pal = palette(s.world.time_of_day, s.world.weather);
-  const bool night = s.world.time_of_day == TimeOfDay::kNight;
-  const bool dusk = s.world.time_of_day == TimeOfDay::kNightfall;
 
   nominal_pose_ = BodyPose{};
   nominal_pose_.position_m = Eigen::Vector3d(0.0, world_.ego_at(0.0).pose.position_m.y(), 0.0);
-  const Eigen::Isometry3d w_to_cam = rig_.world_to_camera(nominal_pose_);
-  // Undistorted canvas projection; `ok` false behind the camera.
-  const auto project = [&](const Eigen::Vector3d& pw, bool* ok) {
-    const Eigen::Vector3d pc = w_to_cam * pw;
-    *ok = pc.z() > 0.3;
-    const double z = std::max(pc.z(), 0.3);
-    return Eigen::Vector2d(cx + f * pc.x() / z, cy + f * pc.y() / z);
-  };
-  const auto poly_w = [&](const std::vector<Eigen::Vector3d>& pts) {
-    std::vector<Eigen::Vector3d> cam;
-    cam.reserve(pts.size());
-    for (const auto& p : pts)
-      cam.push_back(w_to_cam * p);
-    // Reuse the clipped convex projection, then shift into the canvas (undistorted).
-    std::vector<Eigen::Vector2d> out;
-    std::vector<Eigen::Vector3d> front;
-    for (const auto& p : cam) {
-      if (p.z() > 0.5) front.push_back(p);
-    }
-    if (front.size() < 3) return out;
-    std::vector<cv::Point2f> img;
-    for (const auto& p : front)
-      img.emplace_back(static_cast<float>(cx + f * p.x() / p.z()),
-                       static_cast<float>(cy + f * p.y() / p.z()));
-    std::vector<cv::Point2f> hull;
-    cv::convexHull(img, hull);
-    for (const auto& p : hull)
-      out.emplace_back(p.x, p.y);
-    return out;
-  };
+  canvas.w_to_cam = rig_.world_to_camera(nominal_pose_);
+  canvas.image = cv::Mat(canvas.ch, canvas.cw, CV_8UC3);
 
-  cv::Mat canvas(ch, cw, CV_8UC3);
-  const double horizon = cy;  // level camera, points at infinity
-  // Sky gradient and water base colour by row (distance of the water at that row).
-  for (int y = 0; y < ch; ++y) {
-    cv::Vec3d c;
-    if (y < horizon) {
-      const double t = std::pow(std::max(0.0, (horizon - y) / horizon), 0.6);
-      c = lerp(pal.sky_horizon, pal.sky_top, t);
-    } else {
-      const double dist = cam_h * f / std::max(0.5, y - horizon);
-      const double t = std::exp(-dist / 60.0);  // near water darker
-      c = lerp(pal.water_far, pal.water_near, t);
-      const double e = std::exp(-dist * extinction_per_m_);
-      c = c * e + fog_color_ * (1.0 - e);
-    }
-    canvas.row(y).setTo(scalar(c));
-  }
-  // Clouds (day, nightfall, overcast).
-  if (!night && s.world.weather != Weather::kFog) {
-    cv::Mat clouds(ch, cw, CV_8UC3, cv::Scalar(0, 0, 0));
-    const int n = s.world.weather == Weather::kClear ? 10 : 25;
-    for (int i = 0; i < n; ++i) {
-      const cv::Point c(static_cast<int>(rng.uniform(0.0, cw)),
-                        static_cast<int>(rng.uniform(0.0, horizon * 0.85)));
-      const cv::Size axes(static_cast<int>(rng.uniform(0.05, 0.2) * cw),
-                          static_cast<int>(rng.uniform(0.01, 0.04) * ch));
-      const double b = (s.world.weather == Weather::kClear ? 45.0 : 25.0) * pal.light;
-      cv::ellipse(clouds, c, axes, 0.0, 0.0, 360.0, cv::Scalar(b, b, b), -1);
-    }
-    cv::GaussianBlur(clouds, clouds, cv::Size(0, 0), 0.02 * cw);
-    cv::add(canvas, clouds, canvas);
-  }
-
-  // Water texture: anisotropic noise, stronger near the camera.
-  {
-    const int rows = ch - static_cast<int>(horizon);
-    cv::Mat noise(rows, cw, CV_32F);
-    for (int y = 0; y < rows; ++y) {
-      auto* row = noise.ptr<float>(y);
-      for (int x = 0; x < cw; ++x)
-        row[x] = static_cast<float>(rng.normal());
-    }
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 0.006 * cw + 1.0, 0.8);
-    const double amplitude = 22.0 * std::max(0.25, pal.light);
-    for (int y = 0; y < rows; ++y) {
-      const double near = std::min(1.0, (y + 1.0) / (0.5 * rows));
-      const double a = amplitude * (0.25 + near);
-      auto* out = canvas.ptr<cv::Vec3b>(y + static_cast<int>(horizon));
-      const auto* in = noise.ptr<float>(y);
-      for (int x = 0; x < cw; ++x) {
-        const double v = a * in[x];
-        for (int c = 0; c < 3; ++c)
-          out[x][c] = cv::saturate_cast<uchar>(out[x][c] + v);
-      }
-    }
-  }
-
+  // The random draws in this order: clouds, water texture, far shore, bank features, lit windows, glare.
+  paint_sky_and_water(canvas);
+  paint_clouds(canvas, s.world.weather, rng);
+  paint_water_texture(canvas, rng);
   const Waterway& ww = world_.waterway();
-  const WaterwayType type = ww.type;
-  const double far_shore = type == WaterwayType::kLake        ? 2200.0
-                           : type == WaterwayType::kWideRiver ? 1500.0
-                           : type == WaterwayType::kDock      ? 900.0
-                                                              : 600.0;
-  // Far shore across the waterway (a bend, or the other side of the lake), with a tree line.
-  {
-    const cv::Vec3d shore = lerp(shade({70, 95, 80}, far_shore), fog_color_, 0.2);
-    const double y0 = ww.right_bank_y_m - 2000.0, y1 = ww.left_bank_y_m + 2000.0;
-    const auto band =
-        poly_w({{far_shore, y0, 0.0}, {far_shore, y1, 0.0}, {far_shore, y1, 4.0}, {far_shore, y0, 4.0}});
-    fill_polygon(canvas, band, shore);
-    for (double y = y0; y < y1; y += rng.uniform(8.0, 40.0)) {
-      const double top = rng.uniform(6.0, type == WaterwayType::kLake ? 30.0 : 20.0);
-      const double width = rng.uniform(10.0, 50.0);
-      fill_polygon(canvas,
-                   poly_w({{far_shore, y, 0.0},
-                           {far_shore, y + width, 0.0},
-                           {far_shore, y + width, top},
-                           {far_shore, y, top}}),
-                   shore * rng.uniform(0.9, 1.05));
-    }
-    if (type == WaterwayType::kLake) {  // hazy mountains behind
-      for (int i = 0; i < 5; ++i) {
-        const double yc = rng.uniform(-2500.0, 2500.0);
-        const double hw = rng.uniform(500.0, 1500.0);
-        const double top = rng.uniform(80.0, 250.0);
-        const double d = far_shore + 2500.0;
-        const cv::Vec3d c = lerp(shade({110, 110, 100}, d), fog_color_, 0.5);
-        fill_polygon(canvas, poly_w({{d, yc - hw, 0.0}, {d, yc + hw, 0.0}, {d, yc, top}}), c);
-      }
-      fill_polygon(canvas, band, shore);
-    }
-  }
-
-  // Banks: segments from far to near so near ones overlap, then the features on top.
-  const auto bank_color = [&](bool left) -> std::array<double, 3> {
-    switch (type) {
-      case WaterwayType::kCanal:
-        return {150, 155, 160};
-      case WaterwayType::kMoat:
-        return {90, 110, 135};
-      case WaterwayType::kDock:
-        return left ? std::array<double, 3>{70, 120, 90} : std::array<double, 3>{130, 130, 135};
-      default:
-        return {70, 120, 90};
-    }
-  };
-  struct Feature {
-    double x;
-    bool left;
-    int kind;  // 0 tree, 1 building, 2 container stack, 3 crane, 4 lamp, 5 wall merlon
-    double setback, width, depth, height;
-    std::array<double, 3> color;
-  };
-  std::vector<Feature> features;
-  for (int side = 0; side < 2; ++side) {
-    const bool left = side == 0;
-    const bool quay = type == WaterwayType::kDock && !left;
-    for (double x = 3.0; x < far_shore; x += rng.uniform(6.0, 22.0) * (x > 300 ? 2.0 : 1.0)) {
-      Feature ft{};
-      ft.x = x;
-      ft.left = left;
-      const double u = rng.uniform();
-      if (quay) {
-        ft.kind = u < 0.75 ? 2 : 3;
-        ft.setback = rng.uniform(2.0, 12.0);
-        ft.width = ft.kind == 2 ? rng.uniform(6.0, 12.0) : 2.0;
-        ft.depth = ft.kind == 2 ? 2.5 : 2.0;
-        ft.height = ft.kind == 2 ? 2.6 * rng.uniform_int(1, 4) : rng.uniform(25.0, 40.0);
-        ft.color = ft.kind == 2 ? std::array<double, 3>{rng.uniform(30, 200), rng.uniform(30, 160),
-                                                        rng.uniform(60, 220)}
-                                : std::array<double, 3>{40, 140, 200};
-      } else if (type == WaterwayType::kMoat && u < 0.35) {
-        ft.kind = 5;
-        ft.setback = 0.0;
-        ft.width = 1.5;
-        ft.depth = 1.5;
-        ft.height = 1.2;
-        ft.color = bank_color(left);
-      } else if (u < (type == WaterwayType::kCanal || type == WaterwayType::kWideRiver ? 0.45 : 0.25)) {
-        ft.kind = 1;
-        ft.setback = rng.uniform(3.0, 25.0);
-        ft.width = rng.uniform(8.0, 25.0);
-        ft.depth = rng.uniform(8.0, 15.0);
-        ft.height = rng.uniform(6.0, type == WaterwayType::kWideRiver ? 45.0 : 18.0);
-        const double g = rng.uniform(120, 220);
-        ft.color = {g * rng.uniform(0.85, 1.0), g * rng.uniform(0.85, 1.0), g};
-      } else {
-        ft.kind = 0;
-        ft.setback = rng.uniform(1.0, 15.0);
-        ft.width = rng.uniform(4.0, 9.0);
-        ft.depth = ft.width;
-        ft.height = rng.uniform(5.0, 14.0);
-        ft.color = {rng.uniform(30, 60), rng.uniform(80, 120), rng.uniform(40, 70)};
-      }
-      features.push_back(ft);
-      if (night && rng.bernoulli(0.35)) {
-        Feature lamp{};
-        lamp.x = x + 2.0;
-        lamp.left = left;
-        lamp.kind = 4;
-        lamp.height = 4.5;
-        lamp.color = {120, 200, 255};
-        features.push_back(lamp);
-      }
-    }
-  }
-  const auto bank_y = [&](bool left) { return left ? ww.left_bank_y_m : ww.right_bank_y_m; };
-  const auto outward = [&](bool left) { return left ? 1.0 : -1.0; };
-  const double hb = ww.bank_height_m;
-  // Bank faces.
-  std::vector<double> xs;
-  for (double x = far_shore; x > 0.4; x *= 0.93)
-    xs.push_back(x);
-  for (int side = 0; side < 2; ++side) {
-    const bool left = side == 0;
-    const double yb = bank_y(left);
-    const double slope = ww.vertical_walls ? 0.0 : 4.0;
-    for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
-      const double xa = xs[i], xb = xs[i + 1];
-      const double d = 0.5 * (xa + xb);
-      const double ty = yb + outward(left) * slope;
-      const double top_h = hb;
-      const auto face = poly_w({{xa, yb, 0.0}, {xb, yb, 0.0}, {xb, ty, top_h}, {xa, ty, top_h}});
-      fill_polygon(canvas, face, shade(bank_color(left), std::hypot(d, yb)));
-      // Land behind the bank top (visible when the bank is lower than the camera).
-      if (top_h < cam_h) {
-        const auto land = poly_w({{xa, ty, top_h},
-                                  {xb, ty, top_h},
-                                  {xb, ty + outward(left) * 400.0, top_h},
-                                  {xa, ty + outward(left) * 400.0, top_h}});
-        fill_polygon(canvas, land, shade({60, 105, 85}, std::hypot(d, yb + outward(left) * 40.0)));
-      }
-    }
-  }
-  // Features from far to near.
-  std::sort(features.begin(), features.end(), [](const Feature& a, const Feature& b) { return a.x > b.x; });
-  for (const Feature& ft : features) {
-    const double yb = bank_y(ft.left) + outward(ft.left) * ((ww.vertical_walls ? 0.0 : 4.0) + ft.setback);
-    const double y_near = yb, y_far = yb + outward(ft.left) * ft.depth;
-    const double dist = std::hypot(ft.x, yb);
-    bool ok = false;
-    switch (ft.kind) {
-      case 0: {  // tree: trunk + round crown
-        const Eigen::Vector2d c = project({ft.x, yb, hb + 0.6 * ft.height}, &ok);
-        if (!ok) break;
-        const Eigen::Vector3d pc = w_to_cam * Eigen::Vector3d(ft.x, yb, hb);
-        const double r = f * 0.5 * ft.width / std::max(0.5, pc.z());
-        const Eigen::Vector2d base = project({ft.x, yb, hb}, &ok);
-        cv::line(canvas, cv::Point(static_cast<int>(base.x()), static_cast<int>(base.y())),
-                 cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
-                 scalar(shade({30, 50, 70}, dist)), std::max(1, static_cast<int>(0.15 * r)));
-        cv::ellipse(canvas, cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())),
-                    cv::Size(std::max(1, static_cast<int>(r)),
-                             std::max(1, static_cast<int>(0.8 * r * ft.height / ft.width))),
-                    0.0, 0.0, 360.0, scalar(shade(ft.color, dist)), -1, cv::LINE_AA);
-        break;
-      }
-      case 1:
-      case 2:
-      case 5: {
-        const double z0 = ft.kind == 5 ? hb : hb;
-        const auto poly = poly_w({{ft.x, y_near, z0},
-                                  {ft.x + ft.width, y_near, z0},
-                                  {ft.x + ft.width, y_far, z0},
-                                  {ft.x, y_far, z0},
-                                  {ft.x, y_near, z0 + ft.height},
-                                  {ft.x + ft.width, y_near, z0 + ft.height},
-                                  {ft.x + ft.width, y_far, z0 + ft.height},
-                                  {ft.x, y_far, z0 + ft.height}});
-        fill_polygon(canvas, poly, shade(ft.color, dist));
-        if (ft.kind == 1 && (night || dusk)) {  // lit windows
-          for (int k = 0; k < 6; ++k) {
-            if (!rng.bernoulli(0.5)) continue;
-            const double wx = ft.x + rng.uniform(0.1, 0.9) * ft.width;
-            const double wz = hb + rng.uniform(0.15, 0.9) * ft.height;
-            const Eigen::Vector2d p = project({wx, y_near, wz}, &ok);
-            if (ok) add_glow(canvas, {p.x(), p.y()}, std::max(1.5, f * 0.8 / dist), {60, 160, 220}, 1.0);
-          }
-        }
-        break;
-      }
-      case 3: {  // crane: tower and boom
-        const auto tower = poly_w({{ft.x, y_near, hb},
-                                   {ft.x + 2.0, y_near, hb},
-                                   {ft.x + 2.0, y_near, hb + ft.height},
-                                   {ft.x, y_near, hb + ft.height}});
-        fill_polygon(canvas, tower, shade(ft.color, dist));
-        const double boom_y = y_near - outward(ft.left) * 20.0;
-        const auto boom = poly_w({{ft.x, y_near, hb + ft.height},
-                                  {ft.x + 1.5, y_near, hb + ft.height},
-                                  {ft.x + 1.5, boom_y, hb + ft.height - 1.0},
-                                  {ft.x, boom_y, hb + ft.height - 1.0}});
-        fill_polygon(canvas, boom, shade(ft.color, dist));
-        break;
-      }
-      case 4: {  // street lamp and its reflection on the water
-        const Eigen::Vector2d p = project({ft.x, bank_y(ft.left), hb + ft.height}, &ok);
-        if (!ok || dist > 900.0) break;
-        const double r = std::max(1.5, f * 0.3 / dist);
-        add_glow(canvas, {p.x(), p.y()}, 6.0 * r, {70, 130, 170}, 0.8);
-        cv::circle(canvas, cv::Point(static_cast<int>(p.x()), static_cast<int>(p.y())), static_cast<int>(r),
-                   cv::Scalar(200, 235, 255), -1, cv::LINE_AA);
-        const Eigen::Vector2d q = project({ft.x, bank_y(ft.left) - outward(ft.left) * 2.0, 0.0}, &ok);
-        if (ok) {
-          const double len = 3.0 * (q.y() - horizon) + 4.0;
-          cv::line(canvas, cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y())),
-                   cv::Point(static_cast<int>(q.x()), static_cast<int>(q.y() + len)),
-                   cv::Scalar(60, 110, 150), std::max(1, static_cast<int>(r)), cv::LINE_AA);
-        }
-        break;
-      }
-      default:
-        break;
-    }
-  }
-
-  // Sun glare: bloom, a glittering sun path on the water and flare ghosts.
-  if (s.world.glare && !night) {
-    const double su = cx + f * std::tan(12.0 * kPi / 180.0);
-    const double sv = horizon - f * std::tan(6.0 * kPi / 180.0);
-    add_glow(canvas, {su, sv}, 0.45 * cw, {160, 190, 210}, 1.0);
-    add_glow(canvas, {su, sv}, 0.06 * cw, {255, 255, 255}, 1.5);
-    for (int y = static_cast<int>(horizon); y < ch; ++y) {
-      const double spread = 0.01 * cw + 0.25 * (y - horizon);
-      auto* row = canvas.ptr<cv::Vec3b>(y);
-      const int n = static_cast<int>(spread * 0.35);
-      for (int k = 0; k < n; ++k) {
-        const int x = static_cast<int>(su + rng.normal(0.0, spread));
-        if (x < 0 || x >= cw) continue;
-        row[x] = cv::Vec3b(250, 252, 255);
-      }
-    }
-    const cv::Point2d centre(cx, cy);
-    for (int k = 1; k <= 3; ++k) {
-      const double t = 0.5 + 0.45 * k;
-      const cv::Point2d p = cv::Point2d(su, sv) + (centre - cv::Point2d(su, sv)) * t;
-      add_glow(canvas, p, 0.02 * cw * k, {40, 60, 50}, 0.8);
-    }
-  }
-
-  // Vignetting.
-  {
-    cv::Mat vignette(ch, cw, CV_8UC3);
-    for (int y = 0; y < ch; ++y) {
-      auto* row = canvas.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < cw; ++x) {
-        const double dx = (x - cx) / (0.5 * w), dy = (y - cy) / (0.5 * h);
-        const double g = 1.0 - 0.12 * (dx * dx + dy * dy) * 0.5;
-        for (int c = 0; c < 3; ++c)
-          row[x][c] = cv::saturate_cast<uchar>(row[x][c] * g);
-      }
-    }
-  }
-
-  // Lens distortion: each (distorted) canvas pixel samples the undistorted canvas.
-  cv::Mat map_x(ch, cw, CV_32F), map_y(ch, cw, CV_32F);
-  const geometry::CameraModel& cam = rig_.camera();
-  for (int y = 0; y < ch; ++y) {
-    auto* mx = map_x.ptr<float>(y);
-    auto* my = map_y.ptr<float>(y);
-    for (int x = 0; x < cw; ++x) {
-      const Eigen::Vector2d uv = cam.undistort_to_pixel({x - margin_px_, y - margin_px_});
-      mx[x] = static_cast<float>(uv.x() + margin_px_);
-      my[x] = static_cast<float>(uv.y() + margin_px_);
-    }
-  }
-  cv::remap(canvas, background_, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const double far_shore = far_shore_m(ww.type);
+  paint_far_shore(canvas, ww, far_shore, rng);
+  std::vector<BankFeature> features = place_bank_features(ww.type, far_shore, canvas.night, rng);
+  paint_bank_faces(canvas, ww, far_shore);
+  paint_bank_features(canvas, ww, std::move(features), rng);
+  if (s.world.glare && !canvas.night) paint_sun_glare(canvas, rng);
+  apply_vignetting(canvas);
+  background_ = distort(canvas, rig_.camera(), margin_px_);
 }
 
 void Renderer::draw_bridge(cv::Mat& image, const BridgeView& bridge) const {
