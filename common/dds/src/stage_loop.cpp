@@ -35,9 +35,14 @@ runtime::CallbackRegistration StageLoop::on_reload(std::function<void()> callbac
 LoopEnd StageLoop::run(const Options& options, const PassFn& pass) {
   runtime::Service& service = node_->service();
   // Lockstep: take no input before the consumer of the output is there (its samples would be lost).
-  if (options.downstream_writer != 0 &&
-      !node_->wait_for_downstream(options.downstream_writer, options.downstream_readers).is_ok())
-    return LoopEnd::kNotStarted;
+  if (options.downstream_writer != 0) {
+    const Status waited = node_->wait_for_downstream(options.downstream_writer, options.downstream_readers);
+    if (!waited.is_ok()) {
+      if (service.stop_requested()) return LoopEnd::kNotStarted;
+      log::get().error("waiting for the readers downstream: {}", waited.to_string());
+      return LoopEnd::kWaitFailed;
+    }
+  }
   service.ready(options.ready_status);
   while (!service.stop_requested()) {
     service.heartbeat();

@@ -73,10 +73,8 @@ enum class Pass {
 enum class LoopEnd {
   kStopped,   // a stop was requested while looping
   kFinished,  // a pass returned Pass::kFinished
-  // Lockstep: the wait for the downstream readers ended without them, no pass ran: a stop, or (not logged,
-  // as every stage has done) a DDS failure of the matched-status wait.
-  kNotStarted,
-  kWaitFailed,  // the waitset's wait failed (logged)
+  kNotStarted,  // lockstep: a stop came while waiting for the downstream readers, no pass ran
+  kWaitFailed,   // the waitset's wait, or the lockstep wait for the downstream readers, failed (logged)
 };
 
 // The process exit code for `end`: runtime::kExitDdsFailure for kWaitFailed, else runtime::kExitOk.
