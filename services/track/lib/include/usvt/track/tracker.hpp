@@ -2,9 +2,14 @@
 // The tracker library: one interface, four trackers (ByteTrack, OC-SORT, BoT-SORT, Hybrid-SORT) built on a
 // shared Kalman / IoU / assignment / radar core, each optionally using RCM for its second association.
 //
-//   auto tracker = usvt::track::make_tracker(usvt::track::make_preset(TrackerKind::kByteTrack,
-//   Preset::kReference)); for (each frame) { FrameInput in{frame, stamp, dets, ...}; auto tracks =
-//   (*tracker)->update(in); }
+// clang-format off
+//   auto tracker = usvt::track::make_tracker(
+//       usvt::track::make_preset(TrackerKind::kByteTrack, Preset::kReference));
+//   for (each frame) {
+//     FrameInput in{frame, stamp, dets, ...};
+//     auto tracks = (*tracker)->update(in);
+//   }
+// clang-format on
 //
 // Frames are 1-based and must be given in order, one update() per camera frame (frames without detections
 // too): the reference trackers age and predict per update() call.
