@@ -23,6 +23,7 @@
 #include "usvt/dataset/classes.hpp"
 #include "usvt/dataset/seqinfo.hpp"
 #include "usvt/detect/detector.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace fs = std::filesystem;
 
@@ -159,23 +160,23 @@ int run_offline(const Options& opt) {
   auto source = list_images(opt.images);
   if (!source) {
     logger.error("{}", source.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto cfg = load_config(opt, *source);
   if (!cfg) {
     logger.error("{}", cfg.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto detector = usvt::detect::make_detector(*cfg);
   if (!detector) {
     logger.error("{}", detector.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   logger.info("{}", (*detector)->describe());
   std::FILE* out = std::fopen(opt.out.c_str(), "w");
   if (out == nullptr) {
     logger.error("--out '{}': cannot open for writing", opt.out);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto numbering = opt.class_numbering == 0 ? usvt::dataset::ClassNumbering::kZeroBased
                                                   : usvt::dataset::ClassNumbering::kOneBased;
@@ -206,7 +207,7 @@ int run_offline(const Options& opt) {
   }
   if (std::fclose(out) != 0) {
     logger.error("--out '{}': write failed", opt.out);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto health = (*detector)->health();
   std::printf(
@@ -215,7 +216,7 @@ int run_offline(const Options& opt) {
       source->images.empty() ? 0.0 : total_ms / static_cast<double>(source->images.size()),
       static_cast<unsigned long long>(health.motion_valid),
       static_cast<unsigned long long>(health.motion_valid + health.motion_invalid));
-  return failed == source->images.size() ? 1 : 0;
+  return failed == source->images.size() ? usvt::runtime::kExitFailure : usvt::runtime::kExitOk;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/config.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/sync/offline.hpp"
 
 int main(int argc, char** argv) {
@@ -46,14 +47,14 @@ int main(int argc, char** argv) {
     auto reader = usvt::config::ConfigReader::from_file(config_path);
     if (!reader) {
       usvt::log::get().error("{}", reader.status().to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     options.config = usvt::sync::read_sync_config(*reader);
     reader->accept_subtree("sync.calibration");
     const usvt::Status status = reader->finish();
     if (!status.is_ok()) {
       usvt::log::get().error("{}", status.to_string());
-      return 2;
+      return usvt::runtime::kExitUsage;
     }
     usvt::log::get().info("effective configuration:\n{}", reader->effective_yaml());
   }
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
   auto result = usvt::sync::run_offline(options);
   if (!result) {
     usvt::log::get().error("{}", result.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   const auto& c = result->counters;
   std::printf("sequence %s: %zu frames written to %s\n", options.sequence.c_str(), result->frames_written,
@@ -83,5 +84,5 @@ int main(int argc, char** argv) {
   std::printf("  bad rows %zu\n", result->bad_rows);
   for (const auto& m : result->messages)
     std::printf("    %s\n", m.c_str());
-  return 0;
+  return usvt::runtime::kExitOk;
 }
