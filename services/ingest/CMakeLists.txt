@@ -27,6 +27,6 @@ target_link_libraries(usvt-sensor-send PRIVATE usvt::ingest CLI11::CLI11 usvt::w
 install(TARGETS usvt-sensor-send RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # usvt-ingest: the DDS process around the library.
-add_executable(usvt-ingest src/main.cpp src/flow_control.cpp src/live_node.cpp)
+add_executable(usvt-ingest src/main.cpp src/flow_control.cpp src/live_node.cpp src/replay_node.cpp)
 target_link_libraries(usvt-ingest PRIVATE usvt::ingest usvt::dds CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-ingest RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
