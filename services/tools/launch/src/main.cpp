@@ -248,44 +248,47 @@ void log_event(const usvt::launch::SupervisorEvent& e, const usvt::launch::Super
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-launch")) return 0;
-  CLI::App app{"usvt-launch: runs the pipeline's stage processes from a pipeline file"};
-  usvt::dds::NodeOptions options;
-  options.health_period_ms = 1000;
+// The command line.
+struct Options {
+  usvt::dds::NodeOptions node = default_node_options();
   std::string pipeline_path, config_dir, log_dir, exit_when;
   std::vector<std::string> vars, bin_dirs, faults;
-  double health_period_s = -1;
+  double health_period_s = -1;  // [s]; < 0: the pipeline file's
   bool no_table = false;
-  app.add_option("pipeline", pipeline_path, "pipeline file (e.g. deploy/pipeline.yaml)")->required();
-  app.add_option("--dds-config", options.dds_config, "Cyclone XML for every stage (default: {dds_config})");
-  app.add_option("--domain", options.domain, "DDS domain id for every stage");
-  app.add_option("--log-level", options.log_level,
+
+  static usvt::dds::NodeOptions default_node_options() {
+    usvt::dds::NodeOptions o;
+    o.health_period_ms = 1000;
+    return o;
+  }
+};
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("pipeline", o.pipeline_path, "pipeline file (e.g. deploy/pipeline.yaml)")->required();
+  app.add_option("--dds-config", o.node.dds_config, "Cyclone XML for every stage (default: {dds_config})");
+  app.add_option("--domain", o.node.domain, "DDS domain id for every stage");
+  app.add_option("--log-level", o.node.log_level,
                  "log level of the launcher and, via {log_level}, the stages")
       ->capture_default_str();
-  app.add_option("--config-dir", config_dir, "stage configs (default: the pipeline file's config/ sibling)");
-  app.add_option("--var", vars, "NAME=VALUE for {NAME} in the pipeline file (repeatable)");
-  app.add_option("--bin-dir", bin_dirs, "look up stage executables here first (repeatable)");
-  app.add_option("--log-dir", log_dir, "write each stage's output to DIR/<stage>.log");
-  app.add_option("--exit-when", exit_when, "stop everything when this stage exits, with its exit code");
-  app.add_option("--kill", faults, "fault injection: STAGE@SECONDS sends SIGKILL to STAGE at that time");
-  app.add_option("--health-period", health_period_s, "seconds between health tables (0: none)");
-  app.add_flag("--no-table", no_table, "no health table on the terminal");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--config-dir", o.config_dir,
+                 "stage configs (default: the pipeline file's config/ sibling)");
+  app.add_option("--var", o.vars, "NAME=VALUE for {NAME} in the pipeline file (repeatable)");
+  app.add_option("--bin-dir", o.bin_dirs, "look up stage executables here first (repeatable)");
+  app.add_option("--log-dir", o.log_dir, "write each stage's output to DIR/<stage>.log");
+  app.add_option("--exit-when", o.exit_when, "stop everything when this stage exits, with its exit code");
+  app.add_option("--kill", o.faults, "fault injection: STAGE@SECONDS sends SIGKILL to STAGE at that time");
+  app.add_option("--health-period", o.health_period_s, "seconds between health tables (0: none)");
+  app.add_flag("--no-table", o.no_table, "no health table on the terminal");
+}
 
-  usvt::log::init("usvt-launch", options.log_level);
-  auto& logger = usvt::log::get();
-  // The launcher joins the stages' domain with their configuration (for their health samples).
-  const std::string deploy_dir = directory_of(pipeline_path);
-  if (options.dds_config.empty()) options.dds_config = deploy_dir + "/cyclonedds/loopback.xml";
-
+// The pipeline file's variables: the launch's own, then --var NAME=VALUE. Logs and returns nullopt on a bad
+// --var.
+std::optional<usvt::launch::Variables> pipeline_variables(const Options& o, const std::string& deploy_dir) {
   usvt::launch::Variables variables{
-      {"config_dir", config_dir.empty() ? deploy_dir + "/config" : config_dir},
-      {"dds_config", options.dds_config},
-      {"domain", std::to_string(options.domain < 0 ? 0 : options.domain)},
-      {"log_level", options.log_level},
+      {"config_dir", o.config_dir.empty() ? deploy_dir + "/config" : o.config_dir},
+      {"dds_config", o.node.dds_config},
+      {"domain", std::to_string(o.node.domain < 0 ? 0 : o.node.domain)},
+      {"log_level", o.node.log_level},
       {"deploy_dir", deploy_dir},
       // A real-time replay started with --wall-epoch-ns {replay_epoch_ns} begins 2 s after the launch and a
       // restarted ingest skips what it missed.
@@ -293,92 +296,127 @@ int main(int argc, char** argv) {
       // This launch, for state that only a restart within it may resume (usvt-track --run-id).
       {"run_id", std::to_string(::getpid()) + "-" + std::to_string(usvt::runtime::wall_time_ns())},
   };
-  for (const auto& v : vars) {
+  for (const auto& v : o.vars) {
     const auto eq = v.find('=');
     if (eq == std::string::npos || eq == 0) {
-      logger.error("--var '{}': expected NAME=VALUE", v);
-      return 2;
+      usvt::log::get().error("--var '{}': expected NAME=VALUE", v);
+      return std::nullopt;
     }
     variables[v.substr(0, eq)] = v.substr(eq + 1);
   }
+  return variables;
+}
+
+// --kill STAGE@SECONDS. Logs and returns nullopt on a malformed one.
+std::optional<std::vector<FaultPlan>> parse_faults(const std::vector<std::string>& faults) {
   std::vector<FaultPlan> plan;
   for (const auto& f : faults) {
     const auto at = f.find('@');
     char* end = nullptr;
     const double t = at == std::string::npos ? -1 : std::strtod(f.c_str() + at + 1, &end);
     if (at == std::string::npos || t < 0 || end == nullptr || *end != '\0') {
-      logger.error("--kill '{}': expected STAGE@SECONDS", f);
-      return 2;
+      usvt::log::get().error("--kill '{}': expected STAGE@SECONDS", f);
+      return std::nullopt;
     }
     plan.push_back({f.substr(0, at), t, false});
   }
-  auto spec = usvt::launch::load_pipeline_file(pipeline_path, variables);
-  if (!spec) {
-    logger.error("{}", spec.status().to_string());
-    return 2;
-  }
-  for (const auto& f : plan) {
-    bool known = false;
-    for (const auto& s : spec->stages)
-      known = known || s.name == f.stage;
-    if (!known) {
-      logger.error("--kill: no stage '{}' in {}", f.stage, pipeline_path);
-      return 2;
-    }
-  }
-  if (!exit_when.empty()) {
-    bool known = false;
-    for (const auto& s : spec->stages)
-      known = known || s.name == exit_when;
-    if (!known) {
-      logger.error("--exit-when: no stage '{}' in {}", exit_when, pipeline_path);
-      return 2;
-    }
-  }
-  if (health_period_s >= 0) spec->health_period_s = health_period_s;
-  if (no_table) spec->health_period_s = 0;
-  // Created once the pipeline is known (no thread runs before it): its log names the pipeline's mode.
-  options.lockstep = is_lockstep(*spec);
-  usvt::dds::Node node("launch", options);
+  return plan;
+}
 
-  // Health of every stage: the launcher's own participant on the same domain.
-  if (!node.start().is_ok()) return 3;
+bool has_stage(const usvt::launch::PipelineSpec& spec, const std::string& name) {
+  bool known = false;
+  for (const auto& s : spec.stages)
+    known = known || s.name == name;
+  return known;
+}
+
+// The stages named by --kill and --exit-when are in the pipeline. Logs and returns false when one is not.
+[[nodiscard]] bool check_stage_names(const Options& o, const usvt::launch::PipelineSpec& spec,
+                                     const std::vector<FaultPlan>& plan) {
+  for (const auto& f : plan) {
+    if (!has_stage(spec, f.stage)) {
+      usvt::log::get().error("--kill: no stage '{}' in {}", f.stage, o.pipeline_path);
+      return false;
+    }
+  }
+  if (!o.exit_when.empty() && !has_stage(spec, o.exit_when)) {
+    usvt::log::get().error("--exit-when: no stage '{}' in {}", o.exit_when, o.pipeline_path);
+    return false;
+  }
+  return true;
+}
+
+// The pipeline to run and the faults to inject.
+struct Pipeline {
+  usvt::launch::PipelineSpec spec;
+  std::vector<FaultPlan> faults;
+};
+
+// Fills in the DDS configuration's default, then reads the pipeline file with the variables and checks the
+// stage names of the command line. Logs and returns nullopt on any problem (exit code 2).
+std::optional<Pipeline> load_pipeline(Options& o) {
+  // The launcher joins the stages' domain with their configuration (for their health samples).
+  const std::string deploy_dir = directory_of(o.pipeline_path);
+  if (o.node.dds_config.empty()) o.node.dds_config = deploy_dir + "/cyclonedds/loopback.xml";
+  const auto variables = pipeline_variables(o, deploy_dir);
+  if (!variables) return std::nullopt;
+  auto faults = parse_faults(o.faults);
+  if (!faults) return std::nullopt;
+  auto spec = usvt::launch::load_pipeline_file(o.pipeline_path, *variables);
+  if (!spec) {
+    usvt::log::get().error("{}", spec.status().to_string());
+    return std::nullopt;
+  }
+  if (!check_stage_names(o, *spec, *faults)) return std::nullopt;
+  if (o.health_period_s >= 0) spec->health_period_s = o.health_period_s;
+  if (o.no_table) spec->health_period_s = 0;
+  return Pipeline{std::move(*spec), std::move(*faults)};
+}
+
+// The health reader: the launcher's own participant on the stages' domain.
+struct HealthReader {
+  usvt::dds::Topic<usvt_msg_StageHealth> topic;
+  usvt::dds::Reader<usvt_msg_StageHealth> reader;
+};
+
+std::optional<HealthReader> make_health_reader(const usvt::dds::Node& node) {
   auto topic = usvt::dds::Topic<usvt_msg_StageHealth>::create(node.participant(), usvt::dds::topics::kHealth);
   if (!topic) {
-    logger.error("{}", topic.status().to_string());
-    return 3;
+    usvt::log::get().error("{}", topic.status().to_string());
+    return std::nullopt;
   }
   auto reader = usvt::dds::Reader<usvt_msg_StageHealth>::create(node.participant(), *topic,
                                                                 usvt::dds::QosProfile::kReliable, 64);
   if (!reader) {
-    logger.error("{}", reader.status().to_string());
-    return 3;
+    usvt::log::get().error("{}", reader.status().to_string());
+    return std::nullopt;
   }
+  return HealthReader{std::move(*topic), std::move(*reader)};
+}
 
+// Where the stage executables are looked up: --bin-dir, the launcher's directory and, in the build tree
+// (<build>/services/tools/launch/usvt-launch next to <build>/services/<stage>/usvt-<stage>), the stages'.
+std::vector<std::string> executable_search_path(const std::vector<std::string>& bin_dirs,
+                                                const usvt::launch::PipelineSpec& spec) {
   std::vector<std::string> search = bin_dirs;
   const std::string self = self_directory();
   search.push_back(self);
-  // Build tree: <build>/services/tools/launch/usvt-launch next to <build>/services/<stage>/usvt-<stage>.
-  for (const auto& s : spec->stages) {
+  for (const auto& s : spec.stages) {
     const std::string& exe = s.command.front();
     if (exe.rfind("usvt-", 0) == 0) {
       search.push_back(self + "/../../" + exe.substr(5));
       search.push_back(self + "/../" + exe.substr(5));
     }
   }
-  usvt::launch::Supervisor supervisor(*spec, {search, log_dir});
-  // A second Ctrl-C exits at once: the stages go with the launcher (they run in their own process groups).
-  auto forced_exit = node.service().on_forced_exit([&supervisor] { supervisor.kill_all_now(); });
-  if (auto s = supervisor.start(); !s.is_ok()) {
-    logger.error("{}", s.to_string());
-    return 2;
-  }
-  for (const auto& s : supervisor.stages())
-    logger.info("started {} (pid {}): {}", s.spec.name, s.pid, s.executable);
-  node.service().ready("supervising " + std::to_string(supervisor.stages().size()) + " stages");
+  return search;
+}
 
-  std::map<pid_t, LatestHealth> health;
-  const std::int64_t t0 = usvt::runtime::monotonic_ns();
+// Supervises the stages until the run ends (a stop, the --exit-when stage's exit, a stage out of restarts):
+// faults, supervisor events, health samples and the periodic table.
+usvt::launch::RunEnd supervise(usvt::dds::Node& node, usvt::launch::Supervisor& supervisor,
+                               Pipeline& pipeline, const std::string& exit_when,
+                               usvt::dds::Reader<usvt_msg_StageHealth>& reader,
+                               std::map<pid_t, LatestHealth>& health, std::int64_t t0) {
   std::int64_t last_table = t0;
   std::uint64_t total_restarts = 0;
   std::optional<usvt::launch::RunEnd> end;
@@ -386,31 +424,77 @@ int main(int argc, char** argv) {
     node.service().heartbeat();
     (void)node.service().wait_for_stop(std::chrono::milliseconds(50));
     const std::int64_t now = usvt::runtime::monotonic_ns();
-    inject_faults(plan, supervisor, now - t0);
+    inject_faults(pipeline.faults, supervisor, now - t0);
     for (const auto& e : supervisor.poll(now))
       log_event(e, supervisor, node, total_restarts);
-    take_health(*reader, health);
+    take_health(reader, health);
     // The --exit-when stage's job is over once it exited for good (not while a restart is pending).
     end = usvt::launch::run_end(supervisor.stages(), exit_when, node.service().stop_requested());
-    if (!end && spec->health_period_s > 0 &&
-        now - last_table > static_cast<std::int64_t>(spec->health_period_s * 1e9)) {
+    if (!end && pipeline.spec.health_period_s > 0 &&
+        now - last_table > static_cast<std::int64_t>(pipeline.spec.health_period_s * 1e9)) {
       last_table = now;
       print_table(supervisor, health, now);
     }
   }
-  const int exit_code = end->exit_code;
+  return *end;
+}
+
+// Stops the stages, takes their last health and prints the summary. Returns the run's exit code.
+int stop_and_summarise(usvt::dds::Node& node, usvt::launch::Supervisor& supervisor,
+                       const usvt::launch::RunEnd& end, usvt::dds::Reader<usvt_msg_StageHealth>& reader,
+                       std::map<pid_t, LatestHealth>& health, std::int64_t t0) {
+  auto& logger = usvt::log::get();
+  const int exit_code = end.exit_code;
   if (exit_code != 0) {
-    logger.error("{}: stopping the pipeline, exit {}", end->reason, exit_code);
+    logger.error("{}: stopping the pipeline, exit {}", end.reason, exit_code);
   } else {
-    logger.info("{}: stopping the pipeline", end->reason);
+    logger.info("{}: stopping the pipeline", end.reason);
   }
   node.service().status("stopping the stages");
   for (const auto& e : supervisor.stop())
     logger.info("{} (pid {}) {}", e.stage, e.pid, e.text);
-  take_health(*reader, health);  // the stages publish a last sample as they stop
+  take_health(reader, health);  // the stages publish a last sample as they stop
   std::fprintf(stderr, "usvt-launch: summary after %.1f s\n", (usvt::runtime::monotonic_ns() - t0) / 1e9);
   for (const auto& s : supervisor.stages())
     print_summary_line(s, health);
-  std::fprintf(stderr, "usvt-launch: %s (exit %d)\n", end->reason.c_str(), exit_code);
+  std::fprintf(stderr, "usvt-launch: %s (exit %d)\n", end.reason.c_str(), exit_code);
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (usvt::cli::print_version_if_requested(argc, argv, "usvt-launch")) return 0;
+  CLI::App app{"usvt-launch: runs the pipeline's stage processes from a pipeline file"};
+  Options options;
+  add_options(app, options);
+  CLI11_PARSE(app, argc, argv);
+
+  usvt::log::init("usvt-launch", options.node.log_level);
+  auto pipeline = load_pipeline(options);
+  if (!pipeline) return 2;
+  // Created once the pipeline is known (no thread runs before it): its log names the pipeline's mode.
+  options.node.lockstep = is_lockstep(pipeline->spec);
+  usvt::dds::Node node("launch", options.node);
+  if (!node.start().is_ok()) return 3;
+  auto health_reader = make_health_reader(node);
+  if (!health_reader) return 3;
+
+  usvt::launch::Supervisor supervisor(
+      pipeline->spec, {executable_search_path(options.bin_dirs, pipeline->spec), options.log_dir});
+  // A second Ctrl-C exits at once: the stages go with the launcher (they run in their own process groups).
+  auto forced_exit = node.service().on_forced_exit([&supervisor] { supervisor.kill_all_now(); });
+  if (auto s = supervisor.start(); !s.is_ok()) {
+    usvt::log::get().error("{}", s.to_string());
+    return 2;
+  }
+  for (const auto& s : supervisor.stages())
+    usvt::log::get().info("started {} (pid {}): {}", s.spec.name, s.pid, s.executable);
+  node.service().ready("supervising " + std::to_string(supervisor.stages().size()) + " stages");
+
+  std::map<pid_t, LatestHealth> health;
+  const std::int64_t t0 = usvt::runtime::monotonic_ns();
+  const auto end =
+      supervise(node, supervisor, *pipeline, options.exit_when, health_reader->reader, health, t0);
+  return stop_and_summarise(node, supervisor, end, health_reader->reader, health, t0);
 }
