@@ -9,17 +9,3 @@ usvt_add_test(usvt_sync_tests
     test_offline.cpp
   LIBS usvt::sync usvt::dataset
   LABELS unit)
-
-# usvt::calib (services/tools/calib): calibration estimation on synthetic scenes
-usvt_add_test(usvt_calib_tests
-  SOURCES test_calib_estimation.cpp test_detection_tracks.cpp test_waterline_geometry.cpp
-  LIBS usvt::calib usvt::geometry
-  LABELS unit)
-
-# usvt::calib on simulated sequences (usvt::sim, no images): the extrinsic and offset bounds of issue 5.
-# Label slow instead of unit: 3-10 s here, over the timeout in a Debug sanitizer build, so CI's sanitizer phase
-# (ctest -L unit) leaves them to the main phase.
-usvt_add_test(usvt_calib_sim_tests
-  SOURCES test_calib_sim.cpp
-  LIBS usvt::calib usvt::sim
-  LABELS slow)
