@@ -90,3 +90,5 @@ track:
     refind_min_iou: 0.1       # a coasting track re-finds a left-over detection at this IoU (0: off; train splits)
     revive_max_s: 10.0        # a lost track a new detection's cluster lies in the world gate of is revived (0: off; train)
     revive_gate_chi2: 9.21    # that gate (squared Mahalanobis, 2 dof); with the ego pose only
+    height_gate_m: 0.0        # no coasting/revival on a cluster this far (or frac x range) off the track's height (measured, not kept)
+    height_gate_frac: 0.03

@@ -1,6 +1,7 @@
 // Time per frame of each tracker on a synthetic scene of N moving objects (fixed seed): 90 % detected per
 // frame, 20 % of those with a low score, a few clutter boxes, and one radar cluster per detected object
-// (undetected objects have none, so fusion's coasting queries find no cluster: its search is timed in full).
+// (undetected objects have none, so fusion's coasting queries find no cluster: its search is timed in full),
+// and an ego pose, so that fusion's world-frame filter and radar revival run as on the boat.
 // The scene area grows with N so the density (and thus the size of the gated assignment problems) stays that
 // of a busy harbour.
 
@@ -39,6 +40,9 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
     FrameInput& in = frames[static_cast<std::size_t>(f)];
     in.frame = static_cast<std::uint32_t>(f + 1);
     in.radar_available = true;
+    // The ego pose (at rest, heading east): fusion's world filter runs in ENU, so radar revival is timed too.
+    in.ego.position_valid = in.ego.attitude_valid = true;
+    in.ego.yaw_deg = 90.0;
     for (auto& o : objs) {
       o.x += o.vx;
       o.y += o.vy;
@@ -58,7 +62,10 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
       c.velocity_cov = {0.05, 0.0, 0.05};
       c.point_count = 20;
       c.range_m = o.range;
-      c.centroid_x_m = o.range;
+      // Bearing from the image column (a 90 degree field of view), so the world positions spread as the boxes.
+      const double azimuth = (o.x / width - 0.5) * 1.5708;
+      c.centroid_x_m = o.range * std::cos(azimuth);
+      c.centroid_y_m = -o.range * std::sin(azimuth);
       c.flags = usvt::kClusterVelocityValid | usvt::kClusterImageBoxValid;
       in.clusters.push_back(c);
     }

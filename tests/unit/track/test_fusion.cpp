@@ -655,3 +655,37 @@ TEST_CASE("The revival keys load from YAML and refuse negative values", "[track]
   REQUIRE_FALSE(s.is_ok());
   CHECK_THAT(s.message(), Catch::Contains("t.yaml:4: key 'track.fusion.revive_max_s' must be >= 0"));
 }
+
+TEST_CASE("The height gate refuses a cluster at the track's place but at a bridge deck's height",
+          "[track][fusion]") {
+  Boat boat;
+  const std::uint32_t f = 20;
+  FusionConfig fc;
+  fc.coast_min_updates = 0;
+  fc.position_gate = false;
+  fc.height_gate_m = 2.0;
+  RadarAnchor anchor;
+  usvt::RadarCluster own = cluster_of(boat, f - 1);
+  own.centroid_z_m = 1.0;  // the hull
+  anchor_observe_camera(anchor, boat.box(f - 1), &own, {f - 1, kRate, nullptr}, fc);
+  REQUIRE(anchor.height_valid);
+  usvt::RadarCluster deck = cluster_of(boat, f);
+  deck.centroid_z_m = 6.0;  // the deck edge right above the boat
+  usvt::RadarCluster hull = cluster_of(boat, f);
+  hull.centroid_z_m = 1.5;
+  const std::vector<AnchorQuery> queries{{boat.box(f), &anchor, nullptr}};
+  const std::vector<char> taken(1, 0);
+  const RcmConfig rcm;
+  const FusionStep step{f, kRate, nullptr};
+  CHECK(match_anchor_clusters(queries, {deck}, taken, step, fc, rcm) == std::vector<int>{-1});
+  CHECK(match_anchor_clusters(queries, {hull}, taken, step, fc, rcm) == std::vector<int>{0});
+  SECTION("the gate widens with range (elevation accuracy): 3 % of 200 m is 6 m") {
+    usvt::RadarCluster far_deck = deck;
+    far_deck.range_m = 200.0;
+    CHECK(anchor_height_consistent(anchor, far_deck, fc));
+  }
+  SECTION("off, the deck is taken") {
+    fc.height_gate_m = 0.0;
+    CHECK(match_anchor_clusters(queries, {deck}, taken, step, fc, rcm) == std::vector<int>{0});
+  }
+}

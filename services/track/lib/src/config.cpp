@@ -211,6 +211,8 @@ void validate_fusion(config::Section& p, const FusionConfig& f) {
   p.require(non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
   p.require(unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
   p.require(non_negative(f.revive_max_s), "fusion.revive_max_s", "must be >= 0");
+  p.require(non_negative(f.height_gate_m), "fusion.height_gate_m", "must be >= 0");
+  p.require(non_negative(f.height_gate_frac), "fusion.height_gate_frac", "must be >= 0");
   p.require(non_negative(f.revive_gate_chi2) && f.revive_gate_chi2 > 0.0, "fusion.revive_gate_chi2",
             "must be > 0");
 }
@@ -247,6 +249,8 @@ void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.detections_first = r.optional<bool>(at + ".detections_first", f.detections_first);
   f.revive_max_s = r.optional<double>(at + ".revive_max_s", f.revive_max_s);
   f.revive_gate_chi2 = r.optional<double>(at + ".revive_gate_chi2", f.revive_gate_chi2);
+  f.height_gate_m = r.optional<double>(at + ".height_gate_m", f.height_gate_m);
+  f.height_gate_frac = r.optional<double>(at + ".height_gate_frac", f.height_gate_frac);
 }
 
 }  // namespace

@@ -254,6 +254,8 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
   for (double v : {a.offset_u_px, a.offset_v_px, a.camera_range_m, a.camera_width_px, a.camera_height_px})
     w.put(v);
   w.put(a.coast_steps);
+  w.put(static_cast<std::uint8_t>(a.height_valid));
+  w.put(a.height_m);
   w.put(static_cast<std::uint8_t>(a.world.frame));
   w.put(a.world.step);
   for (double v : a.world.x)
@@ -271,6 +273,9 @@ bool read_anchor(ByteReader& r, RadarAnchor& a) {
                   r.get(a.azimuth_deg) && r.get(a.x_m) && r.get(a.y_m) && r.get(offset_valid) &&
                   r.get(a.offset_u_px) && r.get(a.offset_v_px) && r.get(a.camera_range_m) &&
                   r.get(a.camera_width_px) && r.get(a.camera_height_px) && r.get(a.coast_steps);
+  std::uint8_t height_valid = 0;
+  const bool height_ok = r.get(height_valid) && r.get(a.height_m);
+  a.height_valid = height_valid != 0;
   a.valid = valid != 0;
   a.offset_valid = offset_valid != 0;
   std::uint8_t frame = 0;
@@ -281,7 +286,7 @@ bool read_anchor(ByteReader& r, RadarAnchor& a) {
     world_ok = world_ok && r.get(v);
   world_ok = world_ok && r.get(a.world.updates) && r.get(a.world.misses) && r.get(a.world.range_m);
   a.world.frame = static_cast<StateFrame>(frame);
-  return ok && world_ok;
+  return ok && height_ok && world_ok;
 }
 
 void write_votes(ByteWriter& w, const ClassVotes& votes) {

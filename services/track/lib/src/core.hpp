@@ -267,7 +267,8 @@ inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double ra
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
 // 2: TrackerStats grew (capped_frames, dropped_class_detections); 3: fusion counters and radar anchors.
-inline constexpr std::uint32_t kSnapshotVersion = 4;  // 4: world-frame filter in the radar anchor
+// 4: world-frame filter in the radar anchor; 5: the anchor's cluster height.
+inline constexpr std::uint32_t kSnapshotVersion = 5;
 
 void write_votes(ByteWriter& w, const ClassVotes& votes);
 void write_anchor(ByteWriter& w, const RadarAnchor& anchor);

@@ -93,6 +93,8 @@ void anchor_observe_camera(RadarAnchor& anchor, const BoxTlwh& box, const RadarC
   }
   take_cluster_position(anchor, *cluster, step, config);
   anchor.camera_range_m = cluster->range_m;
+  anchor.height_valid = std::isfinite(cluster->centroid_z_m);
+  anchor.height_m = anchor.height_valid ? cluster->centroid_z_m : 0.0;
   const double du = box.center_x() - cluster->image_box.center_x();
   const double dv = box.center_y() - cluster->image_box.center_y();
   if (!anchor.offset_valid) {
@@ -167,7 +169,9 @@ std::vector<int> match_anchor_clusters(const std::vector<AnchorQuery>& queries,
     const double range_gate = range_gate_after(a, dt, fusion);
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       const RadarCluster& cl = clusters[c];
-      if ((c < taken.size() && taken[c] != 0) || !anchor_cluster_usable(cl, fusion)) continue;
+      if ((c < taken.size() && taken[c] != 0) || !anchor_cluster_usable(cl, fusion) ||
+          !anchor_height_consistent(a, cl, fusion))
+        continue;
       const double du = cl.image_box.center_x() + (a.offset_valid ? a.offset_u_px : 0.0) - cx;
       const double dv = cl.image_box.center_y() + (a.offset_valid ? a.offset_v_px : 0.0) - cy;
       if (std::abs(du) > half_u || std::abs(dv) > half_v) continue;
@@ -235,6 +239,13 @@ std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
   return greedy_pairs(pairs, tracks.size(), detections.size());
 }
 
+bool anchor_height_consistent(const RadarAnchor& anchor, const RadarCluster& cluster,
+                              const FusionConfig& config) {
+  if (!(config.height_gate_m > 0.0) || !anchor.height_valid) return true;
+  const double gate = std::max(config.height_gate_m, config.height_gate_frac * cluster.range_m);
+  return std::isfinite(cluster.centroid_z_m) && std::abs(cluster.centroid_z_m - anchor.height_m) <= gate;
+}
+
 bool anchor_revivable(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config) {
   return config.revive_max_s > 0.0 && anchor.valid && anchor.world.frame == StateFrame::kEnu &&
          anchor.world.updates >= config.coast_min_updates &&
@@ -256,7 +267,8 @@ std::vector<int> revive_lost_pairs(const std::vector<ReviveQuery>& queries,
     const std::uint32_t age = since(step.frame, a->radar_frame);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const RadarCluster* cl = candidates[c].cluster;
-      if (cl == nullptr || !anchor_cluster_usable(*cl, config)) continue;
+      if (cl == nullptr || !anchor_cluster_usable(*cl, config) || !anchor_height_consistent(*a, *cl, config))
+        continue;
       const double d =
           world_filter_distance(a->world, to_state_frame(geo, cl->centroid_x_m, cl->centroid_y_m),
                                 cl->range_m, step.frame, step.rate_hz, geo.frame, config);

@@ -141,6 +141,11 @@ struct FusionConfig {
   unsigned coast_min_updates = 2;      // coasting / relaxed pairs only for tracks whose filter took this many
   double refind_min_iou = 0.1;         // coasting tracks re-find left-over detections at this IoU (0: off)
   bool detections_first = true;        // clusters behind left-over detections are matched before the others
+  // Height gate (docs/fusion.md): coasting, relaxed pairs and revivals take no cluster whose centroid height
+  // differs from the one at the track's last camera update by more than max(height_gate_m, frac x range)
+  // (a bridge deck above a boat, a multipath mirror below the water). 0: off.
+  double height_gate_m = 0.0;
+  double height_gate_frac = 0.03;
   // Radar revival (docs/fusion.md): a new detection whose cluster lies inside a lost track's world-filter
   // gate (ENU only, revive_gate_chi2) revives that track instead of starting one, when the track's last
   // cluster is at most revive_max_s old (0: off) and the cluster is inside no other lost track's gate

@@ -29,6 +29,8 @@ struct RadarAnchor {
   double offset_u_px = 0.0;  // camera box centre minus cluster image-box centre (smoothed)
   double offset_v_px = 0.0;
   double camera_range_m = 0.0;  // range at the camera update the size below comes from (0: unknown)
+  bool height_valid = false;
+  double height_m = 0.0;  // centroid height of the cluster at the last camera update that had one
   double camera_width_px = 0.0, camera_height_px = 0.0;
   std::uint32_t coast_steps = 0;  // radar-only updates since the last camera update
   WorldFilter world;              // the clusters' centroids filtered (world_state.hpp)
@@ -78,7 +80,8 @@ struct AnchorQuery {
 // For each query, the index of its cluster in `clusters`, or -1. A cluster qualifies when it has an image box
 // and min_point_count points, is not `taken`, its image-box centre shifted by the track's offset lies in the
 // predicted box grown by image_gate times its size plus image_gate_pad_px, its range passes the range gate,
-// with position_gate its centroid is inside the gate of the track's world filter, and (both sides with
+// with position_gate its centroid is inside the gate of the track's world filter, it passes the height gate,
+// and (both sides with
 // velocity) its velocity is consistent with the track's at RCM's gate θ_rcm. Each
 // cluster goes to at most one query: the pairs are taken by increasing normalised distance (ties: lower
 // query, then lower cluster index).
@@ -104,6 +107,12 @@ std::vector<int> match_anchor_clusters_detections_first(const std::vector<Anchor
 // index, or -1.
 std::vector<int> refind_coasting_pairs(const std::vector<BoxTlwh>& tracks,
                                        const std::vector<BoxTlwh>& detections, const FusionConfig& config);
+
+// The height gate (height_gate_m > 0): the cluster's centroid height within max(height_gate_m,
+// height_gate_frac x its range) of the one at the anchor's last camera update with a cluster (true when
+// off or not known).
+bool anchor_height_consistent(const RadarAnchor& anchor, const RadarCluster& cluster,
+                              const FusionConfig& config);
 
 // May a lost track still be revived at the step (and so be kept past the tracker's lost buffer): revive_max_s
 // > 0, its world filter in ENU with coast_min_updates updates, its last cluster at most revive_max_s old.
