@@ -1,7 +1,7 @@
 # Lockstep flow control of the five-process pipeline (issue #10): ingest keeps a bounded window of frames in
 # flight beyond the tracker's last output. Domains 80-82.
 usvt_add_test(usvt_flow_window_tests
-  SOURCES test_flow_window.cpp
+  SOURCES flow_window_test.cpp
   LIBS usvt::ingest
   LABELS unit)
 

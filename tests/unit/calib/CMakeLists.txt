@@ -2,7 +2,7 @@
 
 # Calibration estimation on synthetic scenes.
 usvt_add_test(usvt_calib_tests
-  SOURCES test_calib_estimation.cpp test_detection_tracks.cpp test_waterline_geometry.cpp
+  SOURCES calib_estimation_test.cpp detection_tracks_test.cpp waterline_geometry_test.cpp
   LIBS usvt::calib usvt::geometry
   LABELS unit)
 
@@ -10,6 +10,6 @@ usvt_add_test(usvt_calib_tests
 # Label slow instead of unit: 3-10 s here, over the timeout in a Debug sanitizer build, so CI's sanitizer phase
 # (ctest -L unit) leaves them to the main phase.
 usvt_add_test(usvt_calib_sim_tests
-  SOURCES test_calib_sim.cpp
+  SOURCES calib_sim_test.cpp
   LIBS usvt::calib usvt::sim
   LABELS slow)

@@ -1,6 +1,6 @@
 # unit tests: eval (TrackEval parity on committed fixtures, hand-checkable metric cases, input errors)
 usvt_add_test(usvt_eval_tests
-  SOURCES test_fixtures.cpp test_metrics.cpp test_mot_input.cpp test_mot_readers_agree.cpp
+  SOURCES fixtures_test.cpp metrics_test.cpp mot_input_test.cpp mot_readers_agree_test.cpp
   LIBS usvt::eval usvt::track_process
   LABELS unit)
 

@@ -1,5 +1,5 @@
 # unit tests: geometry
-usvt_add_test(usvt_geometry_assignment_tests SOURCES test_assignment.cpp LIBS usvt::geometry LABELS unit)
+usvt_add_test(usvt_geometry_assignment_tests SOURCES assignment_test.cpp LIBS usvt::geometry LABELS unit)
 
 # Exact comparison with scipy.optimize.linear_sum_assignment on random tie-heavy matrices.
 # Needs a Python 3 with numpy and scipy; the test reports SKIP (exit 77) when none is found.

@@ -6,6 +6,6 @@ usvt_add_test(usvt_run_tests
 target_compile_definitions(usvt_run_tests PRIVATE USVT_RUN="$<TARGET_FILE:usvt-run>")
 add_dependencies(usvt_run_tests usvt-run)
 usvt_add_test(usvt_offline_radar_tests
-  SOURCES test_offline_radar.cpp
+  SOURCES offline_radar_test.cpp
   LIBS usvt::offline_radar usvt::pipeline usvt::sim
   LABELS unit)

@@ -1,11 +1,11 @@
 # unit tests: sync (the usvt::sync library; no DDS)
 usvt_add_test(usvt_sync_tests
   SOURCES
-    test_pairing.cpp
-    test_stream_ends.cpp
-    test_pose.cpp
-    test_projection.cpp
-    test_calibration_source.cpp
-    test_offline.cpp
+    pairing_test.cpp
+    stream_ends_test.cpp
+    pose_test.cpp
+    projection_test.cpp
+    calibration_source_test.cpp
+    offline_test.cpp
   LIBS usvt::sync usvt::dataset
   LABELS unit)

@@ -1,21 +1,21 @@
 # unit tests: track
 usvt_add_test(usvt_track_tests
-  SOURCES test_parity.cpp test_bytetrack.cpp test_sort.cpp test_rcm.cpp test_tracker_misc.cpp test_iou.cpp test_time_base.cpp test_bounds.cpp test_fusion.cpp test_world_state.cpp
+  SOURCES parity_test.cpp bytetrack_test.cpp sort_test.cpp rcm_test.cpp tracker_misc_test.cpp iou_test.cpp time_base_test.cpp bounds_test.cpp fusion_test.cpp world_state_test.cpp
   LIBS usvt::track
   LABELS unit)
 usvt_add_test(usvt_track_offline_tests
-  SOURCES test_det_class.cpp
+  SOURCES det_class_test.cpp
   LIBS usvt::pipeline usvt::sim
   LABELS unit)
 usvt_add_test(usvt_track_cmc_tests
-  SOURCES test_cmc.cpp
+  SOURCES cmc_test.cpp
   LIBS usvt::track
   LABELS unit)
 usvt_add_test(usvt_track_cmc_sim_tests
-  SOURCES test_cmc_sim.cpp
+  SOURCES cmc_sim_test.cpp
   LIBS usvt::track usvt::sim usvt::sync usvt::detect
   LABELS unit)
 usvt_add_test(usvt_track_frame_join_tests
-  SOURCES test_frame_join.cpp
+  SOURCES frame_join_test.cpp
   LIBS usvt::track
   LABELS unit)

@@ -1,5 +1,5 @@
 // Geometry of the waterline refinement (usvt::calib): the water-plane fit, the footprint rectangle, and the
-// refusal of a sequence without footprints. Fast; the simulated-sequence cases are in test_calib_sim.cpp.
+// refusal of a sequence without footprints. Fast; the simulated-sequence cases are in calib_sim_test.cpp.
 
 #include <catch2/catch.hpp>
 
