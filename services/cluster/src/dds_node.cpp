@@ -35,13 +35,7 @@ dds::Pass cluster_frames(dds::Node& node, dds::Input<usvt_msg_SyncedFrame>& inpu
                          dds::Writer<usvt_msg_RadarClusters>& writer, Clusterer& clusterer,
                          std::uint64_t& seq) {
   auto& health = node.health();
-  std::vector<dds::Owned<usvt_msg_SyncedFrame>> samples;
-  if (auto taken = input.reader.take(samples, 8); !taken) {
-    log::get().error("{}", taken.status().to_string());
-    health.add_error();
-    return dds::Pass::kContinue;
-  }
-  for (auto& sample : samples) {
+  for (auto& sample : dds::take_some(input, 8, health)) {
     health.record_received(dds::topics::kSyncedFrame, sample->header.seq);
     const SyncedFrame frame = dds::from_message(sample.get());
     const FrameClusters clusters = clusterer.process(frame);

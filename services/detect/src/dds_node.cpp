@@ -39,13 +39,7 @@ class DetectStage {
 
   dds::Pass pass() {
     auto& health = node_.health();
-    std::vector<dds::Owned<usvt_msg_CameraImage>> samples;
-    if (auto taken = input_.reader.take(samples, 4); !taken) {
-      log::get().error("{}", taken.status().to_string());
-      health.add_error();
-      return dds::Pass::kContinue;
-    }
-    for (auto& sample : samples) {
+    for (auto& sample : dds::take_some(input_, 4, health)) {
       health.record_received(dds::topics::kCameraImage, sample->header.seq);
       // When the image entered this run (usvt-play's write time for a replayed one), passed on downstream.
       const std::int64_t entered_ns = entry_time_.of(input_.reader, sample, sample->header.source_stamp_ns);

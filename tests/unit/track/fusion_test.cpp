@@ -121,6 +121,18 @@ std::uint64_t id_near(const Outputs& out, std::uint32_t f, const usvt::BoxTlwh& 
   return best;
 }
 
+// Every tracker's own lost buffer (ByteTrack family) and maximum age (SORT family) at 1 s.
+void one_second_buffers(TrackerConfig& config) {
+  for (ByteTrackConfig* b : {&config.bytetrack, &config.botsort.base}) {
+    b->track_buffer_frames = 30;
+    b->track_buffer_s = 1.0;
+  }
+  for (OcSortConfig* o : {&config.ocsort, &config.hybridsort.base}) {
+    o->max_age_frames = 30;
+    o->max_age_s = 1.0;
+  }
+}
+
 const TrackerKind kKinds[] = {TrackerKind::kByteTrack, TrackerKind::kOcSort, TrackerKind::kBotSort,
                               TrackerKind::kHybridSort};
 
@@ -192,14 +204,7 @@ TEST_CASE("Fusion keeps a track on the radar without output past coast_max_s: th
   TrackerConfig config = fusion_config(kind, true);
   // The trackers' own buffers at 1 s (the preset's 100 frames bridge this constant-velocity gap by
   // themselves).
-  for (ByteTrackConfig* b : {&config.bytetrack, &config.botsort.base}) {
-    b->track_buffer_frames = 30;
-    b->track_buffer_s = 1.0;
-  }
-  for (OcSortConfig* o : {&config.ocsort, &config.hybridsort.base}) {
-    o->max_age_frames = 30;
-    o->max_age_s = 1.0;
-  }
+  one_second_buffers(config);
   REQUIRE(config.fusion.coast_max_s == Approx(2.0));
   REQUIRE(config.fusion.coast_hidden_max_s == Approx(5.0));
   const Outputs fused = run(s, config, 170);
@@ -564,14 +569,7 @@ TEST_CASE("Fusion revives a lost track where the radar last had it after the cam
   s.sway = [](std::uint32_t f) { return f > 120 ? 300.0 : 0.0; };
   TrackerConfig config = fusion_config(kind, true);
   // The trackers' own buffers at 1 s: the lost track would be gone when the boat is back.
-  for (ByteTrackConfig* b : {&config.bytetrack, &config.botsort.base}) {
-    b->track_buffer_frames = 30;
-    b->track_buffer_s = 1.0;
-  }
-  for (OcSortConfig* o : {&config.ocsort, &config.hybridsort.base}) {
-    o->max_age_frames = 30;
-    o->max_age_s = 1.0;
-  }
+  one_second_buffers(config);
   config.fusion.revive_max_s = 5.0;
   usvt::BoxTlwh back = s.boats[0].box(140);
   back.left += 300.0;

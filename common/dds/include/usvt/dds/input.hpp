@@ -1,10 +1,11 @@
 #pragma once
-// A stage's input: a topic and its reader, created together; take_all() drains it, counting failures in the
-// stage's health.
+// A stage's input: a topic and its reader, created together; take_all() drains it and take_some() takes a
+// batch, counting failures in the stage's health.
 //
 //   auto radar = usvt::dds::make_input<usvt_msg_RadarScan>(participant, topics::kRadarScan, qos);
 //   for (auto& sample : usvt::dds::take_all(*radar, node.health())) { ... }
 
+#include <cstddef>
 #include <vector>
 
 #include "usvt/common/log.hpp"
@@ -41,6 +42,19 @@ std::vector<Owned<T>> take_all(Input<T>& input, runtime::Health& health) {
       break;
     }
     if (*n == 0) break;
+  }
+  return samples;
+}
+
+// Takes at most `max` samples (a stage's batch per pass); a failing take is logged with its topic and counted
+// as an error, and gives no samples.
+template <typename T>
+std::vector<Owned<T>> take_some(Input<T>& input, std::size_t max, runtime::Health& health) {
+  std::vector<Owned<T>> samples;
+  if (auto n = input.reader.take(samples, max); !n) {
+    log::get().error("{}", n.status().to_string());
+    health.add_error();
+    samples.clear();
   }
   return samples;
 }
