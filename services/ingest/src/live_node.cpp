@@ -10,6 +10,7 @@
 
 #include "usvt/common/log.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "writers.hpp"
 
 namespace usvt::ingest_node {
@@ -147,7 +148,7 @@ int run_live(dds::Node& node, const ingest::LiveConfig& config, ingest::LiveSour
   auto writers = make_writers(node);
   if (!writers) {
     logger.error("{}", writers.status().to_string());
-    return 3;
+    return usvt::runtime::kExitDdsSetup;
   }
 
   usvt_msg_SequenceInfo info{};
@@ -162,7 +163,7 @@ int run_live(dds::Node& node, const ingest::LiveConfig& config, ingest::LiveSour
   info.first_stamp_ns = runtime::wall_time_ns();
   if (const Status s = writers->info.write(info); !s.is_ok()) {
     logger.error("{}", s.to_string());
-    return 3;
+    return usvt::runtime::kExitDdsSetup;
   }
 
   const auto wait = [&](auto& writer, unsigned count, bool needed) {
@@ -175,7 +176,7 @@ int run_live(dds::Node& node, const ingest::LiveConfig& config, ingest::LiveSour
       !wait(writers->radar, waits.radar, sources.radar != nullptr) ||
       !wait(writers->gps, waits.nav, sources.gps != nullptr) ||
       !wait(writers->imu, waits.nav, sources.imu != nullptr)) {
-    return service.stop_requested() ? 0 : 4;
+    return service.stop_requested() ? usvt::runtime::kExitOk : usvt::runtime::kExitDdsFailure;
   }
 
   // Receive-time stamping subtracts these; reported so a consumer sees what was assumed.

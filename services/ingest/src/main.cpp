@@ -14,6 +14,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dds/node.hpp"
 #include "usvt/ingest/config.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -123,14 +124,14 @@ int run_live(usvt::dds::Node& node, const CLI::App& app, const Options& o,
   if (!l.camera_enabled && !l.radar_enabled && !l.imu_enabled && !l.gps_enabled) {
     logger.error("{}: live mode with no source enabled (ingest.live.*.enabled or --camera-source, ...)",
                  o.node.config);
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   auto sources = usvt::ingest::open_live_sources(config.live);
   if (!sources) {
     logger.error("{}", sources.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
-  if (!node.start().is_ok()) return 3;
+  if (!node.start().is_ok()) return usvt::runtime::kExitDdsSetup;
   usvt::ingest_node::LiveReaderWaits waits;
   waits.camera = app.count("--camera-readers") > 0 ? o.camera_readers : 0;
   waits.radar = app.count("--radar-readers") > 0 ? o.radar_readers : 0;
@@ -170,7 +171,7 @@ int run_live(usvt::dds::Node& node, const CLI::App& app, const Options& o,
 }
 
 int run_replay(usvt::dds::Node& node, const Options& o, usvt::ingest::IngestConfig& config) {
-  if (!apply_replay_options(o, config.replay)) return 2;
+  if (!apply_replay_options(o, config.replay)) return usvt::runtime::kExitUsage;
   usvt::ingest_node::ReplayRunOptions run;
   run.waits = {o.camera_readers, o.radar_readers, o.nav_readers,
                o.eos_readers,    o.info_readers,  wait_timeout(o)};
@@ -193,7 +194,7 @@ int main(int argc, char** argv) {
   auto config = usvt::ingest::load_ingest_config_file(options.node.config);
   if (!config) {
     usvt::log::get().error("{}", config.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   if (!options.live.mode.empty()) {
     config->mode =

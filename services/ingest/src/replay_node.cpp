@@ -12,6 +12,7 @@
 #include "usvt/dds/convert.hpp"
 #include "usvt/ingest/replay_clock.hpp"
 #include "usvt/ingest/replay_source.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "writers.hpp"
 
 namespace usvt::ingest_node {
@@ -79,14 +80,15 @@ std::optional<int> wait_for_consumers(dds::Node& node, Writers& writers, const R
   if (!wait(writers.camera, waits.camera, true) || !wait(writers.radar, waits.radar, streams.radar) ||
       !wait(writers.gps, waits.nav, streams.gps) || !wait(writers.imu, waits.nav, streams.imu) ||
       !wait(writers.eos, waits.eos, true)) {
-    return node.service().stop_requested() ? 0 : 4;
+    return node.service().stop_requested() ? usvt::runtime::kExitOk : usvt::runtime::kExitDdsFailure;
   }
   if (!lockstep) return std::nullopt;
-  if (!wait(writers.info, waits.info, true)) return node.service().stop_requested() ? 0 : 4;
+  if (!wait(writers.info, waits.info, true))
+    return node.service().stop_requested() ? usvt::runtime::kExitOk : usvt::runtime::kExitDdsFailure;
   if (const dds_return_t rc = dds_wait_for_acks(writers.info.handle(), DDS_SECS(10)); rc != DDS_RETCODE_OK) {
     logger.error("{}: sequence info not acknowledged by its readers: {}", writers.info.topic_name(),
                  dds_strretcode(rc));
-    return 4;
+    return usvt::runtime::kExitDdsFailure;
   }
   return std::nullopt;
 }
@@ -106,7 +108,7 @@ std::optional<int> start_at_wall_epoch(dds::Node& node, const ingest::ReplayConf
   auto reopened = ingest::ReplaySource::open(config.dataset_root, config.sequence, options_now);
   if (!reopened) {
     log::get().error("{}", reopened.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   source = std::move(reopened);
   log::get().warn("started {:.2f} s after the replay's wall-clock start: skipping what was missed", missed_s);
@@ -288,17 +290,17 @@ int run_replay(dds::Node& node, const ingest::ReplayConfig& config, bool lockste
   SourceResult source = ingest::ReplaySource::open(config.dataset_root, config.sequence, config.options);
   if (!source) {
     logger.error("{}", source.status().to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto plan = (*source)->plan();  // a copy: a late start reopens the source
-  if (!node.start().is_ok()) return 3;
+  if (!node.start().is_ok()) return usvt::runtime::kExitDdsSetup;
   auto writers = make_writers(node);
   if (!writers) {
     logger.error("{}", writers.status().to_string());
-    return 3;
+    return usvt::runtime::kExitDdsSetup;
   }
   std::unique_ptr<FlowControl> flow;
-  if (!create_flow_control(node, config, lockstep, plan.info.name, flow)) return 2;
+  if (!create_flow_control(node, config, lockstep, plan.info.name, flow)) return usvt::runtime::kExitUsage;
   auto& service = node.service();
   ingest::ReplayClock clock(config.clock);
   auto registration_1 = service.on_user_signal([&] { clock.request_toggle_pause(); });
@@ -307,7 +309,7 @@ int run_replay(dds::Node& node, const ingest::ReplayConfig& config, bool lockste
   const Streams streams = present_streams(config, plan);
   if (auto s = writers->info.write(sequence_info(plan, streams, lockstep)); !s.is_ok()) {
     logger.error("{}", s.to_string());
-    return 3;
+    return usvt::runtime::kExitDdsSetup;
   }
   if (auto rc = wait_for_consumers(node, *writers, options.waits, streams, lockstep)) return *rc;
   if (options.wall_epoch_ns > 0) {

@@ -16,6 +16,7 @@
 #include "usvt/dds/types.hpp"
 #include "usvt/launch/pipeline_file.hpp"
 #include "usvt/launch/supervisor.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/runtime/health.hpp"
 
 namespace {
@@ -472,13 +473,13 @@ int main(int argc, char** argv) {
 
   usvt::log::init("usvt-launch", options.node.log_level);
   auto pipeline = load_pipeline(options);
-  if (!pipeline) return 2;
+  if (!pipeline) return usvt::runtime::kExitUsage;
   // Created once the pipeline is known (no thread runs before it): its log names the pipeline's mode.
   options.node.lockstep = is_lockstep(pipeline->spec);
   usvt::dds::Node node("launch", options.node);
-  if (!node.start().is_ok()) return 3;
+  if (!node.start().is_ok()) return usvt::runtime::kExitDdsSetup;
   auto health_reader = make_health_reader(node);
-  if (!health_reader) return 3;
+  if (!health_reader) return usvt::runtime::kExitDdsSetup;
 
   usvt::launch::Supervisor supervisor(
       pipeline->spec, {executable_search_path(options.bin_dirs, pipeline->spec), options.log_dir});
@@ -486,7 +487,7 @@ int main(int argc, char** argv) {
   auto forced_exit = node.service().on_forced_exit([&supervisor] { supervisor.kill_all_now(); });
   if (auto s = supervisor.start(); !s.is_ok()) {
     usvt::log::get().error("{}", s.to_string());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   for (const auto& s : supervisor.stages())
     usvt::log::get().info("started {} (pid {}): {}", s.spec.name, s.pid, s.executable);

@@ -9,6 +9,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/record/player.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/runtime/service.hpp"
 
 int main(int argc, char** argv) {
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   const auto stats = player.play(options, stop);
   if (!stats) {
     usvt::log::get().error("{}", stats.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   std::printf("played %llu messages in %.2f s (%llu pass%s)\n",
               static_cast<unsigned long long>(stats->messages), stats->duration_s,

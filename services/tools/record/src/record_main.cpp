@@ -12,6 +12,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/mcap/reader.hpp"
 #include "usvt/record/recorder.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/runtime/service.hpp"
 
 namespace {
@@ -24,7 +25,7 @@ int run_info(const std::string& path) {
   const auto info = usvt::mcap::inspect(path);
   if (!info) {
     std::fprintf(stderr, "usvt-record info: %s\n", info.status().to_string().c_str());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   const double duration = info->messages > 0 ? seconds(info->end_time - info->start_time) : 0.0;
   std::printf("file:      %s (%llu bytes, %s)\n", info->path.c_str(),
@@ -59,7 +60,7 @@ int run_recover(const std::string& path, std::string out) {
   const auto result = usvt::mcap::recover(path, out);
   if (!result) {
     std::fprintf(stderr, "usvt-record recover: %s\n", result.status().to_string().c_str());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   for (const auto& issue : result->read.issues)
     std::printf("damage:    %s\n", issue.to_string().c_str());
@@ -68,7 +69,7 @@ int run_recover(const std::string& path, std::string out) {
     if (std::rename(path.c_str(), kept.c_str()) != 0 || std::rename(out.c_str(), path.c_str()) != 0) {
       std::fprintf(stderr, "usvt-record recover: cannot replace %s (recovered copy left in %s)\n",
                    path.c_str(), out.c_str());
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     std::printf("original kept as %s\n", kept.c_str());
     out = path;
@@ -126,12 +127,12 @@ int main(int argc, char** argv) {
 
   if (options.output.empty()) {
     std::fprintf(stderr, "usvt-record: --out FILE is required\n");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   const auto parsed = usvt::mcap::parse_compression(compression);
   if (!parsed) {
     std::fprintf(stderr, "usvt-record: %s\n", parsed.status().to_string().c_str());
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   options.writer.compression = *parsed;
   options.writer.library = std::string("usvt-record ") + USVT_RECORD_VERSION;
@@ -146,7 +147,7 @@ int main(int argc, char** argv) {
   const auto stats = usvt::record::record(options, stop);
   if (!stats) {
     usvt::log::get().error("{}", stats.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
   std::printf("recorded %llu messages, %llu bytes, %llu chunks in %.1f s into",
               static_cast<unsigned long long>(stats->messages), static_cast<unsigned long long>(stats->bytes),

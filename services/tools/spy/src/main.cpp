@@ -27,6 +27,7 @@
 #include "usvt/common/log.hpp"
 #include "usvt/dds/participant.hpp"
 #include "usvt/dds/types.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -68,7 +69,7 @@ dds_duration_t left(dds_time_t deadline) {
 
 int fail(const usvt::Status& status) {
   std::fprintf(stderr, "usvt-spy: %s\n", status.to_string().c_str());
-  return 1;
+  return usvt::runtime::kExitFailure;
 }
 
 // Stops at Ctrl-C or after --duration-s.
@@ -217,7 +218,7 @@ int for_each_sample(usvt::bus::RawReader& reader, const Options& options, Handle
       const auto matched = reader.matched_writers();
       std::fprintf(stderr, "usvt-spy: timeout: no sample of '%s' within %d ms (%u writers matched)\n",
                    options.topic.c_str(), options.timeout_ms, matched ? *matched : 0U);
-      return 1;
+      return usvt::runtime::kExitFailure;
     }
     if (dds_time() >= next_tick) {
       tick();
@@ -566,5 +567,5 @@ int main(int argc, char** argv) {
   if (delay->parsed()) return run_delay(handle, options);
   if (type_of->parsed()) return run_typeof(handle, options);
   if (health->parsed()) return run_health(handle, options);
-  return 2;
+  return usvt::runtime::kExitUsage;
 }
