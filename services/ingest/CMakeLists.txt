@@ -23,7 +23,7 @@ set_target_properties(usvt_ingest PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Streams a dataset sequence's radar/IMU (usvt datagrams) and GPS (NMEA) to UDP ports.
 add_executable(usvt-sensor-send tools/usvt-sensor-send.cpp)
-target_link_libraries(usvt-sensor-send PRIVATE usvt::ingest CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-sensor-send PRIVATE usvt::ingest usvt::runtime CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-sensor-send RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # usvt-ingest: the DDS process around the library.

@@ -16,6 +16,7 @@
 #include "usvt/ingest/replay_clock.hpp"
 #include "usvt/ingest/replay_source.hpp"
 #include "usvt/ingest/sensor_sender.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 
 namespace {
 
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
   auto& logger = *usvt::log::init("usvt-sensor-send", log_level);
   if (radar_port == 0 && imu_port == 0 && gps_port == 0) {
     logger.error("nothing to send: give at least one of --radar-port, --imu-port, --gps-port");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
 
   usvt::ingest::ReplayOptions options;
@@ -86,7 +87,7 @@ int main(int argc, char** argv) {
   auto source = usvt::ingest::ReplaySource::open(root, sequence, options);
   if (!source) {
     logger.error("{}", source.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
 
   usvt::ingest::SenderTargets targets;
@@ -99,7 +100,7 @@ int main(int argc, char** argv) {
   auto sender = usvt::ingest::SensorSender::open(targets);
   if (!sender) {
     logger.error("{}", sender.status().to_string());
-    return 1;
+    return usvt::runtime::kExitFailure;
   }
 
   usvt::ingest::ReplayClockConfig clock_config;

@@ -18,5 +18,5 @@ target_link_libraries(usvt_sim
   PRIVATE usvt::viz usvt::warnings Threads::Threads)
 
 add_executable(usvt-sim src/main.cpp)
-target_link_libraries(usvt-sim PRIVATE usvt::sim CLI11::CLI11 usvt::warnings)
+target_link_libraries(usvt-sim PRIVATE usvt::sim usvt::runtime CLI11::CLI11 usvt::warnings)
 install(TARGETS usvt-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

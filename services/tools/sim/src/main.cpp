@@ -16,6 +16,7 @@
 
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
+#include "usvt/runtime/exit_codes.hpp"
 #include "usvt/sim/failures.hpp"
 #include "usvt/sim/generator.hpp"
 #include "usvt/sim/scenario.hpp"
@@ -25,7 +26,7 @@ namespace {
 
 int fail(const usvt::Status& status) {
   usvt::log::get().error("{}", status.to_string());
-  return 1;
+  return usvt::runtime::kExitFailure;
 }
 
 }  // namespace
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
       (suite_name.empty() ? 0 : 1) + (scenario_path.empty() ? 0 : 1) + (preset_name.empty() ? 0 : 1);
   if (sources != 1 || out_dir.empty()) {
     std::fprintf(stderr, "give exactly one of --suite, --scenario, --preset, and --out DIR (see --help)\n");
-    return 2;
+    return usvt::runtime::kExitUsage;
   }
   std::vector<usvt::sim::Scenario> scenarios;
   if (!suite_name.empty()) {
