@@ -62,7 +62,8 @@ std::vector<FrameInput> make_scene(int objects, std::uint32_t seed) {
       c.velocity_cov = {0.05, 0.0, 0.05};
       c.point_count = 20;
       c.range_m = o.range;
-      // Bearing from the image column (a 90 degree field of view), so the world positions spread as the boxes.
+      // Bearing from the image column (a 90 degree field of view), so the world positions spread as the
+      // boxes.
       const double azimuth = (o.x / width - 0.5) * 1.5708;
       c.centroid_x_m = o.range * std::cos(azimuth);
       c.centroid_y_m = -o.range * std::sin(azimuth);

@@ -71,10 +71,10 @@ enum class Pass {
 
 // Why StageLoop::run returned.
 enum class LoopEnd {
-  kStopped,   // a stop was requested while looping
-  kFinished,  // a pass returned Pass::kFinished
+  kStopped,     // a stop was requested while looping
+  kFinished,    // a pass returned Pass::kFinished
   kNotStarted,  // lockstep: a stop came while waiting for the downstream readers, no pass ran
-  kWaitFailed,   // the waitset's wait, or the lockstep wait for the downstream readers, failed (logged)
+  kWaitFailed,  // the waitset's wait, or the lockstep wait for the downstream readers, failed (logged)
 };
 
 // The process exit code for `end`: runtime::kExitDdsFailure for kWaitFailed, else runtime::kExitOk.
