@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "usvt/common/log.hpp"
+#include "usvt/runtime/crash_report.hpp"
 
 namespace usvt::runtime {
 
@@ -26,6 +27,7 @@ sigset_t handled_signals() {
 
 Service::Service(std::string stage)
     : stage_(std::move(stage)), health_(stage_), last_heartbeat_ns_(monotonic_ns()) {
+  install_crash_report((stage_.rfind("usvt", 0) == 0 ? stage_ : "usvt-" + stage_).c_str());
   sigset_t set = handled_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
