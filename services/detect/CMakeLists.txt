@@ -3,6 +3,7 @@
 add_library(usvt_detect STATIC
   lib/src/config.cpp
   lib/src/yolo_decode.cpp
+  lib/src/nanodet_decode.cpp
   lib/src/image.cpp
   lib/src/onnx_backend.cpp
   lib/src/classic_backend.cpp

@@ -120,14 +120,17 @@ class DetectStage {
 
 // detect.backend, or the --backend override; false (logged) for an unknown name.
 bool apply_backend_override(DetectorConfig& config, const std::string& name) {
-  if (name == "classic")
+  if (!name.empty() && name != "auto") config.backend_note.clear();
+  if (name == "auto" || name.empty())
+    return true;
+  else if (name == "classic")
     config.backend = Backend::kClassic;
   else if (name == "onnx")
     config.backend = Backend::kOnnx;
   else if (name == "file")
     config.backend = Backend::kFile;
-  else if (!name.empty()) {
-    log::get().error("--backend: unknown backend '{}' (classic, onnx, file)", name);
+  else {
+    log::get().error("--backend: unknown backend '{}' (auto, classic, onnx, file)", name);
     return false;
   }
   return true;
@@ -145,7 +148,7 @@ int run_dds_node(int argc, char** argv) {
   std::string dataset_root, backend_override;
   app.add_option("--dataset", dataset_root,
                  "file backend: read each sequence's det/det.txt from this dataset");
-  app.add_option("--backend", backend_override, "override detect.backend: classic, onnx or file");
+  app.add_option("--backend", backend_override, "override detect.backend: auto, classic, onnx or file");
   CLI11_PARSE(app, argc, argv);
   dds::Node node("detect", options);
   auto& logger = log::get();
@@ -157,6 +160,7 @@ int run_dds_node(int argc, char** argv) {
     return runtime::kExitUsage;
   }
   if (!apply_backend_override(*config, backend_override)) return runtime::kExitUsage;
+  if (!config->backend_note.empty()) logger.info("{}", config->backend_note);
   std::optional<dataset::Dataset> dataset;
   if (!dataset_root.empty()) {
     auto opened = dataset::Dataset::open(dataset_root);

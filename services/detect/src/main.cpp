@@ -2,8 +2,8 @@
 // directory with seqinfo.ini) in, MOT det rows out. The DDS process (subscribe camera frames, publish
 // detections) is a second mode beside run_offline() sharing the same configuration loading.
 //
-//   usvt-detect --images SEQ_OR_DIR --backend classic|onnx|file [--model M.onnx] [--config detect.yaml]
-//               [--det det.txt] --out det.txt
+//   usvt-detect --images SEQ_OR_DIR --backend auto|classic|onnx|file [--model M.onnx] [--config detect.yaml]
+//               [--det det.txt] [--classes usvt|model] [--dump-tensors DIR] --out det.txt
 
 #include <algorithm>
 #include <chrono>
@@ -36,6 +36,8 @@ struct Options {
   std::string model;              // overrides detect.onnx.model
   std::string det;                // overrides detect.file.det_path
   std::string classic_debug_dir;  // overrides detect.classic.debug_dir
+  std::string classes = "usvt";   // usvt: ship/boat/vessel; model: the model's own class ids and names
+  std::string dump_tensors;       // onnx: write each frame's input blob and raw outputs here
   std::string out;
   std::string log_level = "info";
   int class_numbering = 1;  // class column of the output: 1 (1/2/3, README) or 0 (0/1/2)
@@ -119,7 +121,8 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
   auto cfg = usvt::detect::load_detect_config(*reader, "detect");
   USVT_RETURN_IF_ERROR(reader->finish());
   if (!cfg) return cfg.status();
-  if (!opt.backend.empty()) {
+  if (!opt.backend.empty() && opt.backend != "auto") {
+    cfg->backend_note.clear();
     if (opt.backend == "classic") {
       cfg->backend = usvt::detect::Backend::kClassic;
     } else if (opt.backend == "onnx") {
@@ -128,10 +131,26 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
       cfg->backend = usvt::detect::Backend::kFile;
     } else {
       return usvt::Status(usvt::StatusCode::kInvalidArgument,
-                          "--backend '" + opt.backend + "' is not classic, onnx or file");
+                          "--backend '" + opt.backend + "' is not auto, classic, onnx or file");
     }
   }
   if (!opt.model.empty()) cfg->onnx.model_path = opt.model;
+  cfg->onnx.raw_classes = opt.classes == "model";
+  cfg->onnx.dump_dir = opt.dump_tensors;
+  if (cfg->onnx.raw_classes && cfg->backend != usvt::detect::Backend::kOnnx) {
+    return usvt::Status(usvt::StatusCode::kInvalidArgument,
+                        "--classes model needs the onnx backend (the " +
+                            std::string(usvt::detect::to_string(cfg->backend)) +
+                            " backend has no model classes)");
+  }
+  if (!opt.dump_tensors.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.dump_tensors, ec);
+    if (ec) {
+      return usvt::Status(usvt::StatusCode::kInvalidArgument,
+                          "--dump-tensors '" + opt.dump_tensors + "': " + ec.message());
+    }
+  }
   if (!opt.det.empty()) cfg->file.det_path = opt.det;
   if (!opt.classic_debug_dir.empty()) cfg->classic.debug_dir = opt.classic_debug_dir;
   if (!cfg->classic.debug_dir.empty()) {
@@ -155,6 +174,20 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
   return cfg;
 }
 
+// MOT det row with the class in the 8th column (as usvt-eval det reads it), world x/y unknown. With the
+// model's own classes: its class index (0-based) in the 8th column and, when the model's class names are
+// known, the name as an 11th column.
+void write_row(std::FILE* out, std::uint32_t frame, const usvt::Detection& d,
+               const usvt::detect::OnnxConfig& onnx, usvt::dataset::ClassNumbering numbering) {
+  const int cls = onnx.raw_classes ? d.class_id : usvt::dataset::class_to_file(d.class_id, numbering);
+  std::fprintf(out, "%u,-1,%.2f,%.2f,%.2f,%.2f,%.4f,%d,-1,-1", frame, d.box.left, d.box.top, d.box.width,
+               d.box.height, d.score, cls);
+  if (onnx.raw_classes && d.class_id >= 0 && d.class_id < static_cast<int>(onnx.class_names.size())) {
+    std::fprintf(out, ",%s", onnx.class_names[static_cast<std::size_t>(d.class_id)].c_str());
+  }
+  std::fputc('\n', out);
+}
+
 int run_offline(const Options& opt) {
   auto& logger = usvt::log::get();
   auto source = list_images(opt.images);
@@ -172,6 +205,7 @@ int run_offline(const Options& opt) {
     logger.error("{}", detector.status().to_string());
     return usvt::runtime::kExitUsage;
   }
+  if (!cfg->backend_note.empty()) logger.info("{}", cfg->backend_note);
   logger.info("{}", (*detector)->describe());
   std::FILE* out = std::fopen(opt.out.c_str(), "w");
   if (out == nullptr) {
@@ -199,9 +233,7 @@ int run_offline(const Options& opt) {
       continue;
     }
     for (const auto& d : result->detections) {
-      // MOT det row with the class in the 8th column (as usvt-eval det reads it), world x/y unknown.
-      std::fprintf(out, "%u,-1,%.2f,%.2f,%.2f,%.2f,%.4f,%d,-1,-1\n", item.frame, d.box.left, d.box.top,
-                   d.box.width, d.box.height, d.score, usvt::dataset::class_to_file(d.class_id, numbering));
+      write_row(out, item.frame, d, cfg->onnx, numbering);
       ++rows;
     }
   }
@@ -233,7 +265,13 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--out", opt.out, "output MOT det file: frame,-1,left,top,width,height,score,class,-1,-1")
       ->required();
-  app.add_option("--backend", opt.backend, "classic, onnx or file (overrides detect.backend)");
+  app.add_option("--backend", opt.backend,
+                 "auto, classic, onnx or file (overrides detect.backend; auto: the installed model if any)");
+  app.add_option("--classes", opt.classes,
+                 "usvt: ship/boat/vessel (default); model: the onnx model's own class ids and names")
+      ->check(CLI::IsMember({"usvt", "model"}));
+  app.add_option("--dump-tensors", opt.dump_tensors,
+                 "onnx: write each frame's input blob and raw outputs (float32 files) into this folder");
   app.add_option("--model", opt.model, "ONNX model (overrides detect.onnx.model)");
   app.add_option("--det", opt.det, "det.txt for the file backend (default: <sequence>/det/det.txt)");
   app.add_option(

@@ -2,7 +2,7 @@
 // Typed configuration of the detector library, loaded from YAML under a prefix (e.g. "detect"):
 //
 //   detect:
-//     backend: classic            # classic | onnx | file
+//     backend: auto               # auto | classic | onnx | file
 //     score_threshold: 0.1        # keep detections down to this score (the tracker's second stage needs
 //     them) max_detections: 300 onnx: {model: m.onnx, input_width: 640, input_height: 640, channel_order:
 //     rgb, scale: 0.00392156862745098,
@@ -25,12 +25,29 @@ namespace usvt::detect {
 enum class Backend { kClassic, kOnnx, kFile };
 const char* to_string(Backend backend);
 
-// Output layouts of YOLO exports. kV5: [1, N, 5 + C] rows (cx, cy, w, h, objectness, class scores);
-// kV8: [1, 4 + C, N] columns (cx, cy, w, h, class scores), as YOLOv8/v9/v10(one-to-many)/v11 export.
-enum class YoloLayout { kAuto, kV5, kV8 };
+// Output layouts. kV5: [1, N, 5 + C] rows (cx, cy, w, h, objectness, class scores); kV8: [1, 4 + C, N]
+// columns (cx, cy, w, h, class scores), as YOLOv8/v9/v10(one-to-many)/v11 export; kNanodet: per stride a
+// score tensor [1, N, C] and a box-distribution tensor [1, N, 4 (reg_max + 1)] (nanodet_decode.hpp).
+enum class YoloLayout { kAuto, kV5, kV8, kNanodet };
 const char* to_string(YoloLayout layout);
 
+// How a frame becomes the network input. kPad: resize keeping the aspect, then pad (odd pixel right/bottom);
+// kCenterWarp: NanoDet's warp-affine, centred with a fractional border (nanodet_decode.hpp).
+enum class LetterboxMode { kPad, kCenterWarp };
+
+// Where OpenCV DNN runs the network. kCuda / kCudaFp16 need an OpenCV built with CUDA (checked at start-up).
+enum class DnnDevice { kCpu, kCuda, kCudaFp16 };
+const char* to_string(DnnDevice device);
+
+// The file get-models writes: <model dir>/nanodet-g-416.onnx, the model dir being $USVT_MODEL_DIR, else
+// $XDG_CACHE_HOME/usvt/models, else $HOME/.cache/usvt/models. Empty when none of them is set.
+std::string default_model_path();
+
 struct OnnxConfig {
+  // "nanodet": every key below defaults to NanoDet-g 416's values (BGR, mean/std, centre warp, layout
+  // nanodet, COCO classes); "none": the YOLO defaults below. Empty in YAML: nanodet when the model is the
+  // one get-models installs, else none.
+  std::string preset = "none";
   std::string model_path;      // required when backend is onnx
   int input_width = 640;       // [px] network input
   int input_height = 640;      // [px]
@@ -45,6 +62,22 @@ struct OnnxConfig {
   // end of the table are dropped too. From YAML: names "ship", "boat", "vessel" or "ignore".
   std::vector<int> class_map{0, 1, 2};
   int max_candidates = 30000;  // safety cap on boxes entering NMS (highest scores kept)
+  LetterboxMode letterbox = LetterboxMode::kPad;
+  // Names of the model's classes: empty (the model's classes are usvt's, mapped by class_map) or the 80
+  // COCO names ("classes: coco"), then class_map is built from coco_map ("coco name:usvt class" pairs;
+  // every COCO class not listed is dropped).
+  std::vector<std::string> class_names;
+  std::vector<std::string> coco_map{"boat:boat"};
+  // NanoDet layout: strides, bins per side minus one, and the output names, score then distribution tensor
+  // per stride in the order of `strides`.
+  std::vector<int> strides{8, 16, 32};
+  int reg_max = 10;
+  std::vector<std::string> output_names{"cls_8", "dis_8", "cls_16", "dis_16", "cls_32", "dis_32"};
+  DnnDevice device = DnnDevice::kCpu;
+  // Not a YAML key (usvt-detect --classes model): publish the model's own class index, class_map unused.
+  bool raw_classes = false;
+  // Not a YAML key (usvt-detect --dump-tensors DIR): write each frame's input blob and raw outputs there.
+  std::string dump_dir;
 };
 
 struct FileConfig {
@@ -115,7 +148,11 @@ struct MotionConfig {
 };
 
 struct DetectorConfig {
+  // YAML `backend: auto` (the default) resolves here: onnx when onnx.model names an existing file or,
+  // without onnx.model, when default_model_path() exists (preset nanodet); else classic. `backend_note`
+  // says which and why, for the start-up log.
   Backend backend = Backend::kClassic;
+  std::string backend_note;
   double score_threshold = 0.1;  // low threshold: every detection at or above it is published
   int max_detections = 300;      // per frame, highest scores first
   OnnxConfig onnx;
