@@ -43,11 +43,12 @@ add_library(usvt_record STATIC
   src/compiled_types.cpp
   src/recorder.cpp
   src/player.cpp
+  src/xcdr.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/usvt_idl_text.cpp"
 )
 add_library(usvt::record ALIAS usvt_record)
 target_include_directories(usvt_record PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(usvt_record PUBLIC usvt::mcap usvt::dds CycloneDDS::ddsc PRIVATE usvt::bus usvt::warnings)
+target_link_libraries(usvt_record PUBLIC usvt::mcap usvt::dds usvt::bus CycloneDDS::ddsc PRIVATE usvt::warnings)
 target_compile_definitions(usvt_record PRIVATE USVT_RECORD_VERSION="${PROJECT_VERSION}")
 
 add_executable(usvt-record src/record_main.cpp)

@@ -4,6 +4,7 @@
 // which js/check.mjs recomputes) and, when IMAGE_BYTES > 0, one camera image of that size per tick. Waits for
 // a reader on every topic first and for acknowledgements at the end. Prints "published radar=.. health=..
 // tracks=.. images=..". Usage: usvt_test_record_publisher DOMAIN CONFIG COUNT RATE_HZ POINTS IMAGE_BYTES
+// [READERS] (READERS: how many readers each topic waits for, 1 by default).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -48,7 +49,7 @@ usvt_msg_Track make_track(std::uint64_t i, std::uint32_t j) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 7) return 2;
+  if (argc != 7 && argc != 8) return 2;
   usvt::log::init("record_publisher");
   const auto domain = static_cast<dds_domainid_t>(std::atoi(argv[1]));
   const auto count = std::strtoull(argv[3], nullptr, 10);
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   const auto points = std::strtoull(argv[5], nullptr, 10);
   const auto image_bytes = std::strtoull(argv[6], nullptr, 10);
   const bool images = image_bytes > 0;
+  const auto readers = static_cast<std::uint32_t>(argc == 8 ? std::strtoul(argv[7], nullptr, 10) : 1);
   namespace d = usvt::dds;
   auto participant = d::Participant::create({domain, argv[2]});
   if (!participant) return 3;
@@ -89,9 +91,11 @@ int main(int argc, char** argv) {
   if (!calib->write(calib_msg).is_ok()) return 6;
 
   const auto timeout = std::chrono::seconds(20);
-  if (!radar->wait_for_readers(1, timeout).is_ok() || !health->wait_for_readers(1, timeout).is_ok() ||
-      !tracks->wait_for_readers(1, timeout).is_ok() || !calib->wait_for_readers(1, timeout).is_ok() ||
-      (image && !image->wait_for_readers(1, timeout).is_ok())) {
+  if (!radar->wait_for_readers(readers, timeout).is_ok() ||
+      !health->wait_for_readers(readers, timeout).is_ok() ||
+      !tracks->wait_for_readers(readers, timeout).is_ok() ||
+      !calib->wait_for_readers(readers, timeout).is_ok() ||
+      (image && !image->wait_for_readers(readers, timeout).is_ok())) {
     return 7;
   }
   std::vector<std::uint8_t> jpeg(image_bytes);

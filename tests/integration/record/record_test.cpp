@@ -89,18 +89,43 @@ TEST_CASE("the recorder records every topic of any type and info counts them", "
   CHECK(info_tool.wait(20000) == 0);
 }
 
-TEST_CASE("play writes the recorded bytes back to a reader of the type", "[record]") {
+TEST_CASE("the recorder stores XCDR1 and play writes back the bytes received from the wire", "[record]") {
+  // Two recorders of one run: the default one (XCDR2 samples stored as XCDR1) and --cdr wire (as received).
   const std::string file = out_path("play.mcap");
+  const std::string wire_file = out_path("play_wire.mcap");
+  std::remove(file.c_str());
+  std::remove(wire_file.c_str());
+  const std::string d = "35";
+  const std::string config = usvt::test::loopback_config();
   {
-    auto recorder = record_publisher_run(35, file, 40, 60);
-    recorder->signal(SIGINT);
-    REQUIRE(recorder->wait(20000) == 0);
+    usvt::test::ChildProcess recorder(
+        kRecord, {"--all", "--out", file, "--domain", d, "--dds-config", config, "--log-level", "warn"});
+    usvt::test::ChildProcess wire(kRecord, {"--all", "--out", wire_file, "--cdr", "wire", "--domain", d,
+                                            "--dds-config", config, "--log-level", "warn"});
+    // 1001-byte images: a payload that needs end padding.
+    usvt::test::ChildProcess publisher(kPublisher,
+                                       {d, config, "40", "60", std::to_string(kPoints), "1001", "2"});
+    REQUIRE(publisher.wait(60000) == 0);
+    recorder.signal(SIGINT);
+    wire.signal(SIGINT);
+    REQUIRE(recorder.wait(20000) == 0);
+    REQUIRE(wire.wait(20000) == 0);
   }
   const auto recorded = messages_by_topic(file);
-  auto participant = usvt::dds::Participant::create({35, usvt::test::loopback_config()});
-  REQUIRE(participant);
+  const auto received = messages_by_topic(wire_file);
   const std::vector<std::pair<std::string, const dds_topic_descriptor_t*>> wanted = {
-      {"usvt/radar/scan", &usvt_msg_RadarScan_desc}, {"usvt/health", &usvt_msg_StageHealth_desc}};
+      {"usvt/radar/scan", &usvt_msg_RadarScan_desc},
+      {"usvt/health", &usvt_msg_StageHealth_desc},
+      {"usvt/camera/image", &usvt_msg_CameraImage_desc}};
+  for (const auto& [name, desc] : wanted) {
+    INFO(name);
+    REQUIRE(recorded.at(name).size() == received.at(name).size());
+    REQUIRE(!recorded.at(name).empty());
+    CHECK(recorded.at(name)[0][1] == 0x01);  // CDR_LE: XCDR1
+    CHECK(received.at(name)[0][1] == 0x09);  // D_CDR2_LE: what Cyclone sends for @appendable types
+  }
+  auto participant = usvt::dds::Participant::create({35, config});
+  REQUIRE(participant);
   std::map<std::string, usvt::dds::Entity> readers;
   std::vector<usvt::dds::Entity> topics;
   for (const auto& [name, desc] : wanted) {
@@ -115,8 +140,8 @@ TEST_CASE("play writes the recorded bytes back to a reader of the type", "[recor
     REQUIRE(readers[name].valid());
   }
   usvt::test::ChildProcess player(
-      kPlay, {file, "--topics", "usvt/radar/scan,usvt/health", "--lockstep", "--domain", "35", "--dds-config",
-              usvt::test::loopback_config(), "--discovery", "2", "--wait-readers", "10"});
+      kPlay, {file, "--topics", "usvt/radar/scan,usvt/health,usvt/camera/image", "--lockstep", "--domain", d,
+              "--dds-config", config, "--discovery", "2", "--wait-readers", "10"});
   REQUIRE(player.wait(60000) == 0);
   for (const auto& [name, desc] : wanted) {
     std::vector<std::vector<std::uint8_t>> got;
@@ -134,9 +159,9 @@ TEST_CASE("play writes the recorded bytes back to a reader of the type", "[recor
       }
     }
     INFO(name);
-    REQUIRE(got.size() == recorded.at(name).size());
+    REQUIRE(got.size() == received.at(name).size());
     for (std::size_t i = 0; i < got.size(); ++i)
-      CHECK(got[i] == recorded.at(name)[i]);
+      CHECK(got[i] == received.at(name)[i]);
   }
 }
 

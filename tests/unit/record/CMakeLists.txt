@@ -4,6 +4,6 @@ usvt_add_test(usvt_unit_mcap_tests
   LIBS usvt::mcap
   LABELS unit)
 usvt_add_test(usvt_unit_record_tests
-  SOURCES schemas_test.cpp
+  SOURCES schemas_test.cpp xcdr_test.cpp
   LIBS usvt::record
   LABELS unit)

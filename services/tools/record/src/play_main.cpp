@@ -51,9 +51,10 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(stats->messages), stats->duration_s,
               static_cast<unsigned long long>(stats->loops), stats->loops == 1 ? "" : "es");
   for (const auto& t : stats->topics) {
-    std::printf("  %-36s %-32s %10llu msgs %6llu failed  type from the %s\n", t.topic.c_str(),
-                t.type_name.c_str(), static_cast<unsigned long long>(t.messages),
-                static_cast<unsigned long long>(t.failed), t.type_source.c_str());
+    std::printf("  %-36s %-32s %10llu msgs %6llu failed %10llu XCDR1->XCDR2  type from the %s\n",
+                t.topic.c_str(), t.type_name.c_str(), static_cast<unsigned long long>(t.messages),
+                static_cast<unsigned long long>(t.failed), static_cast<unsigned long long>(t.restored),
+                t.type_source.c_str());
   }
   for (const auto& s : stats->skipped)
     std::printf("  skipped %s\n", s.c_str());

@@ -18,6 +18,7 @@
 #include "usvt/mcap/reader.hpp"
 #include "usvt/record/compiled_types.hpp"
 #include "usvt/record/raw_cdr.hpp"
+#include "usvt/record/xcdr.hpp"
 
 namespace usvt::record {
 
@@ -27,7 +28,22 @@ struct TopicWriter {
   dds::Entity topic;
   dds::Entity writer;
   PlayedTopic stats;
+  CdrVersion writes = CdrVersion::kXcdr2;  // the writer's data representation
+  bus::TypePtr type;                       // for re-encoding stored samples into it; null: none known
 };
+
+// The XCDR version a writer sends (its data representation QoS, which Cyclone fills in at creation).
+CdrVersion writer_cdr_version(dds_entity_t writer) {
+  CdrVersion version = CdrVersion::kXcdr2;
+  dds_qos_t* qos = dds_create_qos();
+  uint32_t n = 0;
+  dds_data_representation_id_t* values = nullptr;
+  if (dds_get_qos(writer, qos) == DDS_RETCODE_OK && dds_qget_data_representation(qos, &n, &values) && n > 0)
+    version = values[0] == DDS_DATA_REPRESENTATION_XCDR1 ? CdrVersion::kXcdr1 : CdrVersion::kXcdr2;
+  dds_free(values);
+  dds_delete_qos(qos);
+  return version;
+}
 
 // Waits on `waitset` (discovery news, Player::wake) until `target` or a stop; discovery news is taken as it
 // comes, so the waitset does not stay triggered.
@@ -164,6 +180,14 @@ Status create_writer(dds_entity_t pp, const std::string& topic, const std::strin
   tw.writer = dds::Entity(dds_create_writer(pp, tw.topic.handle(), qos, nullptr));
   dds_delete_qos(qos);
   if (!tw.writer.valid()) return dds::dds_error(tw.writer.handle(), "create writer on '" + topic + "'");
+  tw.writes = writer_cdr_version(tw.writer.handle());
+  auto type = bus::resolve_local_type(tw.topic.handle(), DDS_SECS(2));
+  if (type) {
+    tw.type = std::move(*type);
+  } else {
+    log::get().warn("'{}': no type tree ({}); samples stored in another XCDR version fail", topic,
+                    type.status().to_string());
+  }
   return Status::ok();
 }
 
@@ -252,7 +276,7 @@ class Pass {
       }
     }
     if (stop_.load()) return false;
-    const Status w = write_raw_cdr(tw.writer.handle(), m.data.data(), m.data.size());
+    const Status w = write_sample(tw, m.data);
     if (!w.is_ok()) {
       if (tw.stats.failed == 0) log::get().warn("'{}': {}", ch.topic, w.to_string());
       ++tw.stats.failed;
@@ -268,6 +292,20 @@ class Pass {
       }
     }
     return true;
+  }
+
+  // Writes the stored bytes, re-encoded first when stored in another XCDR version than the writer's.
+  Status write_sample(TopicWriter& tw, const std::vector<std::uint8_t>& data) {
+    const auto version = cdr_version(data.data(), data.size());
+    if (!version || *version == tw.writes) return write_raw_cdr(tw.writer.handle(), data.data(), data.size());
+    if (!tw.type)
+      return error(StatusCode::kUnsupported,
+                   "sample stored in another XCDR version and no type tree to convert it");
+    const auto converted = transcode_cdr(data.data(), data.size(), *tw.type, tw.writes);
+    if (!converted) return converted.status();
+    USVT_RETURN_IF_ERROR(write_raw_cdr(tw.writer.handle(), converted->data(), converted->size()));
+    ++tw.stats.restored;
+    return Status::ok();
   }
 
   const PlayerOptions& options_;

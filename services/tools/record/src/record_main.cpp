@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   usvt::record::RecorderOptions options;
   std::string compression = "none";
+  std::string stored_cdr = "xcdr1";
   double split_mb = 0.0;
   int domain = -1;
   std::string level = "info";
@@ -107,6 +108,10 @@ int main(int argc, char** argv) {
                  "close and fsync a chunk at least this often [s]");
   app.add_option("--compression", compression, "chunk compression: none, zstd, lz4");
   app.add_option("--queue", options.queue_depth, "reader history depth per topic [samples]");
+  app.add_option("--cdr", stored_cdr,
+                 "xcdr1: store XCDR2 samples as XCDR1, which Foxglove decodes (usvt-play restores them); "
+                 "wire: as received")
+      ->check(CLI::IsMember({"xcdr1", "wire"}));
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--dds-config", options.dds_config, "Cyclone DDS configuration file");
   app.add_option("--log-level", level, "trace, debug, info, warn, error");
@@ -135,6 +140,8 @@ int main(int argc, char** argv) {
     return usvt::runtime::kExitUsage;
   }
   options.writer.compression = *parsed;
+  options.stored_cdr =
+      stored_cdr == "wire" ? usvt::record::StoredCdr::kWire : usvt::record::StoredCdr::kXcdr1;
   options.writer.library = std::string("usvt-record ") + USVT_RECORD_VERSION;
   options.writer.split_size_bytes = static_cast<std::uint64_t>(split_mb * 1024.0 * 1024.0);
   if (domain >= 0) options.domain = static_cast<dds_domainid_t>(domain);
@@ -159,6 +166,10 @@ int main(int argc, char** argv) {
     std::printf("  %-36s %-32s %10llu msgs %12llu bytes %6llu lost%s\n", t.topic.c_str(), t.type_name.c_str(),
                 static_cast<unsigned long long>(t.messages), static_cast<unsigned long long>(t.bytes),
                 static_cast<unsigned long long>(t.lost), t.has_schema ? "" : " (no schema)");
+    if (t.kept_wire > 0) {
+      std::printf("  %-36s %llu of them stored as received, not as XCDR1: %s\n", "",
+                  static_cast<unsigned long long>(t.kept_wire), t.why_kept.c_str());
+    }
   }
   return 0;
 }

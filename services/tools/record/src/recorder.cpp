@@ -19,6 +19,7 @@
 #include "usvt/dds/participant.hpp"
 #include "usvt/record/compiled_types.hpp"
 #include "usvt/record/schemas.hpp"
+#include "usvt/record/xcdr.hpp"
 
 namespace usvt::record {
 
@@ -86,6 +87,9 @@ class Session {
   [[nodiscard]] Expected<std::uint16_t> schema_for(const std::string& type_name,
                                                    const bus::RawReader& reader);
   [[nodiscard]] Status drain(TopicReader& topic);
+  // The bytes to store for `sample` (options_.stored_cdr): its XCDR1 form in xcdr1_ when that converts back
+  // to exactly the received bytes, else the received bytes.
+  [[nodiscard]] const std::vector<std::uint8_t>& stored_bytes(const bus::RawSample& sample, TopicReader& tr);
 
   const RecorderOptions& options_;
   dds_entity_t participant_;
@@ -96,6 +100,7 @@ class Session {
   std::set<std::string> failed_topics_;
   std::map<std::string, int> attempts_;
   std::vector<bus::RawSample> samples_;
+  std::vector<std::uint8_t> xcdr1_;
 };
 
 void Session::open_new_topics(const bus::Discovery& discovery, const TopicFilter& filter) {
@@ -146,7 +151,8 @@ Status Session::open_topic(const bus::EndpointInfo& writer, const bus::Discovery
   channel.message_encoding = "cdr";
   channel.metadata = {{"dds_type", type_name},
                       {"reliability", reliable ? "reliable" : "best_effort"},
-                      {"durability", latched ? "transient_local" : "volatile"}};
+                      {"durability", latched ? "transient_local" : "volatile"},
+                      {"stored_cdr", options_.stored_cdr == StoredCdr::kXcdr1 ? "xcdr1" : "wire"}};
   const auto ch = writer_.add_channel(channel);
   if (!ch) return ch.status();
   auto tr = std::make_unique<TopicReader>(TopicReader{std::move(*reader), *ch, {}});
@@ -189,15 +195,46 @@ Status Session::drain(TopicReader& tr) {
     if (!n) return n.status();
     for (const bus::RawSample& sample : samples_) {
       if (!sample.valid_data) continue;
+      const std::vector<std::uint8_t>& bytes = stored_bytes(sample, tr);
       USVT_RETURN_IF_ERROR(writer_.write(tr.channel, static_cast<std::uint64_t>(sample.reception_ns),
-                                         static_cast<std::uint64_t>(sample.source_timestamp_ns),
-                                         sample.bytes.data(), sample.bytes.size(),
-                                         static_cast<std::uint32_t>(tr.stats.messages)));
+                                         static_cast<std::uint64_t>(sample.source_timestamp_ns), bytes.data(),
+                                         bytes.size(), static_cast<std::uint32_t>(tr.stats.messages)));
       ++tr.stats.messages;
-      tr.stats.bytes += sample.bytes.size();
+      tr.stats.bytes += bytes.size();
     }
     if (*n < kTakeBatch) return Status::ok();
   }
+}
+
+const std::vector<std::uint8_t>& Session::stored_bytes(const bus::RawSample& sample, TopicReader& tr) {
+  if (options_.stored_cdr == StoredCdr::kWire) return sample.bytes;
+  const auto version = cdr_version(sample.bytes.data(), sample.bytes.size());
+  if (version && *version == CdrVersion::kXcdr1) return sample.bytes;  // already what every reader reads
+  std::string why;
+  if (!version) {
+    why = version.status().to_string();
+  } else if (!tr.reader.type()) {
+    why = "no type tree for " + tr.stats.type_name;
+  } else {
+    const bus::Type& type = *tr.reader.type();
+    auto xcdr1 = transcode_cdr(sample.bytes.data(), sample.bytes.size(), type, CdrVersion::kXcdr1);
+    if (xcdr1) {
+      const auto back = transcode_cdr(xcdr1->data(), xcdr1->size(), type, CdrVersion::kXcdr2);
+      if (back && *back == sample.bytes) {
+        xcdr1_ = std::move(*xcdr1);
+        ++tr.stats.transcoded;
+        return xcdr1_;
+      }
+      why = back ? "the XCDR1 form does not convert back to the received bytes" : back.status().to_string();
+    } else {
+      why = xcdr1.status().to_string();
+    }
+  }
+  if (tr.stats.kept_wire++ == 0) {
+    tr.stats.why_kept = why;
+    log::get().warn("topic '{}': sample stored as received (XCDR2), not as XCDR1: {}", tr.stats.topic, why);
+  }
+  return sample.bytes;
 }
 
 RecorderStats Session::stats() const {

@@ -34,7 +34,8 @@ struct PlayedTopic {
   std::string type_name;
   std::string type_source;  // "bus reader" or "compiled usvt type"
   std::uint64_t messages = 0;
-  std::uint64_t failed = 0;  // rejected by the writer (e.g. bytes that do not fit the type)
+  std::uint64_t failed = 0;    // rejected by the writer (e.g. bytes that do not fit the type)
+  std::uint64_t restored = 0;  // stored as XCDR1, re-encoded into the writer's XCDR2 before writing
 };
 
 struct PlayerStats {
@@ -48,8 +49,10 @@ struct PlayerStats {
 // Plays until the end (or until `stop` with loop). The type for each topic comes from the readers already
 // on the bus (their DCPSSubscription type information, found through usvt::bus as usvt-spy finds them);
 // failing that, from the compiled usvt types by the schema's type name; topics with neither are skipped and
-// listed. The waits for readers and between paced samples are on a DDS waitset, woken by discovery news and
-// by wake().
+// listed. A sample stored in another XCDR version than the writer's data representation (the recorder stores
+// XCDR1, usvt writers send XCDR2) is re-encoded first, giving back the bytes that were recorded from the
+// wire; one that cannot be is counted as failed. The waits for readers and between paced samples are on a DDS
+// waitset, woken by discovery news and by wake().
 class Player {
  public:
   [[nodiscard]] Expected<PlayerStats> play(const PlayerOptions& options, const std::atomic<bool>& stop);

@@ -14,6 +14,11 @@
 
 namespace usvt::record {
 
+// How samples are stored. kXcdr1: XCDR2 samples of final/appendable types are re-encoded as XCDR1 (plain CDR,
+// which Foxglove's omgidl decoder reads; usvt-play restores the XCDR2 bytes), each only when it converts back
+// to exactly the received bytes; kWire: the bytes as received.
+enum class StoredCdr { kXcdr1, kWire };
+
 struct RecorderOptions {
   bool all = false;                 // every topic (built-in DCPS topics excepted)
   std::vector<std::string> topics;  // exact topic names
@@ -25,6 +30,7 @@ struct RecorderOptions {
   std::int32_t queue_depth = 1000;            // reader keep-last depth per topic [samples]
   dds_duration_t type_timeout = DDS_SECS(3);  // waiting for a discovered topic's type
   std::string command_line;                   // stored in the recording's metadata
+  StoredCdr stored_cdr = StoredCdr::kXcdr1;
 };
 
 struct RecordedTopic {
@@ -32,7 +38,10 @@ struct RecordedTopic {
   std::string type_name;
   std::uint64_t messages = 0;
   std::uint64_t bytes = 0;
-  std::uint64_t lost = 0;  // DDS sample-lost status of the reader
+  std::uint64_t lost = 0;        // DDS sample-lost status of the reader
+  std::uint64_t transcoded = 0;  // stored as XCDR1 re-encoded from the XCDR2 received
+  std::uint64_t kept_wire = 0;  // stored as received though XCDR1 was asked for (see RecordedTopic::why_kept)
+  std::string why_kept;         // the first reason a sample was kept as received
   bool has_schema = false;
 };
 
