@@ -41,3 +41,6 @@ target_link_libraries(usvt_idl INTERFACE usvt_idl_common usvt_idl_camera usvt_id
 # The IDL texts, embedded so the recorder can store them as MCAP schemas without the source tree.
 set(USVT_IDL_FILES common.idl camera.idl radar.idl navigation.idl calibration.idl sync.idl detection.idl
     cluster.idl track.idl health.idl control.idl PARENT_SCOPE)
+
+# ROS 2 message types over DDS (usvt::idl_ros2): ROS 2 interop without ROS 2 (docs/ros2.md).
+add_subdirectory(ros2)

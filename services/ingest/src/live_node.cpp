@@ -41,17 +41,6 @@ void copy_health(runtime::Health& health, const ingest::SourceHealth& source) {
     health.set(counter_name(source.name, name), value);
 }
 
-ingest::SourceHealth camera_health(const ingest::LiveCamera& camera) {
-  const ingest::LiveCameraCounters& c = camera.counters();
-  ingest::SourceHealth health;
-  health.name = "camera";
-  health.samples = c.frames;
-  health.errors = c.encode_failures + c.empty_frames;
-  health.reconnects = c.reopens;
-  health.counters = ingest::health_counters(c);
-  return health;
-}
-
 std::uint64_t latency_us(std::int64_t latency_ns) {
   return static_cast<std::uint64_t>(latency_ns / 1000);
 }
@@ -191,6 +180,7 @@ int run_live(dds::Node& node, const ingest::LiveConfig& config, ingest::LiveSour
   if (auto* camera = sources.camera.get()) {
     // A video file is read as fast as VideoCapture decodes; pace it at the configured fps like a camera.
     const bool pace =
+        config.camera_enabled &&
         ingest::classify_camera_source(config.camera.source) == ingest::CameraSourceKind::kFile &&
         config.camera.fps > 0.0;
     const auto period =
@@ -216,7 +206,7 @@ int run_live(dds::Node& node, const ingest::LiveConfig& config, ingest::LiveSour
             return camera->next(timeout_ms);
           },
           [&](const CameraFrame& frame) { return runner.publish(frame); },
-          [camera] { return camera_health(*camera); });
+          [camera] { return camera->health(); });
     });
   }
   if (auto* radar = sources.radar.get()) {

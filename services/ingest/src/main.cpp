@@ -10,6 +10,7 @@
 
 #include "live_node.hpp"
 #include "replay_node.hpp"
+#include "ros2_sources.hpp"
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/dds/node.hpp"
@@ -121,9 +122,11 @@ int run_live(usvt::dds::Node& node, const CLI::App& app, const Options& o,
   auto& logger = usvt::log::get();
   apply(o.live, config.live);
   const auto& l = config.live;
-  if (!l.camera_enabled && !l.radar_enabled && !l.imu_enabled && !l.gps_enabled) {
-    logger.error("{}: live mode with no source enabled (ingest.live.*.enabled or --camera-source, ...)",
-                 o.node.config);
+  if (!l.camera_enabled && !l.radar_enabled && !l.imu_enabled && !l.gps_enabled && !l.ros2.any_enabled()) {
+    logger.error(
+        "{}: live mode with no source enabled (ingest.live.*.enabled, ingest.live.ros2.*.enabled or "
+        "--camera-source, ...)",
+        o.node.config);
     return usvt::runtime::kExitUsage;
   }
   auto sources = usvt::ingest::open_live_sources(config.live);
@@ -132,6 +135,17 @@ int run_live(usvt::dds::Node& node, const CLI::App& app, const Options& o,
     return usvt::runtime::kExitUsage;
   }
   if (!node.start().is_ok()) return usvt::runtime::kExitDdsSetup;
+  // ROS 2 topics need the participant; a sensor named on the command line and in ingest.live.ros2 keeps the
+  // command line's source.
+  usvt::ingest::Ros2LiveConfig ros2 = l.ros2;
+  if (sources->camera) ros2.camera.topic.enabled = false;
+  if (sources->radar) ros2.radar.topic.enabled = false;
+  if (sources->imu) ros2.imu.enabled = false;
+  if (sources->gps) ros2.gps.enabled = false;
+  if (const auto s = usvt::ingest_node::open_ros2_sources(node.participant(), ros2, *sources); !s.is_ok()) {
+    logger.error("{}", s.to_string());
+    return usvt::runtime::kExitDdsSetup;
+  }
   usvt::ingest_node::LiveReaderWaits waits;
   waits.camera = app.count("--camera-readers") > 0 ? o.camera_readers : 0;
   waits.radar = app.count("--radar-readers") > 0 ? o.radar_readers : 0;

@@ -155,6 +155,19 @@ IngestConfig load_ingest_config(config::ConfigReader& r) {
   }
   if (kinds == 0) r.reject("ingest.live.gps.sentences", "needs at least one of GGA, RMC, VTG");
   live.gps.assembler.expected_kinds = kinds == 0 ? (nmea::kGga | nmea::kRmc | nmea::kVtg) : kinds;
+
+  // ROS 2 topics (a sensor comes from one source: its device/UDP port or a ROS 2 topic).
+  load_ros2_config(r, live.ros2);
+  const auto one_source = [&r](bool device, bool ros2, const char* sensor) {
+    if (device && ros2) {
+      r.reject(std::string("ingest.live.ros2.") + sensor + ".enabled",
+               std::string("ingest.live.") + sensor + " is enabled too; a sensor has one source");
+    }
+  };
+  one_source(live.camera_enabled, live.ros2.camera.topic.enabled, "camera");
+  one_source(live.radar_enabled, live.ros2.radar.topic.enabled, "radar");
+  one_source(live.imu_enabled, live.ros2.imu.enabled, "imu");
+  one_source(live.gps_enabled, live.ros2.gps.enabled, "gps");
   return c;
 }
 

@@ -72,6 +72,16 @@ LiveCamera::LiveCamera(LiveCameraConfig config)
 
 LiveCamera::~LiveCamera() = default;
 
+SourceHealth LiveCamera::health() const {
+  SourceHealth health;
+  health.name = "camera";
+  health.samples = counters_.frames;
+  health.errors = counters_.encode_failures + counters_.empty_frames;
+  health.reconnects = counters_.reopens;
+  health.counters = health_counters(counters_);
+  return health;
+}
+
 bool LiveCamera::is_open() const {
   return capture_->isOpened();
 }

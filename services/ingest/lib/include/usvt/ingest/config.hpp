@@ -12,6 +12,7 @@
 #include "usvt/ingest/live_sources.hpp"
 #include "usvt/ingest/replay_clock.hpp"
 #include "usvt/ingest/replay_source.hpp"
+#include "usvt/ingest/ros2_config.hpp"
 
 namespace usvt::ingest {
 
@@ -35,6 +36,7 @@ struct LiveConfig {
   UdpImuConfig imu;
   bool gps_enabled = false;
   NmeaGpsConfig gps;
+  Ros2LiveConfig ros2;  // ROS 2 topics instead of a device or UDP port (opened by the process, over DDS)
 };
 
 struct IngestConfig {
@@ -43,10 +45,11 @@ struct IngestConfig {
   LiveConfig live;
 };
 
-// The live sources a LiveConfig enables (disabled ones stay null). A serial GPS device that is absent at
+// The live sources a LiveConfig enables (disabled ones stay null; the ROS 2 ones, which need the DDS
+// participant, are opened by the process). A serial GPS device that is absent at
 // start is retried by the source; a UDP port that cannot be bound is an error naming it.
 struct LiveSources {
-  std::unique_ptr<LiveCamera> camera;
+  std::unique_ptr<CameraSource> camera;
   std::unique_ptr<RadarSource> radar;
   std::unique_ptr<ImuSource> imu;
   std::unique_ptr<GpsSource> gps;

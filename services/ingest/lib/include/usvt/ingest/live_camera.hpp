@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "usvt/common/status.hpp"
+#include "usvt/ingest/live_sources.hpp"
 #include "usvt/types/sensor.hpp"
 
 namespace cv {
@@ -53,17 +54,19 @@ struct LiveCameraCounters {
 // (name, value) pairs for the stage's health counters ("camera_lost", ...).
 std::vector<std::pair<std::string, std::uint64_t>> health_counters(const LiveCameraCounters& counters);
 
-class LiveCamera {
+class LiveCamera final : public CameraSource {
  public:
   explicit LiveCamera(LiveCameraConfig config);
-  ~LiveCamera();
+  ~LiveCamera() override;
   LiveCamera(const LiveCamera&) = delete;
   LiveCamera& operator=(const LiveCamera&) = delete;
 
   // The next frame, or nullopt when no frame is available now: the device is closed and waiting for its
   // reopen time (this waits at most `timeout_ms` for it), or the read failed (then counted and the device
   // released). Never an error for device trouble; kInvalidArgument only for a bad config.
-  Expected<std::optional<CameraFrame>> next(int timeout_ms);
+  Expected<std::optional<CameraFrame>> next(int timeout_ms) override;
+  // "camera": frames, encode failures + bad frames as errors, reopens, and health_counters().
+  [[nodiscard]] SourceHealth health() const override;
 
   [[nodiscard]] const LiveCameraCounters& counters() const { return counters_; }
   [[nodiscard]] bool is_open() const;

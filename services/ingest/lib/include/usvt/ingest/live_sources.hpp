@@ -31,8 +31,16 @@ struct SourceHealth {
   std::vector<std::pair<std::string, std::uint64_t>> counters;  // detail, e.g. ("bad_checksum", 3)
 };
 
-// Contract of all three: next() waits at most `timeout_ms` and returns nullopt when nothing arrived; an error
+// Contract of all four: next() waits at most `timeout_ms` and returns nullopt when nothing arrived; an error
 // only when the source cannot continue at all (the process then stops). Samples carry their final stamp.
+// A camera: LiveCamera (VideoCapture) or a ROS 2 image topic (services/ingest/src/ros2_sources.hpp).
+class CameraSource {
+ public:
+  virtual ~CameraSource() = default;
+  virtual Expected<std::optional<CameraFrame>> next(int timeout_ms) = 0;
+  [[nodiscard]] virtual SourceHealth health() const = 0;
+};
+
 class RadarSource {
  public:
   virtual ~RadarSource() = default;
