@@ -1,18 +1,17 @@
 #!/bin/sh
 # Interop: record the test publisher with usvt-record, then read the file with npm's @mcap/core and decode
-# every message with @foxglove/omgidl-serialization against the stored schema, and the sequences of structs it
-# cannot read with the test's own XCDR2 reader (js/check.mjs, js/xcdr2.mjs).
+# every message whole with @foxglove/omgidl-serialization against the stored schema (js/check.mjs).
 # Exit 77 (ctest SKIP_RETURN_CODE) when node or npm is missing or the packages cannot be installed.
 # Usage: interop_test.sh RECORD_BIN PUBLISHER_BIN JS_SRC_DIR WORK_DIR DDS_CONFIG DOMAIN
 set -u
 record=$1 publisher=$2 js_src=$3 work=$4 config=$5 domain=$6
-count=60 points=100
+count=60 points=100 image_bytes=1001
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   echo "SKIP: node/npm not installed; the MCAP interop check needs them" >&2
   exit 77
 fi
 mkdir -p "$work"
-cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src/check.mjs" "$js_src/xcdr2.mjs" "$work/"
+cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src"/*.mjs "$work/"
 if [ ! -d "$work/node_modules/@mcap/core" ]; then
   if ! (cd "$work" && npm ci --no-audit --no-fund --loglevel=error); then
     echo "SKIP: npm ci failed (registry unreachable?); interop not checked" >&2
@@ -23,11 +22,11 @@ file="$work/interop.mcap"
 rm -f "$file"
 "$record" --all --out "$file" --domain "$domain" --dds-config "$config" --log-level warn &
 recorder=$!
-if ! "$publisher" "$domain" "$config" "$count" 60 "$points" 0; then
+if ! "$publisher" "$domain" "$config" "$count" 60 "$points" "$image_bytes"; then
   echo "FAIL: test publisher failed" >&2
   kill -9 "$recorder"
   exit 1
 fi
 kill -INT "$recorder"
 wait "$recorder" || { echo "FAIL: usvt-record exited with $?" >&2; exit 1; }
-node "$work/check.mjs" "$file" "$count" "$points"
+node "$work/check.mjs" "$file" "$count" "$points" "$image_bytes"

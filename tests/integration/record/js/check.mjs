@@ -1,19 +1,17 @@
-// Independent check of a usvt recording: @mcap/core reads the file (indexed, through the summary), and
-// @foxglove/omgidl-serialization decodes every message against the IDL stored in its schema, except the
-// sequences of structs it cannot read (see below), which this test's own XCDR2 reader (xcdr2.mjs) decodes; both
-// decoders must agree on every member they both decode.
-// Usage: node check.mjs FILE COUNT POINTS   (COUNT ticks of the test publisher, POINTS per radar scan;
-// POINTS is checked by the C++ integration test, which decodes with the compiled types)
+// Independent check of a usvt recording of the test publisher: @mcap/core reads the file (indexed, through the
+// summary), and @foxglove/omgidl-serialization, the decoder Foxglove uses for omgidl + cdr, decodes every
+// message, whole, against the IDL stored in its schema; the values are compared with what the publisher sent.
+// Usage: node check.mjs FILE COUNT POINTS IMAGE_BYTES  (COUNT ticks of the test publisher, POINTS per radar
+// scan, IMAGE_BYTES per camera image)
 import { McapIndexedReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 import { open } from "node:fs/promises";
 
-import { Xcdr2Reader } from "./xcdr2.mjs";
-
-const [file, countArg, pointsArg] = process.argv.slice(2);
+const [file, countArg, pointsArg, imageArg] = process.argv.slice(2);
 const count = Number(countArg);
 const points = Number(pointsArg);
+const imageBytes = Number(imageArg);
 const failures = [];
 const check = (ok, what) => {
   if (!ok) failures.push(what);
@@ -37,26 +35,11 @@ for (const [id, channel] of reader.channelsById) {
   check(schema.encoding === "omgidl", `schema ${schema.name}: encoding ${schema.encoding}`);
   check(channel.messageEncoding === "cdr", `channel ${channel.topic}: encoding ${channel.messageEncoding}`);
   const idl = new TextDecoder().decode(schema.data);
-  const own = new Xcdr2Reader(parseIDL(idl));
-  const definitions = parseIDL(idl);
-  // @foxglove/omgidl-serialization 1.0.3 does not read the DHEADER that XCDR2 puts before a sequence or
-  // array of structs, so such members (and what follows them) are cut from appendable structs: an appendable
-  // type may legally be read with fewer trailing members, the DHEADER says where the struct ends.
-  const trimmed = [];
-  for (const def of definitions) {
-    if (def.aggregatedKind !== "struct" || def.annotations?.appendable === undefined) continue;
-    const cut = def.definitions.findIndex((f) => f.isComplex === true && f.isArray === true);
-    if (cut >= 0) {
-      for (const f of def.definitions.slice(cut)) trimmed.push(`${def.name}.${f.name}`);
-      def.definitions = def.definitions.slice(0, cut);
-    }
-  }
   readers.set(id, {
     topic: channel.topic,
     schema: schema.name,
-    reader: new MessageReader(schema.name, definitions),
-    own,
-    trimmed,
+    reader: new MessageReader(schema.name, parseIDL(idl)),
+    stored: channel.metadata.get("stored_cdr"),
   });
 }
 
@@ -66,21 +49,25 @@ const normal = (v) =>
     typeof x === "bigint" ? `${x}n` : ArrayBuffer.isView(x) ? Array.from(x) : x);
 
 const counts = new Map();
-const decoded = new Map(); // topic -> [{ lib, own }]
-let crossChecked = 0;
+const decoded = new Map(); // topic -> [decoded message]
 for await (const message of reader.readMessages()) {
   const entry = readers.get(message.channelId);
   if (entry === undefined) continue;
   const n = counts.get(entry.topic) ?? 0;
   counts.set(entry.topic, n + 1);
-  const lib = entry.reader.readMessage(message.data);
-  const own = entry.own.read(entry.schema, message.data);
-  for (const [member, value] of Object.entries(lib)) {
-    check(normal(value) === normal(own[member]), `${entry.topic} #${n}: ${member} differs between the decoders`);
-    ++crossChecked;
+  check(message.data[1] === 0x01, `${entry.topic} #${n}: encapsulation ${message.data[1]}, expected CDR_LE (XCDR1)`);
+  let value;
+  try {
+    value = entry.reader.readMessage(message.data);
+  } catch (e) {
+    check(false, `${entry.topic} #${n}: the stock decoder fails: ${e.message}`);
+    continue;
   }
   if (!decoded.has(entry.topic)) decoded.set(entry.topic, []);
-  decoded.get(entry.topic).push({ lib, own });
+  decoded.get(entry.topic).push(value);
+}
+for (const entry of readers.values()) {
+  check(entry.stored === "xcdr1", `${entry.topic}: channel metadata stored_cdr ${entry.stored}, expected xcdr1`);
 }
 
 // std::mt19937_64 (C++ [rand.predef]: w 64, n 312, m 156, r 31, a 0xb5026f5aa96619e9, u 29,
@@ -141,35 +128,37 @@ function expectedPoints(seed, count) {
 const close = (a, b) => Math.abs(a - b) <= 1e-6 * Math.max(1, Math.abs(b));
 
 const expected = {
-  "usvt/radar/scan": count,
+  "usvt/radar/scan": imageBytes > 0 ? Math.ceil(count / 2) : count,
+  "usvt/camera/image": imageBytes > 0 ? count : undefined,
   "usvt/health": Math.ceil(count / 10),
   "usvt/track/tracks": Math.ceil(count / 2),
   "usvt/calibration": 1,
 };
 for (const [topic, n] of Object.entries(expected)) {
+  if (n === undefined) continue;
   check(counts.get(topic) === n, `${topic}: ${counts.get(topic) ?? 0} messages, expected ${n}`);
 }
-(decoded.get("usvt/radar/scan") ?? []).forEach(({ lib: scan, own }, i) => {
+(decoded.get("usvt/radar/scan") ?? []).forEach((scan, i) => {
   check(BigInt(scan.header.seq) === BigInt(i + 1), `radar ${i}: header.seq ${scan.header.seq}`);
   check(scan.header.sequence_name === `seq-${i + 1}`, `radar ${i}: sequence_name ${scan.header.sequence_name}`);
   check(scan.header.frame === ((i + 1) % 1000) + 1, `radar ${i}: header.frame ${scan.header.frame}`);
   check(BigInt(scan.header.stamp_ns) === 1700000000000000000n + BigInt(i + 1), `radar ${i}: stamp ${scan.header.stamp_ns}`);
-  // points (own reader): every field of every point equals what the publisher's seeded generator drew.
-  check(own.points.length === points, `radar ${i}: ${own.points.length} points, expected ${points}`);
-  expectedPoints(i + 1, Math.min(points, own.points.length)).forEach((want, k) => {
+  // every field of every point equals what the publisher's seeded generator drew.
+  check(scan.points.length === points, `radar ${i}: ${scan.points.length} points, expected ${points}`);
+  expectedPoints(i + 1, Math.min(points, scan.points.length)).forEach((want, k) => {
     for (const [name, value] of Object.entries(want)) {
-      const got = own.points[k][name];
+      const got = scan.points[k][name];
       const same = ["label", "instance", "flags"].includes(name) ? got === value : close(got, value);
       check(same, `radar ${i} point ${k}: ${name} ${got}, expected ${value}`);
     }
   });
 });
-(decoded.get("usvt/track/tracks") ?? []).forEach(({ lib: t, own }, n) => {
+(decoded.get("usvt/track/tracks") ?? []).forEach((t, n) => {
   const tick = 2 * n;
   check(t.tracker === "bytetrack" && t.header.frame === tick, `tracks ${n}: tracker ${t.tracker} frame ${t.header.frame}`);
-  // tracks (own reader): record_publisher.cpp make_track(tick, j) for j = 0, 1, 2.
-  check(own.tracks.length === 3, `tracks ${n}: ${own.tracks.length} tracks, expected 3`);
-  own.tracks.forEach((track, j) => {
+  // record_publisher.cpp make_track(tick, j) for j = 0, 1, 2.
+  check(t.tracks.length === 3, `tracks ${n}: ${t.tracks.length} tracks, expected 3`);
+  t.tracks.forEach((track, j) => {
     const want = {
       id: BigInt(100 * tick + j + 1), class_id: j,
       box: { left_px: 10 * j + 0.5, top_px: 20.25, width_px: 30 + tick, height_px: 40 },
@@ -186,19 +175,25 @@ for (const [topic, n] of Object.entries(expected)) {
     check(normal(track) === normal(want), `tracks ${n} track ${j}: ${normal(track)}, expected ${normal(want)}`);
   });
 });
-(decoded.get("usvt/health") ?? []).forEach(({ lib: h, own }, i) => {
+(decoded.get("usvt/health") ?? []).forEach((h, i) => {
   check(h.stage === "publisher" && h.host === "testhost", `health ${i}: stage ${h.stage} host ${h.host}`);
   check(BigInt(h.processed) === BigInt(10 * i), `health ${i}: processed ${h.processed}`);
   check(h.status === `tick ${10 * i}`, `health ${i}: status ${h.status}`);
-  // counters and topics (own reader); scans published before this tick's health sample: 10 i + 1.
-  const counters = normal(own.counters);
-  const wantCounters = normal([{ name: "ticks", value: BigInt(10 * i) }, { name: "scans", value: BigInt(10 * i + 1) }]);
+  // scans published before this tick's health sample: 10 i + 1 (5 i + 1 with images: every 2nd tick).
+  const scans = imageBytes > 0 ? 5 * i + 1 : 10 * i + 1;
+  const counters = normal(h.counters);
+  const wantCounters = normal([{ name: "ticks", value: BigInt(10 * i) }, { name: "scans", value: BigInt(scans) }]);
   check(counters === wantCounters, `health ${i}: counters ${counters}, expected ${wantCounters}`);
-  const topics = normal(own.topics);
+  const topics = normal(h.topics);
   const wantTopics = normal([{ topic: "usvt/radar/scan", received: BigInt(10 * i), lost: 1n, late: 2n }]);
   check(topics === wantTopics, `health ${i}: topics ${topics}, expected ${wantTopics}`);
 });
-const calib = (decoded.get("usvt/calibration") ?? [])[0]?.lib;
+(decoded.get("usvt/camera/image") ?? []).forEach((im, i) => {
+  check(im.camera_id === "cam0" && im.width_px === 1920, `image ${i}: camera ${im.camera_id} width ${im.width_px}`);
+  const same = im.data.length === imageBytes && im.data.every((b, k) => b === ((k * 31 + 7) & 0xff));
+  check(same, `image ${i}: ${im.data.length} bytes, expected ${imageBytes} of the publisher's pattern`);
+});
+const calib = (decoded.get("usvt/calibration") ?? [])[0];
 check(calib !== undefined && calib.camera_id === "cam0", `calibration camera_id ${calib?.camera_id}`);
 check(calib !== undefined && BigInt(calib.radar_time_offset_ns) === -25000000n, `calibration offset ${calib?.radar_time_offset_ns}`);
 check(calib !== undefined && calib.camera_matrix[0] === 1000 && calib.camera_matrix[2] === 960, "calibration camera_matrix");
@@ -210,8 +205,4 @@ if (failures.length > 0) {
   process.exit(1);
 }
 const summary = [...counts].map(([t, n]) => `${t}=${n}`).join(" ");
-const cut = [...new Set([...readers.values()].flatMap((r) => r.trimmed))].join(", ");
-console.log(
-  `interop ok: ${summary}; ${crossChecked} members decoded by both decoders and equal; decoded by the ` +
-    `test's own XCDR2 reader only (omgidl-serialization 1.0.3 cannot): ${cut || "none"}`,
-);
+console.log(`interop ok: ${summary}; every message decoded whole by @foxglove/omgidl-serialization`);
