@@ -6,6 +6,8 @@ usvt_add_test(usvt_ingest_tests
     nmea_test.cpp
     replay_clock_test.cpp
     replay_source_test.cpp
+    ros2_config_test.cpp
+    ros2_decode_test.cpp
   LIBS usvt::ingest usvt::dataset opencv_core opencv_imgcodecs opencv_videoio util
   LABELS unit)
 target_compile_definitions(usvt_ingest_tests PRIVATE USVT_SENSOR_SEND="$<TARGET_FILE:usvt-sensor-send>")
