@@ -1,6 +1,6 @@
 # unit tests: detect. The ONNX test models are written at build time by make_test_models.py (needs a python3
 # with the onnx module: Debian's python3-onnx); without one the onnx tests are left out with a warning.
-set(usvt_detect_test_sources decode_test.cpp config_test.cpp classic_test.cpp motion_test.cpp)
+set(usvt_detect_test_sources decode_test.cpp nanodet_test.cpp config_test.cpp classic_test.cpp motion_test.cpp)
 if(TARGET usvt_dataset)
   get_target_property(usvt_detect_dataset_sources usvt_dataset SOURCES)
   if("src/mot.cpp" IN_LIST usvt_detect_dataset_sources)

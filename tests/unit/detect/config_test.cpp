@@ -1,6 +1,11 @@
 // load_detect_config: values, defaults and errors naming their keys.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
 #include "usvt/detect/config.hpp"
 
 TEST_CASE("detect config reads every backend's keys", "[detect][config]") {
@@ -76,6 +81,7 @@ detect:
 }
 
 TEST_CASE("detect config defaults to the classic backend with the low threshold 0.1", "[detect][config]") {
+  ::setenv("USVT_MODEL_DIR", (std::string(USVT_BINARY_DIR) + "/no_such_model_dir").c_str(), 1);
   auto reader = usvt::config::ConfigReader::from_string("detect: {}\n");
   REQUIRE(reader.has_value());
   auto cfg = usvt::detect::load_detect_config(*reader, "detect");
@@ -84,4 +90,83 @@ TEST_CASE("detect config defaults to the classic backend with the low threshold 
   CHECK(cfg->score_threshold == 0.1);
   CHECK(cfg->onnx.input_width == 640);
   CHECK(cfg->onnx.class_map == std::vector<int>{0, 1, 2});
+}
+
+namespace {
+
+// backend auto looks for the get-models model under $USVT_MODEL_DIR: point it at `dir` for one test.
+struct ModelDirOverride {
+  explicit ModelDirOverride(const std::string& dir) { ::setenv("USVT_MODEL_DIR", dir.c_str(), 1); }
+  ~ModelDirOverride() { ::unsetenv("USVT_MODEL_DIR"); }
+  ModelDirOverride(const ModelDirOverride&) = delete;
+  ModelDirOverride& operator=(const ModelDirOverride&) = delete;
+};
+
+std::string scratch_dir(const std::string& name) {
+  const std::string dir = std::string(USVT_BINARY_DIR) + "/test_scratch/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("backend auto without an installed model is classic and says why", "[detect][config]") {
+  ModelDirOverride env(scratch_dir("detect_auto_empty"));
+  auto reader = usvt::config::ConfigReader::from_string("detect: {backend: auto}\n");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE(cfg.has_value());
+  CHECK(cfg->backend == usvt::detect::Backend::kClassic);
+  CHECK_THAT(cfg->backend_note, Catch::Contains("get-models") && Catch::Contains("classic"));
+}
+
+TEST_CASE("backend auto with the installed model is onnx with the nanodet preset", "[detect][config]") {
+  const std::string dir = scratch_dir("detect_auto_model");
+  std::ofstream(dir + "/nanodet-g-416.onnx") << "not loaded by the config";
+  ModelDirOverride env(dir);
+  auto reader =
+      usvt::config::ConfigReader::from_string("detect: {onnx: {coco_map: ['boat:boat', 'car:vessel']}}\n");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE(cfg.has_value());
+  CHECK(cfg->backend == usvt::detect::Backend::kOnnx);
+  CHECK(cfg->onnx.model_path == dir + "/nanodet-g-416.onnx");
+  CHECK(cfg->onnx.preset == "nanodet");
+  CHECK(cfg->onnx.input_width == 416);
+  CHECK_FALSE(cfg->onnx.swap_rb);
+  CHECK(cfg->onnx.mean == std::vector<double>{103.53, 116.28, 123.675});
+  CHECK(cfg->onnx.std_dev == std::vector<double>{57.375, 57.12, 58.395});
+  CHECK(cfg->onnx.letterbox == usvt::detect::LetterboxMode::kCenterWarp);
+  CHECK(cfg->onnx.layout == usvt::detect::YoloLayout::kNanodet);
+  REQUIRE(cfg->onnx.class_map.size() == 80);
+  CHECK(cfg->onnx.class_map[8] == 1);   // boat -> boat
+  CHECK(cfg->onnx.class_map[2] == 2);   // car -> vessel, as configured
+  CHECK(cfg->onnx.class_map[0] == -1);  // person dropped
+}
+
+TEST_CASE("nanodet keys with bad values are named", "[detect][config]") {
+  auto reader = usvt::config::ConfigReader::from_string(R"(
+detect:
+  backend: onnx
+  onnx:
+    model: m.onnx
+    preset: yolo
+    classes: coco
+    coco_map: [boat:boat, dinghy:boat, 'car']
+    letterbox: stretch
+    device: tpu
+    strides: [8, 16]
+)",
+                                                        "test.yaml");
+  REQUIRE(reader.has_value());
+  auto cfg = usvt::detect::load_detect_config(*reader, "detect");
+  REQUIRE_FALSE(cfg.has_value());
+  const std::string msg = cfg.status().message();
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.preset"));
+  CHECK_THAT(msg, Catch::Contains("dinghy:boat"));
+  CHECK_THAT(msg, Catch::Contains("'car'"));
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.letterbox"));
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.device"));
+  CHECK_THAT(msg, Catch::Contains("detect.onnx.outputs"));  // 6 names for 2 strides
 }

@@ -1,9 +1,11 @@
 // The onnx backend on the tiny models of make_test_models.py (generated into the build dir at build time).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 
+#include <opencv2/dnn.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "usvt/detect/detector.hpp"
@@ -191,4 +193,31 @@ TEST_CASE("onnx backend start-up errors name the file and the shapes", "[detect]
     CHECK_THAT(detector.status().message(), Catch::Contains("[1, 2, 3]"));
     CHECK_THAT(detector.status().message(), Catch::Contains("[1, 3, 64, 64]"));
   }
+}
+
+TEST_CASE("a CUDA device that this OpenCV cannot run is a start-up error naming the key", "[detect][onnx]") {
+  DetectorConfig cfg = tiny_config("tiny_v8.onnx");
+  cfg.onnx.device = usvt::detect::DnnDevice::kCudaFp16;
+  const auto targets = cv::dnn::getAvailableTargets(cv::dnn::DNN_BACKEND_CUDA);
+  const bool has_fp16 =
+      std::find(targets.begin(), targets.end(), cv::dnn::DNN_TARGET_CUDA_FP16) != targets.end();
+  auto detector = make_detector(cfg);
+  if (has_fp16) {
+    CHECK(detector.has_value());  // an OpenCV built with CUDA runs it
+  } else {
+    REQUIRE_FALSE(detector.has_value());
+    CHECK(detector.status().code() == usvt::StatusCode::kUnsupported);
+    CHECK_THAT(detector.status().message(),
+               Catch::Contains("onnx.device cuda_fp16") && Catch::Contains("CUDA"));
+  }
+}
+
+TEST_CASE("layout nanodet on a single-output model is a start-up error naming onnx.outputs",
+          "[detect][onnx]") {
+  DetectorConfig cfg = tiny_config("tiny_v8.onnx");
+  cfg.onnx.layout = usvt::detect::YoloLayout::kNanodet;
+  auto detector = make_detector(cfg);
+  REQUIRE_FALSE(detector.has_value());
+  CHECK(detector.status().code() == usvt::StatusCode::kParseError);
+  CHECK_THAT(detector.status().message(), Catch::Contains("onnx.outputs"));
 }
