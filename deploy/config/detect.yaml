@@ -1,22 +1,34 @@
 # usvt-detect configuration (docs/detect.md lists every key). Defaults shown; all keys optional except
 # detect.onnx.model (backend onnx) and detect.file.det_path (backend file).
 detect:
-  backend: classic              # classic | onnx | file
+  backend: auto                 # auto | classic | onnx | file. auto: onnx with onnx.model if that file exists,
+                                # else with the model deploy/get-models installs (preset nanodet) if present,
+                                # else classic; the start-up log says which
   score_threshold: 0.1          # low threshold: the tracker's second association stage uses 0.1..0.6 boxes
   max_detections: 300           # per frame, highest scores first
   onnx:
     # model: /opt/usvt/models/yolov9t-usv.onnx
-    input_width: 640
-    input_height: 640
-    channel_order: rgb          # rgb | bgr (network input order; frames arrive BGR)
-    scale: 0.00392156862745098  # input = (pixel * scale - mean) / std, per network channel
-    mean: [0.0, 0.0, 0.0]
-    std: [1.0, 1.0, 1.0]
-    pad_value: 114              # letterbox border grey
-    layout: auto                # auto | v5 ([1, N, 5+C]) | v8 ([1, 4+C, N], also YOLOv9/v10/v11)
-    nms_iou: 0.45               # class-aware NMS
-    class_map: [ship, boat, vessel]  # model class i -> usvt class; "ignore" drops a model class
-    max_candidates: 30000
+    # preset: none              # none: the values below; nanodet: NanoDet-g 416's (docs/detect.md), the
+    #                           # default when auto picks the installed model. Keys set here override a preset.
+    # Values of preset none (uncomment to set; a key set here also overrides preset nanodet):
+    # input_width: 640
+    # input_height: 640
+    # channel_order: rgb        # rgb | bgr (network input order; frames arrive BGR)
+    # scale: 0.00392156862745098  # input = (pixel * scale - mean) / std, per network channel
+    # mean: [0.0, 0.0, 0.0]
+    # std: [1.0, 1.0, 1.0]
+    # pad_value: 114            # letterbox border grey
+    # letterbox: pad            # pad (resize, pad right/bottom odd pixel) | center_warp (NanoDet's warp)
+    # layout: auto              # auto | v5 ([1, N, 5+C]) | v8 ([1, 4+C, N], also YOLOv9/v10/v11) | nanodet
+    # nms_iou: 0.45             # class-aware NMS (nanodet: 0.6)
+    # classes: usvt             # usvt: model classes mapped by class_map | coco: the 80 COCO classes, by coco_map
+    # class_map: [ship, boat, vessel]  # model class i -> usvt class; "ignore" drops a model class
+    # coco_map: ["boat:boat"]   # classes coco: "<COCO name>:<ship|boat|vessel|ignore>"; unlisted classes dropped
+    # strides: [8, 16, 32]      # layout nanodet: strides, bins per side - 1, outputs (scores, distances per stride)
+    # reg_max: 10
+    # outputs: [cls_8, dis_8, cls_16, dis_16, cls_32, dis_32]
+    # max_candidates: 30000
+    device: cpu                 # cpu | cuda | cuda_fp16 (OpenCV DNN's CUDA backend; needs OpenCV built with CUDA)
   file:
     # det_path: images/test/seq/det/det.txt
     class: boat                 # det.txt has no class column
