@@ -174,6 +174,13 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
   return cfg;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 // MOT det row with the class in the 8th column (as usvt-eval det reads it), world x/y unknown. With the
 // model's own classes: its class index (0-based) in the 8th column and, when the model's class names are
 // known, the name as an 11th column.
@@ -215,6 +222,7 @@ int run_offline(const Options& opt) {
   const auto numbering = opt.class_numbering == 0 ? usvt::dataset::ClassNumbering::kZeroBased
                                                   : usvt::dataset::ClassNumbering::kOneBased;
   double total_ms = 0.0;
+  std::vector<double> frame_times;
   std::size_t rows = 0;
   std::size_t failed = 0;
   for (const auto& item : source->images) {
@@ -226,7 +234,10 @@ int run_offline(const Options& opt) {
     frame.data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     const auto start = std::chrono::steady_clock::now();
     auto result = (*detector)->detect(frame);
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double frame_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    total_ms += frame_ms;
+    frame_times.push_back(frame_ms);
     if (!result) {
       ++failed;
       logger.warn("{}: {}", item.path, result.status().to_string());
@@ -242,6 +253,7 @@ int run_offline(const Options& opt) {
     return usvt::runtime::kExitUsage;
   }
   const auto health = (*detector)->health();
+  std::printf("%.2f ms/frame median; %s\n", median(frame_times), (*detector)->timing().c_str());
   std::printf(
       "%zu frames, %zu detections, %zu failed (%llu decode), %.2f ms/frame mean, motion valid %llu/%llu\n",
       source->images.size(), rows, failed, static_cast<unsigned long long>(health.decode_failures),

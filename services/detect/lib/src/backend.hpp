@@ -32,6 +32,8 @@ class DetectorBackend {
   [[nodiscard]] virtual Expected<std::vector<Detection>> run(const CameraFrame& frame,
                                                              const DecodedImage& image) = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  // The backend's own steps as "name mean_ms, ..." over `frames` frames; empty when it does not time them.
+  [[nodiscard]] virtual std::string timing(std::uint64_t /*frames*/) const { return {}; }
 };
 
 // Largest frame decoded; larger sizes in a header or the metadata are refused as bad input (a few bytes of

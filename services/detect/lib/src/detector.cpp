@@ -1,6 +1,8 @@
 #include "usvt/detect/detector.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include "backend.hpp"
@@ -14,6 +16,10 @@
 namespace usvt::detect {
 
 namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
 
 class PipelineDetector final : public Detector {
  public:
@@ -40,7 +46,9 @@ class PipelineDetector final : public Detector {
     DecodedImage image;
     if (reduction > 0) {
       bool decode_failure = false;
+      const auto decode_start = std::chrono::steady_clock::now();
       auto decoded = decode_frame(frame, reduction, decode_failure);
+      health_.decode_ms += ms_since(decode_start);
       if (decoded) {
         image = std::move(*decoded);
       } else {
@@ -52,7 +60,9 @@ class PipelineDetector final : public Detector {
         }
       }
     }
+    const auto backend_start = std::chrono::steady_clock::now();
     auto dets = backend_->run(frame, image);
+    health_.backend_ms += ms_since(backend_start);
     if (!dets) {
       ++health_.frames_failed;
       ++health_.inference_failures;
@@ -69,8 +79,10 @@ class PipelineDetector final : public Detector {
       out.detections.resize(static_cast<std::size_t>(config_.max_detections));
     }
     if (motion_ && !image.bgr.empty()) {
+      const auto motion_start = std::chrono::steady_clock::now();
       out.motion = motion_->update_bgr(image.bgr.ptr<std::uint8_t>(), image.bgr.cols, image.bgr.rows,
                                        static_cast<int>(image.bgr.step[0]), image.to_full_x);
+      health_.motion_ms += ms_since(motion_start);
     }
     ++(out.motion.valid ? health_.motion_valid : health_.motion_invalid);
     ++health_.frames_ok;
@@ -79,6 +91,18 @@ class PipelineDetector final : public Detector {
   }
 
   [[nodiscard]] DetectorHealth health() const override { return health_; }
+
+  [[nodiscard]] std::string timing() const override {
+    if (health_.frames_in == 0) return {};
+    const double n = static_cast<double>(health_.frames_in);
+    const std::string steps = backend_->timing(health_.frames_in);
+    char text[256];
+    std::snprintf(text, sizeof text, "decode %.2f, backend %.2f%s%s%s, motion %.2f ms/frame (mean of %llu)",
+                  health_.decode_ms / n, health_.backend_ms / n, steps.empty() ? "" : " (", steps.c_str(),
+                  steps.empty() ? "" : ")", health_.motion_ms / n,
+                  static_cast<unsigned long long>(health_.frames_in));
+    return text;
+  }
 
   [[nodiscard]] std::string describe() const override {
     return backend_->describe() + ", score >= " + std::to_string(config_.score_threshold) + ", motion " +

@@ -1,6 +1,7 @@
 #include "onnx_backend.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <numeric>
 #include <sstream>
@@ -22,6 +23,14 @@ std::vector<int> mat_shape(const cv::Mat& m) {
   for (int i = 0; i < m.dims; ++i)
     shape.push_back(m.size[i]);
   return shape;
+}
+
+// Milliseconds since `start`, which moves to now.
+double lap(std::chrono::steady_clock::time_point& start) {
+  const auto now = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - start).count();
+  start = now;
+  return ms;
 }
 
 // What the probe pass learnt about the outputs: one YOLO tensor, or NanoDet's tensors per stride.
@@ -73,8 +82,10 @@ class OnnxBackend final : public DetectorBackend {
                                                      const DecodedImage& image) override {
     const int w = image.bgr.cols;
     const int h = image.bgr.rows;
+    auto start = std::chrono::steady_clock::now();
     make_input(image.bgr);
     fill_blob();
+    input_ms_ += lap(start);
     std::vector<cv::Mat> outputs;
     try {
       net_.setInput(blob_);
@@ -87,6 +98,7 @@ class OnnxBackend final : public DetectorBackend {
       return Status(StatusCode::kInternal,
                     "onnx model '" + config_.model_path + "': forward failed: " + e.what());
     }
+    forward_ms_ += lap(start);
     for (std::size_t i = 0; i < outputs.size(); ++i) {
       if (i >= plan_.shapes.size() || mat_shape(outputs[i]) != plan_.shapes[i] ||
           outputs[i].type() != CV_32F || !outputs[i].isContinuous()) {
@@ -107,7 +119,18 @@ class OnnxBackend final : public DetectorBackend {
       d.box = BoxTlwh{b.left * image.to_full_x, b.top * image.to_full_y, b.width * image.to_full_x,
                       b.height * image.to_full_y};
     }
+    output_ms_ += lap(start);
     return candidates;
+  }
+
+  [[nodiscard]] std::string timing(std::uint64_t frames) const override {
+    if (frames == 0) return {};
+    const double n = static_cast<double>(frames);
+    std::ostringstream out;
+    out.setf(std::ios::fixed);
+    out.precision(2);
+    out << "input " << input_ms_ / n << ", forward " << forward_ms_ / n << ", output " << output_ms_ / n;
+    return out.str();
   }
 
   [[nodiscard]] std::string describe() const override {
@@ -227,6 +250,9 @@ class OnnxBackend final : public DetectorBackend {
   Letterbox lb_;
   CenterWarp warp_;
   std::uint64_t dump_failures_ = 0;
+  double input_ms_ = 0.0;  // [ms] summed: letterbox + blob, forward, output decoding + NMS
+  double forward_ms_ = 0.0;
+  double output_ms_ = 0.0;
 };
 
 }  // namespace

@@ -36,6 +36,11 @@ struct DetectorHealth {
   std::uint64_t detections_out = 0;
   std::uint64_t motion_valid = 0;    // frames whose GlobalMotion is valid
   std::uint64_t motion_invalid = 0;  // frames whose GlobalMotion fell back to invalid (incl. the first one)
+  // Wall time spent, summed over frames [ms]: decoding the frame, the backend (preprocessing, inference,
+  // decoding, NMS), the motion estimate.
+  double decode_ms = 0.0;
+  double backend_ms = 0.0;
+  double motion_ms = 0.0;
 };
 
 class Detector {
@@ -63,6 +68,10 @@ class Detector {
 
   // One line for the start-up log: backend, model file, input size, layout, classes.
   [[nodiscard]] virtual std::string describe() const = 0;
+
+  // Where the time went, as mean milliseconds per frame since construction: decode, the backend's own steps
+  // where it times them (onnx: input, forward, output decoding + NMS), motion. Empty before the first frame.
+  [[nodiscard]] virtual std::string timing() const = 0;
 };
 
 // Builds the configured backend. Errors:
