@@ -48,7 +48,8 @@ add_library(usvt_record STATIC
 )
 add_library(usvt::record ALIAS usvt_record)
 target_include_directories(usvt_record PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(usvt_record PUBLIC usvt::mcap usvt::dds usvt::bus CycloneDDS::ddsc PRIVATE usvt::warnings)
+target_link_libraries(usvt_record PUBLIC usvt::mcap usvt::dds usvt::bus CycloneDDS::ddsc
+                                   PRIVATE usvt::foxglove usvt::warnings)
 target_compile_definitions(usvt_record PRIVATE USVT_RECORD_VERSION="${PROJECT_VERSION}")
 
 add_executable(usvt-record src/record_main.cpp)

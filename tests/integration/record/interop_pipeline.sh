@@ -41,18 +41,19 @@ file="$work/pipeline.mcap"
 rm -f "$file"
 common=(--dds-config "$dds" --domain "$domain" --lockstep --log-level warn)
 
-"$build/services/tools/record/usvt-record" --all --out "$file" --domain "$domain" --dds-config "$dds" \
+"$build/services/tools/record/usvt-record" --all --foxglove --out "$file" --domain "$domain" --dds-config "$dds" \
   --log-level warn >"$run/record.log" 2>&1 &
 recorder=$!
+# Fusion: the tracker also reads the synced frames (2 readers for sync) and gives tracks radar positions.
 "$build/services/sync/usvt-sync" --config "$config/sync.yaml" --dataset "$run/data" "${common[@]}" \
-  2>"$run/sync.log" &
+  --downstream-readers 2 2>"$run/sync.log" &
 pids+=($!)
 "$build/services/detect/usvt-detect" --config "$config/detect.yaml" --dataset "$run/data" "${common[@]}" \
   --backend file 2>"$run/detect.log" &
 pids+=($!)
 "$build/services/cluster/usvt-cluster" --config "$config/cluster.yaml" "${common[@]}" 2>"$run/cluster.log" &
 pids+=($!)
-"$build/services/track/usvt-track" --config "$config/track.yaml" --tracker bytetrack --rcm on \
+"$build/services/track/usvt-track" --config "$config/track.yaml" --tracker bytetrack --rcm fusion \
   --out "$run/tracks.txt" --exit-after-sequence --snapshot-every 10 "${common[@]}" 2>"$run/track.log" &
 track=$!
 "$build/services/ingest/usvt-ingest" --config "$config/ingest.yaml" --dataset "$run/data" --seq "$seq_name" \

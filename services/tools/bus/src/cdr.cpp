@@ -217,6 +217,14 @@ class Decoder {
 
   Status decode_elements(const Type& element, std::uint64_t count, Value& out) {
     if (count > size_) return fail("element count " + std::to_string(count) + " exceeds the sample size");
+    const TypeKind kind = strip_alias(element).kind;
+    if (options_.octets_as_bytes && (kind == TypeKind::kByte || kind == TypeKind::kUInt8)) {
+      USVT_RETURN_IF_ERROR(need(static_cast<std::size_t>(count)));
+      out.kind = Value::Kind::kString;
+      out.text.assign(reinterpret_cast<const char*>(data_ + pos_), static_cast<std::size_t>(count));
+      pos_ += static_cast<std::size_t>(count);
+      return Status::ok();
+    }
     const std::size_t element_size = primitive_size(strip_alias(element).kind);
     if (element_size != 0) {
       align(element_size);

@@ -112,6 +112,9 @@ int main(int argc, char** argv) {
                  "xcdr1: store XCDR2 samples as XCDR1, which Foxglove decodes (usvt-play restores them); "
                  "wire: as received")
       ->check(CLI::IsMember({"xcdr1", "wire"}));
+  app.add_flag("--foxglove", options.foxglove,
+               "also write Foxglove channels: camera, detections, tracks, projected radar, radar cloud, "
+               "bird's-eye clusters and tracks, radar-camera transform (docs/foxglove.md)");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--dds-config", options.dds_config, "Cyclone DDS configuration file");
   app.add_option("--log-level", level, "trace, debug, info, warn, error");
@@ -162,6 +165,11 @@ int main(int argc, char** argv) {
   for (const auto& f : stats->files)
     std::printf(" %s", f.c_str());
   std::printf("\n");
+  if (options.foxglove) {
+    std::printf("  Foxglove channels: %llu messages, %llu samples not converted\n",
+                static_cast<unsigned long long>(stats->foxglove_messages),
+                static_cast<unsigned long long>(stats->foxglove_rejected));
+  }
   for (const auto& t : stats->topics) {
     std::printf("  %-36s %-32s %10llu msgs %12llu bytes %6llu lost%s\n", t.topic.c_str(), t.type_name.c_str(),
                 static_cast<unsigned long long>(t.messages), static_cast<unsigned long long>(t.bytes),

@@ -1,12 +1,16 @@
-// Every message of a recorded pipeline run, decoded whole by @foxglove/omgidl-serialization (the decoder
-// Foxglove uses for omgidl + cdr) against the IDL stored in its schema, with no other reader; every topic the
-// pipeline publishes must be there, and the decoded values must make sense (tracks with ids and classes,
-// clusters with points, JPEG images, radar points).
+// Every message of a recorded pipeline run (usvt-record --all --foxglove), decoded whole by
+// @foxglove/omgidl-serialization (the decoder Foxglove uses for omgidl + cdr) against the IDL stored in its
+// schema, with no other reader; every topic the pipeline publishes must be there, and the decoded values must
+// make sense (tracks with ids and classes, clusters with points, JPEG images, radar points). The Foxglove
+// channels (jsonschema + json) are parsed as Foxglove reads them and checked against the usvt messages they
+// were made from (foxglove.mjs).
 // Usage: node check_pipeline.mjs FILE TRACK_ROWS   (TRACK_ROWS: lines of the tracker's MOT output, > 0)
 import { McapIndexedReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 import { open } from "node:fs/promises";
+
+import { checkFoxgloveChannels } from "./foxglove.mjs";
 
 const [file, trackRowsArg] = process.argv.slice(2);
 const failures = [];
@@ -25,8 +29,13 @@ const readable = {
 };
 const reader = await McapIndexedReader.Initialize({ readable });
 const readers = new Map();
+const jsonChannels = new Map(); // channel id -> { topic, schema }
 for (const [id, channel] of reader.channelsById) {
   const schema = reader.schemasById.get(channel.schemaId);
+  if (channel.messageEncoding === "json") {
+    jsonChannels.set(id, { topic: channel.topic, channel, schema });
+    continue;
+  }
   check(schema !== undefined && schema.encoding === "omgidl", `${channel.topic}: no omgidl schema`);
   if (schema === undefined) continue;
   const definitions = parseIDL(new TextDecoder().decode(schema.data));
@@ -34,8 +43,15 @@ for (const [id, channel] of reader.channelsById) {
 }
 
 const decoded = new Map(); // topic -> [message]
+const foxglove = new Map(); // Foxglove topic -> [{ logTime, text }]
 let failedDecodes = 0;
 for await (const message of reader.readMessages()) {
+  const json = jsonChannels.get(message.channelId);
+  if (json !== undefined) {
+    if (!foxglove.has(json.topic)) foxglove.set(json.topic, []);
+    foxglove.get(json.topic).push({ logTime: message.logTime, text: new TextDecoder().decode(message.data) });
+    continue;
+  }
   const entry = readers.get(message.channelId);
   if (entry === undefined) continue;
   if (!decoded.has(entry.topic)) decoded.set(entry.topic, []);
@@ -80,6 +96,8 @@ for (const stage of ["ingest", "sync", "detect", "cluster", "track"]) {
 }
 check(all("usvt/health").some((h) => h.counters.length > 0 && h.topics.length > 0), "no health with counters and topics");
 
+const foxgloveSummary = checkFoxgloveChannels(jsonChannels, foxglove, decoded, check);
+
 await handle.close();
 if (failures.length > 0) {
   console.error(`${failures.length} check(s) failed:\n  ${failures.slice(0, 20).join("\n  ")}`);
@@ -87,4 +105,5 @@ if (failures.length > 0) {
 }
 const summary = [...decoded].map(([t, list]) => `${t}=${list.length}`).join(" ");
 console.log(`pipeline interop ok: ${summary}; every message decoded whole by @foxglove/omgidl-serialization ` +
-  `(${tracks.length} tracks, ${clusters.length} clusters, ${scanPoints} radar points)`);
+  `(${tracks.length} tracks, ${clusters.length} clusters, ${scanPoints} radar points); Foxglove channels: ` +
+  foxgloveSummary);

@@ -46,6 +46,9 @@ struct Encapsulation {
 struct DecodeOptions {
   // Sequences and arrays longer than this become {"length": n, "head": [first elements]}; 0: never.
   std::size_t max_elements = 32;
+  // Sequences and arrays of octet/uint8 become one kString value holding the raw bytes (binary payloads such
+  // as JPEG images), whatever max_elements says.
+  bool octets_as_bytes = false;
 };
 
 // Decodes one serialized sample (header included) of `type`. kParseError naming the byte offset and the

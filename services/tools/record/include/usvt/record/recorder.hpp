@@ -31,6 +31,9 @@ struct RecorderOptions {
   dds_duration_t type_timeout = DDS_SECS(3);  // waiting for a discovered topic's type
   std::string command_line;                   // stored in the recording's metadata
   StoredCdr stored_cdr = StoredCdr::kXcdr1;
+  // Also write Foxglove channels (usvt::foxglove: camera with detections, tracks and projected radar points,
+  // radar point cloud, bird's-eye clusters and tracks, the radar-camera transform) as JSON messages.
+  bool foxglove = false;
 };
 
 struct RecordedTopic {
@@ -47,6 +50,8 @@ struct RecordedTopic {
 
 struct RecorderStats {
   std::vector<RecordedTopic> topics;
+  std::uint64_t foxglove_messages = 0;  // written on the Foxglove channels (--foxglove)
+  std::uint64_t foxglove_rejected = 0;  // samples that could not be converted (logged)
   std::uint64_t messages = 0;
   std::uint64_t bytes = 0;
   std::uint64_t chunks = 0;
