@@ -68,6 +68,10 @@ TEST_CASE("condition groups follow the scenario's light, weather, droplets and b
     day.world.bridge_distances_m = {110.0};  // closest approach 70 m
     CHECK(usvt::bench::condition_groups(day) == std::vector<ConditionGroup>{ConditionGroup::kBridge});
   }
+  SECTION("scripted encounters have their own group") {
+    day.targets.encounters = 2;
+    CHECK(usvt::bench::condition_groups(day) == std::vector<ConditionGroup>{ConditionGroup::kEncounters});
+  }
   SECTION("nightfall is night, fog is weather") {
     day.world.time_of_day = usvt::sim::TimeOfDay::kNightfall;
     day.world.weather = usvt::sim::Weather::kFog;

@@ -13,6 +13,7 @@
 #include "usvt/dataset/nav_csv.hpp"
 #include "usvt/dataset/radar_csv.hpp"
 #include "usvt/dataset/seqinfo.hpp"
+#include "usvt/geometry/angles.hpp"
 #include "usvt/sim/generator.hpp"
 #include "usvt/sim/random.hpp"
 #include "usvt/sim/scenario.hpp"
@@ -419,4 +420,69 @@ TEST_CASE("visibility reflects occlusion, frame edges and darkness", "[sim]") {
   }
   CHECK(full > 0);
   CHECK(partial > 0);  // occluded, cut by the frame edge, or unlit at night
+}
+
+TEST_CASE("encounters: look-alike pairs whose bearings meet at two ranges, moving apart across the water",
+          "[sim]") {
+  auto s = usvt::sim::preset("river_encounters");
+  REQUIRE(s);
+  s->seed = 3;
+  const int background = s->targets.ships + s->targets.boats + s->targets.vessels + s->targets.moored;
+  usvt::sim::Rng rng(7);
+  const auto world = usvt::sim::World::build(*s, rng);
+  const auto& targets = world.targets();
+  REQUIRE(static_cast<int>(targets.size()) == background + 2 * s->targets.encounters);
+  std::set<int> ids;
+  for (const auto& t : targets)
+    ids.insert(t.id);
+  CHECK(ids.size() == targets.size());
+
+  for (int k = 0; k < s->targets.encounters; ++k) {
+    const auto& near = targets[static_cast<std::size_t>(background + 2 * k)];
+    const auto& far = targets[static_cast<std::size_t>(background + 2 * k + 1)];
+    INFO("encounter " << k);
+    CHECK(near.object_class == usvt::ObjectClass::kBoat);
+    CHECK(near.length_m == far.length_m);
+    CHECK(near.width_m == far.width_m);
+    CHECK(near.parts.size() == far.parts.size());
+    // The closest the two bearings come, seen from the ego, and the ranges then.
+    double best_diff = 1e9, near_range = 0.0, far_range = 0.0, best_t = 0.0;
+    for (double t = 0.0; t < world.duration_s(); t += 0.1) {
+      const auto ego = world.ego_at(t).pose.position_m;
+      const auto a = world.target_at(near, t), b = world.target_at(far, t);
+      const double bearing_a = std::atan2(a.y_m - ego.y(), a.x_m - ego.x());
+      const double bearing_b = std::atan2(b.y_m - ego.y(), b.x_m - ego.x());
+      if (std::abs(bearing_a - bearing_b) < best_diff) {
+        best_diff = std::abs(bearing_a - bearing_b);
+        near_range = std::hypot(a.x_m - ego.x(), a.y_m - ego.y());
+        far_range = std::hypot(b.x_m - ego.x(), b.y_m - ego.y());
+        best_t = t;
+      }
+    }
+    CHECK(best_diff < 0.5 * usvt::geometry::kDegToRad);
+    CHECK(near_range >= s->targets.encounter_near_m[0] - 2.0);
+    CHECK(near_range <= s->targets.encounter_near_m[1] + 2.0);
+    CHECK(far_range - near_range >= s->targets.encounter_gap_m[0] - 2.0);
+    // Opposite lateral motion at the meeting: the boxes pass over each other.
+    const auto a = world.target_at(near, best_t), b = world.target_at(far, best_t);
+    CHECK(std::sin(a.heading_rad) * std::sin(b.heading_rad) < 0.0);
+    CHECK(a.speed_mps > 0.0);
+    CHECK(b.speed_mps > 0.0);
+  }
+}
+
+TEST_CASE("a scenario without encounters draws its world as before (its own random stream)", "[sim]") {
+  auto with = usvt::sim::preset("wide_river_day_clear");
+  REQUIRE(with);
+  auto without = *with;
+  with->targets.encounters = 2;
+  usvt::sim::Rng rng_a(11), rng_b(11);
+  const auto a = usvt::sim::World::build(*with, rng_a);
+  const auto b = usvt::sim::World::build(without, rng_b);
+  REQUIRE(a.targets().size() == b.targets().size() + 4);
+  for (std::size_t i = 0; i < b.targets().size(); ++i) {
+    CHECK(a.targets()[i].id == b.targets()[i].id);
+    CHECK(a.targets()[i].length_m == b.targets()[i].length_m);
+    CHECK(a.targets()[i].track.back().x_m == b.targets()[i].track.back().x_m);
+  }
 }

@@ -23,14 +23,16 @@ const char* to_string(ConditionGroup group) {
       return "crossings";
     case ConditionGroup::kRadarFaults:
       return "radar faults";
+    case ConditionGroup::kEncounters:
+      return "encounters";
   }
   return "?";
 }
 
 std::vector<ConditionGroup> all_condition_groups() {
-  return {ConditionGroup::kClear,     ConditionGroup::kNight,      ConditionGroup::kWeather,
-          ConditionGroup::kDroplets,  ConditionGroup::kBridge,     ConditionGroup::kSway,
-          ConditionGroup::kCrossings, ConditionGroup::kRadarFaults};
+  return {ConditionGroup::kClear,     ConditionGroup::kNight,       ConditionGroup::kWeather,
+          ConditionGroup::kDroplets,  ConditionGroup::kBridge,      ConditionGroup::kSway,
+          ConditionGroup::kCrossings, ConditionGroup::kRadarFaults, ConditionGroup::kEncounters};
 }
 
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, const ConditionConfig& config) {
@@ -57,6 +59,7 @@ std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario, cons
   const auto& t = scenario.targets;
   if (t.ships + t.boats + t.vessels >= config.crossings_min_targets)
     groups.push_back(ConditionGroup::kCrossings);
+  if (t.encounters > 0) groups.push_back(ConditionGroup::kEncounters);
   const auto& r = scenario.radar;
   const auto nonzero = [](const std::array<double, 3>& v) {
     return v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;

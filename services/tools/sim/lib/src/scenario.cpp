@@ -182,6 +182,26 @@ const std::vector<std::pair<std::string, std::string>>& preset_table() {
       {"dock_crossings",
        "world: {waterway: dock, time_of_day: day, weather: overcast}\n"
        "targets: {ships: 2, boats: 5, vessels: 2, moored: 2, max_range_m: 160}\n"},
+      // Encounters (docs/simulator.md): look-alike boats crossing in front of each other at two ranges, where
+      // the camera sees one box pass over the other and only the range tells them apart.
+      {"river_encounters",
+       "world: {waterway: wide_river, time_of_day: day, weather: clear}\n"
+       "targets: {ships: 1, boats: 1, vessels: 1, encounters: 3}\n"},
+      {"lake_encounters_overcast",
+       "world: {waterway: lake, time_of_day: day, weather: overcast}\n"
+       "targets: {ships: 1, boats: 1, vessels: 1, encounters: 3, encounter_near_m: [40, 100]}\n"},
+      {"dock_encounters_nightfall",
+       "world: {waterway: dock, time_of_day: nightfall, weather: clear}\n"
+       "targets: {ships: 1, boats: 1, vessels: 0, moored: 2, encounters: 3, encounter_near_m: [25, 60]}\n"},
+      {"river_encounters_rain",
+       "world: {waterway: wide_river, time_of_day: day, weather: rain, lens_droplets: 4}\n"
+       "targets: {ships: 1, boats: 1, vessels: 1, encounters: 3, encounter_gap_m: [10, 40]}\n"},
+      {"lake_encounters_night",
+       "world: {waterway: lake, time_of_day: night, weather: clear}\n"
+       "targets: {ships: 1, boats: 1, vessels: 1, lit_fraction_at_night: 0.7, encounters: 3}\n"},
+      {"dock_encounters_fog",
+       "world: {waterway: dock, time_of_day: day, weather: fog, fog_visibility_m: 150}\n"
+       "targets: {ships: 1, boats: 1, vessels: 0, moored: 2, encounters: 3, encounter_near_m: [25, 60]}\n"},
       // Radar faults: the calibration file is off (a radar knocked out of alignment, a rough calibration).
       {"river_radar_misaligned",
        "world: {waterway: wide_river, time_of_day: day, weather: overcast}\n"
@@ -302,6 +322,13 @@ Scenario read_scenario(config::ConfigReader& reader, const Scenario& base_in) {
   t.lit_fraction_at_night =
       probability(reader, "targets.lit_fraction_at_night", base.targets.lit_fraction_at_night);
   t.mean_speed_mps = read_array(reader, "targets.mean_speed_mps", base.targets.mean_speed_mps);
+  t.encounters = count(reader, "targets.encounters", base.targets.encounters, 10);
+  t.encounter_near_m = read_array(reader, "targets.encounter_near_m", base.targets.encounter_near_m);
+  if (!(t.encounter_near_m[0] >= 10.0 && t.encounter_near_m[1] >= t.encounter_near_m[0]))
+    reader.reject("targets.encounter_near_m", "expected [min, max] with 10 <= min <= max");
+  t.encounter_gap_m = read_array(reader, "targets.encounter_gap_m", base.targets.encounter_gap_m);
+  if (!(t.encounter_gap_m[0] >= 5.0 && t.encounter_gap_m[1] >= t.encounter_gap_m[0]))
+    reader.reject("targets.encounter_gap_m", "expected [min, max] with 5 <= min <= max");
 
   auto& r = s.radar;
   const RadarConfig& rb = base.radar;
@@ -444,6 +471,11 @@ std::string to_yaml(const Scenario& s) {
       << "\n  moored: " << t.moored << "\n  min_range_m: " << t.min_range_m
       << "\n  max_range_m: " << t.max_range_m << "\n  lit_fraction_at_night: " << t.lit_fraction_at_night
       << "\n  mean_speed_mps: " << list(t.mean_speed_mps.data(), 3) << "\n";
+  // Only when used, so scenario files without encounters read as before.
+  if (t.encounters > 0) {
+    out << "  encounters: " << t.encounters << "\n  encounter_near_m: " << list(t.encounter_near_m.data(), 2)
+        << "\n  encounter_gap_m: " << list(t.encounter_gap_m.data(), 2) << "\n";
+  }
   const auto& r = s.radar;
   out << "radar:\n  rate_hz: " << r.rate_hz << "\n  max_range_m: " << r.max_range_m
       << "\n  hfov_deg: " << r.hfov_deg << "\n  vfov_deg: " << r.vfov_deg
@@ -480,7 +512,7 @@ std::string to_yaml(const Scenario& s) {
 }
 
 std::vector<std::string> suite_names() {
-  return {"standard", "mini", "fusion"};
+  return {"standard", "mini", "fusion", "encounters"};
 }
 
 Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
@@ -534,7 +566,20 @@ Expected<std::vector<SuiteEntry>> suite(const std::string& name) {
         {"fus-canal-misaligned", "canal_radar_misaligned", "test", 30.0},
     };
   }
-  return error(StatusCode::kNotFound, "unknown suite '" + name + "' (known: standard, mini, fusion)");
+  if (name == "encounters") {
+    // 6 sequences of 30 s, 3 train and 3 test: three meetings of look-alike boats at two ranges in each
+    // (docs/simulator.md, "Encounters"); the test half in other weather and light than the train half.
+    return std::vector<SuiteEntry>{
+        {"enc-river-day", "river_encounters", "train", 30.0},
+        {"enc-lake-overcast", "lake_encounters_overcast", "train", 30.0},
+        {"enc-dock-nightfall", "dock_encounters_nightfall", "train", 30.0},
+        {"enc-river-rain", "river_encounters_rain", "test", 30.0},
+        {"enc-lake-night", "lake_encounters_night", "test", 30.0},
+        {"enc-dock-fog", "dock_encounters_fog", "test", 30.0},
+    };
+  }
+  return error(StatusCode::kNotFound,
+               "unknown suite '" + name + "' (known: standard, mini, fusion, encounters)");
 }
 
 }  // namespace usvt::sim

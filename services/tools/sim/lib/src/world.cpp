@@ -231,25 +231,25 @@ World World::build(const Scenario& s, Rng& rng) {
   const double y_hi = ww.left_bank_y_m - margin;
   const int counts[3] = {s.targets.ships, s.targets.boats, s.targets.vessels};
   int next_id = 1;
-  const auto make_target = [&](ObjectClass cls) {
+  const auto make_target = [&](ObjectClass cls, Rng& draw) {
     const auto& size = kSizes[static_cast<int>(cls)];
     Target t;
     t.id = next_id++;
     t.object_class = cls;
-    t.length_m = clamp(rng.normal(size.length, size.length_sd), 0.5 * size.length, 1.6 * size.length);
-    t.width_m = clamp(rng.normal(size.width, size.width_sd), 0.6 * size.width, 1.5 * size.width);
-    t.height_m = clamp(rng.normal(size.height, size.height_sd), 0.6 * size.height, 1.5 * size.height);
+    t.length_m = clamp(draw.normal(size.length, size.length_sd), 0.5 * size.length, 1.6 * size.length);
+    t.width_m = clamp(draw.normal(size.width, size.width_sd), 0.6 * size.width, 1.5 * size.width);
+    t.height_m = clamp(draw.normal(size.height, size.height_sd), 0.6 * size.height, 1.5 * size.height);
     // A canal cannot hold a 40 m ship across it: cap the length by the width.
     t.length_m = std::min(t.length_m, 0.8 * (y_hi - y_lo) + 4.0 * t.width_m);
-    t.lit = s.world.time_of_day == TimeOfDay::kDay || rng.bernoulli(s.targets.lit_fraction_at_night);
-    build_shape(t, rng);
+    t.lit = s.world.time_of_day == TimeOfDay::kDay || draw.bernoulli(s.targets.lit_fraction_at_night);
+    build_shape(t, draw);
     return t;
   };
 
   for (int cls = 0; cls < 3; ++cls) {
     for (int k = 0; k < counts[cls]; ++k) {
       const auto object_class = static_cast<ObjectClass>(cls);
-      Target t = make_target(object_class);
+      Target t = make_target(object_class, rng);
       const double mean_speed = s.targets.mean_speed_mps[static_cast<std::size_t>(cls)];
       double speed = clamp(rng.normal(mean_speed, 0.3 * mean_speed), 0.15 * mean_speed, 2.0 * mean_speed);
       // Behaviour mix: vessels often overtake; everyone may cross, meet, follow or turn.
@@ -328,7 +328,7 @@ World World::build(const Scenario& s, Rng& rng) {
   }
   // Moored boats along the banks (speed 0), mostly in docks.
   for (int k = 0; k < s.targets.moored; ++k) {
-    Target t = make_target(k % 3 == 2 ? ObjectClass::kShip : ObjectClass::kBoat);
+    Target t = make_target(k % 3 == 2 ? ObjectClass::kShip : ObjectClass::kBoat, rng);
     TargetState st;
     st.x_m = rng.uniform(25.0, std::min(180.0, s.targets.max_range_m));
     const bool left = rng.bernoulli(0.5);
@@ -339,7 +339,65 @@ World World::build(const Scenario& s, Rng& rng) {
     t.track.assign(steps, st);
     world.targets_.push_back(std::move(t));
   }
+  if (s.targets.encounters > 0) {
+    // Their own stream: scenarios without encounters draw exactly as before.
+    Rng encounter_rng(mix_seed(s.seed, 0x656e63));  // "enc"
+    const Target look = make_target(ObjectClass::kBoat, encounter_rng);
+    --next_id;  // the look is a template, not a target
+    world.add_encounters(s, look, y_lo, y_hi, next_id, encounter_rng);
+  }
   return world;
+}
+
+void World::add_encounters(const Scenario& s, const Target& look, double y_lo, double y_hi, int& next_id,
+                           Rng& rng) {
+  const int n = s.targets.encounters;
+  const auto steps = static_cast<std::size_t>(std::ceil(duration_s_ / kStepS)) + 2;
+  const double mean_speed = s.targets.mean_speed_mps[static_cast<std::size_t>(ObjectClass::kBoat)];
+  for (int k = 0; k < n; ++k) {
+    // The meeting time: one slot of the sequence each, away from its ends.
+    const double slot = duration_s_ / n;
+    const double t_meet = slot * (k + rng.uniform(0.3, 0.7));
+    const EgoState ego = ego_at(t_meet);
+    const double near_range = rng.uniform(s.targets.encounter_near_m[0], s.targets.encounter_near_m[1]);
+    const double ranges[2] = {
+        near_range, near_range + rng.uniform(s.targets.encounter_gap_m[0], s.targets.encounter_gap_m[1])};
+    // Within +-20 degrees of the bow, and with both meeting points on the water.
+    const double far = ranges[1];
+    const double lo =
+        std::max(-std::sin(20.0 * kDegToRad), (y_lo + look.width_m - ego.pose.position_m.y()) / far);
+    const double hi =
+        std::min(std::sin(20.0 * kDegToRad), (y_hi - look.width_m - ego.pose.position_m.y()) / far);
+    const double bearing = ego.pose.yaw_rad + std::asin(lo < hi ? rng.uniform(lo, hi) : 0.5 * (lo + hi));
+    const double near_side = rng.bernoulli(0.5) ? 1.0 : -1.0;  // the near boat heads left (+y) or right
+    for (int twin = 0; twin < 2; ++twin) {
+      Target t = look;  // the same size, shape and paint: only the range tells them apart
+      t.id = next_id++;
+      const double side = twin == 0 ? near_side : -near_side;
+      const double heading = side * (90.0 + rng.uniform(-15.0, 15.0)) * kDegToRad;
+      const double speed =
+          clamp(rng.normal(mean_speed, 0.25 * mean_speed), 0.6 * mean_speed, 1.6 * mean_speed);
+      const double meet_x = ego.pose.position_m.x() + ranges[twin] * std::cos(bearing);
+      const double meet_y = ego.pose.position_m.y() + ranges[twin] * std::sin(bearing);
+      // On the water between the banks; before and after, it waits still at the bank (a mooring there).
+      const double vy = speed * std::sin(heading);
+      const double dt_a = (y_lo + 0.5 * t.width_m - meet_y) / vy,
+                   dt_b = (y_hi - 0.5 * t.width_m - meet_y) / vy;
+      const double dt_min = std::min(dt_a, dt_b), dt_max = std::max(dt_a, dt_b);
+      t.track.reserve(steps);
+      for (std::size_t i = 0; i < steps; ++i) {
+        const double dt_free = static_cast<double>(i) * kStepS - t_meet;
+        const double dt = clamp(dt_free, dt_min, dt_max);
+        TargetState st;
+        st.heading_rad = heading;
+        st.speed_mps = dt == dt_free ? speed : 0.0;
+        st.x_m = meet_x + speed * std::cos(heading) * dt;
+        st.y_m = meet_y + vy * dt;
+        t.track.push_back(st);
+      }
+      targets_.push_back(std::move(t));
+    }
+  }
 }
 
 EgoState World::ego_at(double t) const {

@@ -13,10 +13,20 @@
 
 namespace usvt::bench {
 
-enum class ConditionGroup { kClear, kNight, kWeather, kDroplets, kBridge, kSway, kCrossings, kRadarFaults };
-constexpr int kNumConditionGroups = 8;
+enum class ConditionGroup {
+  kClear,
+  kNight,
+  kWeather,
+  kDroplets,
+  kBridge,
+  kSway,
+  kCrossings,
+  kRadarFaults,
+  kEncounters
+};
+constexpr int kNumConditionGroups = 9;
 
-// "clear", "night", "fog/rain/snow", "droplets", "bridge", "sway", "crossings", "radar faults".
+// "clear", "night", "fog/rain/snow", "droplets", "bridge", "sway", "crossings", "radar faults", "encounters".
 const char* to_string(ConditionGroup group);
 std::vector<ConditionGroup> all_condition_groups();
 
@@ -37,6 +47,7 @@ struct ConditionConfig {
 // sway:           wave slams, or roll amplitude >= sway_roll_deg
 // crossings:      ships + boats + vessels >= crossings_min_targets
 // radar faults:   the calibration file's radar extrinsic is off (radar.calibration_error_deg / _m)
+// encounters:     scripted meetings of look-alike boats at two ranges (targets.encounters > 0)
 // clear:          none of the above (day, clear or overcast, possibly glare)
 std::vector<ConditionGroup> condition_groups(const sim::Scenario& scenario,
                                              const ConditionConfig& config = {});

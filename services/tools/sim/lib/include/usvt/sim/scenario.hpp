@@ -14,6 +14,7 @@
 //   ego:     speed_mps roll_amplitude_deg pitch_amplitude_deg sway_period_s heave_amplitude_m yaw_wander_deg
 //            lateral_offset_m jolts_per_minute jolt_amplitude_deg
 //   targets: ships boats vessels min_range_m max_range_m lit_fraction_at_night mean_speed_mps[3] moored
+//            encounters encounter_near_m[2] encounter_gap_m[2]
 //   radar:   rate_hz max_range_m hfov_deg vfov_deg range_resolution_m velocity_resolution_mps
 //            angle_resolution_deg range_noise_m angle_noise_deg velocity_noise_mps power_noise_db
 //            mean_points[3] mean_power_db[3] reference_range_m points_range_exponent power_range_slope_db
@@ -92,6 +93,12 @@ struct TargetsConfig {
   double max_range_m = 200.0;
   double lit_fraction_at_night = 0.6;
   std::array<double, 3> mean_speed_mps{0.97, 0.90, 2.57};
+  // Scripted encounters (0: none): pairs of look-alike boats (one size, shape and paint) crossing the water
+  // in opposite directions at two ranges, so that their bearings meet and the near one passes in front of
+  // the far one in the image (docs/simulator.md, "Encounters").
+  int encounters = 0;
+  std::array<double, 2> encounter_near_m{30.0, 80.0};  // [min, max] range of the near boat when they meet
+  std::array<double, 2> encounter_gap_m{15.0, 50.0};   // [min, max] how much farther the far boat is
 };
 
 struct RadarConfig {

@@ -100,6 +100,10 @@ class World {
   [[nodiscard]] double duration_s() const { return duration_s_; }
 
  private:
+  // targets.encounters pairs of copies of `look` whose bearings meet at two ranges (scenario.hpp).
+  void add_encounters(const Scenario& s, const Target& look, double y_lo, double y_hi, int& next_id,
+                      Rng& rng);
+
   Waterway waterway_;
   std::vector<Bridge> bridges_;
   std::vector<Target> targets_;
