@@ -16,6 +16,7 @@ add_subdirectory(record)
 add_subdirectory(launch)
 add_subdirectory(flow)
 add_subdirectory(sync)
+add_subdirectory(ros2)
 
 # Five stage processes in lockstep over DDS give tracks byte-identical to the in-process runner.
 foreach(case IN ITEMS "25;bytetrack;on" "26;ocsort;off" "27;hybridsort;on" "93;bytetrack;fusion" "94;ocsort;fusion")
