@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Classifies a tracker's identity switches by what the switching track had been doing.
 
-Usage: idsw_kinds.py GT_ROOT TRACKS_DIR [--list]
-  GT_ROOT     a folder with <seq>/gt/gt.txt (a MOT split folder, e.g. DATA/images/train)
-  TRACKS_DIR  MOT result files named <seq>.txt
+Usage: idsw_kinds.py GT_ROOT TRACKS_DIR [--list] [--encounters]
+  GT_ROOT       a folder with <seq>/gt/gt.txt (a MOT split folder, e.g. DATA/images/train)
+  TRACKS_DIR    MOT result files named <seq>.txt
+  --encounters  also split the counts into switches of encounter boats and of the others (simulated
+                sequences: the ids after ships + boats + vessels + moored in <seq>/usvt-sim.yaml)
 
 Matching as CLEAR MOT does it (IoU >= 0.5, the previous pair preferred, then by IoU; greedy instead of
 Hungarian, which gives the same counts on the suites measured in docs/fusion.md). A switch is counted when
@@ -74,22 +76,43 @@ def switches(gt_path, tracks_path):
     return found
 
 
+def encounter_ids(seq_dir):
+    """The gt ids of the scripted encounter boats of a simulated sequence (usvt-sim.yaml's targets)."""
+    counts, in_targets = {}, False
+    with open(os.path.join(seq_dir, 'usvt-sim.yaml')) as f:
+        for line in f:
+            if not line.startswith(' '):
+                in_targets = line.strip() == 'targets:'
+            elif in_targets and ':' in line:
+                key, value = (part.strip() for part in line.split(':', 1))
+                counts[key] = value
+    first = 1 + sum(int(counts.get(k, 0)) for k in ('ships', 'boats', 'vessels', 'moored'))
+    return set(range(first, first + 2 * int(counts.get('encounters', 0))))
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
     gt_root, tracks_dir = argv[1], argv[2]
     totals = collections.Counter()
+    by_group = collections.Counter()
     for name in sorted(os.listdir(tracks_dir)):
         if not name.endswith('.txt'):
             continue
         gt_path = os.path.join(gt_root, name[:-4], 'gt', 'gt.txt')
         if not os.path.exists(gt_path):
             sys.exit(f'{gt_path}: no gt for {name}')
+        twins = encounter_ids(os.path.join(gt_root, name[:-4])) if '--encounters' in argv else set()
         for frame, gid, old, new, kind in switches(gt_path, os.path.join(tracks_dir, name)):
             totals[kind] += 1
+            by_group[('encounter boats' if gid in twins else 'others', kind)] += 1
             if '--list' in argv:
                 print(f'{name} frame {frame} gt {gid}: track {old} -> {new} ({kind})')
     print(f'{sum(totals.values())} switches: ' + ', '.join(f'{k} {v}' for k, v in sorted(totals.items())))
+    if '--encounters' in argv:
+        for group in ('encounter boats', 'others'):
+            kinds = {k: v for (g, k), v in by_group.items() if g == group}
+            print(f'  {group}: {sum(kinds.values())}: ' + ', '.join(f'{k} {v}' for k, v in sorted(kinds.items())))
 
 
 if __name__ == '__main__':
