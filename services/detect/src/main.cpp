@@ -162,7 +162,7 @@ usvt::Expected<usvt::detect::DetectorConfig> load_config(const Options& opt, con
     }
   }
   if (cfg->file.det_path.empty()) cfg->file.det_path = source.det_path;
-  if (cfg->backend == usvt::detect::Backend::kOnnx && cfg->onnx.model_path.empty()) {
+  if (cfg->backend == usvt::detect::Backend::kOnnx && cfg->onnx.model().empty()) {
     return usvt::Status(usvt::StatusCode::kInvalidArgument,
                         "backend onnx needs --model or detect.onnx.model");
   }

@@ -131,7 +131,9 @@ TEST_CASE("backend auto with the installed model is onnx with the nanodet preset
   auto cfg = usvt::detect::load_detect_config(*reader, "detect");
   REQUIRE(cfg.has_value());
   CHECK(cfg->backend == usvt::detect::Backend::kOnnx);
-  CHECK(cfg->onnx.model_path == dir + "/nanodet-g-416.onnx");
+  CHECK(cfg->onnx.model_path.empty());  // not "a configured model" (usvt-bench scores only those)
+  CHECK(cfg->onnx.installed_model == dir + "/nanodet-g-416.onnx");
+  CHECK(cfg->onnx.model() == cfg->onnx.installed_model);
   CHECK(cfg->onnx.preset == "nanodet");
   CHECK(cfg->onnx.input_width == 416);
   CHECK_FALSE(cfg->onnx.swap_rb);

@@ -194,7 +194,7 @@ void load_class_table(config::Section& c, OnnxConfig& o) {
 
 void load_onnx(config::Section& c, OnnxConfig& o, bool selected) {
   o.model_path = c.optional<std::string>("onnx.model", o.model_path);
-  if (selected && o.model_path.empty()) c.reject("onnx.model", "required when backend is onnx");
+  if (selected && o.model().empty()) c.reject("onnx.model", "required when backend is onnx");
   o.preset = c.optional<std::string>("onnx.preset", o.preset);
   if (o.preset == "nanodet") {
     apply_nanodet_preset(o);
@@ -357,7 +357,7 @@ void resolve_auto_backend(config::Section& c, DetectorConfig& cfg) {
   const std::string fallback = default_model_path();
   if (file_exists(fallback)) {
     cfg.backend = Backend::kOnnx;
-    cfg.onnx.model_path = fallback;
+    cfg.onnx.installed_model = fallback;
     cfg.onnx.preset = "nanodet";
     cfg.backend_note = "backend auto: onnx with the installed model '" + fallback + "' (preset nanodet)";
     return;

@@ -96,13 +96,13 @@ class OnnxBackend final : public DetectorBackend {
       }
     } catch (const cv::Exception& e) {
       return Status(StatusCode::kInternal,
-                    "onnx model '" + config_.model_path + "': forward failed: " + e.what());
+                    "onnx model '" + config_.model() + "': forward failed: " + e.what());
     }
     forward_ms_ += lap(start);
     for (std::size_t i = 0; i < outputs.size(); ++i) {
       if (i >= plan_.shapes.size() || mat_shape(outputs[i]) != plan_.shapes[i] ||
           outputs[i].type() != CV_32F || !outputs[i].isContinuous()) {
-        return Status(StatusCode::kInternal, "onnx model '" + config_.model_path + "': output " +
+        return Status(StatusCode::kInternal, "onnx model '" + config_.model() + "': output " +
                                                  std::to_string(i) + " changed to " +
                                                  shape_to_string(mat_shape(outputs[i])));
       }
@@ -135,7 +135,7 @@ class OnnxBackend final : public DetectorBackend {
 
   [[nodiscard]] std::string describe() const override {
     std::ostringstream out;
-    out << "onnx backend: model '" << config_.model_path << "' (preset " << config_.preset << "), input "
+    out << "onnx backend: model '" << config_.model() << "' (preset " << config_.preset << "), input "
         << config_.input_width << "x" << config_.input_height << " " << (config_.swap_rb ? "RGB" : "BGR")
         << (config_.letterbox == LetterboxMode::kPad ? ", padded letterbox" : ", centre warp") << ", device "
         << to_string(config_.device) << ", ";
@@ -373,13 +373,13 @@ Expected<OutputPlan> probe_outputs(cv::dnn::Net& net, const OnnxConfig& config, 
 
 Expected<std::unique_ptr<DetectorBackend>> make_onnx_backend(const OnnxConfig& config,
                                                              double score_threshold) {
-  const std::string what = "onnx model '" + config.model_path + "'";
-  if (!std::ifstream(config.model_path, std::ios::binary).good()) {
+  const std::string what = "onnx model '" + config.model() + "'";
+  if (!std::ifstream(config.model(), std::ios::binary).good()) {
     return Status(StatusCode::kNotFound, what + ": file not found or unreadable");
   }
   cv::dnn::Net net;
   try {
-    net = cv::dnn::readNetFromONNX(config.model_path);
+    net = cv::dnn::readNetFromONNX(config.model());
   } catch (const cv::Exception& e) {
     return Status(StatusCode::kParseError, what + ": OpenCV DNN cannot load it: " + e.err);
   }

@@ -48,7 +48,10 @@ struct OnnxConfig {
   // nanodet, COCO classes); "none": the YOLO defaults below. Empty in YAML: nanodet when the model is the
   // one get-models installs, else none.
   std::string preset = "none";
-  std::string model_path;      // required when backend is onnx
+  std::string model_path;  // required when backend is onnx (unless installed_model is set)
+  // backend auto without onnx.model: the get-models model it found (model_path stays empty, so tools that
+  // score "the configured model" do not take it for one). Used when model_path is empty.
+  std::string installed_model;
   int input_width = 640;       // [px] network input
   int input_height = 640;      // [px]
   bool swap_rb = true;         // channel_order: rgb (true) or bgr (false); images arrive as BGR
@@ -74,6 +77,7 @@ struct OnnxConfig {
   int reg_max = 10;
   std::vector<std::string> output_names{"cls_8", "dis_8", "cls_16", "dis_16", "cls_32", "dis_32"};
   DnnDevice device = DnnDevice::kCpu;
+  [[nodiscard]] const std::string& model() const { return model_path.empty() ? installed_model : model_path; }
   // Not a YAML key (usvt-detect --classes model): publish the model's own class index, class_map unused.
   bool raw_classes = false;
   // Not a YAML key (usvt-detect --dump-tensors DIR): write each frame's input blob and raw outputs there.
