@@ -7,9 +7,9 @@
 #  out: a known track list and cluster list go through usvt-ros2-bridge, the peer takes the CDR bytes off DDS and
 #       js/decode.mjs decodes them against vision_msgs and the shipped usvt_msgs definitions.
 # Exit 77 (ctest SKIP_RETURN_CODE) when node or npm is missing or the packages cannot be installed.
-# Usage: ros2_interop.sh INGEST BRIDGE PEER SRC_DIR WORK_DIR DDS_CONFIG DOMAIN
+# Usage: ros2_interop.sh INGEST BRIDGE PEER SRC_DIR WORK_DIR DDS_CONFIG DOMAIN JPEG
 set -u
-ingest=$1 bridge=$2 peer=$3 src=$4 work=$5 config=$6 domain=$7
+ingest=$1 bridge=$2 peer=$3 src=$4 work=$5 config=$6 domain=$7 jpeg=$8
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   echo "SKIP: node/npm not installed; the ROS 2 CDR interop check needs them" >&2
   exit 77
@@ -26,37 +26,53 @@ fail() { echo "FAIL: $*" >&2; [ -n "${pids:-}" ] && kill $pids 2>/dev/null; exit
 pids=""
 
 # ---- in: ROS 2 CDR -> usvt-ingest -------------------------------------------------------------------------
-node "$work/js/encode.mjs" "$work/cdr" || fail "encode.mjs"
-"$ingest" --config "$src/ingest-ros2-test.yaml" --dds-config "$config" --domain "$domain" --lockstep --quiet \
-  --camera-readers 1 --radar-readers 1 --nav-readers 1 --health-period-ms 100 >"$work/ingest.log" 2>&1 &
-ingest_pid=$!
-pids="$ingest_pid"
-# The subscriber's first line, "matched", says it sees ingest's writers: read through a FIFO (an event, no
-# polling); the rest of its output is copied to a file.
-rm -f "$work/ingest.fifo" && mkfifo "$work/ingest.fifo"
-"$peer" ingest "$domain" "$config" 2 1 1 1 "radar_bad>=1" "radar_ros2_rejected>=1" "radar_received>=2" \
-  >"$work/ingest.fifo" 2>"$work/peer.log" &
-sub_pid=$!
-pids="$pids $sub_pid"
-exec 3<"$work/ingest.fifo"
-read -r first <&3 || first=""
-[ "$first" = matched ] || fail "subscriber did not match ingest's writers: $(cat "$work/peer.log")"
-cat <&3 >"$work/ingest-out.txt" &
-copy_pid=$!
+node "$work/js/encode.mjs" "$work/cdr" "$jpeg" || fail "encode.mjs"
+# run_ingest CONFIG NAME PUBLISH_FUNCTION WANT_RADAR WANT_CAMERA WANT_GPS WANT_IMU [COUNTER>=MIN...]: usvt-ingest
+# live with CONFIG, a subscriber of what it publishes (output in $work/NAME-out.txt), the samples published by
+# PUBLISH_FUNCTION once the subscriber sees ingest's writers, then SIGTERM and exit code 0.
+run_ingest() {
+  cfg=$1 name=$2 publish=$3
+  shift 3
+  "$ingest" --config "$cfg" --dds-config "$config" --domain "$domain" --lockstep --quiet \
+    --camera-readers 1 --radar-readers 1 --nav-readers 1 --health-period-ms 100 >"$work/$name.log" 2>&1 &
+  ingest_pid=$!
+  pids="$ingest_pid"
+  # The subscriber's first line, "matched", says it sees ingest's writers: read through a FIFO (an event, no
+  # polling); the rest of its output is copied to a file.
+  rm -f "$work/$name.fifo" && mkfifo "$work/$name.fifo"
+  "$peer" ingest "$domain" "$config" "$@" >"$work/$name.fifo" 2>"$work/$name-peer.log" &
+  sub_pid=$!
+  pids="$pids $sub_pid"
+  exec 3<"$work/$name.fifo"
+  read -r first <&3 || first=""
+  [ "$first" = matched ] || fail "subscriber did not match ingest's writers: $(cat "$work/$name-peer.log")"
+  cat <&3 >"$work/$name-out.txt" &
+  copy_pid=$!
+  "$publish"
+  sub_rc=0
+  wait "$sub_pid" || sub_rc=$?
+  wait "$copy_pid"
+  exec 3<&-
+  [ "$sub_rc" = 0 ] || fail "ingest output incomplete: $(cat "$work/$name-out.txt")"
+  kill -TERM "$ingest_pid"
+  wait "$ingest_pid" || fail "usvt-ingest exited with $?: $(tail -5 "$work/$name.log")"
+  pids=""
+}
 c="$work/cdr"
-"$peer" publish "$domain" "$config" rt/radar/points sensor_msgs/msg/PointCloud2 "$c/cloud_le.cdr" "$c/cloud_bad.cdr" \
-  "$c/cloud_be.cdr" || fail "publishing the clouds"
-"$peer" publish "$domain" "$config" rt/camera/image_raw sensor_msgs/msg/Image "$c/image.cdr" || fail "publishing the image"
-"$peer" publish "$domain" "$config" rt/gps/fix sensor_msgs/msg/NavSatFix "$c/fix.cdr" || fail "publishing the fix"
-"$peer" publish "$domain" "$config" rt/imu/data sensor_msgs/msg/Imu "$c/imu.cdr" || fail "publishing the IMU sample"
-sub_rc=0
-wait "$sub_pid" || sub_rc=$?
-wait "$copy_pid"
-exec 3<&-
-[ "$sub_rc" = 0 ] || fail "ingest output incomplete: $(cat "$work/ingest-out.txt")"
-kill -TERM "$ingest_pid"
-wait "$ingest_pid" || fail "usvt-ingest exited with $?: $(tail -5 "$work/ingest.log")"
-pids=""
+publish_sensors() {
+  "$peer" publish "$domain" "$config" rt/radar/points sensor_msgs/msg/PointCloud2 "$c/cloud_le.cdr" \
+    "$c/cloud_bad.cdr" "$c/cloud_be.cdr" || fail "publishing the clouds"
+  "$peer" publish "$domain" "$config" rt/camera/image_raw sensor_msgs/msg/Image "$c/image.cdr" ||
+    fail "publishing the image"
+  "$peer" publish "$domain" "$config" rt/gps/fix sensor_msgs/msg/NavSatFix "$c/fix.cdr" || fail "publishing the fix"
+  "$peer" publish "$domain" "$config" rt/imu/data sensor_msgs/msg/Imu "$c/imu.cdr" || fail "publishing the IMU sample"
+}
+publish_compressed() {
+  "$peer" publish "$domain" "$config" rt/camera/image_raw/compressed sensor_msgs/msg/CompressedImage \
+    "$c/compressed.cdr" || fail "publishing the compressed image"
+}
+run_ingest "$src/ingest-ros2-test.yaml" ingest publish_sensors 2 1 1 1 "radar_bad>=1" "radar_ros2_rejected>=1" \
+  "radar_received>=2"
 
 out="$work/ingest-out.txt"
 expect() { grep -qx -- "$1" "$out" || fail "ingest output lacks '$1'"; }
@@ -80,6 +96,13 @@ grep -qxE "imu_heading_deg (0|360)\.000" "$out" || fail "IMU heading is not nort
 expect "radar_bad 1"
 grep -q "ros2 radar 'rt/radar/points': message rejected: field 'velocity': offset 22 + 4 bytes is beyond point_step 24" \
   "$work/ingest.log" || fail "the bad layout is not in ingest's log: $(grep -i rejected "$work/ingest.log")"
+
+# CompressedImage: the JPEG passed on byte for byte.
+run_ingest "$src/ingest-ros2-compressed-test.yaml" compressed publish_compressed 0 1 0 0 "camera_received>=1"
+out="$work/compressed-out.txt"
+expect "camera_stamp_ns 1700000007000000007"
+expect "camera_encoding 0"
+expect "camera_bytes$(od -An -tu1 -N32 "$jpeg" | tr -s ' \n' '  ' | sed 's/ *$//')"
 
 # ---- out: usvt-ros2-bridge -> ROS 2 CDR -------------------------------------------------------------------------
 "$bridge" --dds-config "$config" --domain "$domain" >"$work/bridge.log" 2>&1 &

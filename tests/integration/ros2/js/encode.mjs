@@ -1,8 +1,8 @@
 // Writes ROS 2 samples as CDR with @foxglove/rosmsg2-serialization (an encoder independent of usvt and of
 // Cyclone DDS), against the published message definitions (msgs/). The values are what ros2_interop.sh
 // expects usvt-ingest to publish.
-// Usage: node encode.mjs OUT_DIR
-import { writeFileSync } from "node:fs";
+// Usage: node encode.mjs OUT_DIR JPEG_FILE
+import { readFileSync, writeFileSync } from "node:fs";
 import { join, dirname } from "node:path";
 import { fileURLToPath } from "node:url";
 import { MessageWriter } from "@foxglove/rosmsg2-serialization";
@@ -11,7 +11,7 @@ import { definitions } from "./msgdefs.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
 const roots = [join(here, "msgs")];
-const out = process.argv[2];
+const [out, jpegFile] = process.argv.slice(2);
 
 const write = (type, name, message) => {
   const bytes = new MessageWriter(definitions(roots, type)).writeMessage(message);
@@ -66,6 +66,12 @@ write("sensor_msgs/Image", "image.cdr", {
   is_bigendian: 0,
   step: 8,
   data: new Uint8Array([255, 0, 0, 0, 255, 0, 9, 9, 0, 0, 255, 10, 20, 30, 9, 9]),
+});
+
+write("sensor_msgs/CompressedImage", "compressed.cdr", {
+  header: { stamp: { sec: 1700000007, nanosec: 7 }, frame_id: "camera" },
+  format: "jpeg",
+  data: new Uint8Array(readFileSync(jpegFile)),
 });
 
 write("sensor_msgs/NavSatFix", "fix.cdr", {
