@@ -146,6 +146,13 @@ int run_live(usvt::dds::Node& node, const CLI::App& app, const Options& o,
     logger.error("{}", s.to_string());
     return usvt::runtime::kExitDdsSetup;
   }
+  // Health reports each source's assumed latency from the live configuration: the ROS 2 topic's when it is
+  // the source.
+  auto& live = config.live;
+  if (ros2.camera.topic.enabled) live.camera.latency_ns = ros2.camera.topic.clock.latency_ns;
+  if (ros2.radar.topic.enabled) live.radar.clock.latency_ns = ros2.radar.topic.clock.latency_ns;
+  if (ros2.imu.enabled) live.imu.clock.latency_ns = ros2.imu.clock.latency_ns;
+  if (ros2.gps.enabled) live.gps.clock.latency_ns = ros2.gps.clock.latency_ns;
   usvt::ingest_node::LiveReaderWaits waits;
   waits.camera = app.count("--camera-readers") > 0 ? o.camera_readers : 0;
   waits.radar = app.count("--radar-readers") > 0 ? o.radar_readers : 0;
