@@ -12,3 +12,9 @@ usvt_add_test(usvt_ingest_tests
   LABELS unit)
 target_compile_definitions(usvt_ingest_tests PRIVATE USVT_SENSOR_SEND="$<TARGET_FILE:usvt-sensor-send>")
 add_dependencies(usvt_ingest_tests usvt-sensor-send)
+
+# ROS 2 QoS profiles and type names (usvt/ros2/dds.hpp); no domain is created.
+usvt_add_test(usvt_ros2_qos_tests
+  SOURCES ros2_qos_test.cpp
+  LIBS usvt::ros2_dds
+  LABELS unit)
