@@ -99,14 +99,7 @@ class OnnxBackend final : public DetectorBackend {
                     "onnx model '" + config_.model() + "': forward failed: " + e.what());
     }
     forward_ms_ += lap(start);
-    for (std::size_t i = 0; i < outputs.size(); ++i) {
-      if (i >= plan_.shapes.size() || mat_shape(outputs[i]) != plan_.shapes[i] ||
-          outputs[i].type() != CV_32F || !outputs[i].isContinuous()) {
-        return Status(StatusCode::kInternal, "onnx model '" + config_.model() + "': output " +
-                                                 std::to_string(i) + " changed to " +
-                                                 shape_to_string(mat_shape(outputs[i])));
-      }
-    }
+    USVT_RETURN_IF_ERROR(check_outputs(outputs));
     if (!config_.dump_dir.empty()) dump_tensors(frame, outputs);
     std::vector<Detection> candidates = plan_.nanodet
                                             ? decode_nanodet(nanodet_levels(outputs), nanodet_params_)
@@ -162,6 +155,24 @@ class OnnxBackend final : public DetectorBackend {
                                     outputs[2 * i + 1].ptr<float>()});
     }
     return levels;
+  }
+
+  // The outputs still have the probe's shapes (a model whose shapes depend on the input is not supported).
+  [[nodiscard]] Status check_outputs(const std::vector<cv::Mat>& outputs) const {
+    if (outputs.size() != plan_.shapes.size()) {
+      return Status(StatusCode::kInternal, "onnx model '" + config_.model() +
+                                               "': " + std::to_string(outputs.size()) +
+                                               " outputs, expected " + std::to_string(plan_.shapes.size()));
+    }
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      if (mat_shape(outputs[i]) != plan_.shapes[i] || outputs[i].type() != CV_32F ||
+          !outputs[i].isContinuous()) {
+        return Status(StatusCode::kInternal, "onnx model '" + config_.model() + "': output " +
+                                                 std::to_string(i) + " changed to " +
+                                                 shape_to_string(mat_shape(outputs[i])));
+      }
+    }
+    return Status();
   }
 
   // Writes <dump_dir>/<sequence>_<frame>.input.f32 (the NCHW blob) and .<output name>.f32 per output, raw
