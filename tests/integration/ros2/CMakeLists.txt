@@ -10,3 +10,9 @@ add_test(NAME usvt_integration_ros2_interop
                  "${USVT_SOURCE_DIR}/tests/fuzz/corpus/jpeg_header/tiny.jpg")
 set_tests_properties(usvt_integration_ros2_interop PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 usvt_test_domains(usvt_integration_ros2_interop 47)
+
+# The bridge's conversions without a bus.
+usvt_add_test(usvt_ros2_convert_tests
+  SOURCES ros2_convert_test.cpp
+  LIBS usvt::ros2_convert
+  LABELS unit)
