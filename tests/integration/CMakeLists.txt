@@ -13,6 +13,7 @@ add_dependencies(usvt_integration_dds_tests usvt_test_radar_publisher usvt_test_
 
 add_subdirectory(spy)
 add_subdirectory(record)
+add_subdirectory(foxglove)
 add_subdirectory(launch)
 add_subdirectory(flow)
 add_subdirectory(sync)
