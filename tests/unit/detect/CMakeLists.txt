@@ -45,8 +45,17 @@ if(USVT_DETECT_PYTHON)
             --size 320 --reference "${USVT_DETECT_MODEL_DIR}/yolov8n_random_320.f32"
     DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_yolov8n_model.py"
     COMMENT "Generating the YOLOv8n-architecture test network")
-  add_custom_target(usvt_detect_test_models DEPENDS ${usvt_detect_models} "${usvt_detect_yolov8n}")
-  list(APPEND usvt_detect_test_sources onnx_test.cpp yolov8n_test.cpp)
+  # A small TF.js graph in the pattern of the shipped NanoDet, its numpy reference, and its conversion by the
+  # project's converter (services/detect/models/tfjs_to_onnx.py).
+  set(usvt_detect_tfjs_fixture "${USVT_DETECT_MODEL_DIR}/tfjs_fixture/converted.onnx")
+  add_custom_command(OUTPUT "${usvt_detect_tfjs_fixture}"
+    COMMAND "${USVT_DETECT_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/make_tfjs_fixture.py"
+            "${USVT_SOURCE_DIR}/services/detect/models/tfjs_to_onnx.py" "${USVT_DETECT_MODEL_DIR}/tfjs_fixture"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_tfjs_fixture.py" "${USVT_SOURCE_DIR}/services/detect/models/tfjs_to_onnx.py"
+    COMMENT "Converting the TF.js test graph with tfjs_to_onnx.py")
+  add_custom_target(usvt_detect_test_models DEPENDS ${usvt_detect_models} "${usvt_detect_yolov8n}"
+                    "${usvt_detect_tfjs_fixture}")
+  list(APPEND usvt_detect_test_sources onnx_test.cpp yolov8n_test.cpp tfjs_convert_test.cpp)
   set(usvt_detect_test_defs USVT_DETECT_MODEL_DIR="${USVT_DETECT_MODEL_DIR}")
 else()
   message(WARNING "detect: no python3 with the onnx module found; the onnx backend tests are not built")
