@@ -1,3 +1,9 @@
+# usvt::foxglove without DDS (JSON writer, conversion of decoded samples).
+usvt_add_test(usvt_unit_foxglove_tests
+  SOURCES convert_test.cpp
+  LIBS usvt::foxglove
+  LABELS unit)
+
 # usvt-foxglove against the Foxglove WebSocket protocol client from npm (domain 44); skipped (77) without
 # node/npm or without the server (no Boost).
 if(TARGET usvt-foxglove)
