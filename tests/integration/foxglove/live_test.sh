@@ -6,7 +6,7 @@
 # Usage: live_test.sh FOXGLOVE_BIN PUBLISHER_BIN JS_SRC_DIR WORK_DIR DDS_CONFIG DOMAIN
 set -uo pipefail
 server_bin=$1 publisher=$2 js_src=$3 work=$4 config=$5 domain=$6
-count=90 points=50 image_bytes=200001
+count=120 points=50 image_bytes=200001
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   echo "SKIP: node/npm not installed; the Foxglove WebSocket check needs them" >&2
   exit 77
@@ -25,8 +25,8 @@ out="$work/server.out"
 fifo="$work/server.fifo"
 rm -f "$fifo"
 mkfifo "$fifo"
-# Small queues (16 frames, 4 MiB) so the stalled client overflows its own queue quickly.
-"$server_bin" --port 0 --domain "$domain" --dds-config "$config" --queue-frames 16 --queue-mb 4 \
+# Small queues (32 frames, 8 MiB) so the stalled client overflows its own queue quickly.
+"$server_bin" --port 0 --domain "$domain" --dds-config "$config" --queue-frames 32 --queue-mb 8 \
   --log-level warn >"$fifo" 2>"$work/server.log" &
 server=$!
 exec 3<"$fifo"

@@ -63,8 +63,9 @@ let finished = false;
 
 const deadline = setTimeout(() => finish("timed out waiting for the messages"), 60000);
 
+// Every Foxglove channel complete (a topic channel may have missed its first samples, see minimum()).
 function complete() {
-  return Object.keys(wanted).every((t) => (received.get(t) ?? []).length >= wanted[t]);
+  return Object.keys(wanted).every((t) => !t.startsWith("/") || (received.get(t) ?? []).length >= wanted[t]);
 }
 
 function finish(why) {
