@@ -6,6 +6,7 @@
 #include <string>
 
 #include "convert.hpp"
+#include "ros2msg_schema.hpp"
 
 namespace {
 
@@ -91,4 +92,26 @@ TEST_CASE("class names follow the ObjectClass values", "[ros2][bridge]") {
   CHECK(b::class_name(2) == "vessel");
   CHECK(b::class_name(3) == "unknown");
   CHECK(b::class_name(-1) == "class_-1");
+}
+
+TEST_CASE("an MCAP ros2msg schema holds the type's definition and each type it uses once", "[ros2][bridge]") {
+  auto schema = usvt::ros2_bridge::ros2msg_schema("vision_msgs/msg/Detection2DArray");
+  REQUIRE(schema);
+  CHECK(schema->rfind("std_msgs/Header header\n", 0) == 0);
+  for (const char* used : {"std_msgs/Header", "builtin_interfaces/Time", "vision_msgs/Detection2D",
+                           "vision_msgs/ObjectHypothesisWithPose", "vision_msgs/ObjectHypothesis",
+                           "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose", "geometry_msgs/Point",
+                           "geometry_msgs/Quaternion", "vision_msgs/BoundingBox2D", "vision_msgs/Pose2D",
+                           "vision_msgs/Point2D"}) {
+    const std::string section = "\nMSG: " + std::string(used) + "\n";
+    const auto at = schema->find(section);
+    CHECK(at != std::string::npos);
+    CHECK(schema->find(section, at + 1) == std::string::npos);
+  }
+  auto tracks = usvt::ros2_bridge::ros2msg_schema("usvt_msgs/msg/TrackArray");
+  REQUIRE(tracks);
+  CHECK(tracks->find("\nMSG: usvt_msgs/Track\n") != std::string::npos);
+  auto unknown = usvt::ros2_bridge::ros2msg_schema("nav_msgs/msg/Odometry");
+  REQUIRE_FALSE(unknown);
+  CHECK(unknown.status().code() == usvt::StatusCode::kNotFound);
 }

@@ -5,7 +5,8 @@
 #       and read by usvt-ingest's ROS 2 sources; the peer checks what ingest publishes (points and fields of
 #       little- and big-endian clouds, a refused bad layout, the image's pixels, GPS, IMU, stamps);
 #  out: a known track list and cluster list go through usvt-ros2-bridge, the peer takes the CDR bytes off DDS and
-#       js/decode.mjs decodes them against vision_msgs and the shipped usvt_msgs definitions.
+#       js/decode.mjs decodes them against vision_msgs and the shipped usvt_msgs definitions; the bridge's --mcap
+#       file is read with @mcap/core and decoded with its stored ros2msg schemas (js/mcap_check.mjs).
 # Exit 77 (ctest SKIP_RETURN_CODE) when node or npm is missing or the packages cannot be installed.
 # Usage: ros2_interop.sh INGEST BRIDGE PEER SRC_DIR WORK_DIR DDS_CONFIG DOMAIN JPEG
 set -u
@@ -15,12 +16,15 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   exit 77
 fi
 mkdir -p "$work/js" "$work/cdr" "$work/out"
-cp -r "$src/js/package.json" "$src/js/package-lock.json" "$src/js/"*.mjs "$src/js/msgs" "$work/js/"
-if [ ! -d "$work/js/node_modules/@foxglove/rosmsg2-serialization" ]; then
+cp -r "$src/js/package.json" "$src/js/package-lock.json" "$src/js/"*.mjs "$work/js/"
+rm -rf "$work/js/msgs" && cp -r "$src/../../../deploy/ros2/msg_definitions" "$work/js/msgs"
+# Installed once per lock file (a copy of the lock marks what node_modules holds).
+if ! cmp -s "$work/js/package-lock.json" "$work/js/node_modules/.usvt-installed-lock"; then
   if ! (cd "$work/js" && npm ci --no-audit --no-fund --loglevel=error); then
     echo "SKIP: npm ci failed (registry unreachable?); ROS 2 interop not checked" >&2
     exit 77
   fi
+  cp "$work/js/package-lock.json" "$work/js/node_modules/.usvt-installed-lock"
 fi
 fail() { echo "FAIL: $*" >&2; [ -n "${pids:-}" ] && kill $pids 2>/dev/null; exit 1; }
 pids=""
@@ -105,7 +109,8 @@ expect "camera_encoding 0"
 expect "camera_bytes$(od -An -tu1 -N32 "$jpeg" | tr -s ' \n' '  ' | sed 's/ *$//')"
 
 # ---- out: usvt-ros2-bridge -> ROS 2 CDR -------------------------------------------------------------------------
-"$bridge" --dds-config "$config" --domain "$domain" >"$work/bridge.log" 2>&1 &
+rm -f "$work/bridge.mcap"
+"$bridge" --dds-config "$config" --domain "$domain" --mcap "$work/bridge.mcap" >"$work/bridge.log" 2>&1 &
 bridge_pid=$!
 pids="$bridge_pid"
 rm -f "$work/dump.fifo" && mkfifo "$work/dump.fifo"
@@ -124,4 +129,5 @@ kill -TERM "$bridge_pid"
 wait "$bridge_pid" || fail "usvt-ros2-bridge exited with $?: $(tail -5 "$work/bridge.log")"
 pids=""
 node "$work/js/decode.mjs" "$work/out" "$src/../../../deploy/ros2/usvt_msgs" || fail "decode.mjs"
+node "$work/js/mcap_check.mjs" "$work/bridge.mcap" "$work/out" || fail "mcap_check.mjs"
 echo "PASS: ROS 2 CDR in (usvt-ingest) and out (usvt-ros2-bridge) with @foxglove/rosmsg2-serialization"
