@@ -33,7 +33,7 @@ endif()
 if(USVT_DETECT_PYTHON)
   set(USVT_DETECT_MODEL_DIR "${CMAKE_BINARY_DIR}/detect_models")
   set(usvt_detect_models "${USVT_DETECT_MODEL_DIR}/tiny_v8.onnx" "${USVT_DETECT_MODEL_DIR}/tiny_v5.onnx"
-                         "${USVT_DETECT_MODEL_DIR}/bad_shape.onnx")
+                         "${USVT_DETECT_MODEL_DIR}/bad_shape.onnx" "${USVT_DETECT_MODEL_DIR}/tiny_nanodet.onnx")
   add_custom_command(OUTPUT ${usvt_detect_models}
     COMMAND "${USVT_DETECT_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py" "${USVT_DETECT_MODEL_DIR}"
     DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/make_test_models.py"

@@ -4,6 +4,7 @@
   tiny_v8.onnx    input [1,3,64,64] -> output [1, 4+C, N] (YOLOv8/v9/v11 layout), C=4, N=7
   tiny_v5.onnx    input [1,3,64,64] -> output [1, N, 5+C] (YOLOv5 layout), same boxes
   bad_shape.onnx  input [1,3,64,64] -> output [1, 2, 3] (no YOLO layout)
+  tiny_nanodet.onnx input [1,3,32,32] -> NanoDet's per-stride outputs (below)
 
 The random-weight YOLOv8n-architecture network of the latency benchmark is written by make_yolov8n_model.py.
 
@@ -102,6 +103,46 @@ def bad_shape(path):
     save(helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)]), path)
 
 
+# tiny_nanodet.onnx: NanoDet's layout at input 32x32, strides 8 and 16, 2 classes, reg_max 1 (2 bins a side):
+# outputs cls_8 [1, 16, 2], dis_8 [1, 16, 8], cls_16 [1, 4, 2], dis_16 [1, 4, 8], constants (Conv biases).
+# Stride 8, cell 5 (column 1, row 1, centre (12, 12)): class 1 score 0.9, every side's logits (0, 40), so each
+# distance is 1 bin x 8 px: the box (4, 4)-(20, 20). Stride 16, cell 3 (centre (24, 24)): class 0 score 0.6,
+# logits (0, 40) left/top and (40, 0) right/bottom: the box (8, 8)-(24, 24). Every other score is 0.
+NANODET_INPUT = 32
+
+
+def nanodet_head(name, values):
+    flat = values.reshape(-1).astype(np.float32)
+    weights = np.zeros((flat.size, 3, 1, 1), dtype=np.float32)
+    shape = np.array([1] + list(values.shape), dtype=np.int64)
+    nodes = [conv_node(name + "_conv", "pooled", name + "_flat", 1),
+             helper.make_node("Reshape", [name + "_flat", name + "_shape"], [name])]
+    inits = [numpy_helper.from_array(weights, name + "_conv_w"), numpy_helper.from_array(flat, name + "_conv_b"),
+             numpy_helper.from_array(shape, name + "_shape")]
+    return nodes, inits, helper.make_tensor_value_info(name, TensorProto.FLOAT, [int(d) for d in shape])
+
+
+def tiny_nanodet(path):
+    cls8 = np.zeros((16, 2))
+    dis8 = np.zeros((16, 8))
+    cls8[5, 1] = 0.9
+    dis8[5, :] = [0, 40] * 4
+    cls16 = np.zeros((4, 2))
+    dis16 = np.zeros((4, 8))
+    cls16[3, 0] = 0.6
+    dis16[3, :] = [0, 40, 0, 40, 40, 0, 40, 0]
+    nodes = [helper.make_node("GlobalAveragePool", ["images"], ["pooled"])]
+    inits, outs = [], []
+    for name, values in (("cls_8", cls8), ("dis_8", dis8), ("cls_16", cls16), ("dis_16", dis16)):
+        n, i, o = nanodet_head(name, values)
+        nodes += n
+        inits += i
+        outs.append(o)
+    graph = helper.make_graph(nodes, "tiny_nanodet", [helper.make_tensor_value_info(
+        "images", TensorProto.FLOAT, [1, 3, NANODET_INPUT, NANODET_INPUT])], outs, inits)
+    save(helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)]), path)
+
+
 def main(argv):
     args = [a for a in argv[1:] if not a.startswith("--")]
     out_dir = args[0] if args else "."
@@ -109,6 +150,7 @@ def main(argv):
     tiny("v8", os.path.join(out_dir, "tiny_v8.onnx"))
     tiny("v5", os.path.join(out_dir, "tiny_v5.onnx"))
     bad_shape(os.path.join(out_dir, "bad_shape.onnx"))
+    tiny_nanodet(os.path.join(out_dir, "tiny_nanodet.onnx"))
     return 0
 
 

@@ -221,3 +221,66 @@ TEST_CASE("layout nanodet on a single-output model is a start-up error naming on
   CHECK(detector.status().code() == usvt::StatusCode::kParseError);
   CHECK_THAT(detector.status().message(), Catch::Contains("onnx.outputs"));
 }
+
+namespace {
+
+// tiny_nanodet.onnx of make_test_models.py: strides 8 and 16 at 32x32, 2 classes, reg_max 1.
+DetectorConfig tiny_nanodet_config() {
+  DetectorConfig cfg;
+  cfg.backend = Backend::kOnnx;
+  cfg.onnx.model_path = model("tiny_nanodet.onnx");
+  cfg.onnx.input_width = 32;
+  cfg.onnx.input_height = 32;
+  cfg.onnx.letterbox = usvt::detect::LetterboxMode::kCenterWarp;
+  cfg.onnx.strides = {8, 16};
+  cfg.onnx.reg_max = 1;
+  cfg.onnx.output_names = {"cls_8", "dis_8", "cls_16", "dis_16"};
+  cfg.onnx.class_map = {2, 1};  // model class 0 -> vessel, 1 -> boat
+  cfg.motion.enabled = false;
+  return cfg;
+}
+
+}  // namespace
+
+TEST_CASE("the onnx backend decodes a nanodet model found by its outputs and maps boxes through the warp",
+          "[detect][onnx][nanodet]") {
+  // A 64x32 frame decodes at 1/2 (32x16) and is warped into 32x32 with 8 px of border above and below.
+  auto detector = make_detector(tiny_nanodet_config());
+  REQUIRE(detector.has_value());
+  CHECK_THAT((*detector)->describe(), Catch::Contains("nanodet outputs"));
+  auto dets = (*detector)->detect(solid_frame(64, 32, 90, 90, 90));
+  REQUIRE(dets.has_value());
+  REQUIRE(dets->detections.size() == 2);
+  // Stride 8: input box (4, 4)-(20, 20) -> full-size (8, 0)-(40, 24), its top clipped to the image.
+  check_box(dets->detections[0], 8.0, 0.0, 32.0, 24.0, 1, 0.9);
+  // Stride 16: input box (8, 8)-(24, 24) -> full-size (16, 0)-(48, 32).
+  check_box(dets->detections[1], 16.0, 0.0, 32.0, 32.0, 2, 0.6);
+
+  SECTION("raw classes publish the model's own class index") {
+    DetectorConfig cfg = tiny_nanodet_config();
+    cfg.onnx.raw_classes = true;
+    auto raw = make_detector(cfg);
+    REQUIRE(raw.has_value());
+    auto raw_dets = (*raw)->detect(solid_frame(64, 32, 90, 90, 90));
+    REQUIRE(raw_dets.has_value());
+    REQUIRE(raw_dets->detections.size() == 2);
+    CHECK(raw_dets->detections[0].class_id == 1);
+    CHECK(raw_dets->detections[1].class_id == 0);
+  }
+}
+
+TEST_CASE("a nanodet model with a missing output name or another reg_max is a start-up error naming it",
+          "[detect][onnx][nanodet]") {
+  DetectorConfig cfg = tiny_nanodet_config();
+  cfg.onnx.output_names = {"cls_8", "dis_8", "cls_16", "no_such_output"};
+  auto missing = make_detector(cfg);
+  REQUIRE_FALSE(missing.has_value());
+  CHECK_THAT(missing.status().message(), Catch::Contains("onnx.outputs"));
+
+  cfg = tiny_nanodet_config();
+  cfg.onnx.reg_max = 2;
+  auto wrong = make_detector(cfg);
+  REQUIRE_FALSE(wrong.has_value());
+  CHECK(wrong.status().code() == usvt::StatusCode::kParseError);
+  CHECK_THAT(wrong.status().message(), Catch::Contains("dis_8") && Catch::Contains("reg_max 2"));
+}
