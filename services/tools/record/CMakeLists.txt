@@ -44,6 +44,8 @@ add_library(usvt_record STATIC
   src/recorder.cpp
   src/player.cpp
   src/xcdr.cpp
+  src/foxglove_channels.cpp
+  src/foxglove_convert.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/usvt_idl_text.cpp"
 )
 add_library(usvt::record ALIAS usvt_record)

@@ -3,6 +3,7 @@
 //               [--domain N] [--dds-config FILE] [--compression none|zstd|lz4] [--chunk-seconds S]
 //   usvt-record info FILE
 //   usvt-record recover FILE [--out FILE]
+//   usvt-record foxglove IN OUT [--domain N] [--dds-config FILE]
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/mcap/reader.hpp"
+#include "usvt/record/foxglove_convert.hpp"
 #include "usvt/record/recorder.hpp"
 #include "usvt/runtime/exit_codes.hpp"
 #include "usvt/runtime/service.hpp"
@@ -85,6 +87,21 @@ int run_recover(const std::string& path, std::string out) {
   return 0;
 }
 
+int run_foxglove(usvt::record::FoxgloveConvertOptions options) {
+  const auto stats = usvt::record::convert_to_foxglove(options);
+  if (!stats) {
+    std::fprintf(stderr, "usvt-record foxglove: %s\n", stats.status().to_string().c_str());
+    return usvt::runtime::kExitFailure;
+  }
+  std::printf(
+      "copied %llu messages into %s and added %llu on the Foxglove channels (%llu samples not converted, "
+      "%llu earlier Foxglove messages made anew)\n",
+      static_cast<unsigned long long>(stats->messages), options.output.c_str(),
+      static_cast<unsigned long long>(stats->foxglove_messages),
+      static_cast<unsigned long long>(stats->rejected), static_cast<unsigned long long>(stats->replaced));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -127,11 +144,23 @@ int main(int argc, char** argv) {
       app.add_subcommand("recover", "rewrite a damaged or truncated recording with a fresh index");
   recover->add_option("file", file, "MCAP file")->required();
   recover->add_option("--out", recover_out, "write here instead of replacing FILE (kept as FILE.damaged)");
+  usvt::record::FoxgloveConvertOptions convert;
+  auto* foxglove =
+      app.add_subcommand("foxglove", "copy a recording and add the Foxglove channels (docs/foxglove.md)");
+  foxglove->fallthrough();  // --domain and --dds-config may follow the file names
+  foxglove->add_option("in", convert.input, "MCAP file")->required();
+  foxglove->add_option("out", convert.output, "MCAP file to write")->required();
   CLI11_PARSE(app, argc, argv);
 
   usvt::log::init("usvt-record", level);
   if (info->parsed()) return run_info(file);
   if (recover->parsed()) return run_recover(file, recover_out);
+  if (foxglove->parsed()) {
+    if (domain >= 0) convert.domain = static_cast<dds_domainid_t>(domain);
+    convert.dds_config = options.dds_config;
+    convert.writer.library = std::string("usvt-record ") + USVT_RECORD_VERSION;
+    return run_foxglove(convert);
+  }
 
   if (options.output.empty()) {
     std::fprintf(stderr, "usvt-record: --out FILE is required\n");

@@ -11,6 +11,7 @@
 #include <regex>
 #include <set>
 
+#include "foxglove_channels.hpp"
 #include "usvt/bus/cdr.hpp"
 #include "usvt/bus/discovery.hpp"
 #include "usvt/bus/reader.hpp"
@@ -19,7 +20,6 @@
 #include "usvt/dds/endpoint.hpp"
 #include "usvt/dds/participant.hpp"
 #include "usvt/foxglove/convert.hpp"
-#include "usvt/foxglove/schemas.hpp"
 #include "usvt/record/compiled_types.hpp"
 #include "usvt/record/schemas.hpp"
 #include "usvt/record/xcdr.hpp"
@@ -69,74 +69,6 @@ mcap::Metadata recording_metadata(const RecorderOptions& options, dds_domainid_t
                   {"command", options.command_line}};
   return meta;
 }
-
-// The Foxglove channels of a recording (--foxglove): each sample of a source topic converted, its schema and
-// channel added before the channel's first message.
-class FoxgloveChannels {
- public:
-  explicit FoxgloveChannels(mcap::Writer& writer) : writer_(writer) {}
-
-  [[nodiscard]] Status write(const std::string& topic, const bus::Type& type, const bus::RawSample& sample) {
-    const auto value =
-        bus::decode_cdr(sample.bytes.data(), sample.bytes.size(), type, foxglove::decode_options());
-    auto messages = value ? converter_.convert(topic, *value, sample.source_timestamp_ns)
-                          : Expected<std::vector<foxglove::Message>>(value.status());
-    if (!messages) {
-      if (warned_.insert(topic).second)
-        log::get().warn("topic '{}': not converted for Foxglove: {}", topic, messages.status().to_string());
-      ++rejected_;
-      return Status::ok();
-    }
-    for (const foxglove::Message& m : *messages) {
-      const auto id = channel(m.channel);
-      if (!id) return id.status();
-      USVT_RETURN_IF_ERROR(writer_.write(*id, static_cast<std::uint64_t>(sample.reception_ns),
-                                         static_cast<std::uint64_t>(sample.source_timestamp_ns),
-                                         reinterpret_cast<const std::uint8_t*>(m.json.data()), m.json.size(),
-                                         sequence_[m.channel]++));
-      ++messages_;
-    }
-    return Status::ok();
-  }
-  [[nodiscard]] std::uint64_t messages() const { return messages_; }
-  [[nodiscard]] std::uint64_t rejected() const { return rejected_; }
-
- private:
-  Expected<std::uint16_t> channel(std::size_t index) {
-    const auto known = channel_ids_.find(index);
-    if (known != channel_ids_.end()) return known->second;
-    const foxglove::Channel& c = foxglove::channels().at(index);
-    std::uint16_t schema_id = 0;
-    const auto schema = schema_ids_.find(c.schema);
-    if (schema != schema_ids_.end()) {
-      schema_id = schema->second;
-    } else {
-      const auto text = foxglove::json_schema(c.schema);
-      if (!text) return error(StatusCode::kInternal, std::string("no JSON schema for ") + c.schema);
-      const auto id = writer_.add_schema({0, c.schema, "jsonschema", *text});
-      if (!id) return id.status();
-      schema_id = schema_ids_[c.schema] = *id;
-    }
-    mcap::Channel channel;
-    channel.schema_id = schema_id;
-    channel.topic = c.topic;
-    channel.message_encoding = "json";
-    channel.metadata = {{"usvt_source", c.source}};
-    const auto id = writer_.add_channel(channel);
-    if (!id) return id.status();
-    log::get().info("Foxglove channel '{}' ({}) from '{}'", c.topic, c.schema, c.source);
-    return channel_ids_[index] = *id;
-  }
-
-  mcap::Writer& writer_;
-  foxglove::Converter converter_;
-  std::map<std::size_t, std::uint16_t> channel_ids_;
-  std::map<std::string, std::uint16_t> schema_ids_;
-  std::map<std::size_t, std::uint32_t> sequence_;
-  std::set<std::string> warned_;
-  std::uint64_t messages_ = 0;
-  std::uint64_t rejected_ = 0;
-};
 
 // The topics being recorded: a raw-CDR reader (usvt::bus) and an MCAP channel per topic, opened as their
 // writers are discovered; a topic whose reader cannot be made is retried on later announcements, at most
@@ -274,7 +206,9 @@ Status Session::drain(TopicReader& tr) {
       ++tr.stats.messages;
       tr.stats.bytes += bytes.size();
       if (options_.foxglove && tr.reader.type() && foxglove::is_source(tr.stats.topic))
-        USVT_RETURN_IF_ERROR(foxglove_.write(tr.stats.topic, *tr.reader.type(), sample));
+        USVT_RETURN_IF_ERROR(foxglove_.write(tr.stats.topic, *tr.reader.type(), sample.bytes,
+                                             static_cast<std::uint64_t>(sample.reception_ns),
+                                             static_cast<std::uint64_t>(sample.source_timestamp_ns)));
     }
     if (*n < kTakeBatch) return Status::ok();
   }
