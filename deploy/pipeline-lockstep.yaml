@@ -2,8 +2,9 @@
 # same samples in the same order every run); the tracker exits after the sequence, so use --exit-when track.
 # Flow control: ingest keeps at most {flow_window} camera frames in flight beyond the tracker's last output.
 #   usvt-launch deploy/pipeline-lockstep.yaml --exit-when track --var dataset=DIR --var seq=NAME --var out=FILE
-# With --var rcm=fusion the tracker reads the synced frames too (their ego pose): add --var sync_readers=2 so
-# that sync waits for both of its readers before taking input.
+# sync_readers: how many readers of the synced frames sync waits for before taking input (the cluster stage;
+# the tracker gets the ego pose it needs with the clusters). Raise it for an extra reader that must see
+# every frame.
 launch:
   order: [sync, detect, cluster, track, ingest]
   defaults: [tracker=bytetrack, rcm=on, detector=file, out=tracks.txt, flow_window=8, sync_readers=1]

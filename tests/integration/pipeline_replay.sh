@@ -35,12 +35,10 @@ dds="$src/deploy/cyclonedds/loopback.xml"
   --config-dir "$config" --detector file --tracker "$tracker" --rcm "$rcm" --quiet --log-level warn
 
 common=(--dds-config "$dds" --domain "$domain" --lockstep --log-level warn)
-# The tracker reads the synced frames too (their ego pose) with fusion or IMU camera-motion compensation:
-# lockstep sync then waits for both of its readers, or the tracker could miss the first poses.
-sync_readers=1
-if [ "$rcm" = fusion ] || [ "$cmc" = imu ] || [ "$cmc" = image_then_imu ]; then sync_readers=2; fi
+# The ego pose the tracker needs with fusion or IMU camera-motion compensation comes with the clusters:
+# sync has one reader (the cluster stage) in every mode.
 "$build/services/sync/usvt-sync" --config "$config/sync.yaml" --dataset "$work/data" "${common[@]}" \
-  --downstream-readers "$sync_readers" 2>"$work/sync.log" &
+  2>"$work/sync.log" &
 pids+=($!)
 "$build/services/detect/usvt-detect" --config "$config/detect.yaml" --dataset "$work/data" "${common[@]}" \
   --backend file 2>"$work/detect.log" &

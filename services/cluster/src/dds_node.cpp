@@ -41,6 +41,7 @@ dds::Pass cluster_frames(dds::Node& node, dds::Input<usvt_msg_SyncedFrame>& inpu
     const FrameClusters clusters = clusterer.process(frame);
     dds::ClustersMessage message;
     dds::to_message(clusters, {++seq, sample->header.source_stamp_ns}, message);
+    message.msg.ego = sample->ego;  // passed on: the tracker needs no synced frames of its own
     const auto written = dds::write_output(node, writer, message.msg);
     if (written == dds::WriteResult::kCancelled) break;
     if (written == dds::WriteResult::kDropped) continue;

@@ -119,15 +119,16 @@ struct Endpoints {
   dds::Input<usvt_msg_Detections2D> detections;
   dds::Input<usvt_msg_RadarClusters> clusters;
   dds::Input<usvt_msg_EndOfSequence> eos;
-  // track.cmc.mode imu / image_then_imu: the ego attitude of each frame (synced frames) and the calibration;
-  // fusion: the ego pose of each frame for the tracks' world-frame state. Empty otherwise.
+  // The ego pose of each frame (track.cmc.mode imu / image_then_imu: its attitude; fusion: the tracks'
+  // world-frame state) comes with the clusters; only with --no-radar from the synced frames. The camera
+  // calibration (IMU camera motion) comes from sync. Empty when not needed.
   std::optional<dds::Input<usvt_msg_SyncedFrame>> synced;
   std::optional<dds::Input<usvt_msg_Calibration>> calibration;
   dds::Output<usvt_msg_TrackList> tracks;
   dds::Output<usvt_msg_TrackerSnapshot> state;  // latched
 };
 
-Expected<Endpoints> make_endpoints(const dds::Node& node, bool need_pose) {
+Expected<Endpoints> make_endpoints(const dds::Node& node, bool need_pose, bool radar) {
   const auto& p = node.participant();
   const auto data_qos = node.data_qos(dds::QosProfile::kReliable);
   auto detections = make_input<usvt_msg_Detections2D>(p, dds::topics::kDetections, data_qos);
@@ -135,11 +136,14 @@ Expected<Endpoints> make_endpoints(const dds::Node& node, bool need_pose) {
   auto eos = make_input<usvt_msg_EndOfSequence>(p, dds::topics::kEndOfSequence, data_qos);
   std::optional<dds::Input<usvt_msg_SyncedFrame>> synced;
   std::optional<dds::Input<usvt_msg_Calibration>> calibration;
-  if (need_pose) {
+  if (need_pose && !radar) {
     auto s = make_input<usvt_msg_SyncedFrame>(p, dds::topics::kSyncedFrame, data_qos, 64);
-    auto c = make_input<usvt_msg_Calibration>(p, dds::topics::kCalibration, dds::QosProfile::kLatched, 1);
-    if (auto st = dds::first_error(s, c); !st.is_ok()) return st;
+    if (!s) return s.status();
     synced.emplace(std::move(*s));
+  }
+  if (need_pose) {
+    auto c = make_input<usvt_msg_Calibration>(p, dds::topics::kCalibration, dds::QosProfile::kLatched, 1);
+    if (!c) return c.status();
     calibration.emplace(std::move(*c));
   }
   // A deep history: on a lossy link, repairs of a reliable keep-last topic need the sample still there.
@@ -152,11 +156,12 @@ Expected<Endpoints> make_endpoints(const dds::Node& node, bool need_pose) {
                    std::move(calibration), std::move(*tracks),   std::move(*state)};
 }
 
-// Attach ids 1-3: detections, clusters, end of sequence; 4-5 with the pose: synced frames, calibration.
+// Attach ids 1-3: detections, clusters, end of sequence; then, when there, calibration and synced frames.
 Status attach(dds::StageLoop& loop, const Endpoints& io) {
   std::vector<dds_entity_t> readers{io.detections.reader.handle(), io.clusters.reader.handle(),
                                     io.eos.reader.handle()};
-  if (io.synced) readers.insert(readers.end(), {io.synced->reader.handle(), io.calibration->reader.handle()});
+  if (io.calibration) readers.push_back(io.calibration->reader.handle());
+  if (io.synced) readers.push_back(io.synced->reader.handle());
   for (const dds_entity_t r : readers) {
     if (auto s = loop.attach(r); !s.is_ok()) return s;
   }
@@ -176,7 +181,7 @@ class TrackStage {
         tracker_(tracker),
         persistence_(persistence),
         cmc_(cmc),
-        need_pose_(io.synced.has_value()),
+        need_pose_(io.calibration.has_value()),
         kind_name_(to_string(config.kind)),
         join_(join_options(options, need_pose_, node.options().lockstep), runtime::monotonic_ns()) {
     // Frames going backwards within a sequence (a restarted replay from frame 1) are refused and counted.
@@ -228,6 +233,7 @@ class TrackStage {
     }
     for (auto& s : take_all(io_.clusters, health)) {
       health.record_received(dds::topics::kClusters, s->header.seq);
+      if (need_pose_) join_.add_pose(s->header.frame, dds::from_message(s->ego));
       join_.add_clusters(dds::from_message(s.get()),
                          clusters_entry_.of(io_.clusters.reader, s, s->header.source_stamp_ns));
     }
@@ -240,9 +246,11 @@ class TrackStage {
 
   void take_poses() {
     auto& health = node_.health();
-    for (auto& s : take_all(*io_.synced, health)) {
-      health.record_received(dds::topics::kSyncedFrame, s->header.seq);
-      join_.add_pose(s->header.frame, dds::from_message(s->ego));
+    if (io_.synced) {
+      for (auto& s : take_all(*io_.synced, health)) {
+        health.record_received(dds::topics::kSyncedFrame, s->header.seq);
+        join_.add_pose(s->header.frame, dds::from_message(s->ego));
+      }
     }
     for (auto& s : take_all(*io_.calibration, health)) {
       if (auto st = cmc_.set_camera(dds::from_message(s.get())); !st.is_ok()) {
@@ -447,7 +455,7 @@ int run_dds_node(int argc, char** argv) {
 
   CameraMotionSelector cmc(config->cmc);
   const bool need_pose = cmc.needs_attitude() || (config->fusion.enabled && !track_options.no_radar);
-  auto endpoints = make_endpoints(node, need_pose);
+  auto endpoints = make_endpoints(node, need_pose, !track_options.no_radar);
   auto loop = dds::StageLoop::create(node);
   Status setup = dds::first_error(endpoints, loop);
   if (setup.is_ok()) setup = attach(*loop, *endpoints);
