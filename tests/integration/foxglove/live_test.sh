@@ -53,4 +53,9 @@ if [ -z "$dropped" ] || [ "$dropped" -eq 0 ]; then
   echo "FAIL: the stalled client's frames were not dropped (dropped=${dropped:-none})" >&2
   exit 1
 fi
-echo "slow viewer: $dropped frames dropped from its queue; the subscribed client got its messages"
+bad=$(sed -n 's/.* dropped from full viewer queues, \([0-9]*\) bad client messages.*/\1/p' "$out")
+if [ -z "$bad" ] || [ "$bad" -lt 4 ]; then  # the refused upgrade and three bad messages
+  echo "FAIL: ${bad:-no} bad client messages counted, expected at least 4" >&2
+  exit 1
+fi
+echo "slow viewer: $dropped frames dropped from its queue; the subscribed client got its messages; $bad bad requests counted"

@@ -141,7 +141,10 @@ class Session : public std::enable_shared_from_this<Session> {
     const auto offered = request_[http::field::sec_websocket_protocol];
     if (!websocket::is_upgrade(request_) || offered.find(kSubprotocol) == beast::string_view::npos) {
       counters_.bad_requests.fetch_add(1, std::memory_order_relaxed);
-      return finish("not a WebSocket upgrade offering " + std::string(kSubprotocol));
+      beast::error_code ignored;
+      ws_.next_layer().socket().shutdown(tcp::socket::shutdown_both, ignored);
+      ws_.next_layer().close();
+      return finish("refused: not a WebSocket upgrade offering " + std::string(kSubprotocol));
     }
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     const std::string name = options_.name;

@@ -75,6 +75,31 @@ function finish(why) {
   evaluate(why);
 }
 
+// Bad clients: one that does not offer the subprotocol is refused; bad messages get error status messages.
+const probe = { refused: false, statuses: [] };
+{
+  const plain = new WebSocket(url);
+  plain.on("open", () => plain.close());
+  plain.on("error", () => {
+    probe.refused = true;
+  });
+  const bad = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  let sent = false;
+  bad.on("message", (data, isBinary) => {
+    if (isBinary) return;
+    const m = JSON.parse(data.toString());
+    if (m.op === "advertise" && !sent) {
+      sent = true;
+      bad.send("not json");
+      bad.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 1, channelId: 99999 }] }));
+      bad.send(JSON.stringify({ op: "fly" }));
+    }
+    if (m.op === "status") probe.statuses.push(m);
+    if (probe.statuses.length === 3) bad.close();
+  });
+  bad.on("error", (e) => check(false, `bad-message client: ${e.message}`));
+}
+
 const client = connect();
 client.on("error", (e) => check(false, `client error: ${e.message ?? e}`));
 client.on("serverInfo", (info) => {
@@ -141,6 +166,9 @@ function startPublisher() {
 
 function evaluate(why) {
   check(serverInfo?.name === "usvt-foxglove", `serverInfo name ${serverInfo?.name}`);
+  check(probe.refused, "a client without the foxglove.websocket.v1 subprotocol was not refused");
+  check(probe.statuses.length === 3 && probe.statuses.every((m) => m.level === 2),
+    `bad client messages: ${probe.statuses.length} error status messages, expected 3`);
   const advertised = new Map([...channelsById.values()].map((c) => [c.topic, c]));
   for (const [topic, schemaName] of Object.entries(expectedTopics)) {
     const ch = advertised.get(topic);
