@@ -210,23 +210,34 @@ class Session : public std::enable_shared_from_this<Session> {
     enqueue(text_frame(status_message(2, why)));
   }
 
-  // Bounded: past queue_frames or queue_bytes, the oldest message frames not being written are dropped.
+  // Bounded: past queue_frames or queue_bytes, queued message frames (never the one being written) are
+  // dropped: the oldest of the new frame's own subscription first, so one busy channel (camera images) does
+  // not push out the others, else the oldest message frame. Control messages are kept.
   void enqueue(Frame frame) {
+    const std::uint32_t subscription = frame.subscription;
+    const bool binary = frame.binary;
     queued_bytes_ += frame.size();
     queue_.push_back(std::move(frame));
     while (queue_.size() > 1 &&
            (queue_.size() > options_.queue_frames || queued_bytes_ > options_.queue_bytes)) {
-      auto victim = std::find_if(queue_.begin() + 1, queue_.end(), [](const Frame& f) { return f.binary; });
+      const auto first = queue_.begin() + 1;
+      const auto last = queue_.end() - 1;  // the new frame
+      auto victim =
+          binary ? std::find_if(first, last,
+                                [&](const Frame& f) { return f.binary && f.subscription == subscription; })
+                 : last;
+      if (victim == last) victim = std::find_if(first, queue_.end(), [](const Frame& f) { return f.binary; });
       if (victim == queue_.end()) break;  // only control messages queued: keep them
       queued_bytes_ -= victim->size();
       queue_.erase(victim);
       ++dropped_;
       counters_.dropped.fetch_add(1, std::memory_order_relaxed);
     }
-    if (queue_.size() == 1) write();
+    if (!writing_ && !queue_.empty()) write();
   }
 
   void write() {
+    writing_ = true;
     const Frame& f = queue_.front();
     ws_.binary(f.binary);
     const std::array<net::const_buffer, 2> buffers = {
@@ -236,6 +247,7 @@ class Session : public std::enable_shared_from_this<Session> {
       if (self->queue_.front().binary) self->counters_.sent.fetch_add(1, std::memory_order_relaxed);
       self->queued_bytes_ -= self->queue_.front().size();
       self->queue_.pop_front();
+      self->writing_ = false;
       if (!self->queue_.empty()) self->write();
     });
   }
@@ -262,6 +274,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::uint64_t dropped_ = 0;
   bool open_ = false;
   bool closed_ = false;
+  bool writing_ = false;  // an async_write of queue_.front() is in flight
   bool counted_ = false;
 };
 
