@@ -20,13 +20,20 @@ if [ ! -d "$work/node_modules/@mcap/core" ]; then
 fi
 file="$work/interop.mcap"
 rm -f "$file"
+wire="$work/interop_wire.mcap"
+rm -f "$wire"
 "$record" --all --out "$file" --domain "$domain" --dds-config "$config" --log-level warn &
 recorder=$!
-if ! "$publisher" "$domain" "$config" "$count" 60 "$points" "$image_bytes"; then
+# The control: the same run as received (XCDR2), which the decoder cannot read whole.
+"$record" --all --cdr wire --out "$wire" --domain "$domain" --dds-config "$config" --log-level warn &
+wire_recorder=$!
+if ! "$publisher" "$domain" "$config" "$count" 60 "$points" "$image_bytes" 2; then
   echo "FAIL: test publisher failed" >&2
-  kill -9 "$recorder"
+  kill -9 "$recorder" "$wire_recorder"
   exit 1
 fi
-kill -INT "$recorder"
+kill -INT "$recorder" "$wire_recorder"
 wait "$recorder" || { echo "FAIL: usvt-record exited with $?" >&2; exit 1; }
-node "$work/check.mjs" "$file" "$count" "$points" "$image_bytes"
+wait "$wire_recorder" || { echo "FAIL: usvt-record --cdr wire exited with $?" >&2; exit 1; }
+node "$work/check.mjs" "$file" "$count" "$points" "$image_bytes" || exit 1
+node "$work/check_wire.mjs" "$wire"
