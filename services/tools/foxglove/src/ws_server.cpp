@@ -183,11 +183,11 @@ class Session : public std::enable_shared_from_this<Session> {
       pt::read_json(in, msg);
       const std::string op = msg.get<std::string>("op");
       if (op == "subscribe") {
-        for (const auto& [unused, s] : msg.get_child("subscriptions"))
-          subscribe(s.get<std::uint32_t>("id"), s.get<std::uint32_t>("channelId"));
+        for (const auto& child : msg.get_child("subscriptions"))
+          subscribe(child.second.get<std::uint32_t>("id"), child.second.get<std::uint32_t>("channelId"));
       } else if (op == "unsubscribe") {
-        for (const auto& [unused, id] : msg.get_child("subscriptionIds"))
-          subscriptions_.erase(id.get_value<std::uint32_t>());
+        for (const auto& child : msg.get_child("subscriptionIds"))
+          subscriptions_.erase(child.second.get_value<std::uint32_t>());
       } else {
         refuse("unsupported op '" + op + "'");
       }
