@@ -3,6 +3,7 @@
 # byte-identical to the in-process runner's on the same sequence and configuration.
 # Usage: pipeline_replay.sh BUILD_DIR SOURCE_DIR DOMAIN_ID [TRACKER] [RCM off|on|fusion] [CMC_MODE]
 # CMC_MODE (off|image|imu|image_then_imu) replaces track.cmc.mode of deploy/config for both runs.
+# KEEP_WORK=1 keeps the scratch folder (data, both track files, the stage logs) and prints its path.
 set -euo pipefail
 build=${1:?build dir}; src=${2:?source dir}; domain=${3:?domain id}; tracker=${4:-bytetrack}; rcm=${5:-on}
 cmc=${6:-}
@@ -15,7 +16,7 @@ cleanup() {
   for log in "$work"/*.log; do
     [ -s "$log" ] && { echo "--- $(basename "$log")"; tail -n 20 "$log"; }
   done
-  rm -rf "$work"
+  [ -n "${KEEP_WORK:-}" ] && echo "kept $work" || rm -rf "$work"
 }
 trap cleanup EXIT
 

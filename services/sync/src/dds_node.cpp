@@ -262,6 +262,10 @@ class SyncStage {
 
   void publish_frames(std::int64_t now) {
     auto& health = node_.health();
+    // A lockstep replay releases no frame before the sequence info came: the sequence's calibration is loaded
+    // then, and the latched info may arrive after the first sensor samples. Frames released before it would
+    // carry unprojected radar points, and the run would depend on timing.
+    if (lockstep_ && dataset_ && sequence_.empty()) return;
     for (const auto& frame : synchronizer_.poll(now, lockstep_)) {
       dds::SyncedFrameMessage message;
       std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};
