@@ -3,10 +3,9 @@
 // message, whole, against the IDL stored in its schema; the values are compared with what the publisher sent.
 // Usage: node check.mjs FILE COUNT POINTS IMAGE_BYTES  (COUNT ticks of the test publisher, POINTS per radar
 // scan, IMAGE_BYTES per camera image)
-import { McapIndexedReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
-import { open } from "node:fs/promises";
+import { openIndexed } from "./mcap_file.mjs";
 
 const [file, countArg, pointsArg, imageArg] = process.argv.slice(2);
 const count = Number(countArg);
@@ -17,16 +16,7 @@ const check = (ok, what) => {
   if (!ok) failures.push(what);
 };
 
-const handle = await open(file, "r");
-const readable = {
-  size: async () => BigInt((await handle.stat()).size),
-  read: async (offset, size) => {
-    const buffer = new Uint8Array(Number(size));
-    await handle.read(buffer, 0, Number(size), Number(offset));
-    return buffer;
-  },
-};
-const reader = await McapIndexedReader.Initialize({ readable });
+const { reader, close: closeFile } = await openIndexed(file);
 const readers = new Map();
 for (const [id, channel] of reader.channelsById) {
   const schema = reader.schemasById.get(channel.schemaId);
@@ -199,7 +189,7 @@ check(calib !== undefined && BigInt(calib.radar_time_offset_ns) === -25000000n, 
 check(calib !== undefined && calib.camera_matrix[0] === 1000 && calib.camera_matrix[2] === 960, "calibration camera_matrix");
 check(calib !== undefined && BigInt(calib.revision) === 7n, `calibration revision ${calib?.revision}`);
 
-await handle.close();
+await closeFile();
 if (failures.length > 0) {
   console.error(`${failures.length} check(s) failed:\n  ${failures.slice(0, 20).join("\n  ")}`);
   process.exit(1);

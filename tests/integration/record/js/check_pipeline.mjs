@@ -5,10 +5,9 @@
 // channels (jsonschema + json) are parsed as Foxglove reads them and checked against the usvt messages they
 // were made from (foxglove.mjs).
 // Usage: node check_pipeline.mjs FILE TRACK_ROWS   (TRACK_ROWS: lines of the tracker's MOT output, > 0)
-import { McapIndexedReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
-import { open } from "node:fs/promises";
+import { openIndexed } from "./mcap_file.mjs";
 
 import { checkFoxgloveChannels } from "./foxglove.mjs";
 
@@ -18,16 +17,7 @@ const check = (ok, what) => {
   if (!ok) failures.push(what);
 };
 
-const handle = await open(file, "r");
-const readable = {
-  size: async () => BigInt((await handle.stat()).size),
-  read: async (offset, size) => {
-    const buffer = new Uint8Array(Number(size));
-    await handle.read(buffer, 0, Number(size), Number(offset));
-    return buffer;
-  },
-};
-const reader = await McapIndexedReader.Initialize({ readable });
+const { reader, close } = await openIndexed(file);
 const readers = new Map();
 const jsonChannels = new Map(); // channel id -> { topic, schema }
 for (const [id, channel] of reader.channelsById) {
@@ -98,7 +88,7 @@ check(all("usvt/health").some((h) => h.counters.length > 0 && h.topics.length > 
 
 const foxgloveSummary = checkFoxgloveChannels(jsonChannels, foxglove, decoded, check);
 
-await handle.close();
+await close();
 if (failures.length > 0) {
   console.error(`${failures.length} check(s) failed:\n  ${failures.slice(0, 20).join("\n  ")}`);
   process.exit(1);

@@ -2,22 +2,12 @@
 // is what @foxglove/omgidl-serialization 1.0.3 cannot read whole: every sample of a type holding a sequence
 // of structs fails (the reader takes the sequence's DHEADER for its length), the others decode.
 // Usage: node check_wire.mjs FILE
-import { McapIndexedReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
-import { open } from "node:fs/promises";
+import { openIndexed } from "./mcap_file.mjs";
 
 const [file] = process.argv.slice(2);
-const handle = await open(file, "r");
-const readable = {
-  size: async () => BigInt((await handle.stat()).size),
-  read: async (offset, size) => {
-    const buffer = new Uint8Array(Number(size));
-    await handle.read(buffer, 0, Number(size), Number(offset));
-    return buffer;
-  },
-};
-const reader = await McapIndexedReader.Initialize({ readable });
+const { reader, close } = await openIndexed(file);
 const readers = new Map();
 for (const [id, channel] of reader.channelsById) {
   const schema = reader.schemasById.get(channel.schemaId);
@@ -36,7 +26,7 @@ for await (const message of reader.readMessages()) {
   }
   result.set(entry.topic, r);
 }
-await handle.close();
+await close();
 const failures = [];
 const sequenceOfStructs = ["usvt/radar/scan", "usvt/health", "usvt/track/tracks"];
 for (const [topic, r] of result) {
