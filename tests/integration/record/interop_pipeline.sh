@@ -8,18 +8,8 @@
 # Usage: interop_pipeline.sh BUILD_DIR SOURCE_DIR JS_SRC_DIR WORK_DIR DOMAIN
 set -uo pipefail
 build=$1 src=$2 js_src=$3 work=$4 domain=$5
-if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
-  echo "SKIP: node/npm not installed; the MCAP interop check needs them" >&2
-  exit 77
-fi
-mkdir -p "$work"
-cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src"/*.mjs "$work/"
-if [ ! -d "$work/node_modules/@mcap/core" ]; then
-  if ! (cd "$work" && npm ci --no-audit --no-fund --loglevel=error); then
-    echo "SKIP: npm ci failed (registry unreachable?); interop not checked" >&2
-    exit 77
-  fi
-fi
+. "$(dirname "$0")/npm_workdir.sh"
+npm_workdir "$js_src" "$work"
 run=$(mktemp -d)
 pids=()
 recorder=""

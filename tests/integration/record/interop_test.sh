@@ -6,18 +6,8 @@
 set -u
 record=$1 publisher=$2 js_src=$3 work=$4 config=$5 domain=$6
 count=60 points=100 image_bytes=1001
-if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
-  echo "SKIP: node/npm not installed; the MCAP interop check needs them" >&2
-  exit 77
-fi
-mkdir -p "$work"
-cp "$js_src/package.json" "$js_src/package-lock.json" "$js_src"/*.mjs "$work/"
-if [ ! -d "$work/node_modules/@mcap/core" ]; then
-  if ! (cd "$work" && npm ci --no-audit --no-fund --loglevel=error); then
-    echo "SKIP: npm ci failed (registry unreachable?); interop not checked" >&2
-    exit 77
-  fi
-fi
+. "$(dirname "$0")/npm_workdir.sh"
+npm_workdir "$js_src" "$work"
 file="$work/interop.mcap"
 rm -f "$file"
 wire="$work/interop_wire.mcap"
