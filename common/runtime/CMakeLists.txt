@@ -1,5 +1,6 @@
-# usvt::runtime: signals, systemd notify protocol and watchdog, stage health. No DDS.
+# usvt::runtime: signals, the allocator set-up, systemd notify protocol and watchdog, stage health. No DDS.
 add_library(usvt_runtime STATIC
+  src/allocator.cpp
   src/crash_report.cpp
   src/notify.cpp
   src/health.cpp

@@ -7,11 +7,18 @@
 #include <ctime>
 
 #include "usvt/common/log.hpp"
+#include "usvt/runtime/allocator.hpp"
 #include "usvt/runtime/crash_report.hpp"
 
 namespace usvt::runtime {
 
 namespace {
+
+// Sent by ~Service to its own thread only, so the thread leaves its wait at once instead of at the next
+// 100 ms wake-up (every stage's exit took that long).
+int wake_signal() {
+  return SIGRTMIN;
+}
 
 sigset_t handled_signals() {
   sigset_t set;
@@ -20,6 +27,7 @@ sigset_t handled_signals() {
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGHUP);
   sigaddset(&set, SIGUSR1);
+  sigaddset(&set, wake_signal());
   return set;
 }
 
@@ -27,6 +35,7 @@ sigset_t handled_signals() {
 
 Service::Service(std::string stage)
     : stage_(std::move(stage)), health_(stage_), last_heartbeat_ns_(monotonic_ns()) {
+  (void)keep_large_allocations_in_heap();
   install_crash_report((stage_.rfind("usvt", 0) == 0 ? stage_ : "usvt-" + stage_).c_str());
   sigset_t set = handled_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
@@ -36,7 +45,10 @@ Service::Service(std::string stage)
 
 Service::~Service() {
   exit_thread_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
+  if (thread_.joinable()) {
+    (void)pthread_kill(thread_.native_handle(), wake_signal());
+    thread_.join();
+  }
 }
 
 void Service::request_stop() {
@@ -117,8 +129,8 @@ void Service::status(const std::string& text) {
 void Service::run() {
   const sigset_t set = handled_signals();
   const auto watchdog = notifier_.watchdog_interval();
-  // Ping at half the interval systemd asked for; wake at least every 100 ms to notice shutdown of this
-  // object.
+  // Ping at half the interval systemd asked for; wake at least every 100 ms (the destructor also wakes
+  // the thread with wake_signal()).
   const std::int64_t ping_every_ns = watchdog ? watchdog->count() * 1000 / 2 : 0;
   const std::int64_t wake_ns =
       ping_every_ns > 0 ? std::min<std::int64_t>(ping_every_ns / 2, 100'000'000) : 100'000'000;

@@ -23,6 +23,7 @@
 #include "usvt/dataset/classes.hpp"
 #include "usvt/dataset/seqinfo.hpp"
 #include "usvt/detect/detector.hpp"
+#include "usvt/runtime/allocator.hpp"
 #include "usvt/runtime/exit_codes.hpp"
 
 namespace fs = std::filesystem;
@@ -267,6 +268,7 @@ int run_offline(const Options& opt) {
 
 int main(int argc, char** argv) {
   if (usvt::cli::print_version_if_requested(argc, argv, "usvt-detect")) return 0;
+  (void)usvt::runtime::keep_large_allocations_in_heap();  // as every stage process does
   // Offline mode over files when --images is given; otherwise the DDS process.
   const bool help = usvt::cli::help_requested(argc, argv);
   if (!help && !usvt::cli::has_option(argc, argv, {"--images"}))

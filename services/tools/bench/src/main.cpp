@@ -12,10 +12,12 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/eval/report.hpp"
+#include "usvt/runtime/allocator.hpp"
 #include "usvt/runtime/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   if (usvt::cli::print_version_if_requested(argc, argv, "usvt-bench")) return 0;
+  (void)usvt::runtime::keep_large_allocations_in_heap();  // as every stage process does
   CLI::App app{"usvt-bench: Tables III/IV of the paper on the simulator suite"};
   usvt::bench::BenchOptions options;
   std::string config_dir = "deploy/config", write_docs, chart, log_level = "warn";

@@ -9,10 +9,12 @@
 #include "usvt/common/cli.hpp"
 #include "usvt/common/log.hpp"
 #include "usvt/pipeline/runner.hpp"
+#include "usvt/runtime/allocator.hpp"
 #include "usvt/runtime/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   if (usvt::cli::print_version_if_requested(argc, argv, "usvt-run")) return 0;
+  (void)usvt::runtime::keep_large_allocations_in_heap();  // as every stage process does
   CLI::App app{"usvt-run: ingest, sync, detect, cluster and track in one process, tracks out in MOT format"};
   std::string dataset_root, out_dir, config_dir = "deploy/config", split = "test", detector, tracker, preset;
   std::string rcm = "config", log_level = "info";
