@@ -423,7 +423,7 @@ usvt::launch::RunEnd supervise(usvt::dds::Node& node, usvt::launch::Supervisor& 
   std::optional<usvt::launch::RunEnd> end;
   while (!end) {
     node.service().heartbeat();
-    (void)node.service().wait_for_stop(std::chrono::milliseconds(50));
+    (void)node.service().wait_for_stop(std::chrono::milliseconds(10));  // notices an exit within 10 ms
     const std::int64_t now = usvt::runtime::monotonic_ns();
     inject_faults(pipeline.faults, supervisor, now - t0);
     for (const auto& e : supervisor.poll(now))

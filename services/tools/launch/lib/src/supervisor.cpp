@@ -281,26 +281,39 @@ std::vector<SupervisorEvent> Supervisor::poll(std::int64_t now_ns) {
 std::vector<SupervisorEvent> Supervisor::stop() {
   stopping_ = true;
   std::vector<SupervisorEvent> events;
+  // SIGTERM to every running stage in reverse start order at once, then one stop timeout for them all: a
+  // stage's exit no longer waits for the ones stopped before it.
+  std::vector<StageRuntime*> stopping;
   for (auto it = stages_.rbegin(); it != stages_.rend(); ++it) {
     StageRuntime& stage = *it;
     if (stage.status == StageStatus::kBackingOff) stage.status = StageStatus::kExited;
     if (stage.status != StageStatus::kRunning) continue;
     ::kill(stage.pid, SIGTERM);
-    const std::int64_t deadline = monotonic_now_ns() + static_cast<std::int64_t>(spec_.stop_timeout_s * 1e9);
-    int wait_status = 0;
-    pid_t r = 0;
-    while ((r = ::waitpid(stage.pid, &wait_status, WNOHANG)) == 0 && monotonic_now_ns() < deadline) {
-      const timespec pause{0, 10'000'000};
-      nanosleep(&pause, nullptr);
+    stopping.push_back(&stage);
+  }
+  const std::int64_t deadline = monotonic_now_ns() + static_cast<std::int64_t>(spec_.stop_timeout_s * 1e9);
+  std::vector<int> wait_status(stopping.size(), 0);
+  std::vector<pid_t> reaped(stopping.size(), 0);
+  for (bool waiting = true; waiting;) {
+    waiting = false;
+    for (std::size_t i = 0; i < stopping.size(); ++i) {
+      if (reaped[i] == 0) reaped[i] = ::waitpid(stopping[i]->pid, &wait_status[i], WNOHANG);
+      waiting = waiting || reaped[i] == 0;
     }
-    if (r == 0) {
+    if (!waiting || monotonic_now_ns() >= deadline) break;
+    const timespec pause{0, 2'000'000};
+    nanosleep(&pause, nullptr);
+  }
+  for (std::size_t i = 0; i < stopping.size(); ++i) {
+    StageRuntime& stage = *stopping[i];
+    if (reaped[i] == 0) {
       events.push_back({SupervisorEvent::Kind::kExited, stage.spec.name, stage.pid,
                         "did not stop within " + std::to_string(spec_.stop_timeout_s) + " s: SIGKILL"});
       ::kill(stage.pid, SIGKILL);
-      r = ::waitpid(stage.pid, &wait_status, 0);
+      reaped[i] = ::waitpid(stage.pid, &wait_status[i], 0);
     }
-    if (r == stage.pid) {
-      on_exit(stage, wait_status, monotonic_now_ns(), true, events);
+    if (reaped[i] == stage.pid) {
+      on_exit(stage, wait_status[i], monotonic_now_ns(), true, events);
     } else {
       forget_pid(stage.pid);
       stage.pid = -1;

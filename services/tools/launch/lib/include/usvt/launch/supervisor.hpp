@@ -1,6 +1,6 @@
 #pragma once
 // Starts the stage processes of a pipeline, restarts the ones that fail (with back-off and a restart budget),
-// and stops them all in reverse start order: SIGTERM, then SIGKILL after the stop timeout. No DDS here.
+// and stops them all: SIGTERM in reverse start order, then SIGKILL after the stop timeout. No DDS here.
 //
 //   Supervisor supervisor(spec, options);
 //   USVT_RETURN_IF_ERROR(supervisor.start());
@@ -62,7 +62,8 @@ class Supervisor {
   [[nodiscard]] Status start();
   // Reaps exited children, schedules and performs restarts. `now_ns` is monotonic time.
   std::vector<SupervisorEvent> poll(std::int64_t now_ns);
-  // SIGTERM in reverse start order, waits up to the stop timeout, then SIGKILL. Returns the events.
+  // SIGTERM to every running stage, in reverse start order, then waits for all of them up to one stop
+  // timeout and SIGKILLs the rest. Returns the events.
   std::vector<SupervisorEvent> stop();
   // Sends a signal to one stage (tests and the fault-injection option use it).
   [[nodiscard]] Status signal(const std::string& stage, int signal_number);
