@@ -1,6 +1,10 @@
 // usvt-detect as a DDS process.
 #include "dds_node.hpp"
 
+#include <functional>
+#include <iterator>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "usvt/common/config.hpp"
@@ -39,20 +43,28 @@ class DetectStage {
 
   dds::Pass pass() {
     auto& health = node_.health();
-    for (auto& sample : dds::take_some(input_, 4, health)) {
+    std::vector<CameraFrame> frames;
+    std::vector<std::int64_t> entered_ns;
+    for (auto& sample : dds::take_some(input_, 8, health)) {
       health.record_received(dds::topics::kCameraImage, sample->header.seq);
       // When the image entered this run (usvt-play's write time for a replayed one), passed on downstream.
-      const std::int64_t entered_ns = entry_time_.of(input_.reader, sample, sample->header.source_stamp_ns);
-      const CameraFrame frame = dds::from_message(sample.get());
-      if (dataset_ && frame.sequence != detector_sequence_) switch_sequence(frame.sequence);
-      const FrameDetections detections = detect(frame);
-      dds::DetectionsMessage message;
-      dds::to_message(detections, backend_, {++seq_, entered_ns}, message);
-      const auto written = dds::write_output(node_, writer_, message.msg);
-      if (written == dds::WriteResult::kCancelled) break;
-      if (written == dds::WriteResult::kDropped) continue;
-      health.add_processed();
-      health.record_latency_ns(runtime::wall_time_ns() - entered_ns);
+      entered_ns.push_back(entry_time_.of(input_.reader, sample, sample->header.source_stamp_ns));
+      frames.push_back(dds::from_message(sample.get()));
+    }
+    // One batch per sequence (the file backend switches detectors between them): the detector decodes the
+    // next frames while it works on one; each result is published as soon as it is ready.
+    bool cancelled = false;
+    for (std::size_t begin = 0; begin < frames.size() && !cancelled;) {
+      std::size_t end = begin + 1;
+      while (end < frames.size() && frames[end].sequence == frames[begin].sequence)
+        ++end;
+      if (dataset_ && frames[begin].sequence != detector_sequence_) switch_sequence(frames[begin].sequence);
+      const std::vector<CameraFrame> batch(std::make_move_iterator(frames.begin() + begin),
+                                           std::make_move_iterator(frames.begin() + end));
+      detect_each(batch, [&](std::size_t i, FrameDetections detections) {
+        if (!cancelled) cancelled = !publish(detections, entered_ns[begin + i]);
+      });
+      begin = end;
     }
     publish_health();
     return dds::Pass::kContinue;
@@ -76,23 +88,45 @@ class DetectStage {
     }
   }
 
-  FrameDetections detect(const CameraFrame& frame) {
-    FrameDetections detections;
-    detections.sequence = frame.sequence;
-    detections.frame = frame.frame;
-    detections.stamp_ns = frame.stamp_ns;
-    if (!detector_) {
-      node_.health().add_error();
+  // Detections of each frame in order; a frame the detector fails on (or with no detector) is handed on
+  // empty, so the tracker's per-frame join never waits for it, and counts as an error.
+  void detect_each(const std::vector<CameraFrame>& frames,
+                   const std::function<void(std::size_t, FrameDetections)>& done) {
+    const auto empty = [](const CameraFrame& frame) {
+      FrameDetections detections;
+      detections.sequence = frame.sequence;
+      detections.frame = frame.frame;
+      detections.stamp_ns = frame.stamp_ns;
       return detections;
+    };
+    if (!detector_) {
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        node_.health().add_error();
+        done(i, empty(frames[i]));
+      }
+      return;
     }
-    auto result = detector_->detect(frame);
-    if (!result) {
-      // The frame is still published (empty), so the tracker's per-frame join never waits for it.
+    detector_->detect_each(frames, [&](std::size_t i, Expected<FrameDetections> result) {
+      if (result) {
+        done(i, std::move(*result));
+        return;
+      }
       log::get().warn("{}", result.status().to_string());
       node_.health().add_error();
-      return detections;
-    }
-    return std::move(*result);
+      done(i, empty(frames[i]));
+    });
+  }
+
+  // Writes one frame's detections; false when the stage is stopping.
+  bool publish(const FrameDetections& detections, std::int64_t entered_ns) {
+    dds::DetectionsMessage message;
+    dds::to_message(detections, backend_, {++seq_, entered_ns}, message);
+    const auto written = dds::write_output(node_, writer_, message.msg);
+    if (written == dds::WriteResult::kCancelled) return false;
+    if (written == dds::WriteResult::kDropped) return true;
+    node_.health().add_processed();
+    node_.health().record_latency_ns(runtime::wall_time_ns() - entered_ns);
+    return true;
   }
 
   void publish_health() {

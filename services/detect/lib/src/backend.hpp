@@ -13,10 +13,11 @@
 
 namespace usvt::detect {
 
-// A decoded frame: BGR8 pixels of the full image reduced by `to_full` (full-resolution px = image px *
-// to_full).
+// A decoded frame: BGR8 pixels (or, when only grey was asked for, 8-bit grey pixels) of the full image
+// reduced by `to_full` (full-resolution px = image px * to_full). Exactly one of `bgr` and `grey` is set.
 struct DecodedImage {
   cv::Mat bgr;
+  cv::Mat grey;
   double to_full_x = 1.0;
   double to_full_y = 1.0;
   int full_width = 0;
@@ -41,8 +42,12 @@ class DetectorBackend {
 constexpr std::uint32_t kMaxImageSidePx = 16384;
 constexpr std::uint64_t kMaxImagePixels = 1ULL << 26U;  // 67 Mpx: 8K UHD is 33
 
-// Decodes a frame (JPEG at 1/reduction size, or BGR8 as given, then resized by 1/reduction). Errors as
+enum class DecodeColour { kBgr, kGrey };
+
+// Decodes a frame (JPEG at 1/reduction size, or BGR8 as given, then resized by 1/reduction), in colour or
+// grey (a JPEG's grey is its luma plane, which libjpeg hands over without the colour conversion). Errors as
 // Detector::detect documents; `decode_failure` tells which counter to bump.
-Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, bool& decode_failure);
+Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, DecodeColour colour,
+                                    bool& decode_failure);
 
 }  // namespace usvt::detect

@@ -12,16 +12,17 @@ namespace usvt::detect {
 
 namespace {
 
-int reduced_flag(int reduction) {
+int reduced_flag(int reduction, DecodeColour colour) {
+  const bool grey = colour == DecodeColour::kGrey;
   switch (reduction) {
     case 2:
-      return cv::IMREAD_REDUCED_COLOR_2;
+      return grey ? cv::IMREAD_REDUCED_GRAYSCALE_2 : cv::IMREAD_REDUCED_COLOR_2;
     case 4:
-      return cv::IMREAD_REDUCED_COLOR_4;
+      return grey ? cv::IMREAD_REDUCED_GRAYSCALE_4 : cv::IMREAD_REDUCED_COLOR_4;
     case 8:
-      return cv::IMREAD_REDUCED_COLOR_8;
+      return grey ? cv::IMREAD_REDUCED_GRAYSCALE_8 : cv::IMREAD_REDUCED_COLOR_8;
     default:
-      return cv::IMREAD_COLOR;
+      return grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
   }
 }
 
@@ -73,7 +74,8 @@ Expected<EncodedSize> encoded_size(const std::vector<std::uint8_t>& data) {
 
 }  // namespace
 
-Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, bool& decode_failure) {
+Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, DecodeColour colour,
+                                    bool& decode_failure) {
   decode_failure = false;
   DecodedImage out;
   reduction = std::max(reduction, 1);
@@ -101,6 +103,10 @@ Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, boo
       cv::resize(full, out.bgr,
                  cv::Size((full.cols + reduction - 1) / reduction, (full.rows + reduction - 1) / reduction),
                  0, 0, cv::INTER_AREA);
+    }
+    if (colour == DecodeColour::kGrey) {
+      cv::cvtColor(out.bgr, out.grey, cv::COLOR_BGR2GRAY);
+      out.bgr.release();
     }
   } else {
     if (frame.data.empty()) {
@@ -132,13 +138,14 @@ Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, boo
     coded_height = header->height_px;
     const cv::Mat buffer(1, static_cast<int>(frame.data.size()), CV_8UC1,
                          const_cast<std::uint8_t*>(frame.data.data()));
+    cv::Mat& pixels = colour == DecodeColour::kGrey ? out.grey : out.bgr;
     try {
       // The sensor's pixel grid, as the header gives it: an EXIF orientation tag must not turn the image.
-      out.bgr = cv::imdecode(buffer, reduced_flag(reduction) | cv::IMREAD_IGNORE_ORIENTATION);
+      pixels = cv::imdecode(buffer, reduced_flag(reduction, colour) | cv::IMREAD_IGNORE_ORIENTATION);
     } catch (const cv::Exception& e) {
-      out.bgr.release();
+      pixels.release();
     }
-    if (out.bgr.empty()) {
+    if (pixels.empty()) {
       decode_failure = true;
       return Status(StatusCode::kParseError, where(frame) + ": " + header->format + " decode failed (" +
                                                  std::to_string(frame.data.size()) + " bytes)");
@@ -146,8 +153,9 @@ Expected<DecodedImage> decode_frame(const CameraFrame& frame, int reduction, boo
   }
   out.full_width = static_cast<int>(coded_width);
   out.full_height = static_cast<int>(coded_height);
-  out.to_full_x = static_cast<double>(out.full_width) / out.bgr.cols;
-  out.to_full_y = static_cast<double>(out.full_height) / out.bgr.rows;
+  const cv::Mat& pixels = out.bgr.empty() ? out.grey : out.bgr;
+  out.to_full_x = static_cast<double>(out.full_width) / pixels.cols;
+  out.to_full_y = static_cast<double>(out.full_height) / pixels.rows;
   return out;
 }
 

@@ -11,9 +11,12 @@
 //
 // A Detector is not thread-safe: call it from one thread (the DDS process has one per camera).
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "usvt/common/status.hpp"
 #include "usvt/detect/config.hpp"
@@ -63,6 +66,13 @@ class Detector {
   //                    limit
   //   kInternal        the backend failed on a decoded image
   [[nodiscard]] virtual Expected<FrameDetections> detect(const CameraFrame& frame) = 0;
+
+  // The frames in their order, each result as detect() gives it (counters too), handed to `done` as soon as
+  // it is ready, before the next frame's. The library's detector decodes the following frames' pixels on a
+  // second thread meanwhile, so a batch costs about max(decode, the rest) a frame instead of their sum: the
+  // DDS stage passes what it took from its queue. This default calls detect() frame by frame.
+  using FrameDone = std::function<void(std::size_t index, Expected<FrameDetections> result)>;
+  virtual void detect_each(const std::vector<CameraFrame>& frames, const FrameDone& done);
 
   [[nodiscard]] virtual DetectorHealth health() const = 0;
 
