@@ -2,7 +2,8 @@
 // usvt-foxglove: checks serverInfo and the advertised channels, subscribes to every channel, starts the test
 // publisher (the command after "--") once subscribed, decodes every message (JSON) and compares the values with
 // what the publisher sent. A second client subscribes to the camera channel and then stops reading its socket:
-// the server must drop frames for it (its bounded queue) without the first client losing anything to it.
+// the server must drop frames for it (its bounded queue) without the first client losing anything to it. A third
+// client unsubscribes from the camera mid-run and must get no camera message after its next subscription's first.
 // The topics themselves come as omgidl + cdr channels, decoded with @foxglove/omgidl-serialization.
 // Usage: node client.mjs URL COUNT IMAGE_BYTES -- PUBLISHER ARGS...
 import { parseIDL } from "@foxglove/omgidl-parser";
@@ -132,6 +133,36 @@ client.on("message", ({ subscriptionId, data }) => {
   if (publisherExit !== undefined && complete()) finish("all messages received");
 });
 
+// A viewer that changes its mind: subscribed to the camera, it unsubscribes after a few images and subscribes to
+// the camera tracks. The server handles one client's requests in order on its thread and its queue is FIFO, so
+// once the first tracks message is in, no camera message may follow.
+const quitter = { camera: 0, cameraAfterFence: 0, tracks: 0, fenced: false };
+{
+  const q = connect();
+  let cameraSub;
+  let tracksChannel;
+  q.on("error", (e) => check(false, `unsubscribing client: ${e.message ?? e}`));
+  q.on("advertise", (channels) => {
+    for (const ch of channels) {
+      if (ch.topic === "/usvt/camera/image" && cameraSub === undefined) cameraSub = q.subscribe(ch.id);
+      if (ch.topic === "/usvt/camera/tracks") tracksChannel = ch.id;
+    }
+  });
+  q.on("message", ({ subscriptionId }) => {
+    if (subscriptionId === cameraSub) {
+      quitter.camera += 1;
+      if (quitter.fenced) quitter.cameraAfterFence += 1;
+      if (quitter.camera === 5) {
+        q.unsubscribe(cameraSub);
+        q.subscribe(tracksChannel);
+      }
+    } else {
+      quitter.tracks += 1;
+      quitter.fenced = true;
+    }
+  });
+}
+
 // The slow viewer: subscribes to the camera, then reads nothing; once it is subscribed the publisher starts.
 let slowStarted = false;
 let publisherStarted = false;
@@ -176,6 +207,9 @@ function evaluate(why) {
       ch.schemaEncoding === "jsonschema", `channel ${topic} not advertised as ${schemaName} json`);
     if (ch !== undefined) check(JSON.parse(ch.schema).type === "object", `${topic}: schema is not an object schema`);
   }
+  check(quitter.camera >= 5 && quitter.tracks > 0 && quitter.cameraAfterFence === 0,
+    `unsubscribe: ${quitter.camera} camera messages, ${quitter.cameraAfterFence} of them after the first of ` +
+    `${quitter.tracks} tracks messages of the new subscription (expected >= 5, 0 and > 0)`);
   for (const topic of Object.keys(wanted)) {
     const n = (received.get(topic) ?? []).length;
     check(n >= minimum(topic) && n <= wanted[topic], `${topic}: ${n} messages, expected ${minimum(topic)}..${wanted[topic]}`);
@@ -213,6 +247,7 @@ function evaluate(why) {
     process.exit(1);
   }
   const summary = [...received].map(([t, l]) => `${t}=${l.length}`).join(" ");
-  console.log(`live ok (${why}): ${summary}`);
+  console.log(`live ok (${why}): ${summary}; unsubscribed after ${quitter.camera} camera messages, then ` +
+    `${quitter.tracks} tracks messages`);
   process.exit(0);
 }
