@@ -88,6 +88,7 @@ track:
     coast_min_updates: 2      # coast / relax only once the track's filter has taken this many clusters (it gates then)
     detections_first: true    # clusters behind left-over detections are matched first (chosen on train splits)
     refind_min_iou: 0.1       # a coasting track re-finds a left-over detection at this IoU (0: off; train splits)
+    coast_hold_iou: 0.2       # a coast box overlapping the prediction below this IoU is not applied: held (0: off; train)
     revive_max_s: 10.0        # a lost track a new detection's cluster lies in the world gate of is revived (0: off; train)
     revive_gate_chi2: 9.21    # that gate (squared Mahalanobis, 2 dof); with the ego pose only
     height_gate_m: 0.0        # no coasting/revival on a cluster this far (or frac x range) off the track's height (measured, not kept)

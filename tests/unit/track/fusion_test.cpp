@@ -314,13 +314,25 @@ TEST_CASE("A coasting track whose box drifted with its cluster re-finds the retu
   // returns at frame 61 overlaps it by IoU ~0.14 and has no radar evidence of its own.
   s.camera = [](std::size_t, std::uint32_t f) { return f < 31 || f > 60; };
   s.cluster_shift = [](std::size_t, std::uint32_t f) { return f >= 31 ? 45.0 : 0.0; };
-  const TrackerConfig config = fusion_config(kind, true);
-  REQUIRE(config.fusion.refind_min_iou == Approx(0.1));
+  const TrackerConfig defaults = fusion_config(kind, true);
+  REQUIRE(defaults.fusion.refind_min_iou == Approx(0.1));
+  REQUIRE(defaults.fusion.coast_hold_iou == Approx(0.2));
+  TrackerConfig config = defaults;
+  config.fusion.coast_hold_iou = 0.0;  // the coast follows the cluster: what the re-find is for
   const Outputs fused = run(s, config, 80);
   const std::uint64_t id = id_near(fused, 30, s.boats[0].box(30));
   REQUIRE(id != 0);
   CHECK(id_near(fused, 50, s.boats[0].box(50)) == 0);  // coasting beside the boat
   CHECK(id_near(fused, 80, s.boats[0].box(80)) == id);
+
+  SECTION("with the default coast hold the box stays on the boat's prediction instead") {
+    // The stern cluster's box overlaps the prediction below IoU 0.2 once it jumped aside: held, not applied.
+    const Outputs held = run(s, defaults, 80);
+    const std::uint64_t held_id = id_near(held, 30, s.boats[0].box(30));
+    REQUIRE(held_id != 0);
+    CHECK(id_near(held, 50, s.boats[0].box(50)) == held_id);
+    CHECK(id_near(held, 80, s.boats[0].box(80)) == held_id);
+  }
 
   SECTION("without the re-find the returning boat gets a new id") {
     TrackerConfig off = config;
@@ -375,6 +387,28 @@ TEST_CASE("refind_coasting_pairs pairs by decreasing IoU, sizes compatible, each
   CHECK(refind_coasting_pairs(tracks, dets, fc) == std::vector<int>{2, 0});
   fc.refind_min_iou = 0.0;
   CHECK(refind_coasting_pairs(tracks, dets, fc) == std::vector<int>{-1, -1});
+}
+
+TEST_CASE("coast_holds: a coast box overlapping the prediction below coast_hold_iou is held",
+          "[track][fusion]") {
+  FusionConfig fc;
+  const usvt::BoxTlwh predicted{100, 100, 60, 30};
+  const usvt::BoxTlwh near{110, 100, 60, 30};  // IoU 50 / 70 = 0.71
+  const usvt::BoxTlwh far{100, 135, 60, 30};   // 35 px lower: no overlap
+  fc.coast_hold_iou = 0.0;
+  CHECK_FALSE(coast_holds(far, predicted, fc));  // 0: off
+  fc.coast_hold_iou = 0.3;
+  CHECK(coast_holds(far, predicted, fc));
+  CHECK_FALSE(coast_holds(near, predicted, fc));
+  fc.coast_hold_iou = 0.8;
+  CHECK(coast_holds(near, predicted, fc));
+  auto bad = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  fusion:\n    coast_hold_iou: 1.5\n", "t.yaml");
+  REQUIRE(bad);
+  (void)load_tracker_config(*bad);
+  const usvt::Status s = bad->finish();
+  REQUIRE_FALSE(s.is_ok());
+  CHECK_THAT(s.message(), Catch::Contains("key 'track.fusion.coast_hold_iou' must be in [0, 1]"));
 }
 
 TEST_CASE("Fusion without radar input gives the camera-only tracks", "[track][fusion]") {

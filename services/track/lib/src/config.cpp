@@ -210,6 +210,7 @@ void validate_fusion(config::Section& p, const FusionConfig& f) {
   p.require(f.position_reset_misses >= 1, "fusion.position_reset_misses", "must be >= 1");
   p.require(non_negative(f.coast_hidden_max_s), "fusion.coast_hidden_max_s", "must be >= 0");
   p.require(unit_interval(f.refind_min_iou), "fusion.refind_min_iou", "must be in [0, 1]");
+  p.require(unit_interval(f.coast_hold_iou), "fusion.coast_hold_iou", "must be in [0, 1]");
   p.require(non_negative(f.revive_max_s), "fusion.revive_max_s", "must be >= 0");
   p.require(non_negative(f.height_gate_m), "fusion.height_gate_m", "must be >= 0");
   p.require(non_negative(f.height_gate_frac), "fusion.height_gate_frac", "must be >= 0");
@@ -246,6 +247,7 @@ void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.coast_min_updates = r.optional<unsigned>(at + ".coast_min_updates", f.coast_min_updates);
   f.coast_hidden_max_s = r.optional<double>(at + ".coast_hidden_max_s", f.coast_hidden_max_s);
   f.refind_min_iou = r.optional<double>(at + ".refind_min_iou", f.refind_min_iou);
+  f.coast_hold_iou = r.optional<double>(at + ".coast_hold_iou", f.coast_hold_iou);
   f.detections_first = r.optional<bool>(at + ".detections_first", f.detections_first);
   f.revive_max_s = r.optional<double>(at + ".revive_max_s", f.revive_max_s);
   f.revive_gate_chi2 = r.optional<double>(at + ".revive_gate_chi2", f.revive_gate_chi2);

@@ -300,6 +300,12 @@ BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster,
   return {cx - 0.5 * w, cy - 0.5 * h, w, h};
 }
 
+bool coast_holds(const BoxTlwh& coast_box, const BoxTlwh& predicted, const FusionConfig& config) {
+  if (!(config.coast_hold_iou > 0.0)) return false;
+  return geometry::iou_plain(geometry::to_tlbr(coast_box), geometry::to_tlbr(predicted)) <
+         config.coast_hold_iou;
+}
+
 void anchor_fill_output(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config,
                         TrackOutput& out) {
   world_filter_fill(anchor.world, step.frame, step.rate_hz, geometry_of(step), config, out.world);

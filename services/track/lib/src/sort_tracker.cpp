@@ -431,8 +431,11 @@ void SortTracker<M>::hold(int k, const Frame& f) {
 template <int M>
 void SortTracker<M>::coast(int k, const Frame& f, const RadarCluster& cluster, int cluster_index) {
   Track& t = *trackers_[static_cast<std::size_t>(k)];
-  const geometry::BoxTlbr box = geometry::to_tlbr(
-      anchor_coast_box(t.anchor, cluster, geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)])));
+  const BoxTlwh predicted = geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)]);
+  const BoxTlwh coast_box = anchor_coast_box(t.anchor, cluster, predicted);
+  const bool held = coast_holds(coast_box, predicted, fusion_);
+  if (held) ++stats_.fusion_coast_holds;
+  const geometry::BoxTlbr box = held ? f.trks[static_cast<std::size_t>(k)] : geometry::to_tlbr(coast_box);
   observe(t, Det{make_obs(box, t.confidence), 0, -1}, false);
   anchor_observe_radar(t.anchor, cluster, fusion_step(), fusion_);
   const RadarEvidence ev = evidence_from_cluster(cluster, cluster_index, rcm_);

@@ -109,6 +109,7 @@ class PerClassTracker final : public Tracker {
       stats_.radar_keepalive_frames += s.radar_keepalive_frames;
       stats_.fusion_coast_frames += s.fusion_coast_frames;
       stats_.fusion_relaxed_matches += s.fusion_relaxed_matches;
+      stats_.fusion_coast_holds += s.fusion_coast_holds;
       stats_.fusion_revivals += s.fusion_revivals;
       stats_.invalid_detections = std::max(stats_.invalid_detections, s.invalid_detections);
       stats_.out_of_order_frames = std::max(stats_.out_of_order_frames, s.out_of_order_frames);

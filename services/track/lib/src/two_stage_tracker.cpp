@@ -241,8 +241,13 @@ void TwoStageTracker::move_prediction(StTrack& t, const BoxTlwh& from, const Box
 }
 
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
-  const BoxTlwh box = anchor_coast_box(t.anchor, cluster, kalman_.box(t.kf.mean));
-  kalman_.update(t.kf, kalman_.measure(box));
+  const BoxTlwh predicted = kalman_.box(t.kf.mean);
+  const BoxTlwh box = anchor_coast_box(t.anchor, cluster, predicted);
+  if (coast_holds(box, predicted, fusion_)) {
+    ++stats_.fusion_coast_holds;
+  } else {
+    kalman_.update(t.kf, kalman_.measure(box));
+  }
   anchor_observe_radar(t.anchor, cluster, fusion_step(), fusion_);
   t.frame_id = frame_id_;
   t.radar_supported = true;

@@ -140,7 +140,11 @@ struct FusionConfig {
   bool position_gate = true;           // coasting only on clusters inside the gate
   unsigned coast_min_updates = 2;      // coasting / relaxed pairs only for tracks whose filter took this many
   double refind_min_iou = 0.1;         // coasting tracks re-find left-over detections at this IoU (0: off)
-  bool detections_first = true;        // clusters behind left-over detections are matched before the others
+  // A coast whose cluster box overlaps the prediction at an IoU below this is not applied: the track holds on
+  // its prediction (the cluster is likely another object's, and a box dragged onto it misses the re-find).
+  // 0: off (chosen on train splits).
+  double coast_hold_iou = 0.2;
+  bool detections_first = true;  // clusters behind left-over detections are matched before the others
   // Height gate (docs/fusion.md): coasting, relaxed pairs and revivals take no cluster whose centroid height
   // differs from the one at the track's last camera update by more than max(height_gate_m, frac x range)
   // (a bridge deck above a boat, a multipath mirror below the water). 0: off.

@@ -141,6 +141,10 @@ std::vector<int> revive_lost_pairs(const std::vector<ReviveQuery>& queries,
 // offset, sized by the last camera box times the range ratio (the predicted box's size without a range).
 BoxTlwh anchor_coast_box(const RadarAnchor& anchor, const RadarCluster& cluster, const BoxTlwh& predicted);
 
+// Whether a coast onto `coast_box` is held on the prediction instead (fusion.coast_hold_iou): the boxes
+// overlap at an IoU below the threshold.
+bool coast_holds(const BoxTlwh& coast_box, const BoxTlwh& predicted, const FusionConfig& config);
+
 // The radar position of a track's output: its anchor's last cluster, when at most coast_max_s old, and its
 // world-frame state (with the step's ego pose).
 void anchor_fill_output(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config,

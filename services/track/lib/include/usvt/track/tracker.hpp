@@ -43,6 +43,7 @@ struct TrackerStats {
   std::uint64_t radar_keepalive_frames = 0;    // track-frames kept alive on radar alone
   std::uint64_t fusion_coast_frames = 0;       // fusion: track-frames output on radar alone (or held)
   std::uint64_t fusion_relaxed_matches = 0;    // fusion: detections re-found through the track's cluster
+  std::uint64_t fusion_coast_holds = 0;        // fusion: coasts held on the prediction (coast_hold_iou)
   std::uint64_t fusion_revivals = 0;           // fusion: lost tracks revived by a new detection's cluster
   std::uint64_t invalid_detections = 0;        // non-finite or non-positive boxes dropped
   std::uint64_t out_of_order_frames = 0;       // frame index not increasing (still processed)
