@@ -265,7 +265,10 @@ class SyncStage {
     // A lockstep replay releases no frame before the sequence info came: the sequence's calibration is loaded
     // then, and the latched info may arrive after the first sensor samples. Frames released before it would
     // carry unprojected radar points, and the run would depend on timing.
-    if (lockstep_ && dataset_ && sequence_.empty()) return;
+    if (lockstep_ && dataset_ && sequence_.empty()) {
+      warn_if_held_for_info(now);
+      return;
+    }
     for (const auto& frame : synchronizer_.poll(now, lockstep_)) {
       dds::SyncedFrameMessage message;
       std::pair<std::uint64_t, std::int64_t> camera_sample{0, runtime::wall_time_ns()};
@@ -286,6 +289,21 @@ class SyncStage {
       // Camera image published -> synced frame published: includes the wait for the frame's radar scan.
       health.record_latency_ns(runtime::wall_time_ns() - camera_source_ns);
     }
+  }
+
+  // A lockstep stall without a word otherwise: camera images arrived, but no sequence info, so no frame goes
+  // out. Said once, 5 s after the first held image.
+  void warn_if_held_for_info(std::int64_t now) {
+    if (camera_samples_.empty() || held_warned_) return;
+    if (held_since_ns_ == 0) held_since_ns_ = now;
+    if (now - held_since_ns_ < 5'000'000'000) return;
+    held_warned_ = true;
+    log::get().warn(
+        "lockstep: {} camera images held for 5 s without a sequence info on '{}' (usvt-ingest "
+        "publishes it before a replayed sequence; is an ingest of this replay on the domain?)",
+        camera_samples_.size(), dds::topics::kSequenceInfo);
+    node_.service().status("waiting for the sequence info");
+    node_.health().set("held_for_sequence_info", 1);
   }
 
   void publish_health() {
@@ -313,6 +331,8 @@ class SyncStage {
   // samples this process received (a restarted process never receives what was published while it was down).
   StreamEnds stream_ends_;
   std::string sequence_;
+  std::int64_t held_since_ns_ = 0;  // lockstep: monotonic time of the first image held for the sequence info
+  bool held_warned_ = false;
   std::map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>>
       camera_samples_;  // frame -> (seq, source stamp)
   // Radar scan frame -> source stamp: a synced frame entered the pipeline when the newer of its camera image
