@@ -17,6 +17,7 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
 fi
 mkdir -p "$work/js" "$work/cdr" "$work/out"
 cp -r "$src/js/package.json" "$src/js/package-lock.json" "$src/js/"*.mjs "$work/js/"
+cp "$src/../record/js/mcap_file.mjs" "$work/js/"  # the indexed MCAP reader the record checks use
 rm -rf "$work/js/msgs" && cp -r "$src/../../../deploy/ros2/msg_definitions" "$work/js/msgs"
 # Installed once per lock file (a copy of the lock marks what node_modules holds).
 if ! cmp -s "$work/js/package-lock.json" "$work/js/node_modules/.usvt-installed-lock"; then

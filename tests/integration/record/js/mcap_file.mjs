@@ -1,5 +1,6 @@
 // The indexed reader over a recording file, shared by the checks in this folder (check.mjs,
-// check_pipeline.mjs, check_wire.mjs): @mcap/core reads it through the summary; close() releases the file.
+// check_pipeline.mjs, check_wire.mjs) and by tests/integration/ros2/js/mcap_check.mjs (its script copies this
+// file): @mcap/core reads it through the summary; close() releases the file.
 import { McapIndexedReader } from "@mcap/core";
 import { open } from "node:fs/promises";
 

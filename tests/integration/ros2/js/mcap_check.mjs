@@ -3,28 +3,18 @@
 // dependencies) and "cdr" messages; every message decodes with @foxglove/rosmsg2-serialization against the
 // stored schema alone, and its bytes equal those a DDS subscriber received (DIR/<Type>.cdr).
 // Usage: node mcap_check.mjs FILE DIR
-import { open } from "node:fs/promises";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
-import { McapIndexedReader } from "@mcap/core";
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
+import { openIndexed } from "./mcap_file.mjs"; // copied from tests/integration/record/js by ros2_interop.sh
 
 const [file, dir] = process.argv.slice(2);
 const failures = [];
 const check = (ok, what) => {
   if (!ok) failures.push(what);
 };
-const handle = await open(file, "r");
-const readable = {
-  size: async () => BigInt((await handle.stat()).size),
-  read: async (offset, size) => {
-    const buffer = new Uint8Array(Number(size));
-    await handle.read(buffer, 0, Number(size), Number(offset));
-    return buffer;
-  },
-};
-const reader = await McapIndexedReader.Initialize({ readable });
+const { reader, close } = await openIndexed(file);
 check(reader.header.profile === "ros2", `profile ${reader.header.profile}`);
 const expected = {
   "/usvt/detections": "vision_msgs/msg/Detection2DArray",
@@ -52,7 +42,7 @@ for await (const message of reader.readMessages()) {
   check(Buffer.compare(Buffer.from(message.data), received) === 0, `${c.topic}: bytes differ from the DDS sample`);
 }
 for (const c of channels.values()) check(c.count === 1, `${c.topic}: ${c.count} messages`);
-await handle.close();
+await close();
 if (failures.length > 0) {
   for (const f of failures) console.error(`FAIL: ${f}`);
   process.exit(1);
