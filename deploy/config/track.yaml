@@ -75,6 +75,7 @@ track:
     range_gate_frac: 0.08
     range_gate_rate_mps: 2.0
     relaxed_max_size_ratio: 1.6
+    relaxed_offset_gate: 0.0    # relaxed pairs: detection centre vs cluster + the track's offset, x box size (0: off)
     offset_smoothing: 0.3
     min_point_count: 2
     accel_noise_mps2: 0.5     # world-frame state: constant-velocity filter on the track's cluster centroids

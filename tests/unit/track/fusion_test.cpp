@@ -411,6 +411,33 @@ TEST_CASE("coast_holds: a coast box overlapping the prediction below coast_hold_
   CHECK_THAT(s.message(), Catch::Contains("key 'track.fusion.coast_hold_iou' must be in [0, 1]"));
 }
 
+TEST_CASE(
+    "relaxed_offset_consistent: a relaxed pair's detection must sit at the track's offset from its cluster",
+    "[track][fusion]") {
+  FusionConfig fc;
+  RadarAnchor anchor;
+  usvt::RadarCluster cl;
+  cl.image_box = {80, 100, 20, 10};  // centre (90, 105): a cluster that merged two hulls side by side
+  const usvt::BoxTlwh predicted{100, 95, 40, 30};  // the track's boat, right of the cluster centre
+  const usvt::BoxTlwh own{101, 96, 40, 30};        // its own detection
+  const usvt::BoxTlwh neighbour{50, 100, 50, 20};  // the neighbour's detection, explained by the same cluster
+  CHECK(relaxed_offset_consistent(neighbour, predicted, anchor, cl, fc));  // off by default
+  fc.relaxed_offset_gate = 0.5;
+  CHECK(relaxed_offset_consistent(neighbour, predicted, anchor, cl, fc));  // no offset learned yet
+  anchor.offset_valid = true;
+  anchor.offset_u_px = 30.0;  // box centre (120, 110) = cluster centre + (30, 5)
+  anchor.offset_v_px = 5.0;
+  CHECK(relaxed_offset_consistent(own, predicted, anchor, cl, fc));
+  CHECK_FALSE(relaxed_offset_consistent(neighbour, predicted, anchor, cl, fc));  // 45 px left, gate 20 px
+  auto bad = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  fusion:\n    relaxed_offset_gate: -1\n", "t.yaml");
+  REQUIRE(bad);
+  (void)load_tracker_config(*bad);
+  const usvt::Status s = bad->finish();
+  REQUIRE_FALSE(s.is_ok());
+  CHECK_THAT(s.message(), Catch::Contains("key 'track.fusion.relaxed_offset_gate' must be >= 0"));
+}
+
 TEST_CASE("Fusion without radar input gives the camera-only tracks", "[track][fusion]") {
   const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
   Scene s;

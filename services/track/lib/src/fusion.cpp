@@ -328,4 +328,13 @@ bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted,
   return rw <= r && rw >= 1.0 / r && rh <= r && rh >= 1.0 / r;
 }
 
+bool relaxed_offset_consistent(const BoxTlwh& detection, const BoxTlwh& predicted, const RadarAnchor& anchor,
+                               const RadarCluster& cluster, const FusionConfig& config) {
+  if (!(config.relaxed_offset_gate > 0.0) || !anchor.offset_valid) return true;
+  const double du = detection.center_x() - (cluster.image_box.center_x() + anchor.offset_u_px);
+  const double dv = detection.center_y() - (cluster.image_box.center_y() + anchor.offset_v_px);
+  return std::abs(du) <= config.relaxed_offset_gate * predicted.width &&
+         std::abs(dv) <= config.relaxed_offset_gate * predicted.height;
+}
+
 }  // namespace usvt::track

@@ -211,7 +211,8 @@ class SortTracker final : public Tracker {
   std::vector<std::pair<int, int>> young_matches(const Frame& f, std::vector<char>& free_det) const;
   // Fusion, relaxed association: a detection explained by `cluster` of a size compatible with the
   // prediction, from the unmatched high ones, the unused low ones, then the young trackers' (merged away).
-  const Det* take_relaxed_detection(int cluster, const BoxTlwh& predicted, Frame& f,
+  const Det* take_relaxed_detection(const RadarCluster& cl, int cluster, const RadarAnchor& anchor,
+                                    const BoxTlwh& predicted, Frame& f,
                                     const std::vector<std::pair<int, int>>& young);
   // Fusion: coasting trackers among `asking` re-find a detection by IoU (fusion.refind_min_iou) from the
   // unmatched high ones and the young trackers' (merged away); returns the others.
@@ -538,7 +539,10 @@ std::vector<int> SortTracker<M>::fuse_unmatched(const FrameInput& input, Frame& 
       continue;
     }
     const BoxTlwh& p = queries[q].predicted;
-    const Det* hit = fusion_.relaxed ? take_relaxed_detection(found[q], p, f, young) : nullptr;
+    const Det* hit = fusion_.relaxed
+                         ? take_relaxed_detection(input.clusters[static_cast<std::size_t>(found[q])],
+                                                  found[q], t.anchor, p, f, young)
+                         : nullptr;
     if (hit != nullptr) {
       // The prediction is moved to the box first (the displacement is the camera's), then updated.
       move_prediction(t, p, hit->obs);
@@ -662,11 +666,14 @@ std::vector<std::pair<int, int>> SortTracker<M>::young_matches(const Frame& f,
 
 template <int M>
 const typename SortTracker<M>::Det* SortTracker<M>::take_relaxed_detection(
-    int cluster, const BoxTlwh& predicted, Frame& f, const std::vector<std::pair<int, int>>& young) {
+    const RadarCluster& cl, int cluster, const RadarAnchor& anchor, const BoxTlwh& predicted, Frame& f,
+    const std::vector<std::pair<int, int>>& young) {
   auto explains = [&](const Det& d) {
     const RadarEvidence* ev = evidence_of(d);
+    const BoxTlwh box = geometry::to_tlwh(corners(d.obs));
     return ev != nullptr && ev->cluster_index == cluster &&
-           relaxed_size_compatible(geometry::to_tlwh(corners(d.obs)), predicted, fusion_);
+           relaxed_size_compatible(box, predicted, fusion_) &&
+           relaxed_offset_consistent(box, predicted, anchor, cl, fusion_);
   };
   for (auto it = f.unmatched_dets.begin(); it != f.unmatched_dets.end(); ++it) {
     const Det& d = f.high[static_cast<std::size_t>(*it)];

@@ -173,8 +173,9 @@ class TwoStageTracker final : public Tracker {
   // `high_left`; returns the others.
   std::vector<TrackPtr> refind_coasting(const std::vector<TrackPtr>& asking, std::vector<Det>& high_left,
                                         std::vector<TrackPtr>& activated);
-  std::optional<Det> take_relaxed_detection(int cluster, const BoxTlwh& predicted,
-                                            std::vector<Det>& high_left, std::vector<Det>& low_left) const;
+  std::optional<Det> take_relaxed_detection(const FrameInput& input, int cluster, const StTrack& track,
+                                            const BoxTlwh& predicted, std::vector<Det>& high_left,
+                                            std::vector<Det>& low_left) const;
   void coast(StTrack& t, const RadarCluster& cluster);
   // The track's prediction `from` moved (translated) to be centred on `to`.
   void move_prediction(StTrack& t, const BoxTlwh& from, const BoxTlwh& to) const;
@@ -342,7 +343,7 @@ std::vector<TrackPtr> TwoStageTracker::fuse_unmatched(const std::vector<TrackPtr
     }
     const BoxTlwh& p = queries[q].predicted;
     const std::optional<Det> det =
-        fusion_.relaxed ? take_relaxed_detection(found[q], p, high_left, low_left) : std::nullopt;
+        fusion_.relaxed ? take_relaxed_detection(input, found[q], t, p, high_left, low_left) : std::nullopt;
     if (det) {
       // The radar says the object is where the box is: the prediction is moved there first (the
       // displacement is the camera's, as a wave slam or a heading change), then updated.
@@ -396,15 +397,19 @@ std::vector<TrackPtr> TwoStageTracker::refind_coasting(const std::vector<TrackPt
   return rest;
 }
 
-std::optional<Det> TwoStageTracker::take_relaxed_detection(int cluster, const BoxTlwh& predicted,
+std::optional<Det> TwoStageTracker::take_relaxed_detection(const FrameInput& input, int cluster,
+                                                           const StTrack& track, const BoxTlwh& predicted,
                                                            std::vector<Det>& high_left,
                                                            std::vector<Det>& low_left) const {
-  // A leftover detection explained by the same cluster, of a compatible size: the camera still sees it.
+  // A leftover detection explained by the same cluster, of a compatible size and where the track's offset
+  // from its cluster puts it: the camera still sees it.
+  const RadarCluster& cl = input.clusters[static_cast<std::size_t>(cluster)];
   for (auto* list : {&high_left, &low_left}) {
     for (auto it = list->begin(); it != list->end(); ++it) {
       const RadarEvidence* ev = evidence_of(*it);
       if (ev == nullptr || ev->cluster_index != cluster ||
-          !relaxed_size_compatible(it->tlwh, predicted, fusion_))
+          !relaxed_size_compatible(it->tlwh, predicted, fusion_) ||
+          !relaxed_offset_consistent(it->tlwh, predicted, track.anchor, cl, fusion_))
         continue;
       const Det det = *it;
       list->erase(it);

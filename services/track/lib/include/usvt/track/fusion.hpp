@@ -152,5 +152,10 @@ void anchor_fill_output(const RadarAnchor& anchor, const FusionStep& step, const
 
 // A detection box whose size is within relaxed_max_size_ratio of the predicted box (both sides).
 bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted, const FusionConfig& config);
+// Whether a relaxed pair's detection sits where the track's own offset from its cluster puts it
+// (fusion.relaxed_offset_gate x the predicted box's width and height; true when off or no offset is known):
+// a cluster that merged two adjacent hulls explains both boats' detections, the offset tells them apart.
+bool relaxed_offset_consistent(const BoxTlwh& detection, const BoxTlwh& predicted, const RadarAnchor& anchor,
+                               const RadarCluster& cluster, const FusionConfig& config);
 
 }  // namespace usvt::track
