@@ -102,6 +102,7 @@ TEST_CASE("every channel has a JSON schema of an object", "[foxglove]") {
     REQUIRE(schema.has_value());
     CHECK(schema->find("\"type\":\"object\"") != std::string::npos);
     CHECK(schema->find(std::string("\"title\":\"") + c.schema + "\"") != std::string::npos);
+    CHECK(schema->find("$ref") == std::string::npos);  // every field spelled out, as Foxglove reads them
   }
   CHECK_FALSE(fox::json_schema("foxglove.Nope").has_value());
 }

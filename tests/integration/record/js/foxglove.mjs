@@ -17,6 +17,15 @@ const expectedChannels = {
 const className = ["ship", "boat", "vessel", "unknown"];
 const POINT_HAS_UV = 4, POINT_BEHIND_CAMERA = 8, POINT_OUTSIDE_IMAGE = 16;
 
+// The fields of a JSON Schema without a "type" of their own (a "$ref" instead, say): readers that walk a
+// schema field by field, as Foxglove Studio does, refuse the channel for one of them.
+function untypedFields(node, path, out = []) {
+  if (typeof node.type !== "string") out.push(path);
+  for (const [key, value] of Object.entries(node.properties ?? {})) untypedFields(value, `${path}.${key}`, out);
+  if (node.items !== undefined) untypedFields(node.items, `${path}[]`, out);
+  return out;
+}
+
 const close = (a, b, tol = 1e-6) => Math.abs(a - b) <= tol * Math.max(1, Math.abs(b));
 const stampOf = (t) => BigInt(t.sec) * 1000000000n + BigInt(t.nsec);
 
@@ -31,6 +40,8 @@ export function checkFoxgloveChannels(jsonChannels, foxglove, decoded, check) {
     check(channel.metadata.get("usvt_source") === want[1], `${topic}: source ${channel.metadata.get("usvt_source")}`);
     const parsed = JSON.parse(new TextDecoder().decode(schema.data));
     check(parsed.type === "object" && parsed.title === want[0], `${topic}: schema is not an object schema`);
+    const untyped = untypedFields(parsed, want[0]);
+    check(untyped.length === 0, `${topic}: schema fields without a type: ${untyped.slice(0, 5).join(", ")}`);
     schemas.set(topic, parsed);
   }
   for (const topic of Object.keys(expectedChannels)) {

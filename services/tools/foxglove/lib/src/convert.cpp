@@ -323,7 +323,7 @@ Expected<Message> radar_on_image(Fields& f) {
   }
   w.end_array();
   write_colour(w, "fill_color", {1, 1, 0, 1});
-  w.key("thickness").value(5.0);
+  w.key("thickness").value(3.0);  // a dot per point [px]: larger ones hide the boats they fall on
   w.end_object();
   w.end_array();
   w.key("texts").begin_array().end_array();
@@ -420,10 +420,15 @@ void write_arrow(JsonWriter& w, double x, double y, double vx, double vy, const 
   w.end_array();
 }
 
+// Labels sit beside their box (radar frame: y is to the left), not on it: a label on the box hides a small
+// track cube, and a track and its cluster share a centre, so their labels go to opposite sides.
+constexpr double kClusterLabelSide_m = -5.0;
+constexpr double kTrackLabelSide_m = 5.0;
+
 void write_text(JsonWriter& w, double x, double y, const std::string& text) {
   w.key("texts").begin_array().begin_object();
   write_pose(w, x, y, 3.0, 0.0);
-  w.key("billboard").value(true).key("font_size").value(14.0).key("scale_invariant").value(true);
+  w.key("billboard").value(true).key("font_size").value(12.0).key("scale_invariant").value(true);
   write_colour(w, "color", {1, 1, 1, 1});
   w.key("text").value(text);
   w.end_object().end_array();
@@ -446,7 +451,7 @@ Expected<Message> cluster_scene(Fields& f) {
     write_arrow(w, x, y, moving ? c.num("velocity_x_mps") : 0.0, moving ? c.num("velocity_y_mps") : 0.0,
                 class_colour(hint, 1.0));
     write_text(
-        w, x, y,
+        w, x, y + kClusterLabelSide_m,
         "c" + std::to_string(c.integer("id")) + " " + std::to_string(c.integer("point_count")) + " pts");
     w.end_object();
     USVT_RETURN_IF_ERROR(c.status());
@@ -471,7 +476,7 @@ Expected<Message> track_scene(Fields& f) {
     write_cube(w, x, y, 0.0, 0.0, 4.0, 4.0, class_colour(cls, 0.8));
     write_arrow(w, x, y, t.num("radar_velocity_x_mps"), t.num("radar_velocity_y_mps"),
                 class_colour(cls, 1.0));
-    write_text(w, x, y, track_text(t));
+    write_text(w, x, y + kTrackLabelSide_m, track_text(t));
     w.end_object();
     USVT_RETURN_IF_ERROR(t.status());
   }

@@ -1,23 +1,47 @@
 #include "usvt/foxglove/schemas.hpp"
 
 #include <map>
+#include <string>
 
 namespace usvt::foxglove {
 
 namespace {
 
-// Shared definitions, referenced as "#/$defs/<name>".
-const char* const kDefs = R"("$defs":{
-"Time":{"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}},
-"Color":{"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}}},
-"Point2":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},
-"Vector3":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},
-"Quaternion":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}},
-"Pose":{"type":"object","properties":{"position":{"$ref":"#/$defs/Vector3"},"orientation":{"$ref":"#/$defs/Quaternion"}}}
-})";
+// Shared definitions. The tables below name them as {"$ref":"#/$defs/<name>"}, and schema() writes each one
+// out in place: Foxglove's own JSON Schemas spell every field's type out, and readers that walk a schema
+// field by field (Foxglove Studio's among them) do not follow references, so a field with a "$ref" but no
+// "type" makes them refuse the whole channel.
+const std::map<std::string, std::string>& definitions() {
+  static const std::map<std::string, std::string> all = {
+      {"Time", R"({"type":"object","properties":{"sec":{"type":"integer","minimum":0},)"
+               R"("nsec":{"type":"integer","minimum":0,"maximum":999999999}}})"},
+      {"Color", R"({"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},)"
+                R"("b":{"type":"number"},"a":{"type":"number"}}})"},
+      {"Point2", R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}})"},
+      {"Vector3", R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},)"
+                  R"("z":{"type":"number"}}})"},
+      {"Quaternion", R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},)"
+                     R"("z":{"type":"number"},"w":{"type":"number"}}})"},
+      {"Pose", R"({"type":"object","properties":{"position":{"$ref":"#/$defs/Vector3"},)"
+               R"("orientation":{"$ref":"#/$defs/Quaternion"}}})"},
+  };
+  return all;
+}
+
+// `text` with every {"$ref":"#/$defs/<name>"} replaced by the definition (definitions may refer to others).
+std::string inline_definitions(std::string text) {
+  static const std::string open = R"({"$ref":"#/$defs/)";
+  for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at)) {
+    const std::size_t name_end = text.find('"', at + open.size());
+    const std::string name = text.substr(at + open.size(), name_end - at - open.size());
+    text.replace(at, name_end + 2 - at, definitions().at(name));  // the reference ends with "}
+  }
+  return text;
+}
 
 std::string schema(const std::string& name, const std::string& properties) {
-  return "{\"title\":\"" + name + "\",\"type\":\"object\"," + kDefs + ",\"properties\":{" + properties + "}}";
+  return "{\"title\":\"" + name + "\",\"type\":\"object\",\"properties\":{" + inline_definitions(properties) +
+         "}}";
 }
 
 const std::map<std::string, std::string>& schemas() {
