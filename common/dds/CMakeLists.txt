@@ -10,6 +10,7 @@ add_library(usvt_dds STATIC
   src/socket_buffers.cpp
   src/entry_time.cpp
   src/stage_loop.cpp
+  src/user_data.cpp
 )
 add_library(usvt::dds ALIAS usvt_dds)
 target_include_directories(usvt_dds PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -6,9 +6,11 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 
 #include "test_support.hpp"
 #include "usvt/dds/convert.hpp"
+#include "usvt/dds/user_data.hpp"
 
 using namespace usvt::dds;  // NOLINT(google-build-using-namespace): test file
 
@@ -56,6 +58,35 @@ TEST_CASE("a 5000-point radar scan crosses a process boundary unchanged", "[inte
     if (!same) ++mismatches;
   }
   CHECK(mismatches == 0);
+}
+
+TEST_CASE("a writer waiting for its readers does not count observers (usvt-spy, viewers)",
+          "[integration][dds]") {
+  constexpr dds_domainid_t kDomain = 19;
+  auto participant = Participant::create({kDomain, usvt::test::loopback_config()});
+  REQUIRE(participant);
+  auto topic = Topic<usvt_msg_RadarScan>::create(*participant, topics::kRadarScan);
+  REQUIRE(topic);
+  auto writer = Writer<usvt_msg_RadarScan>::create(*participant, *topic, QosProfile::kLockstep);
+  REQUIRE(writer);
+  // An observer joins first, as a spy started before the pipeline does.
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_userdata(qos, usvt::dds::kObserverUserData, std::strlen(usvt::dds::kObserverUserData));
+  const usvt::dds::Entity observer(dds_create_reader(participant->handle(), topic->handle(), qos, nullptr));
+  dds_delete_qos(qos);
+  REQUIRE(observer.valid());
+  dds_publication_matched_status_t st;
+  REQUIRE(dds_get_publication_matched_status(writer->handle(), &st) == DDS_RETCODE_OK);
+  CHECK(st.current_count == 1);  // matched, but no stage
+  const auto none = writer->wait_for_readers(1, std::chrono::milliseconds(300));
+  CHECK(none.code() == usvt::StatusCode::kTimeout);
+  auto stage = Reader<usvt_msg_RadarScan>::create(*participant, *topic, QosProfile::kLockstep);
+  REQUIRE(stage);
+  CHECK(writer->wait_for_readers(1, std::chrono::seconds(10)).is_ok());
+  const auto counted = writer->matched_readers();
+  REQUIRE(counted);
+  CHECK(*counted == 1);
 }
 
 TEST_CASE("a service reports READY=1, then STOPPING=1 on SIGTERM", "[integration][notify]") {

@@ -1,14 +1,11 @@
 #include "usvt/dds/endpoint.hpp"
 
+#include "usvt/dds/user_data.hpp"
+
 namespace usvt::dds {
 
 Expected<std::uint32_t> matched_count(dds_entity_t endpoint, bool is_writer) {
-  if (is_writer) {
-    dds_publication_matched_status_t st;
-    const dds_return_t rc = dds_get_publication_matched_status(endpoint, &st);
-    if (rc < 0) return dds_error(rc, "publication matched status");
-    return st.current_count;
-  }
+  if (is_writer) return matched_stage_readers(endpoint);  // observers (spy, viewers) do not count
   dds_subscription_matched_status_t st;
   const dds_return_t rc = dds_get_subscription_matched_status(endpoint, &st);
   if (rc < 0) return dds_error(rc, "subscription matched status");

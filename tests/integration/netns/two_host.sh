@@ -111,7 +111,7 @@ wait_until() {
 
 # Shore first, so its readers exist when the boat starts publishing.
 spy="$build/services/tools/spy/usvt-spy"
-shore "$work/record.log" "$build/services/tools/record/usvt-record" --all --out "$work/shore.mcap" "${common[@]}"
+shore "$work/record.log" "$build/services/tools/record/usvt-record" --all --counted --out "$work/shore.mcap" "${common[@]}"
 record_pid=${pids[-1]}
 shore "$work/tracks.jsonl" "$spy" "${common[@]}" --timeout-ms 60000 echo usvt/track/tracks --full
 echo_pid=${pids[-1]}

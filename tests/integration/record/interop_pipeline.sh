@@ -34,7 +34,7 @@ file="$work/pipeline.mcap"
 rm -f "$file"
 common=(--dds-config "$dds" --domain "$domain" --lockstep --log-level warn)
 
-"$build/services/tools/record/usvt-record" --all --foxglove --out "$file" --domain "$domain" --dds-config "$dds" \
+"$build/services/tools/record/usvt-record" --all --counted --foxglove --out "$file" --domain "$domain" --dds-config "$dds" \
   --log-level warn >"$run/record.log" 2>&1 &
 recorder=$!
 # Fusion: tracks get radar positions (the ego pose comes with the clusters). The recorder is one more reader

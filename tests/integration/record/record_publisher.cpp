@@ -22,6 +22,25 @@ using WriterOf = usvt::dds::Writer<T>;
 
 constexpr std::uint32_t kTracksPerList = 3;
 
+// Waits until `count` readers of any kind matched `writer`: the tools under test (usvt-record, usvt-foxglove)
+// are observers, which a stage's wait for its readers does not count.
+bool wait_any_readers(dds_entity_t writer, std::uint32_t count, std::chrono::seconds timeout) {
+  const dds_entity_t waitset = dds_create_waitset(dds_get_participant(writer));
+  if (waitset < 0 || dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS) < 0 ||
+      dds_waitset_attach(waitset, writer, 0) < 0)
+    return false;
+  const dds_time_t deadline = dds_time() + DDS_SECS(timeout.count());
+  bool matched = false;
+  for (;;) {
+    dds_publication_matched_status_t st;
+    if (dds_get_publication_matched_status(writer, &st) < 0) break;
+    if ((matched = st.current_count >= count) || dds_time() >= deadline) break;
+    dds_waitset_wait_until(waitset, nullptr, 0, deadline);  // woken by a match
+  }
+  (void)dds_delete(waitset);
+  return matched;
+}
+
 // Track j of the list sent at tick i; js/check.mjs expects exactly these values.
 usvt_msg_Track make_track(std::uint64_t i, std::uint32_t j) {
   usvt_msg_Track t{};
@@ -91,11 +110,11 @@ int main(int argc, char** argv) {
   if (!calib->write(calib_msg).is_ok()) return 6;
 
   const auto timeout = std::chrono::seconds(20);
-  if (!radar->wait_for_readers(readers, timeout).is_ok() ||
-      !health->wait_for_readers(readers, timeout).is_ok() ||
-      !tracks->wait_for_readers(readers, timeout).is_ok() ||
-      !calib->wait_for_readers(readers, timeout).is_ok() ||
-      (image && !image->wait_for_readers(readers, timeout).is_ok())) {
+  if (!wait_any_readers(radar->handle(), readers, timeout) ||
+      !wait_any_readers(health->handle(), readers, timeout) ||
+      !wait_any_readers(tracks->handle(), readers, timeout) ||
+      !wait_any_readers(calib->handle(), readers, timeout) ||
+      (image && !wait_any_readers(image->handle(), readers, timeout))) {
     return 7;
   }
   std::vector<std::uint8_t> jpeg(image_bytes);

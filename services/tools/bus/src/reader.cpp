@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
+
+#include "usvt/dds/user_data.hpp"
 
 namespace usvt::bus {
 namespace {
@@ -126,6 +129,8 @@ Expected<RawReader> RawReader::create(dds_entity_t participant, const EndpointIn
                                          : DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(dds_qos.get(), options.keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
                    options.depth);
+  if (options.observer)
+    dds_qset_userdata(dds_qos.get(), usvt::dds::kObserverUserData, std::strlen(usvt::dds::kObserverUserData));
 
   reader.reader_ =
       usvt::dds::Entity(dds_create_reader(participant, reader.topic_.handle(), dds_qos.get(), nullptr));

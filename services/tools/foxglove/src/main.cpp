@@ -98,6 +98,7 @@ class BusSources {
     ro.durability = latched ? bus::Durability::kTransientLocal : bus::Durability::kVolatile;
     ro.depth = kReaderDepth;
     ro.type_timeout = DDS_SECS(3);
+    ro.observer = true;  // a viewer: never counted by a stage waiting for its readers
     // Cyclone 0.10 cannot build some types from type objects (keyed ones such as StageHealth).
     ro.compiled_type = [](const std::string& type) { return usvt::record::compiled_usvt_type(type); };
     auto reader = bus::RawReader::create(participant_, writer, discovery.endpoints_of(writer.topic), ro);

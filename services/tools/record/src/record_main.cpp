@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
                  "close and fsync a chunk at least this often [s]");
   app.add_option("--compression", compression, "chunk compression: none, zstd, lz4");
   app.add_option("--queue", options.queue_depth, "reader history depth per topic [samples]");
+  app.add_flag(
+      "--counted", options.counted,
+      "count as a reader in the stages' waits for readers (lockstep: every sample recorded; add one to "
+      "each stage's reader count); without it the recorder is an observer the stages do not wait for");
   app.add_option("--cdr", stored_cdr,
                  "xcdr1: store XCDR2 samples as XCDR1, which Foxglove decodes (usvt-play restores them); "
                  "wire: as received")

@@ -139,6 +139,7 @@ Status Session::open_topic(const bus::EndpointInfo& writer, const bus::Discovery
   ro.durability = latched ? bus::Durability::kTransientLocal : bus::Durability::kVolatile;
   ro.depth = options_.queue_depth;
   ro.type_timeout = options_.type_timeout;
+  ro.observer = !options_.counted;
   // Cyclone 0.10 cannot build some types from type objects (e.g. keyed ones): the compiled usvt type then.
   ro.compiled_type = [](const std::string& type) { return compiled_usvt_type(type); };
   auto reader = bus::RawReader::create(participant_, writer, discovery.endpoints_of(name), ro);

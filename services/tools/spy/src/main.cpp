@@ -178,6 +178,7 @@ usvt::Expected<usvt::bus::RawReader> open_reader(dds_entity_t participant, const
   reader_options.type_timeout = ms(options.timeout_ms);
   reader_options.deadline = options.deadline;
   reader_options.compiled_type = compiled_type;
+  reader_options.observer = true;  // never counted by a stage waiting for its readers
   return usvt::bus::RawReader::create(participant, options.topic, reader_options);
 }
 

@@ -78,10 +78,10 @@ class Topic {
   std::string name_;
 };
 
-// Blocks until `count` peers are matched (publication/subscription matched status) or the timeout passes.
+// Blocks until `count` peers are matched (matched_count) or the timeout passes.
 Status wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count,
                         std::chrono::milliseconds timeout, const std::atomic<bool>* cancel = nullptr);
-// Currently matched peers of a writer or reader.
+// Currently matched peers of a writer (its readers but the observers: user_data.hpp) or of a reader.
 Expected<std::uint32_t> matched_count(dds_entity_t endpoint, bool is_writer);
 
 template <typename T>

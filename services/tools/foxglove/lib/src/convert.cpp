@@ -420,10 +420,11 @@ void write_arrow(JsonWriter& w, double x, double y, double vx, double vy, const 
   w.end_array();
 }
 
-// Labels sit beside their box (radar frame: y is to the left), not on it: a label on the box hides a small
-// track cube, and a track and its cluster share a centre, so their labels go to opposite sides.
-constexpr double kClusterLabelSide_m = -5.0;
-constexpr double kTrackLabelSide_m = 5.0;
+// Labels sit before and behind their box (radar frame: x is ahead, up in a bird's-eye view), not on it: a
+// label on the box hides a small track cube, and a track and its cluster share a centre, so their labels go
+// to opposite ends (a label is far wider than tall, so side by side they would run into each other).
+constexpr double kClusterLabelAhead_m = -4.0;
+constexpr double kTrackLabelAhead_m = 4.0;
 
 void write_text(JsonWriter& w, double x, double y, const std::string& text) {
   w.key("texts").begin_array().begin_object();
@@ -451,7 +452,7 @@ Expected<Message> cluster_scene(Fields& f) {
     write_arrow(w, x, y, moving ? c.num("velocity_x_mps") : 0.0, moving ? c.num("velocity_y_mps") : 0.0,
                 class_colour(hint, 1.0));
     write_text(
-        w, x, y + kClusterLabelSide_m,
+        w, x + kClusterLabelAhead_m, y,
         "c" + std::to_string(c.integer("id")) + " " + std::to_string(c.integer("point_count")) + " pts");
     w.end_object();
     USVT_RETURN_IF_ERROR(c.status());
@@ -476,7 +477,7 @@ Expected<Message> track_scene(Fields& f) {
     write_cube(w, x, y, 0.0, 0.0, 4.0, 4.0, class_colour(cls, 0.8));
     write_arrow(w, x, y, t.num("radar_velocity_x_mps"), t.num("radar_velocity_y_mps"),
                 class_colour(cls, 1.0));
-    write_text(w, x, y + kTrackLabelSide_m, track_text(t));
+    write_text(w, x + kTrackLabelAhead_m, y, track_text(t));
     w.end_object();
     USVT_RETURN_IF_ERROR(t.status());
   }

@@ -33,7 +33,9 @@ struct RawReaderOptions {
   // Unset: transient-local if every known writer is, so latched data (calibration) arrives at once.
   std::optional<Durability> durability;
   bool keep_all = false;
-  std::int32_t depth = 64;                         // keep-last history depth
+  std::int32_t depth = 64;  // keep-last history depth
+  // Marks the reader an observer (usvt/dds/user_data.hpp): writers waiting for their readers do not count it.
+  bool observer = false;
   dds_duration_t discovery_timeout = DDS_SECS(5);  // for the topic to appear
   dds_duration_t type_timeout = DDS_SECS(5);       // for type objects to arrive
   // Every wait of create() ends by then (a tool's overall timeout): DDS_NEVER for none.

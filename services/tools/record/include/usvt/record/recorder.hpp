@@ -26,8 +26,12 @@ struct RecorderOptions {
   std::string output;               // MCAP file (numbered when splitting)
   mcap::WriterOptions writer;
   dds_domainid_t domain = DDS_DOMAIN_DEFAULT;
-  std::string dds_config;                     // file, file:// URI or XML; empty: $CYCLONEDDS_URI
-  std::int32_t queue_depth = 1000;            // reader keep-last depth per topic [samples]
+  std::string dds_config;           // file, file:// URI or XML; empty: $CYCLONEDDS_URI
+  std::int32_t queue_depth = 1000;  // reader keep-last depth per topic [samples]
+  // The readers count in the stages' waits for their readers (lockstep replay): the recording then holds
+  // every sample, and each stage's reader count must include the recorder. Else they are observers
+  // (dds/user_data.hpp).
+  bool counted = false;
   dds_duration_t type_timeout = DDS_SECS(3);  // waiting for a discovered topic's type
   std::string command_line;                   // stored in the recording's metadata
   StoredCdr stored_cdr = StoredCdr::kXcdr1;
