@@ -172,6 +172,9 @@ Status attach(dds::StageLoop& loop, const Endpoints& io) {
 // persisted and published, the end of a sequence reported.
 class TrackStage {
  public:
+  // Whether a lockstep sequence ended without all its announced frames (the exit code then says so).
+  [[nodiscard]] bool frames_lost() const { return frames_lost_; }
+
   TrackStage(dds::Node& node, Endpoints& io, const TrackOptions& options, const TrackerConfig& config,
              Tracker& tracker, Persistence& persistence, CameraMotionSelector& cmc)
       : node_(node),
@@ -392,7 +395,15 @@ class TrackStage {
     const std::uint64_t frames_backwards = join_.counters().frames_refused;
     publish_input_latency();
     persistence_.sync(runtime::monotonic_ns());
-    if (frames_done < end->camera_frames) {
+    if (frames_done < end->camera_frames && node_.options().lockstep && !persistence_.resumed()) {
+      // Lockstep loses nothing by design: a frame that never came is a fault upstream, and the tracks miss it.
+      node_.health().set("frames_missing_at_end", end->camera_frames - frames_done);
+      logger.error("{}: {} of {} announced frames came to the tracker in lockstep; the input was quiet for {} s "
+                   "after the end of the sequence, so the rest were lost upstream (the tracks lack them)",
+                   end->sequence, frames_done, end->camera_frames,
+                   FrameJoinOptions{}.lockstep_stall_ns / 1'000'000'000);
+      frames_lost_ = true;
+    } else if (frames_done < end->camera_frames) {
       node_.health().set("frames_missing_at_end", end->camera_frames - frames_done);
       logger.warn(
           "{}: {} of {} announced frames tracked by this process (the rest were lost upstream or "
@@ -411,6 +422,7 @@ class TrackStage {
 
   dds::Node& node_;
   Endpoints& io_;
+  bool frames_lost_ = false;  // a lockstep sequence ended without all its frames
   const TrackOptions& options_;
   const TrackerConfig& config_;
   Tracker& tracker_;
@@ -470,6 +482,7 @@ int run_dds_node(int argc, char** argv) {
   loop_options.wait_timeout = std::chrono::milliseconds(100);
   const auto end = loop->run(loop_options, [&](const auto& triggered) { return stage.pass(triggered); });
   if (end == dds::LoopEnd::kStopped) stage.stopped();
+  if (end == dds::LoopEnd::kFinished && stage.frames_lost()) return runtime::kExitFailure;
   return dds::exit_code(end);
 }
 

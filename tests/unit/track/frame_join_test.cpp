@@ -304,7 +304,7 @@ TEST_CASE("frame join: the end of a sequence", "[track]") {
     CHECK_FALSE(join.end_pending());
     CHECK_FALSE(join.take_completed(0, fresh));  // reported once
   }
-  SECTION("frames lost upstream: live mode gives up after the input has been quiet, lockstep does not") {
+  SECTION("frames lost upstream: live mode gives up after the input has been quiet, lockstep far later") {
     FrameJoin live_join(live(), 0);
     FrameJoin lockstep_join(lockstep(), 0);
     for (FrameJoin* join : {&live_join, &lockstep_join}) {
@@ -315,7 +315,10 @@ TEST_CASE("frame join: the end of a sequence", "[track]") {
     const auto end = live_join.take_completed(3000 * kMs + 1, fresh);
     REQUIRE(end);
     CHECK(end->camera_frames == 3);
-    CHECK_FALSE(lockstep_join.take_completed(3600'000 * kMs, fresh));
+    // Lockstep: a slow stage may still be working; 30 s of quiet input means the frames were lost (the
+    // caller reports it as an error and exits non-zero) instead of a tracker waiting for ever.
+    CHECK_FALSE(lockstep_join.take_completed(31'000 * kMs, fresh));
+    CHECK(lockstep_join.take_completed(31'000 * kMs + 1, fresh));
   }
   SECTION("a resumed tracker is done with the announced last frame of the same sequence") {
     FrameJoin join(lockstep(), 0);

@@ -87,8 +87,10 @@ JoinStep FrameJoin::release(std::map<std::uint32_t, PendingDetections>::iterator
 
 std::optional<SequenceEnd> FrameJoin::take_completed(std::int64_t now_ns, const TrackProgress& progress) {
   if (!end_ || !detections_.empty()) return std::nullopt;
-  // Live mode: frames lost upstream never come; give them up once the input has been quiet for a while.
-  const bool given_up = !options_.lockstep && now_ns - last_input_ns_ > options_.eos_grace_ns;
+  // Frames lost upstream never come; give them up once the input has been quiet for a while (lockstep: far
+  // longer, and the caller reports it as an error).
+  const bool given_up =
+      now_ns - last_input_ns_ > (options_.lockstep ? options_.lockstep_stall_ns : options_.eos_grace_ns);
   // A resumed tracker never counts the frames its predecessor tracked: it is done with the announced last
   // frame.
   const bool last_frame_tracked = progress.resumed && progress.newest_sequence == end_->sequence &&

@@ -9,8 +9,8 @@
 // in live mode at most `join_timeout_ns` after its detections arrived (then camera-only, or without its
 // pose), in lockstep mode as long as it takes. Frames the caller's order guard refuses (going backwards) are
 // dropped with their clusters. After the end-of-sequence marker the sequence is complete once nothing waits
-// and every announced frame was tracked, or (live mode) the input has been quiet for `eos_grace_ns`, or a
-// resumed tracker reached the announced last frame.
+// and every announced frame was tracked, or the input has been quiet for `eos_grace_ns` (live mode) or
+// `lockstep_stall_ns` (lockstep: frames lost upstream), or a resumed tracker reached the announced last frame.
 //
 //   FrameJoin join(options, now_ns);
 //   join.add_detections(std::move(detections), source_stamp_ns, now_ns);  // as samples arrive
@@ -35,6 +35,9 @@ struct FrameJoinOptions {
   bool lockstep = false;   // wait for every part as long as it takes; never give a frame up
   std::int64_t join_timeout_ns = 500'000'000;  // live mode: longest wait for a frame's clusters or pose
   std::int64_t eos_grace_ns = 2'000'000'000;   // live mode: quiet input after the marker ends the sequence
+  // Lockstep mode: input quiet this long after the marker means a stage lost frames (they never come): the
+  // sequence ends without them, which the caller reports as an error, instead of waiting for ever.
+  std::int64_t lockstep_stall_ns = 30'000'000'000;
 };
 
 // A frame ready to be tracked.
