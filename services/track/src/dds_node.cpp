@@ -396,12 +396,14 @@ class TrackStage {
     publish_input_latency();
     persistence_.sync(runtime::monotonic_ns());
     if (frames_done < end->camera_frames && node_.options().lockstep && !persistence_.resumed()) {
-      // Lockstep loses nothing by design: a frame that never came is a fault upstream, and the tracks miss it.
+      // Lockstep loses nothing by design: a frame that never came is a fault upstream, and the tracks miss
+      // it.
       node_.health().set("frames_missing_at_end", end->camera_frames - frames_done);
-      logger.error("{}: {} of {} announced frames came to the tracker in lockstep; the input was quiet for {} s "
-                   "after the end of the sequence, so the rest were lost upstream (the tracks lack them)",
-                   end->sequence, frames_done, end->camera_frames,
-                   FrameJoinOptions{}.lockstep_stall_ns / 1'000'000'000);
+      logger.error(
+          "{}: {} of {} announced frames came to the tracker in lockstep; the input was quiet for {} s "
+          "after the end of the sequence, so the rest were lost upstream (the tracks lack them)",
+          end->sequence, frames_done, end->camera_frames,
+          FrameJoinOptions{}.lockstep_stall_ns / 1'000'000'000);
       frames_lost_ = true;
     } else if (frames_done < end->camera_frames) {
       node_.health().set("frames_missing_at_end", end->camera_frames - frames_done);

@@ -10,7 +10,8 @@
 // pose), in lockstep mode as long as it takes. Frames the caller's order guard refuses (going backwards) are
 // dropped with their clusters. After the end-of-sequence marker the sequence is complete once nothing waits
 // and every announced frame was tracked, or the input has been quiet for `eos_grace_ns` (live mode) or
-// `lockstep_stall_ns` (lockstep: frames lost upstream), or a resumed tracker reached the announced last frame.
+// `lockstep_stall_ns` (lockstep: frames lost upstream), or a resumed tracker reached the announced last
+// frame.
 //
 //   FrameJoin join(options, now_ns);
 //   join.add_detections(std::move(detections), source_stamp_ns, now_ns);  // as samples arrive
