@@ -438,6 +438,89 @@ TEST_CASE(
   CHECK_THAT(s.message(), Catch::Contains("key 'track.fusion.relaxed_offset_gate' must be >= 0"));
 }
 
+TEST_CASE("Fusion refuses relaxed pairs through a cluster that also explained a neighbour's detection",
+          "[track][fusion]") {
+  const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
+  CAPTURE(to_string(kind));
+  // Boat A (high score) and boat B just left of it (partly hidden: low score only), one radar cluster for
+  // both hulls; boat C further right. From frame 31 the camera misses A; B's detection is still there.
+  const usvt::BoxTlwh a{400, 300, 40, 30};
+  const usvt::BoxTlwh b{372, 306, 50, 20};
+  const usvt::BoxTlwh c{600, 300, 60, 30};
+  auto frame = [&](std::uint32_t f) {
+    FrameInput in;
+    in.frame = f;
+    in.stamp_ns = 1'000'000'000LL + static_cast<std::int64_t>((f - 1) * 1e9 / kRate);
+    in.radar_available = true;
+    if (f <= 30) in.detections.push_back(det(a.left, a.top, a.width, a.height, 0.9));
+    in.detections.push_back(det(b.left, b.top, b.width, b.height, 0.35));
+    in.detections.push_back(det(c.left, c.top, c.width, c.height, 0.9));
+    for (const usvt::BoxTlwh& image : {usvt::BoxTlwh{395, 313, 30, 10}, usvt::BoxTlwh{615, 315, 30, 12}}) {
+      usvt::RadarCluster cl;
+      cl.image_box = image;  // the first one's centre lies inside both A's and B's box
+      cl.range_m = 80.0;
+      cl.centroid_x_m = 80.0;
+      cl.velocity_cov = {0.05, 0.0, 0.05};
+      cl.point_count = 20;
+      cl.flags = usvt::kClusterVelocityValid | usvt::kClusterImageBoxValid;
+      in.clusters.push_back(cl);
+    }
+    return in;
+  };
+  auto run_with = [&](double shared_s) {
+    TrackerConfig config = fusion_config(kind, true);
+    config.fusion.relaxed_shared_s = shared_s;
+    auto tracker = make(config);
+    Outputs out;
+    for (std::uint32_t f = 1; f <= 36; ++f)
+      for (const usvt::TrackOutput& o : tracker->update(frame(f)))
+        out[f][o.id] = o.box;
+    return out;
+  };
+  const Outputs refused = run_with(2.0);
+  const std::uint64_t id = id_near(refused, 30, a);
+  REQUIRE(id != 0);
+  for (std::uint32_t f = 31; f <= 36; ++f) {
+    CAPTURE(f);
+    REQUIRE(refused.at(f).count(id) == 1);
+    CHECK(std::abs(refused.at(f).at(id).center_x() - a.center_x()) < 5.0);  // coasting where A is
+  }
+  SECTION("without the rule the track takes B's detection") {
+    const Outputs open = run_with(0.0);
+    const std::uint64_t open_id = id_near(open, 30, a);
+    REQUIRE(open.at(31).count(open_id) == 1);
+    CHECK(std::abs(open.at(31).at(open_id).center_x() - b.center_x()) < 5.0);
+  }
+}
+
+TEST_CASE("relaxed_unshared: closed for relaxed_shared_s after a camera update through a shared cluster",
+          "[track][fusion]") {
+  FusionConfig fc;
+  RadarAnchor anchor;
+  const FusionStep at{100, 30.0, nullptr};
+  anchor.shared_frame = 95;
+  CHECK_FALSE(relaxed_unshared(anchor, at, fc));  // 0.2 s by default: 6 steps
+  anchor.shared_frame = 90;
+  CHECK(relaxed_unshared(anchor, at, fc));
+  fc.relaxed_shared_s = 0.0;
+  CHECK(relaxed_unshared(anchor, at, fc));  // off
+  fc.relaxed_shared_s = 0.5;                // 15 steps
+  CHECK_FALSE(relaxed_unshared(anchor, at, fc));
+  anchor.shared_frame = 85;
+  CHECK_FALSE(relaxed_unshared(anchor, at, fc));
+  anchor.shared_frame = 84;
+  CHECK(relaxed_unshared(anchor, at, fc));
+  anchor.shared_frame = 0;  // never shared
+  CHECK(relaxed_unshared(anchor, at, fc));
+  auto bad = usvt::config::ConfigReader::from_string(
+      "track:\n  tracker: bytetrack\n  fusion:\n    relaxed_shared_s: -1\n", "t.yaml");
+  REQUIRE(bad);
+  (void)load_tracker_config(*bad);
+  const usvt::Status s = bad->finish();
+  REQUIRE_FALSE(s.is_ok());
+  CHECK_THAT(s.message(), Catch::Contains("key 'track.fusion.relaxed_shared_s' must be >= 0"));
+}
+
 TEST_CASE("Fusion without radar input gives the camera-only tracks", "[track][fusion]") {
   const TrackerKind kind = GENERATE(from_range(std::begin(kKinds), std::end(kKinds)));
   Scene s;

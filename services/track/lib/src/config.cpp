@@ -197,6 +197,8 @@ void validate_fusion(config::Section& p, const FusionConfig& f) {
             "fusion.relaxed_max_size_ratio", "must be >= 1");
   p.require(std::isfinite(f.relaxed_offset_gate) && f.relaxed_offset_gate >= 0.0,
             "fusion.relaxed_offset_gate", "must be >= 0");
+  p.require(std::isfinite(f.relaxed_shared_s) && f.relaxed_shared_s >= 0.0, "fusion.relaxed_shared_s",
+            "must be >= 0");
   p.require(unit_interval(f.offset_smoothing) && f.offset_smoothing > 0.0, "fusion.offset_smoothing",
             "must be in (0, 1]");
   p.require(non_negative(f.accel_noise_mps2) && f.accel_noise_mps2 > 0.0, "fusion.accel_noise_mps2",
@@ -237,6 +239,7 @@ void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.range_gate_rate_mps = r.optional<double>(at + ".range_gate_rate_mps", f.range_gate_rate_mps);
   f.relaxed_max_size_ratio = r.optional<double>(at + ".relaxed_max_size_ratio", f.relaxed_max_size_ratio);
   f.relaxed_offset_gate = r.optional<double>(at + ".relaxed_offset_gate", f.relaxed_offset_gate);
+  f.relaxed_shared_s = r.optional<double>(at + ".relaxed_shared_s", f.relaxed_shared_s);
   f.offset_smoothing = r.optional<double>(at + ".offset_smoothing", f.offset_smoothing);
   f.min_point_count = r.optional<unsigned>(at + ".min_point_count", f.min_point_count);
   f.accel_noise_mps2 = r.optional<double>(at + ".accel_noise_mps2", f.accel_noise_mps2);

@@ -196,6 +196,17 @@ std::vector<char> FrameRadar::free_detection_clusters(const FrameInput& input,
   return taken_clusters(input, matched, low_thresh);
 }
 
+std::vector<char> FrameRadar::shared_clusters(const FrameInput& input, double low_thresh) const {
+  std::vector<int> explained(input.clusters.size(), 0);
+  for (std::size_t k = 0; k < evidence_.size(); ++k)
+    if (evidence_[k].valid && input.detections[k].score > low_thresh)
+      ++explained[static_cast<std::size_t>(evidence_[k].cluster_index)];
+  std::vector<char> shared(explained.size(), 0);
+  for (std::size_t c = 0; c < explained.size(); ++c)
+    shared[c] = explained[c] >= 2 ? 1 : 0;
+  return shared;
+}
+
 std::uint64_t count_invalid(const Detection& det) {
   const BoxTlwh& b = det.box;
   const bool finite = std::isfinite(b.left) && std::isfinite(b.top) && std::isfinite(b.width) &&
@@ -256,6 +267,7 @@ void write_anchor(ByteWriter& w, const RadarAnchor& a) {
   w.put(a.coast_steps);
   w.put(static_cast<std::uint8_t>(a.height_valid));
   w.put(a.height_m);
+  w.put(a.shared_frame);
   w.put(static_cast<std::uint8_t>(a.world.frame));
   w.put(a.world.step);
   for (double v : a.world.x)
@@ -274,7 +286,7 @@ bool read_anchor(ByteReader& r, RadarAnchor& a) {
                   r.get(a.offset_u_px) && r.get(a.offset_v_px) && r.get(a.camera_range_m) &&
                   r.get(a.camera_width_px) && r.get(a.camera_height_px) && r.get(a.coast_steps);
   std::uint8_t height_valid = 0;
-  const bool height_ok = r.get(height_valid) && r.get(a.height_m);
+  const bool height_ok = r.get(height_valid) && r.get(a.height_m) && r.get(a.shared_frame);
   a.height_valid = height_valid != 0;
   a.valid = valid != 0;
   a.offset_valid = offset_valid != 0;

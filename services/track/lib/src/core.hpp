@@ -213,6 +213,9 @@ class FrameRadar {
   [[nodiscard]] std::vector<char> free_detection_clusters(const FrameInput& input,
                                                           const std::vector<char>& free_det,
                                                           double low_thresh) const;
+  // Per cluster, whether it explains two or more input detections above `low_thresh` (adjacent hulls the
+  // radar merged into one cluster).
+  [[nodiscard]] std::vector<char> shared_clusters(const FrameInput& input, double low_thresh) const;
 
  private:
   std::vector<RadarEvidence> evidence_;                  // per input detection, this frame
@@ -267,8 +270,8 @@ inline int lifetime_steps(bool seconds, int frames, double lifetime_s, double ra
 // Snapshot header: magic, format version, tracker kind.
 inline constexpr std::uint32_t kSnapshotMagic = 0x4b525455;  // "UTRK"
 // 2: TrackerStats grew (capped_frames, dropped_class_detections); 3: fusion counters and radar anchors.
-// 4: world-frame filter in the radar anchor; 5: the anchor's cluster height.
-inline constexpr std::uint32_t kSnapshotVersion = 5;
+// 4: world-frame filter in the radar anchor; 5: the anchor's cluster height; 6: its last shared cluster.
+inline constexpr std::uint32_t kSnapshotVersion = 6;
 
 void write_votes(ByteWriter& w, const ClassVotes& votes);
 void write_anchor(ByteWriter& w, const RadarAnchor& anchor);

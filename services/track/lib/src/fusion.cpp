@@ -337,4 +337,10 @@ bool relaxed_offset_consistent(const BoxTlwh& detection, const BoxTlwh& predicte
          std::abs(dv) <= config.relaxed_offset_gate * predicted.height;
 }
 
+bool relaxed_unshared(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config) {
+  if (!(config.relaxed_shared_s > 0.0) || anchor.shared_frame == 0) return true;
+  return static_cast<std::int64_t>(step.frame) - static_cast<std::int64_t>(anchor.shared_frame) >
+         fusion_steps(config.relaxed_shared_s, step.rate_hz);
+}
+
 }  // namespace usvt::track

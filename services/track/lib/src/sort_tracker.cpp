@@ -334,6 +334,7 @@ class SortTracker final : public Tracker {
   LimitedAssignment limited_;
   FrameRadar radar_;                    // this frame's radar evidence and clusters
   std::vector<char> coasted_clusters_;  // this frame's clusters a tracker coasted on
+  std::vector<char> shared_clusters_;   // this frame's clusters explaining two detections (relaxed pairs)
 };
 
 template <int M>
@@ -417,9 +418,12 @@ void SortTracker<M>::observe(Track& t, const Det& det, bool camera) {
   const RadarEvidence* ev = evidence_of(det);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_count_, rcm_);
-  if (fusion_.enabled)
+  if (fusion_.enabled) {
     anchor_observe_camera(t.anchor, geometry::to_tlwh(corners(bbox)), radar_.cluster_of(ev), fusion_step(),
                           fusion_);
+    if (ev != nullptr && shared_clusters_[static_cast<std::size_t>(ev->cluster_index)] != 0)
+      t.anchor.shared_frame = frame_count_;
+  }
 }
 
 template <int M>
@@ -668,6 +672,7 @@ template <int M>
 const typename SortTracker<M>::Det* SortTracker<M>::take_relaxed_detection(
     const RadarCluster& cl, int cluster, const RadarAnchor& anchor, const BoxTlwh& predicted, Frame& f,
     const std::vector<std::pair<int, int>>& young) {
+  if (!relaxed_unshared(anchor, fusion_step(), fusion_)) return nullptr;
   auto explains = [&](const Det& d) {
     const RadarEvidence* ev = evidence_of(d);
     const BoxTlwh box = geometry::to_tlwh(corners(d.obs));
@@ -864,6 +869,7 @@ template <int M>
 void SortTracker<M>::take_detections(const FrameInput& input, Frame& f) {
   radar_.begin(input, rcm_.enabled || fusion_.enabled, rcm_,
                fusion_.enabled ? std::optional<double>(radar_yaw_in_body_deg_) : std::nullopt);
+  if (fusion_.enabled) shared_clusters_ = radar_.shared_clusters(input, params_.low_thresh);
   const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.det_thresh,
                                           params_.low_thresh, stats_.invalid_detections);
   auto make = [&input](int k) {

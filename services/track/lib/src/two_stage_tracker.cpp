@@ -212,6 +212,7 @@ class TwoStageTracker final : public Tracker {
   LimitedAssignment assignment_;
   FrameRadar radar_;                    // this frame's radar evidence and clusters
   std::vector<char> coasted_clusters_;  // this frame's clusters a track coasted on
+  std::vector<char> shared_clusters_;   // this frame's clusters explaining two detections (relaxed pairs)
 };
 
 void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev, bool reactivate) {
@@ -230,8 +231,11 @@ void TwoStageTracker::absorb(StTrack& t, const Det& det, const RadarEvidence* ev
   t.votes.add(det.class_id, det.score);
   t.radar_supported = ev != nullptr;
   if (ev != nullptr) t.radar.update(*ev, frame_id_, rcm_);
-  if (fusion_.enabled)
+  if (fusion_.enabled) {
     anchor_observe_camera(t.anchor, det.tlwh, radar_.cluster_of(ev), fusion_step(), fusion_);
+    if (ev != nullptr && shared_clusters_[static_cast<std::size_t>(ev->cluster_index)] != 0)
+      t.anchor.shared_frame = frame_id_;
+  }
 }
 
 void TwoStageTracker::move_prediction(StTrack& t, const BoxTlwh& from, const BoxTlwh& to) const {
@@ -403,6 +407,7 @@ std::optional<Det> TwoStageTracker::take_relaxed_detection(const FrameInput& inp
                                                            std::vector<Det>& low_left) const {
   // A leftover detection explained by the same cluster, of a compatible size and where the track's offset
   // from its cluster puts it: the camera still sees it.
+  if (!relaxed_unshared(track.anchor, fusion_step(), fusion_)) return std::nullopt;
   const RadarCluster& cl = input.clusters[static_cast<std::size_t>(cluster)];
   for (auto* list : {&high_left, &low_left}) {
     for (auto it = list->begin(); it != list->end(); ++it) {
@@ -514,6 +519,7 @@ std::vector<TrackOutput> TwoStageTracker::update(const FrameInput& input) {
 void TwoStageTracker::take_detections(const FrameInput& input, Frame& f) {
   radar_.begin(input, rcm_.enabled || rcm_.stage1_radar_gate || fusion_.enabled, rcm_,
                fusion_.enabled ? std::optional<double>(radar_yaw_in_body_deg_) : std::nullopt);
+  if (fusion_.enabled) shared_clusters_ = radar_.shared_clusters(input, params_.low_thresh);
   const ScoreSplit split = split_by_score(input.detections, class_filter_, params_.high_thresh,
                                           params_.low_thresh, stats_.invalid_detections);
   auto make = [&input](int k) {

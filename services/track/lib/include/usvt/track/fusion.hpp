@@ -32,8 +32,9 @@ struct RadarAnchor {
   bool height_valid = false;
   double height_m = 0.0;  // centroid height of the cluster at the last camera update that had one
   double camera_width_px = 0.0, camera_height_px = 0.0;
-  std::uint32_t coast_steps = 0;  // radar-only updates since the last camera update
-  WorldFilter world;              // the clusters' centroids filtered (world_state.hpp)
+  std::uint32_t coast_steps = 0;   // radar-only updates since the last camera update
+  std::uint32_t shared_frame = 0;  // last camera update whose cluster also explained another detection
+  WorldFilter world;               // the clusters' centroids filtered (world_state.hpp)
 };
 
 // The tracker step a fusion helper works at: its frame, the tracker clock's rate, and where the step's
@@ -157,5 +158,9 @@ bool relaxed_size_compatible(const BoxTlwh& detection, const BoxTlwh& predicted,
 // a cluster that merged two adjacent hulls explains both boats' detections, the offset tells them apart.
 bool relaxed_offset_consistent(const BoxTlwh& detection, const BoxTlwh& predicted, const RadarAnchor& anchor,
                                const RadarCluster& cluster, const FusionConfig& config);
+// Whether relaxed pairs are open to the track at `frame`: not while its cluster explained another
+// detection too at a camera update at most fusion.relaxed_shared_s ago (always open when that is 0). A
+// cluster that merged two adjacent hulls explains either boat's detection, so it cannot say whose it is.
+bool relaxed_unshared(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config);
 
 }  // namespace usvt::track
