@@ -76,7 +76,8 @@ track:
     range_gate_rate_mps: 2.0
     relaxed_max_size_ratio: 1.6
     relaxed_offset_gate: 0.0    # relaxed pairs: detection centre vs cluster + the track's offset, x box size (0: off)
-    relaxed_shared_s: 0.2     # no relaxed pair this long after the track's cluster explained 2 detections (0: off; train)
+    relaxed_shared_s: 0.5     # no relaxed pair this long after the track's cluster explained 2 detections (0: off; train)
+    shared_hold: true         # and coasts on it held on the prediction for as long (train splits)
     offset_smoothing: 0.3
     min_point_count: 2
     accel_noise_mps2: 0.5     # world-frame state: constant-velocity filter on the track's cluster centroids

@@ -455,7 +455,10 @@ TEST_CASE("Fusion refuses relaxed pairs through a cluster that also explained a 
     if (f <= 30) in.detections.push_back(det(a.left, a.top, a.width, a.height, 0.9));
     in.detections.push_back(det(b.left, b.top, b.width, b.height, 0.35));
     in.detections.push_back(det(c.left, c.top, c.width, c.height, 0.9));
-    for (const usvt::BoxTlwh& image : {usvt::BoxTlwh{395, 313, 30, 10}, usvt::BoxTlwh{615, 315, 30, 12}}) {
+    // Once the camera misses A, the shared cluster's returns come mostly from B: its centre moves 15 px left.
+    const double drift = f <= 30 ? 0.0 : -15.0;
+    for (const usvt::BoxTlwh& image :
+         {usvt::BoxTlwh{395 + drift, 313, 30, 10}, usvt::BoxTlwh{615, 315, 30, 12}}) {
       usvt::RadarCluster cl;
       cl.image_box = image;  // the first one's centre lies inside both A's and B's box
       cl.range_m = 80.0;
@@ -467,9 +470,10 @@ TEST_CASE("Fusion refuses relaxed pairs through a cluster that also explained a 
     }
     return in;
   };
-  auto run_with = [&](double shared_s) {
+  auto run_with = [&](double shared_s, bool hold = true) {
     TrackerConfig config = fusion_config(kind, true);
     config.fusion.relaxed_shared_s = shared_s;
+    config.fusion.shared_hold = hold;
     auto tracker = make(config);
     Outputs out;
     for (std::uint32_t f = 1; f <= 36; ++f)
@@ -483,7 +487,13 @@ TEST_CASE("Fusion refuses relaxed pairs through a cluster that also explained a 
   for (std::uint32_t f = 31; f <= 36; ++f) {
     CAPTURE(f);
     REQUIRE(refused.at(f).count(id) == 1);
-    CHECK(std::abs(refused.at(f).at(id).center_x() - a.center_x()) < 5.0);  // coasting where A is
+    CHECK(std::abs(refused.at(f).at(id).center_x() - a.center_x()) < 5.0);  // held where A is
+  }
+  SECTION("without the hold the coast follows the shared cluster off A") {
+    const Outputs moved = run_with(2.0, false);
+    const std::uint64_t moved_id = id_near(moved, 30, a);
+    REQUIRE(moved.at(33).count(moved_id) == 1);
+    CHECK(moved.at(33).at(moved_id).center_x() < a.center_x() - 10.0);
   }
   SECTION("without the rule the track takes B's detection") {
     const Outputs open = run_with(0.0);
@@ -493,18 +503,26 @@ TEST_CASE("Fusion refuses relaxed pairs through a cluster that also explained a 
   }
 }
 
-TEST_CASE("relaxed_unshared: closed for relaxed_shared_s after a camera update through a shared cluster",
-          "[track][fusion]") {
+TEST_CASE(
+    "relaxed_unshared, coast_shared_held: for relaxed_shared_s after an update through a shared cluster",
+    "[track][fusion]") {
   FusionConfig fc;
   RadarAnchor anchor;
   const FusionStep at{100, 30.0, nullptr};
-  anchor.shared_frame = 95;
-  CHECK_FALSE(relaxed_unshared(anchor, at, fc));  // 0.2 s by default: 6 steps
-  anchor.shared_frame = 90;
+  anchor.shared_frame = 85;
+  CHECK_FALSE(relaxed_unshared(anchor, at, fc));  // 0.5 s by default: 15 steps
+  CHECK(coast_shared_held(anchor, at, fc));
+  anchor.shared_frame = 84;
   CHECK(relaxed_unshared(anchor, at, fc));
+  CHECK_FALSE(coast_shared_held(anchor, at, fc));
+  anchor.shared_frame = 90;
+  fc.shared_hold = false;
+  CHECK_FALSE(coast_shared_held(anchor, at, fc));
+  fc.shared_hold = true;
   fc.relaxed_shared_s = 0.0;
   CHECK(relaxed_unshared(anchor, at, fc));  // off
-  fc.relaxed_shared_s = 0.5;                // 15 steps
+  CHECK_FALSE(coast_shared_held(anchor, at, fc));
+  fc.relaxed_shared_s = 0.5;
   CHECK_FALSE(relaxed_unshared(anchor, at, fc));
   anchor.shared_frame = 85;
   CHECK_FALSE(relaxed_unshared(anchor, at, fc));

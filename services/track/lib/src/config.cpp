@@ -240,6 +240,7 @@ void read_fusion(config::Section& r, FusionConfig& f, const std::string& at) {
   f.relaxed_max_size_ratio = r.optional<double>(at + ".relaxed_max_size_ratio", f.relaxed_max_size_ratio);
   f.relaxed_offset_gate = r.optional<double>(at + ".relaxed_offset_gate", f.relaxed_offset_gate);
   f.relaxed_shared_s = r.optional<double>(at + ".relaxed_shared_s", f.relaxed_shared_s);
+  f.shared_hold = r.optional<bool>(at + ".shared_hold", f.shared_hold);
   f.offset_smoothing = r.optional<double>(at + ".offset_smoothing", f.offset_smoothing);
   f.min_point_count = r.optional<unsigned>(at + ".min_point_count", f.min_point_count);
   f.accel_noise_mps2 = r.optional<double>(at + ".accel_noise_mps2", f.accel_noise_mps2);

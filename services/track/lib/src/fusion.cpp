@@ -343,4 +343,8 @@ bool relaxed_unshared(const RadarAnchor& anchor, const FusionStep& step, const F
          fusion_steps(config.relaxed_shared_s, step.rate_hz);
 }
 
+bool coast_shared_held(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config) {
+  return config.shared_hold && !relaxed_unshared(anchor, step, config);
+}
+
 }  // namespace usvt::track

@@ -438,7 +438,8 @@ void SortTracker<M>::coast(int k, const Frame& f, const RadarCluster& cluster, i
   Track& t = *trackers_[static_cast<std::size_t>(k)];
   const BoxTlwh predicted = geometry::to_tlwh(f.trks[static_cast<std::size_t>(k)]);
   const BoxTlwh coast_box = anchor_coast_box(t.anchor, cluster, predicted);
-  const bool held = coast_holds(coast_box, predicted, fusion_);
+  const bool held =
+      coast_holds(coast_box, predicted, fusion_) || coast_shared_held(t.anchor, fusion_step(), fusion_);
   if (held) ++stats_.fusion_coast_holds;
   const geometry::BoxTlbr box = held ? f.trks[static_cast<std::size_t>(k)] : geometry::to_tlbr(coast_box);
   observe(t, Det{make_obs(box, t.confidence), 0, -1}, false);

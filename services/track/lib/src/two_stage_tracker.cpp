@@ -248,7 +248,7 @@ void TwoStageTracker::move_prediction(StTrack& t, const BoxTlwh& from, const Box
 void TwoStageTracker::coast(StTrack& t, const RadarCluster& cluster) {
   const BoxTlwh predicted = kalman_.box(t.kf.mean);
   const BoxTlwh box = anchor_coast_box(t.anchor, cluster, predicted);
-  if (coast_holds(box, predicted, fusion_)) {
+  if (coast_holds(box, predicted, fusion_) || coast_shared_held(t.anchor, fusion_step(), fusion_)) {
     ++stats_.fusion_coast_holds;
   } else {
     kalman_.update(t.kf, kalman_.measure(box));

@@ -184,8 +184,10 @@ std::vector<Variant> default_variants() {
          [](track::TrackerConfig& c) { c.fusion.refind_min_iou = 0.0; });
     part("no-coast-hold", "coasts never held on the prediction (coast_hold_iou 0)",
          [](track::TrackerConfig& c) { c.fusion.coast_hold_iou = 0.0; });
-    part("no-shared-refusal", "relaxed pairs also through a shared cluster (relaxed_shared_s 0)",
+    part("no-shared-refusal", "relaxed pairs and coasts also through a shared cluster (relaxed_shared_s 0)",
          [](track::TrackerConfig& c) { c.fusion.relaxed_shared_s = 0.0; });
+    part("no-shared-hold", "coasts on a shared cluster not held (shared_hold off)",
+         [](track::TrackerConfig& c) { c.fusion.shared_hold = false; });
     part("no-detections-first", "one cluster pass (no detections first)",
          [](track::TrackerConfig& c) { c.fusion.detections_first = false; });
     part("no-coast", "no coasting", [](track::TrackerConfig& c) { c.fusion.coast = false; });

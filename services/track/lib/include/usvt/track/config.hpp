@@ -125,8 +125,10 @@ struct FusionConfig {
   double range_gate_rate_mps = 2.0;
   double relaxed_max_size_ratio = 1.6;  // relaxed pairs: detection vs predicted box, width and height
   double relaxed_offset_gate = 0.0;     // relaxed pairs: detection vs cluster + offset, x box size (0: off)
-  double relaxed_shared_s =
-      0.2;  // no relaxed pairs this long after the track's cluster explained 2 detections
+  // No relaxed pairs this long after the track's cluster explained two detections at its camera update
+  // (adjacent hulls merged); with shared_hold, its coasts are held on the prediction for as long.
+  double relaxed_shared_s = 0.5;
+  bool shared_hold = true;
   double offset_smoothing = 0.3;  // weight of a new camera-vs-cluster offset sample
   unsigned min_point_count = 2;   // clusters with fewer points anchor nothing
   // World-frame state (docs/fusion.md): a constant-velocity filter on each track's cluster centroids, in ENU

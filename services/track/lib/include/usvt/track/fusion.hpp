@@ -162,5 +162,8 @@ bool relaxed_offset_consistent(const BoxTlwh& detection, const BoxTlwh& predicte
 // detection too at a camera update at most fusion.relaxed_shared_s ago (always open when that is 0). A
 // cluster that merged two adjacent hulls explains either boat's detection, so it cannot say whose it is.
 bool relaxed_unshared(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config);
+// Whether a coast is held on the prediction because the track's cluster was shared as above
+// (fusion.shared_hold): that cluster's position is both boats' at once.
+bool coast_shared_held(const RadarAnchor& anchor, const FusionStep& step, const FusionConfig& config);
 
 }  // namespace usvt::track
